@@ -1,0 +1,269 @@
+//! Mipmaps of mesh colors (SPEC §4): every level down to vertex colors.
+//!
+//! Level `l` has face resolutions `max(R_f / 2^l, 1)`; its samples sit on the even lattice
+//! points of level `l-1` and are filtered from it with the linear hat of the triangle
+//! lattice. The math and the boundary rules are in `core/docs/mipmap-filter.md`:
+//!
+//! * face interior: `c' = (2c + sum of the 6 lattice neighbours) / 8`;
+//! * edge sample: its two neighbours along the edge plus, in each adjacent face, the two
+//!   lattice points beside it at the edge's spacing; `(2c + 6 neighbours) / 8` on a
+//!   manifold edge, the face neighbours' weight shared out evenly on a non-manifold edge,
+//!   and the 1D rule `(6c + left + right) / 8` on a boundary edge;
+//! * vertex: `c/4 + 3/4 * mean(one-ring along the edges)` inside the mesh, the 1D rule
+//!   along a smooth boundary, and kept as it is at a boundary corner or a non-manifold vertex.
+//!
+//! Every sample is computed once from values that both sides of an edge share, so each
+//! level is seam-free on its own.
+
+use glam::DVec3;
+
+use crate::color::{ColorStorage, LinearRgba};
+use crate::colors::MeshColors;
+use crate::error::ColorsError;
+use crate::eval::{Barycentric, Filter};
+use crate::lattice::{NEIGHBOUR_OFFSETS, edge_point, for_each_interior};
+use crate::mesh::{EdgeKind, Mesh};
+
+/// The cosine below which the two boundary edges at a vertex count as a straight
+/// continuation: the boundary turns by less than 30 degrees there.
+const STRAIGHT_BOUNDARY_COS: f64 = -0.866_025_403_784_438_6;
+
+/// How a vertex sample is filtered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VertexRule {
+    /// Inside the mesh: a quarter of itself plus three quarters of its one-ring's mean.
+    Smooth,
+    /// On a smooth boundary: the 1D rule along its two boundary edges.
+    Boundary([u32; 2]),
+    /// A boundary corner, a non-manifold vertex or an isolated vertex: kept unfiltered.
+    Fixed,
+}
+
+impl VertexRule {
+    /// The rule for vertex `v` of `mesh`.
+    pub fn classify(mesh: &Mesh, v: usize) -> Self {
+        let edges = mesh.vertex_edges(v);
+        if edges.is_empty() {
+            return Self::Fixed;
+        }
+        let mut boundary = Vec::with_capacity(2);
+        for &e in edges {
+            match mesh.edge_kind(e as usize) {
+                EdgeKind::NonManifold => return Self::Fixed,
+                EdgeKind::Boundary => boundary.push(e),
+                EdgeKind::Manifold => {}
+            }
+        }
+        match boundary[..] {
+            [] => Self::Smooth,
+            [ea, eb] => {
+                let p = mesh.positions()[v];
+                #[expect(clippy::cast_possible_truncation, reason = "vertex count < u32::MAX")]
+                let dir = |e: u32| mesh.positions()[mesh.other_vertex(e as usize, v as u32) as usize] - p;
+                let (da, db): (DVec3, DVec3) = (dir(ea), dir(eb));
+                let (la, lb) = (da.length(), db.length());
+                if la > 0.0 && lb > 0.0 && da.dot(db) / (la * lb) <= STRAIGHT_BOUNDARY_COS {
+                    Self::Boundary([ea, eb])
+                } else {
+                    Self::Fixed
+                }
+            }
+            _ => Self::Fixed,
+        }
+    }
+}
+
+/// The one-ring neighbour of vertex `v` along `edge`: the edge's first lattice point from `v`.
+#[inline]
+fn ring_neighbour<S: ColorStorage>(src: &MeshColors<S>, edge: usize, v: u32) -> LinearRgba {
+    let re = src.edge_resolution(edge).segments();
+    let i = if src.mesh().edges()[edge][0] == v { 1 } else { re - 1 };
+    src.edge_point_value(edge, i)
+}
+
+/// The filtered value of vertex `v` from the finer level `src`.
+pub(crate) fn filter_vertex<S: ColorStorage>(src: &MeshColors<S>, v: usize, rule: VertexRule) -> LinearRgba {
+    let c = src.vertex_samples()[v].to_linear();
+    #[expect(clippy::cast_possible_truncation, reason = "vertex count < u32::MAX")]
+    let vid = v as u32;
+    match rule {
+        VertexRule::Fixed => c,
+        VertexRule::Boundary([ea, eb]) => {
+            (c * 6.0 + ring_neighbour(src, ea as usize, vid) + ring_neighbour(src, eb as usize, vid)) * 0.125
+        }
+        VertexRule::Smooth => {
+            let edges = src.mesh().vertex_edges(v);
+            let mut sum = LinearRgba::ZERO;
+            for &e in edges {
+                sum += ring_neighbour(src, e as usize, vid);
+            }
+            #[expect(clippy::cast_precision_loss, reason = "valence is small")]
+            let mean = sum * (1.0 / edges.len() as f64);
+            c * 0.25 + mean * 0.75
+        }
+    }
+}
+
+/// The filtered value of edge lattice point `i` (`1 ..= R_e - 1`, an even point when
+/// building the next level) of `edge` in `src`.
+pub(crate) fn filter_edge<S: ColorStorage>(src: &MeshColors<S>, edge: usize, i: u32) -> LinearRgba {
+    let mesh = src.mesh();
+    let c = src.edge_point_value(edge, i);
+    let along = src.edge_point_value(edge, i - 1) + src.edge_point_value(edge, i + 1);
+    let uses = mesh.edge_uses(edge);
+    if uses.len() == 1 {
+        return (c * 6.0 + along) * 0.125;
+    }
+    let re = src.edge_resolution(edge).segments();
+    let mut faces = LinearRgba::ZERO;
+    for u in uses {
+        let f = u.face as usize;
+        let rf = src.face_resolution(f).segments();
+        let m = rf / re;
+        let step = if mesh.is_forward(f, u.local_edge) { i * m } else { rf - i * m };
+        let (pa, pb) = edge_point(rf, u.local_edge, step);
+        let (n1, n2) = match u.local_edge {
+            0 => ((pa, m), (pa - m, m)),
+            1 => ((pa - m, pb), (pa, pb - m)),
+            _ => ((m, pb), (m, pb - m)),
+        };
+        faces += src.lattice_value(f, n1.0, n1.1) + src.lattice_value(f, n2.0, n2.1);
+    }
+    // Face neighbours carry a total weight of 4 (of 8), shared evenly over 2k points.
+    #[expect(clippy::cast_precision_loss, reason = "few faces per edge")]
+    let face_weight = 2.0 / uses.len() as f64;
+    (c * 2.0 + along + faces * face_weight) * 0.125
+}
+
+/// The filtered value of the face's interior lattice point `(a, b)` of `src`, whose six
+/// neighbours are all in the face.
+#[inline]
+pub(crate) fn filter_interior<S: ColorStorage>(src: &MeshColors<S>, face: usize, a: u32, b: u32) -> LinearRgba {
+    let mut sum = src.lattice_value(face, a, b) * 2.0;
+    for (da, db) in NEIGHBOUR_OFFSETS {
+        sum += src.lattice_value(face, a.wrapping_add_signed(da), b.wrapping_add_signed(db));
+    }
+    sum * 0.125
+}
+
+/// The next coarser level of `src`.
+fn downsample<S: ColorStorage>(src: &MeshColors<S>, rules: &[VertexRule]) -> Result<MeshColors<S>, ColorsError> {
+    let mesh = src.mesh();
+    let res = src.face_resolutions().iter().map(|r| r.halved()).collect();
+    let mut dst = MeshColors::<S>::with_resolutions_and_limit(mesh.clone(), res, LinearRgba::ZERO, src.sample_limit())?;
+    for (v, &rule) in rules.iter().enumerate() {
+        dst.vertex_samples_mut()[v] = S::from_linear(filter_vertex(src, v, rule));
+    }
+    for e in 0..mesh.edge_count() {
+        let re = dst.edge_resolution(e).segments();
+        for i in 1..re {
+            dst.edge_samples_mut(e)[(i - 1) as usize] = S::from_linear(filter_edge(src, e, 2 * i));
+        }
+    }
+    let mut values = Vec::new();
+    for f in 0..mesh.face_count() {
+        values.clear();
+        for_each_interior(dst.face_resolution(f).segments(), |a, b, _| {
+            values.push(S::from_linear(filter_interior(src, f, 2 * a, 2 * b)));
+        });
+        dst.face_samples_mut(f).copy_from_slice(&values);
+    }
+    Ok(dst)
+}
+
+/// Mesh colors with all their mip levels; level 0 is the painted base.
+#[derive(Debug, Clone)]
+pub struct MipChain<S: ColorStorage> {
+    levels: Vec<MeshColors<S>>,
+    rules: Vec<VertexRule>,
+}
+
+impl<S: ColorStorage> MipChain<S> {
+    /// Builds every level of `base`, down to the level where all faces are vertex colors.
+    pub fn new(base: MeshColors<S>) -> Result<Self, ColorsError> {
+        let mesh = base.mesh().clone();
+        let rules = (0..mesh.vertex_count()).map(|v| VertexRule::classify(&mesh, v)).collect();
+        let mut chain = Self { levels: vec![base], rules };
+        chain.rebuild()?;
+        Ok(chain)
+    }
+
+    /// Recomputes every level from level 0.
+    pub fn rebuild(&mut self) -> Result<(), ColorsError> {
+        self.levels.truncate(1);
+        let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0);
+        for _ in 0..top {
+            let next = downsample(self.levels.last().expect("level 0 exists"), &self.rules)?;
+            self.levels.push(next);
+        }
+        Ok(())
+    }
+
+    /// Number of levels: `1 + log2` of the largest face resolution.
+    #[inline]
+    pub fn level_count(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Level `level` (0 is the base).
+    pub fn level(&self, level: usize) -> Result<&MeshColors<S>, ColorsError> {
+        self.levels.get(level).ok_or(ColorsError::LevelOutOfRange { level, level_count: self.levels.len() })
+    }
+
+    /// All levels, finest first.
+    #[inline]
+    pub fn levels(&self) -> &[MeshColors<S>] {
+        &self.levels
+    }
+
+    /// The filter rule of every vertex.
+    #[inline]
+    pub fn vertex_rules(&self) -> &[VertexRule] {
+        &self.rules
+    }
+
+    /// The base colors (level 0).
+    #[inline]
+    pub fn base(&self) -> &MeshColors<S> {
+        &self.levels[0]
+    }
+
+    /// Gives back the base colors.
+    pub fn into_base(mut self) -> MeshColors<S> {
+        self.levels.swap_remove(0)
+    }
+
+    /// Evaluates level `level` at `bary` in `face` with `filter`.
+    pub fn eval(
+        &self,
+        level: usize,
+        face: usize,
+        bary: Barycentric,
+        filter: Filter,
+    ) -> Result<LinearRgba, ColorsError> {
+        self.level(level)?.eval(face, bary, filter)
+    }
+
+    /// Trilinear evaluation at fractional level `level` (clamped to the chain): the lerp of
+    /// the two nearest levels evaluated with `filter`.
+    pub fn eval_trilinear(
+        &self,
+        level: f64,
+        face: usize,
+        bary: Barycentric,
+        filter: Filter,
+    ) -> Result<LinearRgba, ColorsError> {
+        #[expect(clippy::cast_precision_loss, reason = "few levels")]
+        let top = (self.levels.len() - 1) as f64;
+        let level = if level.is_nan() { 0.0 } else { level.clamp(0.0, top) };
+        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to the chain")]
+        let lo = level.floor() as usize;
+        let frac = level - level.floor();
+        let c0 = self.eval(lo, face, bary, filter)?;
+        if frac == 0.0 {
+            return Ok(c0);
+        }
+        let c1 = self.eval(lo + 1, face, bary, filter)?;
+        Ok(c0.lerp(c1, frac))
+    }
+}

@@ -1,0 +1,200 @@
+//! Per-face resolution changes (SPEC §2): set, double, halve, and by texel density.
+//!
+//! Raising a resolution samples the linear evaluator at the finer lattice. The finer
+//! triangle lattice refines every coarse sub-triangle, so the piecewise-linear color is
+//! reproduced exactly (up to the storage's rounding). Lowering a resolution halves it one
+//! step at a time with the mip filter of [`crate::mip`]. Vertex samples never change, and
+//! an edge's samples change only when its resolution (the minimum of its faces') does.
+
+use std::collections::BTreeSet;
+
+use crate::color::{ColorStorage, LinearRgba};
+use crate::colors::{MeshColors, arena_samples, check_budget};
+use crate::error::ColorsError;
+use crate::eval::Barycentric;
+use crate::lattice::for_each_interior;
+use crate::mesh::Mesh;
+use crate::mip::{filter_edge, filter_interior};
+use crate::resolution::Resolution;
+
+/// What a resolution change did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ResolutionReport {
+    /// Faces whose resolution changed.
+    pub faces_changed: usize,
+    /// Edges whose resolution changed.
+    pub edges_changed: usize,
+    /// Stored samples before.
+    pub samples_before: u64,
+    /// Stored samples after.
+    pub samples_after: u64,
+}
+
+/// Per-face resolutions that give at least `density` samples per world unit along each
+/// face's longest edge: `R = 2^ceil(log2(longest * density))`, clamped to `1 ..= MAX`.
+pub fn resolutions_for_density(mesh: &Mesh, density: f64) -> Result<Vec<Resolution>, ColorsError> {
+    if !(density.is_finite() && density > 0.0) {
+        return Err(ColorsError::InvalidDensity { density });
+    }
+    Ok((0..mesh.face_count()).map(|f| Resolution::at_least(mesh.longest_edge(f) * density)).collect())
+}
+
+impl<S: ColorStorage> MeshColors<S> {
+    /// Sets the resolution of one face.
+    pub fn set_resolution(&mut self, face: usize, resolution: Resolution) -> Result<ResolutionReport, ColorsError> {
+        self.set_resolutions(&[(face, resolution)])
+    }
+
+    /// Sets the resolutions of several faces at once (a face listed twice takes its last
+    /// entry). Either every change is made or, on error, none.
+    pub fn set_resolutions(&mut self, targets: &[(usize, Resolution)]) -> Result<ResolutionReport, ColorsError> {
+        for &(f, _) in targets {
+            self.check_face(f)?;
+        }
+        // The last entry per face wins: sort by (face, position) and keep each face's last.
+        let mut ordered: Vec<(usize, usize, Resolution)> =
+            targets.iter().enumerate().map(|(i, &(f, r))| (f, i, r)).collect();
+        ordered.sort_unstable_by_key(|&(f, i, _)| (f, i));
+        let mut target: Vec<(usize, Resolution)> = ordered
+            .iter()
+            .enumerate()
+            .filter(|&(k, x)| ordered.get(k + 1).is_none_or(|next| next.0 != x.0))
+            .map(|(_, &(f, _, r))| (f, r))
+            .collect();
+        target.retain(|&(f, r)| self.face_resolution(f) != r);
+        let samples_before = self.sample_count();
+        if target.is_empty() {
+            return Ok(ResolutionReport { samples_before, samples_after: samples_before, ..Default::default() });
+        }
+
+        // Check the final state against the budget before touching anything: intermediate
+        // states hold no more samples than the larger of the start and the end.
+        let mut final_res = self.face_resolutions().to_vec();
+        for &(f, r) in &target {
+            final_res[f] = r;
+        }
+        let final_edges = crate::colors::edge_resolutions(self.mesh(), &final_res);
+        let samples_final = self.mesh().vertex_count() as u64 + arena_samples(self.mesh(), &final_res, &final_edges);
+        check_budget(samples_final, self.sample_limit())?;
+        let edges_changed = final_edges.iter().zip(self.edge_resolutions()).filter(|(a, b)| a != b).count();
+
+        // Lower first, one halving at a time, then raise in one step.
+        loop {
+            let batch: Vec<usize> =
+                target.iter().filter(|&&(f, r)| self.face_resolution(f) > r).map(|&(f, _)| f).collect();
+            if batch.is_empty() {
+                break;
+            }
+            self.halve_once(&batch)?;
+        }
+        let raise: Vec<(usize, Resolution)> =
+            target.iter().copied().filter(|&(f, r)| self.face_resolution(f) < r).collect();
+        if !raise.is_empty() {
+            self.raise(&raise)?;
+        }
+        Ok(ResolutionReport {
+            faces_changed: target.len(),
+            edges_changed,
+            samples_before,
+            samples_after: self.sample_count(),
+        })
+    }
+
+    /// Doubles the resolution of `faces` (saturating at the maximum).
+    pub fn double_faces(&mut self, faces: &[usize]) -> Result<ResolutionReport, ColorsError> {
+        let mut t = Vec::with_capacity(faces.len());
+        for &f in faces {
+            self.check_face(f)?;
+            t.push((f, self.face_resolution(f).doubled().unwrap_or(Resolution::MAX)));
+        }
+        self.set_resolutions(&t)
+    }
+
+    /// Halves the resolution of `faces` (saturating at `R = 1`) with the mip filter.
+    pub fn halve_faces(&mut self, faces: &[usize]) -> Result<ResolutionReport, ColorsError> {
+        let mut t = Vec::with_capacity(faces.len());
+        for &f in faces {
+            self.check_face(f)?;
+            t.push((f, self.face_resolution(f).halved()));
+        }
+        self.set_resolutions(&t)
+    }
+
+    /// Sets every face's resolution from a texel density in samples per world unit
+    /// (see [`resolutions_for_density`]).
+    pub fn set_texel_density(&mut self, density: f64) -> Result<ResolutionReport, ColorsError> {
+        let res = resolutions_for_density(self.mesh(), density)?;
+        let t: Vec<(usize, Resolution)> = res.into_iter().enumerate().collect();
+        self.set_resolutions(&t)
+    }
+
+    /// Halves each face of `batch` once (all above `R = 1`), filtering from the current state.
+    fn halve_once(&mut self, batch: &[usize]) -> Result<(), ColorsError> {
+        let mut new_res = self.face_resolutions().to_vec();
+        for &f in batch {
+            new_res[f] = new_res[f].halved();
+        }
+        let mut faces = Vec::with_capacity(batch.len());
+        for &f in batch {
+            let mut values = Vec::new();
+            for_each_interior(new_res[f].segments(), |a, b, _| {
+                values.push(S::from_linear(filter_interior(self, f, 2 * a, 2 * b)));
+            });
+            faces.push((f, new_res[f], values));
+        }
+        let mut edges = Vec::new();
+        for e in self.touched_edges(batch) {
+            let re = self.mesh().edge_uses(e).iter().map(|u| new_res[u.face as usize]).min().unwrap_or(Resolution::ONE);
+            if re < self.edge_resolution(e) {
+                let values = (1..re.segments()).map(|i| S::from_linear(filter_edge(self, e, 2 * i))).collect();
+                edges.push((e, re, values));
+            }
+        }
+        self.install(faces, edges)
+    }
+
+    /// Raises each face of `raise` to its target, sampling the linear evaluator.
+    fn raise(&mut self, raise: &[(usize, Resolution)]) -> Result<(), ColorsError> {
+        let mut new_res = self.face_resolutions().to_vec();
+        for &(f, r) in raise {
+            new_res[f] = r;
+        }
+        let mut faces = Vec::with_capacity(raise.len());
+        for &(f, r) in raise {
+            let mut values = Vec::new();
+            for_each_interior(r.segments(), |a, b, _| {
+                let bary = Barycentric::from_lattice(r.segments(), a, b);
+                values.push(S::from_linear(self.eval_linear(f, bary)));
+            });
+            faces.push((f, r, values));
+        }
+        let batch: Vec<usize> = raise.iter().map(|&(f, _)| f).collect();
+        let mut edges = Vec::new();
+        for e in self.touched_edges(&batch) {
+            let re = self.mesh().edge_uses(e).iter().map(|u| new_res[u.face as usize]).min().unwrap_or(Resolution::ONE);
+            let old = self.edge_resolution(e);
+            if re > old {
+                let m = re.segments() / old.segments();
+                let values = (1..re.segments())
+                    .map(|i| {
+                        let (idx, rem) = (i / m, i % m);
+                        let lo = self.edge_point_value(e, idx);
+                        let value: LinearRgba = if rem == 0 {
+                            lo
+                        } else {
+                            lo.lerp(self.edge_point_value(e, idx + 1), f64::from(rem) / f64::from(m))
+                        };
+                        S::from_linear(value)
+                    })
+                    .collect();
+                edges.push((e, re, values));
+            }
+        }
+        self.install(faces, edges)
+    }
+
+    /// The distinct edges of `faces`, in increasing order.
+    fn touched_edges(&self, faces: &[usize]) -> BTreeSet<usize> {
+        faces.iter().flat_map(|&f| self.mesh().face_edges(f)).map(|e| e as usize).collect()
+    }
+}

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The whole test suite. Installs what the tests need when it is missing, so it runs on a
+# fresh machine; safe to run twice. This is the command README.md names and .ci/run calls.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/lib/env.sh
+start=$(date +%s)
+
+ensure_rust_targets
+
+step "unit, property and integration tests (native)"
+cargo test --workspace --locked
+
+step "core purity (no wgpu/egui/eframe/winit under meshcolors)"
+bash scripts/check-core-purity.sh
+
+step "the core builds for wasm32-unknown-unknown"
+cargo build -p meshcolors --locked --release --target wasm32-unknown-unknown
+
+step "all tests passed in $(( $(date +%s) - start )) s"
