@@ -4,12 +4,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
+denied='^(wgpu|egui|eframe|winit)([-_].*)?$'
+# The pattern itself must catch the crates it is for (so this check can fail).
+for probe in wgpu wgpu-core egui egui-wgpu egui_extras eframe winit; do
+  grep -qE "$denied" <<<"$probe" || { echo "purity pattern misses $probe" >&2; exit 1; }
+done
 status=0
 for target in "" "wasm32-unknown-unknown"; do
   args=(tree -p meshcolors --locked -e normal,build,dev --prefix none --format '{p}')
   [ -n "$target" ] && args+=(--target "$target")
   deps=$(cargo "${args[@]}" | awk '{print $1}' | sort -u)
-  bad=$(grep -E '^(wgpu|egui|eframe|winit)([-_].*)?$' <<<"$deps" || true)
+  bad=$(grep -E "$denied" <<<"$deps" || true)
   if [ -n "$bad" ]; then
     echo "core purity violated (${target:-native}): meshcolors depends on: $bad" >&2
     status=1

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use meshcolors::{ColorsError, LatticeRef, LinearRgba, MeshColors, Resolution, SampleKey, lattice, procedural};
 use support::{Rng, bunny, random_resolutions, sample_position, test_mesh};
 
-/// Expected stored sample count: V + sum(R_e - 1) + sum((R_f-1)(R_f-2)/2).
+/// Expected stored sample count: `V + sum(R_e - 1) + sum((R_f-1)(R_f-2)/2)`.
 fn expected_count(colors: &MeshColors) -> u64 {
     let m = colors.mesh();
     m.vertex_count() as u64
@@ -49,9 +49,7 @@ fn uniform_resolution_every_lattice_point_has_exactly_one_sample() {
             colors.for_each_key(|key| {
                 stored += 1;
                 let expected = match key {
-                    SampleKey::Vertex(v) => {
-                        mesh.faces().iter().filter(|f| f.contains(&v)).count()
-                    }
+                    SampleKey::Vertex(v) => mesh.faces().iter().filter(|f| f.contains(&v)).count(),
                     SampleKey::Edge { edge, .. } => mesh.edge_uses(edge as usize).len(),
                     SampleKey::Face { .. } => 1,
                 };
@@ -69,7 +67,8 @@ fn mixed_resolutions_interpolate_only_on_finer_sides_of_coarser_edges() {
     for kind in 0..5 {
         let mesh = Arc::new(test_mesh(kind, &mut rng));
         let res = random_resolutions(&mut rng, &mesh, 5);
-        let mut colors = MeshColors::<meshcolors::Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
+        let mut colors =
+            MeshColors::<meshcolors::Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
         assert_eq!(colors.sample_count(), expected_count(&colors));
         for e in 0..mesh.edge_count() {
             let min = mesh.edge_uses(e).iter().map(|u| colors.face_resolution(u.face as usize)).min().unwrap();
@@ -98,7 +97,10 @@ fn mixed_resolutions_interpolate_only_on_finer_sides_of_coarser_edges() {
                             let rf = f64::from(n);
                             let q = p0 + (p1 - p0) * (f64::from(a) / rf) + (p2 - p0) * (f64::from(b) / rf);
                             assert!((p - q).length() < 1e-9);
-                            assert_eq!(colors.set_lattice(f, a, b, LinearRgba::ZERO), Err(ColorsError::NotStored { face: f, a, b }));
+                            assert_eq!(
+                                colors.set_lattice(f, a, b, LinearRgba::ZERO),
+                                Err(ColorsError::NotStored { face: f, a, b })
+                            );
                         }
                     }
                 }
@@ -110,17 +112,28 @@ fn mixed_resolutions_interpolate_only_on_finer_sides_of_coarser_edges() {
 #[test]
 fn get_and_set_round_trip_and_reject_bad_addresses() {
     let mesh = Arc::new(bunny());
-    let mut colors = MeshColors::<meshcolors::Rgba16>::new(mesh.clone(), Resolution::from_log2(3).unwrap(), LinearRgba::ZERO).unwrap();
+    let mut colors =
+        MeshColors::<meshcolors::Rgba16>::new(mesh.clone(), Resolution::from_log2(3).unwrap(), LinearRgba::ZERO)
+            .unwrap();
     let key = SampleKey::Face { face: 10, index: 20 };
     colors.set(key, LinearRgba::new(0.25, 0.5, 0.75, 1.0)).unwrap();
     assert!(colors.get(key).unwrap().max_abs_diff(LinearRgba::new(0.25, 0.5, 0.75, 1.0)) <= 0.5 / 65535.0);
     // R = 8 has (7 * 6) / 2 = 21 interior samples: indices 0..=20.
-    assert!(matches!(colors.get(SampleKey::Face { face: 10, index: 21 }), Err(ColorsError::FaceSampleOutOfRange { .. })));
-    assert!(matches!(colors.get(SampleKey::Face { face: u32::MAX, index: 0 }), Err(ColorsError::FaceOutOfRange { .. })));
+    assert!(matches!(
+        colors.get(SampleKey::Face { face: 10, index: 21 }),
+        Err(ColorsError::FaceSampleOutOfRange { .. })
+    ));
+    assert!(matches!(
+        colors.get(SampleKey::Face { face: u32::MAX, index: 0 }),
+        Err(ColorsError::FaceOutOfRange { .. })
+    ));
     assert!(matches!(colors.get(SampleKey::Edge { edge: 0, index: 0 }), Err(ColorsError::EdgeSampleOutOfRange { .. })));
     assert!(matches!(colors.get(SampleKey::Edge { edge: 0, index: 8 }), Err(ColorsError::EdgeSampleOutOfRange { .. })));
     assert!(matches!(colors.get(SampleKey::Vertex(1_000_000)), Err(ColorsError::VertexOutOfRange { .. })));
-    assert!(matches!(colors.set(key, LinearRgba::new(f64::NAN, 0.0, 0.0, 1.0)), Err(ColorsError::NonFiniteColor { .. })));
+    assert!(matches!(
+        colors.set(key, LinearRgba::new(f64::NAN, 0.0, 0.0, 1.0)),
+        Err(ColorsError::NonFiniteColor { .. })
+    ));
     assert!(matches!(colors.lattice_ref(0, 5, 4), Err(ColorsError::LatticePointOutOfRange { .. })));
     assert!(matches!(colors.lattice_ref(0, u32::MAX, u32::MAX), Err(ColorsError::LatticePointOutOfRange { .. })));
     // A lattice corner is the vertex sample.

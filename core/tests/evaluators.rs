@@ -41,7 +41,10 @@ fn every_filter_returns_the_stored_value_at_lattice_points() {
                     filters.extend(frames.iter().map(|&fr| Filter::AtlasBilinear(fr)));
                     for filter in filters {
                         let got = colors.eval(f, bary, filter).unwrap();
-                        assert!(got.max_abs_diff(expected) < 1e-12, "face {f} ({a},{b}) {filter:?}: {got:?} vs {expected:?}");
+                        assert!(
+                            got.max_abs_diff(expected) < 1e-12,
+                            "face {f} ({a},{b}) {filter:?}: {got:?} vs {expected:?}"
+                        );
                     }
                 }
             }
@@ -53,7 +56,12 @@ fn every_filter_returns_the_stored_value_at_lattice_points() {
 fn linear_and_unpaired_bilinear_reproduce_linear_fields_exactly() {
     let mut rng = Rng::new(2);
     let field = |p: meshcolors::DVec3| {
-        LinearRgba::new(0.2 + 0.3 * p.x - 0.1 * p.y, -0.4 * p.z + 0.7, 0.05 * p.x + 0.9 * p.y + 0.2 * p.z, 1.0 - 0.25 * p.y)
+        LinearRgba::new(
+            0.2 + 0.3 * p.x - 0.1 * p.y,
+            -0.4 * p.z + 0.7,
+            0.05 * p.x + 0.9 * p.y + 0.2 * p.z,
+            1.0 - 0.25 * p.y,
+        )
     };
     for kind in 0..5 {
         let mut colors: MeshColors<Rgba64F> = random_test_colors(&mut rng, kind, 5);
@@ -93,7 +101,11 @@ fn atlas_bilinear_minus_linear_is_s_t_d_and_bounded_by_a_quarter_of_d() {
                     assert!(weight <= 0.25 + 1e-15);
                     for ch in 0..4 {
                         let diff = bil.0[ch] - lin.0[ch];
-                        assert!((diff - weight * d.0[ch]).abs() < 1e-12, "identity fails: {diff} vs {}", weight * d.0[ch]);
+                        assert!(
+                            (diff - weight * d.0[ch]).abs() < 1e-12,
+                            "identity fails: {diff} vs {}",
+                            weight * d.0[ch]
+                        );
                         assert!(diff.abs() <= d.0[ch].abs() / 4.0 + 1e-12);
                         if d.0[ch].abs() > 1e-3 {
                             worst_ratio = worst_ratio.max(diff.abs() / d.0[ch].abs());
@@ -119,7 +131,11 @@ fn invalid_frames_and_barycentrics_are_errors() {
     // A partner that does not share the diagonal.
     let far = Filter::AtlasBilinear(AtlasFrame { corner: 0, partner: Some(3000) });
     assert!(colors.eval(0, Barycentric::CENTROID, far).is_err());
-    assert!(colors.eval(0, Barycentric::CENTROID, Filter::AtlasBilinear(AtlasFrame { corner: 0, partner: Some(0) })).is_err());
+    assert!(
+        colors
+            .eval(0, Barycentric::CENTROID, Filter::AtlasBilinear(AtlasFrame { corner: 0, partner: Some(0) }))
+            .is_err()
+    );
     assert!(colors.eval(999_999, Barycentric::CENTROID, Filter::Linear).is_err());
     assert!(Barycentric::new(f64::NAN, 0.5, 0.5).is_err());
     assert!(Barycentric::new(0.0, 0.0, 0.0).is_err());

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use meshcolors::{ColorStorage, DVec3, LinearRgba, Mesh, MeshColors, Resolution, SampleKey, procedural};
 
-/// SplitMix64: a tiny deterministic RNG, so every failure is reproducible from its seed.
+/// `SplitMix64`: a tiny deterministic RNG, so every failure is reproducible from its seed.
 pub struct Rng(u64);
 
 impl Rng {
@@ -97,9 +97,7 @@ pub fn test_mesh(kind: u32, rng: &mut Rng) -> Mesh {
 
 /// Random per-face resolutions `2^k`, `k <= max_log2`.
 pub fn random_resolutions(rng: &mut Rng, mesh: &Mesh, max_log2: u8) -> Vec<Resolution> {
-    (0..mesh.face_count())
-        .map(|_| Resolution::from_log2(rng.below(u64::from(max_log2) + 1) as u8).unwrap())
-        .collect()
+    (0..mesh.face_count()).map(|_| Resolution::from_log2(rng.below(u64::from(max_log2) + 1) as u8).unwrap()).collect()
 }
 
 /// Mesh colors with random resolutions and a random color in every stored sample.

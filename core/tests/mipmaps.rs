@@ -1,0 +1,157 @@
+//! Mipmaps: level structure, the hat filter's weights, constants stay constant on any mesh,
+//! and linear fields stay exactly linear on a planar regular grid.
+
+mod support;
+
+use std::sync::Arc;
+
+use meshcolors::{
+    Barycentric, ColorStorage, Filter, LinearRgba, MeshColors, MipChain, Resolution, Rgba16, Rgba64F, VertexRule,
+    procedural,
+};
+use support::{Rng, bary_position, random_colors, sample_position, test_mesh};
+
+#[test]
+fn levels_halve_down_to_vertex_colors() {
+    let mut rng = Rng::new(5);
+    let colors: MeshColors<Rgba16> = random_colors(&mut rng, procedural::icosphere(1), 5);
+    let top = colors.face_resolutions().iter().max().unwrap().log2() as usize;
+    let chain = MipChain::new(colors).unwrap();
+    assert_eq!(chain.level_count(), top + 1);
+    for (l, level) in chain.levels().iter().enumerate() {
+        for f in 0..level.mesh().face_count() {
+            assert_eq!(level.face_resolution(f), chain.base().face_resolution(f).at_level(l));
+        }
+    }
+    let last = chain.levels().last().unwrap();
+    assert!(last.face_resolutions().iter().all(|&r| r == Resolution::ONE));
+    assert_eq!(last.sample_count(), last.mesh().vertex_count() as u64);
+    assert!(chain.level(top + 1).is_err());
+}
+
+#[test]
+fn constant_fields_stay_constant_at_every_level_on_any_mesh() {
+    let mut rng = Rng::new(6);
+    let c = LinearRgba::new(0.3, 0.6, 0.9, 1.0);
+    for kind in 0..5 {
+        let mesh = test_mesh(kind, &mut rng);
+        let res = support::random_resolutions(&mut rng, &mesh, 5);
+        let mesh = Arc::new(mesh);
+        let chain =
+            MipChain::new(MeshColors::<Rgba16>::with_resolutions(mesh.clone(), res.clone(), c).unwrap()).unwrap();
+        let stored = Rgba16::from_linear(c);
+        for level in chain.levels() {
+            level.for_each_key(|k| assert_eq!(Rgba16::from_linear(level.get(k).unwrap()), stored, "{k:?}"));
+        }
+        let chain = MipChain::new(MeshColors::<Rgba64F>::with_resolutions(mesh, res, c).unwrap()).unwrap();
+        for level in chain.levels() {
+            level.for_each_key(|k| assert!(level.get(k).unwrap().max_abs_diff(c) < 1e-14, "{k:?}"));
+        }
+    }
+}
+
+#[test]
+fn linear_fields_stay_exactly_linear_on_a_planar_regular_grid() {
+    let field = |p: meshcolors::DVec3| LinearRgba::new(0.1 + 0.5 * p.x - 0.3 * p.y, 2.0 - p.y, 0.25 * p.x, -p.x - p.y);
+    let mesh = Arc::new(procedural::grid(6, 5, 0.5));
+    // Boundary corners are fixed, straight boundary vertices use the 1D rule, the rest are smooth.
+    let rules: Vec<VertexRule> = (0..mesh.vertex_count()).map(|v| VertexRule::classify(&mesh, v)).collect();
+    assert_eq!(rules.iter().filter(|r| **r == VertexRule::Fixed).count(), 4);
+    assert_eq!(rules.iter().filter(|r| matches!(r, VertexRule::Boundary(_))).count(), 2 * (6 - 1) + 2 * (5 - 1));
+    for log2 in [3u8, 5] {
+        let mut base =
+            MeshColors::<Rgba64F>::new(mesh.clone(), Resolution::from_log2(log2).unwrap(), LinearRgba::ZERO).unwrap();
+        base.fill_with(field);
+        let chain = MipChain::new(base).unwrap();
+        assert_eq!(chain.level_count(), log2 as usize + 1);
+        let mut rng = Rng::new(8);
+        for level in chain.levels() {
+            level.for_each_key(|k| {
+                let expected = field(sample_position(level, k));
+                assert!(
+                    level.get(k).unwrap().max_abs_diff(expected) < 1e-12,
+                    "{k:?}: {:?} vs {expected:?}",
+                    level.get(k)
+                );
+            });
+            for f in 0..mesh.face_count() {
+                let bary = rng.bary();
+                let got = level.eval(f, bary, Filter::Linear).unwrap();
+                assert!(got.max_abs_diff(field(bary_position(&mesh, f, bary))) < 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn interior_weights_are_the_lattice_hat() {
+    // One face at R = 16 on its own; a unit impulse at an interior lattice point.
+    let mesh = Arc::new(
+        meshcolors::Mesh::new(
+            vec![meshcolors::DVec3::ZERO, meshcolors::DVec3::X, meshcolors::DVec3::Y],
+            vec![[0, 1, 2]],
+        )
+        .unwrap(),
+    );
+    let r = 16;
+    let impulse = |a: u32, b: u32| {
+        let mut c =
+            MeshColors::<Rgba64F>::new(mesh.clone(), Resolution::from_segments(r).unwrap(), LinearRgba::ZERO).unwrap();
+        c.set_lattice(0, a, b, LinearRgba::new(1.0, 1.0, 1.0, 1.0)).unwrap();
+        MipChain::new(c).unwrap()
+    };
+    let red = |chain: &MipChain<Rgba64F>, a: u32, b: u32| chain.level(1).unwrap().lattice_value(0, a, b).0[0];
+    // At an even point: the coarse sample there gets 2/8, no other coarse sample sees it.
+    let chain = impulse(6, 4);
+    assert_eq!(red(&chain, 3, 2), 0.25);
+    assert_eq!(red(&chain, 4, 2), 0.0);
+    assert_eq!(red(&chain, 3, 3), 0.0);
+    // At an odd point between two coarse samples: each of them gets 1/8.
+    let chain = impulse(7, 4);
+    assert_eq!(red(&chain, 3, 2), 0.125);
+    assert_eq!(red(&chain, 4, 2), 0.125);
+    assert_eq!(red(&chain, 3, 3), 0.0);
+    // Along the anti-diagonal direction (1, -1).
+    let chain = impulse(7, 3);
+    assert_eq!(red(&chain, 4, 1), 0.125);
+    assert_eq!(red(&chain, 3, 2), 0.125);
+    assert_eq!(red(&chain, 3, 1), 0.0);
+    // Every fine sample, even or odd, gives the coarse level a total weight of 1/4 (2/8 to one
+    // coarse sample, or 1/8 to each of two): with 4x fewer samples, the mean is preserved.
+    for (a, b) in [(8, 4), (7, 4), (7, 3), (6, 5)] {
+        let chain = impulse(a, b);
+        let level1 = chain.level(1).unwrap();
+        let mut total = 0.0;
+        level1.for_each_key(|k| total += level1.get(k).unwrap().0[0]);
+        assert_eq!(total, 0.25, "impulse at ({a}, {b})");
+    }
+}
+
+#[test]
+fn trilinear_is_the_lerp_of_two_levels() {
+    let mut rng = Rng::new(9);
+    let chain = MipChain::new(random_colors::<Rgba16>(&mut rng, procedural::torus(6, 4, 1.0, 0.3), 4)).unwrap();
+    for f in 0..chain.base().mesh().face_count() {
+        let bary: Barycentric = rng.bary();
+        let level = rng.f64() * (chain.level_count() - 1) as f64;
+        let lo = level.floor() as usize;
+        let a = chain.eval(lo, f, bary, Filter::Linear).unwrap();
+        let b = chain.eval((lo + 1).min(chain.level_count() - 1), f, bary, Filter::Linear).unwrap();
+        let got = chain.eval_trilinear(level, f, bary, Filter::Linear).unwrap();
+        assert!(got.max_abs_diff(a.lerp(b, level - level.floor())) < 1e-15);
+        // Out-of-range levels clamp; NaN means level 0.
+        assert_eq!(
+            chain.eval_trilinear(-3.0, f, bary, Filter::Linear).unwrap(),
+            chain.eval(0, f, bary, Filter::Linear).unwrap()
+        );
+        assert_eq!(
+            chain.eval_trilinear(f64::NAN, f, bary, Filter::Linear).unwrap(),
+            chain.eval(0, f, bary, Filter::Linear).unwrap()
+        );
+        let top = chain.level_count() - 1;
+        assert_eq!(
+            chain.eval_trilinear(1e9, f, bary, Filter::Linear).unwrap(),
+            chain.eval(top, f, bary, Filter::Linear).unwrap()
+        );
+    }
+}
