@@ -46,6 +46,6 @@ pub use error::{ColorsError, MeshError};
 pub use eval::{AtlasFrame, Barycentric, Cell, Filter, diagonal_local_edge, locate, unrotate};
 pub use glam::DVec3;
 pub use mesh::{EdgeKind, EdgeUse, Mesh};
-pub use mip::{MipChain, VertexRule};
+pub use mip::{MipChain, VertexRule, faces_seeing};
 pub use resample::{ResolutionReport, resolutions_for_density};
 pub use resolution::{MAX_LOG2_RESOLUTION, MAX_RESOLUTION, Resolution};

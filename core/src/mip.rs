@@ -171,6 +171,23 @@ fn downsample<S: ColorStorage>(src: &MeshColors<S>, rules: &[VertexRule]) -> Res
     Ok(dst)
 }
 
+/// The sorted faces that see any of the given vertex, edge or face samples: every face
+/// around each vertex, every face of each edge, and the faces themselves.
+pub fn faces_seeing(mesh: &Mesh, vertices: &[u32], edges: &[u32], faces: &[u32]) -> Vec<u32> {
+    let mut out: Vec<u32> = faces.to_vec();
+    for &v in vertices {
+        for &e in mesh.vertex_edges(v as usize) {
+            out.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face));
+        }
+    }
+    for &e in edges {
+        out.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face));
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// Mesh colors with all their mip levels; level 0 is the painted base.
 #[derive(Debug, Clone)]
 pub struct MipChain<S: ColorStorage> {
@@ -226,6 +243,76 @@ impl<S: ColorStorage> MipChain<S> {
     #[inline]
     pub fn base(&self) -> &MeshColors<S> {
         &self.levels[0]
+    }
+
+    /// The base colors, mutable. After changing samples call [`MipChain::update`] with the
+    /// faces whose lattice values changed; after changing resolutions call [`MipChain::rebuild`].
+    #[inline]
+    pub fn base_mut(&mut self) -> &mut MeshColors<S> {
+        &mut self.levels[0]
+    }
+
+    /// Refreshes the coarser levels after the base's samples changed on `dirty` faces and
+    /// returns, per level, the sorted faces whose lattice values may have changed there.
+    ///
+    /// `dirty` must hold every face that sees a changed sample (a changed vertex or edge
+    /// sample dirties all faces around it; see [`faces_seeing`]). Level `l+1` recomputes every
+    /// sample of the level-`l` dirty faces; its own dirty set is then the faces around their
+    /// vertices, so the region grows by one vertex ring per level. If a dirty face's
+    /// resolution no longer matches the levels, everything is rebuilt and every face is
+    /// reported dirty.
+    pub fn update(&mut self, dirty: &[u32]) -> Result<Vec<Vec<u32>>, ColorsError> {
+        let mut current: Vec<u32> = dirty.to_vec();
+        current.sort_unstable();
+        current.dedup();
+        for &f in &current {
+            self.levels[0].check_face(f as usize)?;
+        }
+        let stale = current.iter().any(|&f| {
+            let r = self.levels[0].face_resolution(f as usize);
+            self.levels.iter().enumerate().any(|(l, level)| level.face_resolution(f as usize) != r.at_level(l))
+        });
+        let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0) as usize;
+        if stale || top + 1 != self.levels.len() {
+            self.rebuild()?;
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            let all: Vec<u32> = (0..self.levels[0].mesh().face_count() as u32).collect();
+            return Ok(vec![all; self.levels.len()]);
+        }
+        let mesh = self.levels[0].mesh().clone();
+        let mut per_level = vec![current.clone()];
+        for l in 1..self.levels.len() {
+            let (finer, coarser) = self.levels.split_at_mut(l);
+            let (src, dst) = (&finer[l - 1], &mut coarser[0]);
+            let mut vertices: Vec<u32> = current.iter().flat_map(|&f| mesh.faces()[f as usize]).collect();
+            vertices.sort_unstable();
+            vertices.dedup();
+            let mut edges: Vec<u32> = current.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
+            edges.sort_unstable();
+            edges.dedup();
+            for &v in &vertices {
+                dst.vertex_samples_mut()[v as usize] =
+                    S::from_linear(filter_vertex(src, v as usize, self.rules[v as usize]));
+            }
+            for &e in &edges {
+                let re = dst.edge_resolution(e as usize).segments();
+                for i in 1..re {
+                    dst.edge_samples_mut(e as usize)[(i - 1) as usize] =
+                        S::from_linear(filter_edge(src, e as usize, 2 * i));
+                }
+            }
+            let mut values = Vec::new();
+            for &f in &current {
+                values.clear();
+                for_each_interior(dst.face_resolution(f as usize).segments(), |a, b, _| {
+                    values.push(S::from_linear(filter_interior(src, f as usize, 2 * a, 2 * b)));
+                });
+                dst.face_samples_mut(f as usize).copy_from_slice(&values);
+            }
+            current = faces_seeing(&mesh, &vertices, &edges, &current);
+            per_level.push(current.clone());
+        }
+        Ok(per_level)
     }
 
     /// Gives back the base colors.

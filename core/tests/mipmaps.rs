@@ -155,3 +155,56 @@ fn trilinear_is_the_lerp_of_two_levels() {
         );
     }
 }
+
+#[test]
+fn incremental_update_equals_a_full_rebuild() {
+    let mut rng = Rng::new(21);
+    for kind in 0..5 {
+        let colors: MeshColors<Rgba16> = support::random_test_colors(&mut rng, kind, 4);
+        let mut chain = MipChain::new(colors).unwrap();
+        for _ in 0..5 {
+            // Change a few random samples of every kind, then report the faces that see them.
+            let mesh = chain.base().mesh().clone();
+            let before = chain.clone();
+            let mut keys = Vec::new();
+            chain.base().for_each_key(|k| keys.push(k));
+            let (mut vs, mut es, mut fs) = (Vec::new(), Vec::new(), Vec::new());
+            for _ in 0..6 {
+                let key = keys[rng.below(keys.len() as u64) as usize];
+                chain.base_mut().set(key, rng.color()).unwrap();
+                match key {
+                    meshcolors::SampleKey::Vertex(v) => vs.push(v),
+                    meshcolors::SampleKey::Edge { edge, .. } => es.push(edge),
+                    meshcolors::SampleKey::Face { face, .. } => fs.push(face),
+                }
+            }
+            let dirty = meshcolors::faces_seeing(&mesh, &vs, &es, &fs);
+            let per_level = chain.update(&dirty).unwrap();
+            assert_eq!(per_level.len(), chain.level_count());
+            let fresh = MipChain::new(chain.base().clone()).unwrap();
+            for (l, (a, b)) in chain.levels().iter().zip(fresh.levels()).enumerate() {
+                assert_eq!(a.vertex_samples(), b.vertex_samples(), "level {l}");
+                for e in 0..mesh.edge_count() {
+                    assert_eq!(a.edge_samples(e), b.edge_samples(e), "level {l} edge {e}");
+                }
+                for f in 0..mesh.face_count() {
+                    if a.face_samples(f) != b.face_samples(f) {
+                        panic!("level {l} face {f} differs");
+                    }
+                }
+                // Faces outside the reported set really did not change at this level.
+                for f in 0..mesh.face_count() {
+                    if per_level[l].binary_search(&(f as u32)).is_err() {
+                        let r = a.face_resolution(f).segments();
+                        for bb in 0..=r {
+                            for aa in 0..=r - bb {
+                                let old = before.level(l).unwrap().lattice_value(f, aa, bb);
+                                assert_eq!(a.lattice_value(f, aa, bb), old, "level {l} face {f} changed unreported");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
