@@ -187,3 +187,54 @@ pub enum ColorsError {
         level_count: usize,
     },
 }
+
+/// Why the atlas could not be laid out, built or updated.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum AtlasError {
+    /// The inputs disagree (colors, mip chain and layout from different meshes or resolutions).
+    #[error("the atlas inputs do not match: {detail}")]
+    Mismatch {
+        /// What differs.
+        detail: String,
+    },
+    /// Limits that cannot hold anything.
+    #[error("invalid atlas limits: {detail}")]
+    InvalidLimits {
+        /// What is wrong.
+        detail: &'static str,
+    },
+    /// One block does not fit a page.
+    #[error("a {block_size}-texel block does not fit a page of at most {max_page_size} texels")]
+    BlockTooLarge {
+        /// The block's side in texels.
+        block_size: u32,
+        /// The page size limit.
+        max_page_size: u32,
+    },
+    /// The blocks need more pages than the limit.
+    #[error("the atlas needs more than {max_pages} pages (array layers)")]
+    TooManyPages {
+        /// The page limit.
+        max_pages: u32,
+    },
+    /// More blocks than 32-bit indices can address.
+    #[error("the atlas has more blocks than 32-bit indices can address")]
+    TooManyBlocks,
+    /// The texel data would exceed the memory budget.
+    #[error("the atlas needs {bytes} bytes of texel data, more than the budget of {max_bytes}")]
+    TooLarge {
+        /// Bytes needed.
+        bytes: u64,
+        /// The budget.
+        max_bytes: u64,
+    },
+    /// The texel data could not be allocated.
+    #[error("could not allocate {bytes} bytes for the atlas")]
+    OutOfMemory {
+        /// Bytes that were being allocated.
+        bytes: u64,
+    },
+    /// An error of the mesh colors.
+    #[error(transparent)]
+    Colors(#[from] ColorsError),
+}

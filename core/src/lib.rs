@@ -29,6 +29,7 @@
 //!   [`Rgba16`] (four 16-bit unorm channels, 8 bytes per sample, error <= 1/131070).
 //! * **Units of density**: texel density is in samples per world unit along an edge.
 
+pub mod atlas;
 mod color;
 mod colors;
 mod error;
@@ -42,7 +43,7 @@ mod resolution;
 
 pub use color::{ColorStorage, LinearRgba, Rgba16, Rgba32F, Rgba64F, linear_to_srgb, srgb_to_linear};
 pub use colors::{DEFAULT_SAMPLE_LIMIT, LatticeRef, MeshColors, SampleKey};
-pub use error::{ColorsError, MeshError};
+pub use error::{AtlasError, ColorsError, MeshError};
 pub use eval::{AtlasFrame, Barycentric, Cell, Filter, diagonal_local_edge, locate, unrotate};
 pub use glam::DVec3;
 pub use mesh::{EdgeKind, EdgeUse, Mesh};

@@ -1,0 +1,167 @@
+//! Pairing faces that share a diagonal (SPEC §5): a matching on the face adjacency graph.
+//!
+//! Two faces can share one square atlas block along a diagonal when they share a manifold
+//! edge and have the same resolution. The matching is greedy by minimum degree (a face with
+//! few unmatched candidates is matched first, to its candidate with the fewest options),
+//! then improved by augmenting paths of length three (`u - v = w - x` becomes `u = v - w = x`)
+//! until none is left. On triangle meshes this pairs nearly every face.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use crate::mesh::{EdgeKind, Mesh};
+use crate::resolution::Resolution;
+
+/// A face's partner and the local edge (of this face) they share.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Partner {
+    /// The partner face.
+    pub face: u32,
+    /// This face's local edge that is the shared diagonal.
+    pub local_edge: u8,
+}
+
+/// The faces `face` could pair with: (neighbour, this face's local edge).
+fn candidates<'a>(mesh: &'a Mesh, res: &'a [Resolution], face: usize) -> impl Iterator<Item = (u32, u8)> + 'a {
+    let r = res[face];
+    (0..3u8).filter_map(move |j| {
+        let e = mesh.face_edges(face)[j as usize] as usize;
+        if mesh.edge_kind(e) != EdgeKind::Manifold {
+            return None;
+        }
+        let uses = mesh.edge_uses(e);
+        let other = if uses[0].face as usize == face { uses[1].face } else { uses[0].face };
+        (other as usize != face && res[other as usize] == r).then_some((other, j))
+    })
+}
+
+/// A maximal (near-maximum) matching of faces that can share a diagonal.
+pub fn pair_faces(mesh: &Mesh, res: &[Resolution]) -> Vec<Option<Partner>> {
+    let n = mesh.face_count();
+    let mut partner: Vec<Option<Partner>> = vec![None; n];
+    let degree = |f: usize, partner: &[Option<Partner>]| {
+        candidates(mesh, res, f).filter(|&(g, _)| partner[g as usize].is_none()).count()
+    };
+    let mut heap: BinaryHeap<Reverse<(usize, u32)>> = BinaryHeap::new();
+    for f in 0..n {
+        let d = degree(f, &partner);
+        if d > 0 {
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            heap.push(Reverse((d, f as u32)));
+        }
+    }
+    while let Some(Reverse((d, f))) = heap.pop() {
+        let f = f as usize;
+        if partner[f].is_some() {
+            continue;
+        }
+        let now = degree(f, &partner);
+        if now == 0 {
+            continue;
+        }
+        if now != d {
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            heap.push(Reverse((now, f as u32)));
+            continue;
+        }
+        let best = candidates(mesh, res, f)
+            .filter(|&(g, _)| partner[g as usize].is_none())
+            .min_by_key(|&(g, _)| (degree(g as usize, &partner), g));
+        if let Some((g, j)) = best {
+            link(mesh, &mut partner, f, g as usize, j);
+            // Neighbours of both lost a candidate: requeue them with their new degree.
+            for h in [f, g as usize] {
+                for (k, _) in candidates(mesh, res, h) {
+                    let k = k as usize;
+                    if partner[k].is_none() {
+                        let dk = degree(k, &partner);
+                        if dk > 0 {
+                            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+                            heap.push(Reverse((dk, k as u32)));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    augment(mesh, res, &mut partner);
+    partner
+}
+
+/// Pairs `f` with `g` across `f`'s local edge `j`.
+fn link(mesh: &Mesh, partner: &mut [Option<Partner>], f: usize, g: usize, j: u8) {
+    let e = mesh.face_edges(f)[j as usize];
+    let k = (0..3u8).find(|&k| mesh.face_edges(g)[k as usize] == e).expect("g shares the edge");
+    #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+    {
+        partner[f] = Some(Partner { face: g as u32, local_edge: j });
+        partner[g] = Some(Partner { face: f as u32, local_edge: k });
+    }
+}
+
+/// Augmenting paths of length three: an unmatched `u` next to `v`, matched to `w`, which is
+/// next to an unmatched `x`: re-match as `u - v` and `w - x`, one more pair.
+fn augment(mesh: &Mesh, res: &[Resolution], partner: &mut [Option<Partner>]) {
+    for _pass in 0..8 {
+        let mut improved = false;
+        for u in 0..partner.len() {
+            if partner[u].is_some() {
+                continue;
+            }
+            let found = candidates(mesh, res, u).find_map(|(v, j_uv)| {
+                let w = partner[v as usize]?.face;
+                candidates(mesh, res, w as usize)
+                    .find(|&(x, _)| x as usize != u && partner[x as usize].is_none())
+                    .map(|(x, j_wx)| (v, j_uv, w, x, j_wx))
+            });
+            if let Some((v, j_uv, w, x, j_wx)) = found {
+                link(mesh, partner, u, v as usize, j_uv);
+                link(mesh, partner, w as usize, x as usize, j_wx);
+                improved = true;
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::procedural;
+
+    #[test]
+    fn pairs_are_mutual_and_share_a_manifold_edge() {
+        let mesh = procedural::icosphere(3);
+        let res = vec![Resolution::ONE; mesh.face_count()];
+        let p = pair_faces(&mesh, &res);
+        let paired = p.iter().filter(|x| x.is_some()).count();
+        assert!(paired * 100 >= mesh.face_count() * 95, "paired {paired} of {}", mesh.face_count());
+        for (f, q) in p.iter().enumerate() {
+            if let Some(q) = q {
+                let back = p[q.face as usize].expect("mutual");
+                assert_eq!(back.face as usize, f);
+                assert_eq!(
+                    mesh.face_edges(f)[q.local_edge as usize],
+                    mesh.face_edges(q.face as usize)[back.local_edge as usize]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_grid_pairs_completely_and_different_resolutions_never_pair() {
+        let mesh = procedural::grid(10, 10, 1.0);
+        let res = vec![Resolution::ONE; mesh.face_count()];
+        assert!(pair_faces(&mesh, &res).iter().all(Option::is_some));
+        let res: Vec<Resolution> =
+            (0..mesh.face_count()).map(|f| Resolution::from_log2((f % 2) as u8).unwrap()).collect();
+        let p = pair_faces(&mesh, &res);
+        for (f, q) in p.iter().enumerate() {
+            if let Some(q) = q {
+                assert_eq!(res[f], res[q.face as usize]);
+            }
+        }
+    }
+}

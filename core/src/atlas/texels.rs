@@ -1,0 +1,135 @@
+//! Writing one block's texels at one level: the faces' lattice values in their frames, the
+//! extrapolated texels `c3 = c1 + c2 - c0` of an unpaired diagonal, the partner's samples of
+//! a paired one, and the padding (each gutter texel is a copy of the nearest block texel).
+
+use crate::color::{ColorStorage, LinearRgba};
+use crate::colors::MeshColors;
+use crate::error::AtlasError;
+
+use super::format::TexelFormat;
+use super::layout::{AtlasLayout, NO_FACE};
+
+/// One level's texture: `layers` pages of `width` by `height` texels, rows top to bottom.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LevelTexture {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Pages (array layers).
+    pub layers: u32,
+    /// Texel bytes, layer after layer, row after row.
+    pub data: Vec<u8>,
+}
+
+impl LevelTexture {
+    /// Byte offset of texel `(x, y)` of page `page`.
+    #[inline]
+    pub fn offset(&self, page: u32, x: u32, y: u32, bytes_per_texel: usize) -> usize {
+        ((page as usize * self.height as usize + y as usize) * self.width as usize + x as usize) * bytes_per_texel
+    }
+}
+
+/// The valid texel that gutter or unused texel `(x, y)` of an `R`-block copies.
+#[inline]
+fn valid_texel(x: i64, y: i64, r: i64, paired: bool) -> (i64, i64) {
+    let (x, y) = (x.clamp(0, r), y.clamp(0, r));
+    if paired || x + y <= r + 1 {
+        return (x, y);
+    }
+    let d = (x + y - r - 1 + 1) / 2;
+    (x - d, y - d)
+}
+
+/// The face's values in its frame at level resolution `r`, rounded to `format`, for
+/// `x + y <= r`, stored at `x + y * (r + 1)`.
+fn fill_face<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    face: usize,
+    corner: u8,
+    r: u32,
+    format: TexelFormat,
+    grid: &mut [LinearRgba],
+) {
+    for y in 0..=r {
+        for x in 0..=r - y {
+            grid[(x + y * (r + 1)) as usize] = format.round(colors.rotated_lattice_value(face, corner, x, y));
+        }
+    }
+}
+
+/// Writes block `block` of `layout` at `level` from `colors` (that level of the mip chain).
+pub(crate) fn write_block<S: ColorStorage>(
+    layout: &AtlasLayout,
+    block: usize,
+    level: usize,
+    colors: &MeshColors<S>,
+    format: TexelFormat,
+    texture: &mut LevelTexture,
+    grid: &mut Vec<LinearRgba>,
+) -> Result<(), AtlasError> {
+    let b = layout.blocks()[block];
+    let a = b.faces[0] as usize;
+    let r = colors.face_resolution(a).segments();
+    let expected = 1u32 << (b.log2 as usize).saturating_sub(level);
+    if r != expected {
+        return Err(AtlasError::Mismatch {
+            detail: format!("face {a} has R = {r} at level {level}, the layout expects {expected}"),
+        });
+    }
+    let n = (r + 1) as usize;
+    grid.clear();
+    grid.resize(n * n, LinearRgba::ZERO);
+    let place_a = layout.face(a);
+    fill_face(colors, a, place_a.frame.corner, r, format, grid);
+    let paired = b.faces[1] != NO_FACE;
+    if paired {
+        let pb = b.faces[1] as usize;
+        let slots = layout.face(pb).corners;
+        for y in 0..=r {
+            for x in (r - y + 1)..=r {
+                // Weights on the partner's corners: far corner x+y-R, A's v1 R-y, A's v2 R-x.
+                let t = slots.map(|s| match s {
+                    1 => r - y,
+                    2 => r - x,
+                    _ => x + y - r,
+                });
+                grid[x as usize + y as usize * n] = format.round(colors.lattice_value(pb, t[1], t[2]));
+            }
+        }
+    } else {
+        for y in 1..=r {
+            let x = r + 1 - y;
+            let at = |x: u32, y: u32| grid[x as usize + y as usize * n];
+            let c3 = at(x, y - 1) + at(x - 1, y) - at(x - 1, y - 1);
+            grid[x as usize + y as usize * n] = format.round(c3);
+        }
+    }
+    let [ox, oy, size] = layout.block_rect(block, level);
+    let pad = i64::from(layout.options().padding);
+    let bpp = format.bytes_per_texel();
+    for by in 0..size {
+        for bx in 0..size {
+            let (x, y) = valid_texel(i64::from(bx) - pad, i64::from(by) - pad, i64::from(r), paired);
+            #[expect(clippy::cast_sign_loss, clippy::cast_possible_truncation, reason = "valid texels are in 0..=r")]
+            let value = grid[x as usize + y as usize * n];
+            let at = texture.offset(b.page, ox + bx, oy + by, bpp);
+            format.encode(value, &mut texture.data[at..at + bpp]);
+        }
+    }
+    Ok(())
+}
+
+/// How far the extrapolated texels of an unpaired face leave [0, 1] in `frame` corner
+/// `corner`, summed over its diagonal cells and channels (0 when all are in range).
+pub(crate) fn c3_overflow<S: ColorStorage>(colors: &MeshColors<S>, face: usize, corner: u8) -> f64 {
+    let r = colors.face_resolution(face).segments();
+    let mut total = 0.0;
+    for b in 0..r {
+        let a = r - 1 - b;
+        let v = |x, y| colors.rotated_lattice_value(face, corner, x, y);
+        let c3 = v(a + 1, b) + v(a, b + 1) - v(a, b);
+        total += c3.0.iter().map(|&c| (c - 1.0).max(0.0) + (-c).max(0.0)).sum::<f64>();
+    }
+    total
+}

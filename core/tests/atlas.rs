@@ -1,0 +1,352 @@
+//! The hardware-filtered atlas: the exact CPU sampler reproduces the f64 atlas-bilinear
+//! reference at every level, shared edges agree through the atlas, incremental updates equal
+//! a full rewrite, and the layout respects the texture limits.
+
+mod support;
+
+use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, TexelFormat, WeightPrecision};
+use meshcolors::{AtlasError, Filter, LinearRgba, MipChain, Resolution, Rgba16, faces_seeing, procedural};
+use support::{Rng, edge_bary, random_test_colors};
+
+fn chain(seed: u64, kind: u32, max_log2: u8) -> MipChain<Rgba16> {
+    let mut rng = Rng::new(seed);
+    MipChain::new(random_test_colors::<Rgba16>(&mut rng, kind, max_log2)).unwrap()
+}
+
+/// Max |sampler - reference| over random points of every face at every level.
+fn max_sampler_error(atlas: &Atlas, chain: &MipChain<Rgba16>, rng: &mut Rng, precision: WeightPrecision) -> f64 {
+    let mut worst = 0.0f64;
+    for (l, level) in chain.levels().iter().enumerate() {
+        for f in 0..level.mesh().face_count() {
+            let frame = atlas.layout().face(f).frame;
+            for _ in 0..8 {
+                let bary = rng.bary();
+                let reference = level.eval(f, bary, Filter::AtlasBilinear(frame)).unwrap();
+                let got = atlas.sample_face(f, bary, l, precision);
+                worst = worst.max(got.max_abs_diff(reference));
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn exact_sampler_of_f32_data_matches_the_reference_at_every_level() {
+    let mut rng = Rng::new(1);
+    for kind in 0..5 {
+        for (max_log2, pairing) in [(0, true), (4, true), (4, false)] {
+            let chain = chain(100 + u64::from(kind), kind, max_log2);
+            let options = LayoutOptions { pairing, ..LayoutOptions::default() };
+            let atlas = Atlas::build(&chain, options, TexelFormat::Rgba32Float).unwrap();
+            let err = max_sampler_error(&atlas, &chain, &mut rng, WeightPrecision::Exact);
+            assert!(err < 1e-6, "mesh {kind}, max R 2^{max_log2}, pairing {pairing}: error {err}");
+        }
+    }
+}
+
+#[test]
+fn half_and_unorm_data_match_the_reference_within_their_rounding() {
+    let mut rng = Rng::new(2);
+    for kind in [0, 2, 4] {
+        let chain = chain(200 + u64::from(kind), kind, 3);
+        let half = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba16Float).unwrap();
+        // Each texel is rounded once (c3 from rounded texels, then rounded): relative 2^-11
+        // of values below 2 (|c3| <= 2), and bilinear weights sum to one.
+        let err = max_sampler_error(&half, &chain, &mut rng, WeightPrecision::Exact);
+        assert!(err <= 2.0 * 2f64.powi(-11), "rgba16float error {err}");
+        // RGBA8 on smooth colors, where no extrapolated texel leaves [0, 1]: half a step.
+        let mut smooth = chain.base().clone();
+        smooth.fill_with(|p| LinearRgba::new(0.5 + 0.1 * p.x.sin(), 0.5 + 0.1 * p.y.cos(), 0.5, 1.0));
+        let smooth = MipChain::new(smooth).unwrap();
+        let unorm = Atlas::build(&smooth, LayoutOptions::default(), TexelFormat::Rgba8Unorm).unwrap();
+        let err = max_sampler_error(&unorm, &smooth, &mut rng, WeightPrecision::Exact);
+        assert!(err <= 0.5 / 255.0 + 1e-9, "rgba8unorm error {err}");
+    }
+}
+
+/// The largest difference between neighbouring texels around `(x, y)`, horizontally and vertically.
+fn local_gradients(atlas: &Atlas, level: usize, page: u32, x: f64, y: f64) -> (f64, f64) {
+    let (i, j) = (x.floor() as i64, y.floor() as i64);
+    let (mut gx, mut gy) = (0.0f64, 0.0f64);
+    for dj in -1..=2 {
+        for di in -1..=2 {
+            let c = atlas.texel(level, page, i + di, j + dj);
+            gx = gx.max(c.max_abs_diff(atlas.texel(level, page, i + di + 1, j + dj)));
+            gy = gy.max(c.max_abs_diff(atlas.texel(level, page, i + di, j + dj + 1)));
+        }
+    }
+    (gx, gy)
+}
+
+#[test]
+fn shared_edges_agree_through_the_atlas_exactly_and_within_the_8_bit_bound() {
+    let mut rng = Rng::new(3);
+    for kind in 0..5 {
+        let chain = chain(300 + u64::from(kind), kind, 4);
+        let atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
+        let mesh = chain.base().mesh().clone();
+        let (mut worst_exact, mut worst_ratio) = (0.0f64, 0.0f64);
+        for l in 0..chain.level_count() {
+            for e in 0..mesh.edge_count() {
+                let uses = mesh.edge_uses(e);
+                if uses.len() < 2 {
+                    continue;
+                }
+                for _ in 0..2 {
+                    let t = rng.f64();
+                    let mut exact = Vec::new();
+                    let mut quantised = Vec::new();
+                    for u in uses {
+                        let f = u.face as usize;
+                        let lt = if mesh.is_forward(f, u.local_edge) { t } else { 1.0 - t };
+                        let bary = edge_bary(u.local_edge, lt);
+                        exact.push(atlas.sample_face(f, bary, l, WeightPrecision::Exact));
+                        let q = atlas.sample_face(f, bary, l, WeightPrecision::Bits(8));
+                        // Rounding the coordinate to 1/256 moves it by at most 1/512 per axis.
+                        let [x, y] = atlas.face_position(f, bary, l);
+                        let page = atlas.layout().blocks()[atlas.layout().face(f).block as usize].page;
+                        let (gx, gy) = local_gradients(&atlas, l, page, x, y);
+                        quantised.push((q, (gx + gy) / 512.0));
+                    }
+                    for i in 1..exact.len() {
+                        let d = exact[i].max_abs_diff(exact[0]);
+                        worst_exact = worst_exact.max(d);
+                        let bound = quantised[i].1 + quantised[0].1 + 1e-6;
+                        let dq = quantised[i].0.max_abs_diff(quantised[0].0);
+                        assert!(dq <= bound, "8-bit seam {dq} above bound {bound}");
+                        worst_ratio = worst_ratio.max(dq / bound);
+                    }
+                }
+            }
+        }
+        assert!(worst_exact < 1e-6, "mesh {kind}: seam through the exact sampler {worst_exact}");
+    }
+}
+
+#[test]
+fn incremental_updates_write_the_same_bytes_as_a_full_rewrite() {
+    let mut rng = Rng::new(4);
+    for kind in 0..5 {
+        let mut chain = chain(400 + u64::from(kind), kind, 4);
+        for format in TexelFormat::ALL {
+            let mut atlas = Atlas::build(&chain, LayoutOptions::default(), format).unwrap();
+            for _ in 0..4 {
+                let mesh = chain.base().mesh().clone();
+                let mut keys = Vec::new();
+                chain.base().for_each_key(|k| keys.push(k));
+                let (mut vs, mut es, mut fs) = (Vec::new(), Vec::new(), Vec::new());
+                for _ in 0..10 {
+                    let key = keys[rng.below(keys.len() as u64) as usize];
+                    chain.base_mut().set(key, rng.color()).unwrap();
+                    match key {
+                        meshcolors::SampleKey::Vertex(v) => vs.push(v),
+                        meshcolors::SampleKey::Edge { edge, .. } => es.push(edge),
+                        meshcolors::SampleKey::Face { face, .. } => fs.push(face),
+                    }
+                }
+                let update = atlas.apply_edit(&mut chain, &faces_seeing(&mesh, &vs, &es, &fs)).unwrap();
+                assert!(!update.rects.is_empty());
+                let bpp = format.bytes_per_texel() as u64;
+                assert_eq!(update.bytes, update.rects.iter().map(|r| u64::from(r.width * r.height) * bpp).sum::<u64>());
+                let mut full = atlas.clone();
+                full.rebuild_texels(&chain).unwrap();
+                for l in 0..atlas.levels().len() {
+                    assert!(atlas.level(l).data == full.level(l).data, "mesh {kind} {format:?} level {l} differs");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn dirty_rectangles_cover_every_changed_texel() {
+    let mut rng = Rng::new(5);
+    let mut chain = chain(500, 4, 3);
+    let mut atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba8Unorm).unwrap();
+    let before = atlas.clone();
+    let mesh = chain.base().mesh().clone();
+    let faces: Vec<u32> = (0..20).map(|_| rng.below(mesh.face_count() as u64) as u32).collect();
+    for &f in &faces {
+        let n = chain.base().face_samples(f as usize).len();
+        for i in 0..n {
+            chain.base_mut().set(meshcolors::SampleKey::Face { face: f, index: i as u32 }, rng.color()).unwrap();
+        }
+    }
+    let update = atlas.apply_edit(&mut chain, &faces).unwrap();
+    for (l, (a, b)) in atlas.levels().iter().zip(before.levels()).enumerate() {
+        for page in 0..a.layers {
+            for y in 0..a.height {
+                for x in 0..a.width {
+                    let o = a.offset(page, x, y, 4);
+                    if a.data[o..o + 4] != b.data[o..o + 4] {
+                        let inside = update.rects.iter().any(|r| {
+                            r.level as usize == l
+                                && r.page == page
+                                && (r.x..r.x + r.width).contains(&x)
+                                && (r.y..r.y + r.height).contains(&y)
+                        });
+                        assert!(inside, "level {l} page {page} texel ({x}, {y}) changed outside the dirty rectangles");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Every block's padded square at every level lies inside its page and overlaps no other.
+fn assert_blocks_disjoint(layout: &AtlasLayout) {
+    for l in 0..layout.level_count() {
+        let [w, h] = layout.level_size(l);
+        assert!(w <= layout.options().limits.max_page_size && h <= layout.options().limits.max_page_size);
+        let mut owner = vec![u32::MAX; (w * h * layout.page_count()) as usize];
+        for (bi, b) in layout.blocks().iter().enumerate() {
+            let [x, y, s] = layout.block_rect(bi, l);
+            assert!(x + s <= w && y + s <= h, "block {bi} at level {l} leaves the page");
+            for yy in y..y + s {
+                for xx in x..x + s {
+                    let i = ((b.page * h + yy) * w + xx) as usize;
+                    assert_eq!(owner[i], u32::MAX, "blocks {} and {bi} overlap at level {l}", owner[i]);
+                    owner[i] = bi as u32;
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn layout_respects_limits_and_spills_into_pages() {
+    let chain = chain(600, 4, 4);
+    let base = chain.base();
+    let default = AtlasLayout::new(base.mesh(), base.face_resolutions(), LayoutOptions::default()).unwrap();
+    assert_eq!(default.page_count(), 1);
+    assert_blocks_disjoint(&default);
+    let small = LayoutOptions {
+        limits: AtlasLimits { max_page_size: 128, max_pages: 256, max_bytes: 1 << 30 },
+        ..LayoutOptions::default()
+    };
+    let paged = AtlasLayout::new(base.mesh(), base.face_resolutions(), small).unwrap();
+    assert!(paged.page_count() > 1, "the bunny at up to R = 16 spills past one 128² page");
+    assert_blocks_disjoint(&paged);
+    // The paged atlas still samples exactly.
+    let atlas = Atlas::from_layout(&chain, paged, TexelFormat::Rgba32Float).unwrap();
+    let err = max_sampler_error(&atlas, &chain, &mut Rng::new(6), WeightPrecision::Exact);
+    assert!(err < 1e-6, "paged atlas error {err}");
+
+    // Impossible requests are clear errors.
+    let tiny = LayoutOptions {
+        limits: AtlasLimits { max_page_size: 8, max_pages: 256, max_bytes: 1 << 30 },
+        ..LayoutOptions::default()
+    };
+    let e = AtlasLayout::new(base.mesh(), base.face_resolutions(), tiny).unwrap_err();
+    assert!(matches!(e, AtlasError::BlockTooLarge { .. }), "{e}");
+    let few = LayoutOptions {
+        limits: AtlasLimits { max_page_size: 64, max_pages: 3, max_bytes: 1 << 30 },
+        ..LayoutOptions::default()
+    };
+    let e = AtlasLayout::new(base.mesh(), base.face_resolutions(), few).unwrap_err();
+    assert!(matches!(e, AtlasError::TooManyPages { max_pages: 3 }), "{e}");
+    let poor =
+        LayoutOptions { limits: AtlasLimits { max_bytes: 1000, ..AtlasLimits::WEBGPU }, ..LayoutOptions::default() };
+    let e = Atlas::build(&chain, poor, TexelFormat::Rgba32Float).unwrap_err();
+    assert!(e.to_string().contains("budget"), "{e}");
+    let zero =
+        LayoutOptions { limits: AtlasLimits { max_pages: 0, ..AtlasLimits::WEBGPU }, ..LayoutOptions::default() };
+    assert!(matches!(
+        AtlasLayout::new(base.mesh(), base.face_resolutions(), zero),
+        Err(AtlasError::InvalidLimits { .. })
+    ));
+}
+
+#[test]
+fn a_million_faces_at_r16_fit_the_webgpu_and_webgl2_limits() {
+    let mesh = procedural::grid(708, 707, 1.0);
+    assert!(mesh.face_count() >= 1_000_000);
+    let res = vec![Resolution::from_segments(16).unwrap(); mesh.face_count()];
+    for limits in [AtlasLimits::WEBGPU, AtlasLimits::WEBGL2] {
+        let layout = AtlasLayout::new(&mesh, &res, LayoutOptions { limits, ..LayoutOptions::default() }).unwrap();
+        assert!(layout.page_count() <= limits.max_pages);
+        for l in 0..layout.level_count() {
+            let [w, h] = layout.level_size(l);
+            assert!(w <= limits.max_page_size && h <= limits.max_page_size);
+        }
+        assert_eq!(layout.paired_faces(), mesh.face_count(), "a grid pairs every face");
+        // Every face's page index is that of its block; the last block's rect lies in its page.
+        let last = layout.blocks().len() - 1;
+        let [x, y, s] = layout.block_rect(last, 0);
+        let [w, h] = layout.level_size(0);
+        assert!(x + s <= w && y + s <= h);
+        assert!(layout.blocks()[last].page + 1 == layout.page_count());
+    }
+}
+
+#[test]
+fn every_corner_coordinate_is_exact_in_f32_and_affine_in_the_level() {
+    let chain = chain(700, 4, 5);
+    let atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
+    let layout = atlas.layout();
+    for f in 0..layout.face_count() {
+        let k = layout.face_max_level(f);
+        for c in layout.face_coords(f) {
+            for axis in 0..2 {
+                assert!(c.scaled[axis] % (1 << k) == 0, "scaled part divisible by 2^k");
+                assert!(c.scaled[axis] < (1 << 24) && c.offset[axis] < (1 << 24), "exact in f32");
+            }
+            for l in 0..layout.level_count() as u32 {
+                let le = l.min(k);
+                let at = c.at_level(le);
+                let by_formula = [
+                    f64::from(c.scaled[0]) / 2f64.powi(le as i32) + f64::from(c.offset[0]),
+                    f64::from(c.scaled[1]) / 2f64.powi(le as i32) + f64::from(c.offset[1]),
+                ];
+                assert_eq!([f64::from(at[0]), f64::from(at[1])], by_formula);
+            }
+        }
+    }
+}
+
+/// The largest change of the exact sampler when points on the axis-aligned edges (legs) of
+/// every face are pushed `delta` texels straight out of the face, as interpolated texture
+/// coordinates do at triangle borders.
+pub fn leg_leak(chain: &MipChain<Rgba16>, padding: u32, delta: f64) -> f64 {
+    let mesh = chain.base().mesh().clone();
+    let atlas =
+        Atlas::build(chain, LayoutOptions { padding, ..LayoutOptions::default() }, TexelFormat::Rgba32Float).unwrap();
+    let mut worst = 0.0f64;
+    let mut rng = Rng::new(9);
+    for f in 0..mesh.face_count() {
+        let page = atlas.layout().blocks()[atlas.layout().face(f).block as usize].page;
+        let corner = |i: usize| {
+            let mut w = [0.0; 3];
+            w[i] = 1.0;
+            atlas.face_position(f, meshcolors::Barycentric::new(w[0], w[1], w[2]).unwrap(), 0)
+        };
+        let [cx, cy] = atlas.face_position(f, meshcolors::Barycentric::CENTROID, 0);
+        for local in 0..3u8 {
+            let (p, q) = (corner(local as usize), corner((local as usize + 1) % 3));
+            let push = if p[0] == q[0] {
+                [delta * (p[0] - cx).signum(), 0.0]
+            } else if p[1] == q[1] {
+                [0.0, delta * (p[1] - cy).signum()]
+            } else {
+                continue; // the diagonal reads only its own block's texels
+            };
+            let [x, y] = atlas.face_position(f, edge_bary(local, 0.05 + 0.9 * rng.f64()), 0);
+            let on_edge = atlas.sample_bilinear(0, page, x, y, WeightPrecision::Exact);
+            let pushed = atlas.sample_bilinear(0, page, x + push[0], y + push[1], WeightPrecision::Exact);
+            worst = worst.max(pushed.max_abs_diff(on_edge));
+        }
+    }
+    worst
+}
+
+#[test]
+fn padding_of_one_texel_removes_leaks_from_neighbouring_blocks() {
+    let chain = chain(800, 4, 3);
+    for delta in [1e-3, 1.0 / 512.0, 0.05, 0.49] {
+        let (p0, p1) = (leg_leak(&chain, 0, delta), leg_leak(&chain, 1, delta));
+        // With a clamp gutter the texel beyond a leg is a copy of the leg's: nothing changes.
+        assert!(p1 < 1e-12, "padding 1, delta {delta}: {p1}");
+        // Without one, the neighbouring block's unrelated texels are read with weight delta.
+        assert!(p0 > 0.3 * delta, "padding 0, delta {delta}: {p0}");
+    }
+}
