@@ -29,6 +29,7 @@
 //!   [`Rgba16`] (four 16-bit unorm channels, 8 bytes per sample, error <= 1/131070).
 //! * **Units of density**: texel density is in samples per world unit along an edge.
 
+pub mod assets;
 pub mod atlas;
 mod color;
 mod colors;

@@ -117,6 +117,23 @@ pub fn torus(major: u32, minor: u32, major_radius: f64, minor_radius: f64) -> Me
     Mesh::new(positions, faces).expect("a torus is a valid mesh")
 }
 
+/// The mesh with every face split into four at its edge midpoints (positions only, flat).
+pub fn subdivide(mesh: &Mesh) -> Mesh {
+    let mut positions = mesh.positions().to_vec();
+    let first_midpoint = positions.len();
+    for [lo, hi] in mesh.edges() {
+        positions.push((mesh.positions()[*lo as usize] + mesh.positions()[*hi as usize]) * 0.5);
+    }
+    #[expect(clippy::cast_possible_truncation, reason = "checked by Mesh::new below")]
+    let mid = |e: u32| (first_midpoint + e as usize) as u32;
+    let mut faces = Vec::with_capacity(mesh.face_count() * 4);
+    for (f, &[a, b, c]) in mesh.faces().iter().enumerate() {
+        let [e0, e1, e2] = mesh.face_edges(f).map(mid);
+        faces.extend([[a, e0, e2], [e0, b, e1], [e2, e1, c], [e0, e1, e2]]);
+    }
+    Mesh::new(positions, faces).expect("subdividing a valid mesh gives a valid mesh")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -129,6 +146,9 @@ mod tests {
         let t = torus(12, 8, 1.0, 0.3);
         assert_eq!(t.edge_kind_counts().0, 0);
         assert_eq!(t.vertex_count() + t.face_count(), t.edge_count()); // Euler characteristic 0
+        let s2 = subdivide(&s);
+        assert_eq!(s2.face_count(), 4 * s.face_count());
+        assert_eq!(s2.edge_kind_counts(), (0, 2 * 480 + 3 * 320, 0));
         let g = grid(4, 3, 1.0);
         assert_eq!(g.face_count(), 24);
         assert_eq!(g.edge_kind_counts().0, 14);

@@ -4,7 +4,7 @@
 
 mod support;
 
-use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, TexelFormat, WeightPrecision};
+use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, TexelFormat, WeightPrecision, measure};
 use meshcolors::{AtlasError, Filter, LinearRgba, MipChain, Resolution, Rgba16, faces_seeing, procedural};
 use support::{Rng, edge_bary, random_test_colors};
 
@@ -304,46 +304,15 @@ fn every_corner_coordinate_is_exact_in_f32_and_affine_in_the_level() {
     }
 }
 
-/// The largest change of the exact sampler when points on the axis-aligned edges (legs) of
-/// every face are pushed `delta` texels straight out of the face, as interpolated texture
-/// coordinates do at triangle borders.
-pub fn leg_leak(chain: &MipChain<Rgba16>, padding: u32, delta: f64) -> f64 {
-    let mesh = chain.base().mesh().clone();
-    let atlas =
-        Atlas::build(chain, LayoutOptions { padding, ..LayoutOptions::default() }, TexelFormat::Rgba32Float).unwrap();
-    let mut worst = 0.0f64;
-    let mut rng = Rng::new(9);
-    for f in 0..mesh.face_count() {
-        let page = atlas.layout().blocks()[atlas.layout().face(f).block as usize].page;
-        let corner = |i: usize| {
-            let mut w = [0.0; 3];
-            w[i] = 1.0;
-            atlas.face_position(f, meshcolors::Barycentric::new(w[0], w[1], w[2]).unwrap(), 0)
-        };
-        let [cx, cy] = atlas.face_position(f, meshcolors::Barycentric::CENTROID, 0);
-        for local in 0..3u8 {
-            let (p, q) = (corner(local as usize), corner((local as usize + 1) % 3));
-            let push = if p[0] == q[0] {
-                [delta * (p[0] - cx).signum(), 0.0]
-            } else if p[1] == q[1] {
-                [0.0, delta * (p[1] - cy).signum()]
-            } else {
-                continue; // the diagonal reads only its own block's texels
-            };
-            let [x, y] = atlas.face_position(f, edge_bary(local, 0.05 + 0.9 * rng.f64()), 0);
-            let on_edge = atlas.sample_bilinear(0, page, x, y, WeightPrecision::Exact);
-            let pushed = atlas.sample_bilinear(0, page, x + push[0], y + push[1], WeightPrecision::Exact);
-            worst = worst.max(pushed.max_abs_diff(on_edge));
-        }
-    }
-    worst
-}
-
 #[test]
 fn padding_of_one_texel_removes_leaks_from_neighbouring_blocks() {
     let chain = chain(800, 4, 3);
     for delta in [1e-3, 1.0 / 512.0, 0.05, 0.49] {
-        let (p0, p1) = (leg_leak(&chain, 0, delta), leg_leak(&chain, 1, delta));
+        let leak = |padding| {
+            let options = LayoutOptions { padding, ..LayoutOptions::default() };
+            measure::leg_leak(&Atlas::build(&chain, options, TexelFormat::Rgba32Float).unwrap(), delta, 4)
+        };
+        let (p0, p1) = (leak(0), leak(1));
         // With a clamp gutter the texel beyond a leg is a copy of the leg's: nothing changes.
         assert!(p1 < 1e-12, "padding 1, delta {delta}: {p1}");
         // Without one, the neighbouring block's unrelated texels are read with weight delta.

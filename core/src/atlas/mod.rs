@@ -15,6 +15,7 @@
 
 mod format;
 mod layout;
+pub mod measure;
 pub mod pairing;
 mod sampler;
 mod texels;

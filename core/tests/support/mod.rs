@@ -42,24 +42,7 @@ impl Rng {
 
 /// The Stanford bunny shipped in `assets/meshes/bunny.obj` (see its header for credit).
 pub fn bunny() -> Mesh {
-    let text = include_str!("../../../assets/meshes/bunny.obj");
-    let mut positions = Vec::new();
-    let mut faces = Vec::new();
-    for line in text.lines() {
-        let mut it = line.split_whitespace();
-        match it.next() {
-            Some("v") => {
-                let c: Vec<f64> = it.map(|x| x.parse().unwrap()).collect();
-                positions.push(DVec3::new(c[0], c[1], c[2]));
-            }
-            Some("f") => {
-                let c: Vec<u32> = it.map(|x| x.split('/').next().unwrap().parse::<u32>().unwrap() - 1).collect();
-                faces.push([c[0], c[1], c[2]]);
-            }
-            _ => {}
-        }
-    }
-    Mesh::new(positions, faces).unwrap()
+    meshcolors::assets::stanford_bunny()
 }
 
 /// A random triangle soup over few vertices: many non-manifold and boundary edges.
