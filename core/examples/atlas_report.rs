@@ -144,7 +144,7 @@ fn main() {
 
     writeln!(md, "\n## Full build and incremental update\n").unwrap();
     writeln!(md, "A stamp repaints every sample of the faces whose centroid is within 3 % of the bounding-box diagonal of a random point, then refreshes the mip chain and rewrites the affected blocks at every level (`Atlas::apply_edit`). Medians of 5 builds and 41 stamps.\n").unwrap();
-    writeln!(md, "| mesh | R | format | atlas | build | Mtexel/s | memcpy of same bytes | build / memcpy | stamp faces | stamp update | bytes per stamp |\n|---|---|---|---|---|---|---|---|---|---|---|").unwrap();
+    writeln!(md, "| mesh | R | format | atlas | texels per sample (all levels) | build | Mtexel/s | memcpy of same bytes | build / memcpy | stamp faces | stamp update | bytes per stamp |\n|---|---|---|---|---|---|---|---|---|---|---|---|").unwrap();
     for (name, mesh, r) in &meshes {
         let mut chain = painted(mesh, *r);
         for format in TexelFormat::ALL {
@@ -196,9 +196,10 @@ fn main() {
             let med = |v: &[f64]| measure::percentile(v, 50.0);
             writeln!(
                 md,
-                "| {name} | {r} | {} | {:.1} MiB | {:.1} ms | {:.1} | {:.2} ms | {:.0}x | {:.0} | {:.2} ms | {:.1} KiB |",
+                "| {name} | {r} | {} | {:.1} MiB | {:.2} | {:.1} ms | {:.1} | {:.2} ms | {:.0}x | {:.0} | {:.2} ms | {:.1} KiB |",
                 format.name(),
                 bytes as f64 / f64::from(1 << 20),
+                texels / chain.base().sample_count() as f64,
                 build * 1e3,
                 texels / build / 1e6,
                 memcpy * 1e3,

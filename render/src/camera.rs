@@ -1,0 +1,42 @@
+//! A perspective camera in render space (the mesh's world space minus its bounding-box centre).
+
+use glam::{Mat4, Vec3};
+
+/// A look-at perspective camera; right-handed, Y up, depth 0..1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Eye position.
+    pub eye: Vec3,
+    /// Point looked at.
+    pub target: Vec3,
+    /// Up direction.
+    pub up: Vec3,
+    /// Vertical field of view in radians.
+    pub fov_y: f32,
+    /// Near plane distance.
+    pub near: f32,
+    /// Far plane distance.
+    pub far: f32,
+}
+
+impl Camera {
+    /// A camera that frames a sphere of `radius` around the origin from direction `dir`.
+    pub fn framing(radius: f32, dir: Vec3) -> Self {
+        let fov_y = 40f32.to_radians();
+        let dist = radius / (fov_y * 0.5).sin() * 1.05;
+        Self {
+            eye: dir.normalize_or(Vec3::Z) * dist,
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y,
+            near: (dist - radius * 1.5).max(dist * 1e-3),
+            far: dist + radius * 1.5,
+        }
+    }
+
+    /// The view-projection matrix for an image of `aspect` (width / height).
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, self.near, self.far)
+            * glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
+    }
+}

@@ -1,0 +1,162 @@
+//! Vertex data of a mesh for the atlas pipeline: one vertex per face corner (vertices are
+//! split per face, since each face has its own atlas coordinates).
+
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+use meshcolors::atlas::AtlasLayout;
+use meshcolors::{Mesh, Resolution};
+use wgpu::util::DeviceExt;
+
+use crate::error::RenderError;
+
+/// One face corner, 48 bytes (see `shaders/mesh_atlas.wgsl`, `VertexIn`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct AtlasVertex {
+    /// Position in render space (world minus the mesh's bounding-box centre).
+    pub position: [f32; 3],
+    /// Smooth vertex normal, snorm16 (w unused).
+    pub normal: [i16; 4],
+    /// This corner's 4D atlas coordinate: scaled x, y, offset x, y.
+    pub coord: [u16; 4],
+    /// The block's first non-padding texel as a 4D coordinate.
+    pub block: [u16; 4],
+    /// Face id; page (bits 0-15), class k (16-19), side (20), corner (21-22).
+    pub info: [u32; 2],
+    /// World-space sample spacing at this mesh vertex (level 0).
+    pub spacing: f32,
+}
+
+impl AtlasVertex {
+    /// The vertex buffer layout matching the shader's locations 0..=5.
+    pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+        array_stride: size_of::<Self>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Snorm16x4, 2 => Uint16x4, 3 => Uint16x4, 4 => Uint32x2, 5 => Float32
+        ],
+    };
+}
+
+/// The bounding-box centre and radius (half the diagonal) of a mesh, in world units.
+pub fn bounds(mesh: &Mesh) -> (DVec3, f64) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+    for p in mesh.positions() {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    ((lo + hi) * 0.5, (hi - lo).length() * 0.5)
+}
+
+/// Area-weighted smooth normals per vertex ((0, 0, 1) where the weights vanish).
+pub fn vertex_normals(mesh: &Mesh) -> Vec<DVec3> {
+    if let Some(n) = mesh.normals() {
+        return n.iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z)).collect();
+    }
+    let mut acc = vec![DVec3::ZERO; mesh.vertex_count()];
+    for (f, face) in mesh.faces().iter().enumerate() {
+        let [a, b, c] = mesh.face_positions(f);
+        let n = (b - a).cross(c - a);
+        for &v in face {
+            acc[v as usize] += n;
+        }
+    }
+    acc.into_iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z)).collect()
+}
+
+/// World-space sample spacing per vertex: the smallest mean edge length / R of its faces.
+pub fn vertex_spacing(mesh: &Mesh, res: &[Resolution]) -> Vec<f32> {
+    let mut spacing = vec![f64::MAX; mesh.vertex_count()];
+    for (f, face) in mesh.faces().iter().enumerate() {
+        let [a, b, c] = mesh.face_positions(f);
+        let mean = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
+        let s = mean / f64::from(res[f].segments());
+        for &v in face {
+            spacing[v as usize] = spacing[v as usize].min(s);
+        }
+    }
+    #[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
+    spacing.into_iter().map(|s| if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE }).collect()
+}
+
+fn to_u16(x: u32) -> Result<u16, RenderError> {
+    u16::try_from(x).map_err(|_| RenderError::CoordinateOverflow(x))
+}
+
+/// The split vertices of every face, three per face in face order.
+pub fn atlas_vertices(mesh: &Mesh, layout: &AtlasLayout, res: &[Resolution]) -> Result<Vec<AtlasVertex>, RenderError> {
+    let (center, _) = bounds(mesh);
+    let normals = vertex_normals(mesh);
+    let spacing = vertex_spacing(mesh, res);
+    let pad = layout.options().padding;
+    let mut out = Vec::with_capacity(mesh.face_count() * 3);
+    for (f, face) in mesh.faces().iter().enumerate() {
+        let place = layout.face(f);
+        let block = layout.blocks()[place.block as usize];
+        let coords = layout.face_coords(f);
+        let block_coord = [
+            to_u16(block.scaled[0])?,
+            to_u16(block.scaled[1])?,
+            to_u16(block.offset[0] + pad)?,
+            to_u16(block.offset[1] + pad)?,
+        ];
+        let packed = to_u16(block.page)?;
+        for (corner, &v) in face.iter().enumerate() {
+            let p = mesh.positions()[v as usize] - center;
+            let n = normals[v as usize];
+            let c = coords[corner];
+            #[expect(clippy::cast_possible_truncation, reason = "render-space f32 and snorm16 packing")]
+            out.push(AtlasVertex {
+                position: [p.x as f32, p.y as f32, p.z as f32],
+                normal: [(n.x * 32767.0) as i16, (n.y * 32767.0) as i16, (n.z * 32767.0) as i16, 0],
+                coord: [to_u16(c.scaled[0])?, to_u16(c.scaled[1])?, to_u16(c.offset[0])?, to_u16(c.offset[1])?],
+                block: block_coord,
+                info: [
+                    f as u32,
+                    u32::from(packed)
+                        | (u32::from(block.log2) << 16)
+                        | (u32::from(place.side) << 20)
+                        | ((corner as u32) << 21),
+                ],
+                spacing: spacing[v as usize],
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// A mesh's vertex buffer on the GPU.
+#[derive(Debug)]
+pub struct MeshGpu {
+    /// The split vertices.
+    pub vertices: wgpu::Buffer,
+    /// Number of vertices (three per face).
+    pub vertex_count: u32,
+    /// World-space bounding-box centre (render space is world minus this).
+    pub center: DVec3,
+    /// Bounding sphere radius.
+    pub radius: f64,
+}
+
+impl MeshGpu {
+    /// Uploads the vertices of `mesh` in `layout`.
+    pub fn new(
+        device: &wgpu::Device,
+        mesh: &Mesh,
+        layout: &AtlasLayout,
+        res: &[Resolution],
+    ) -> Result<Self, RenderError> {
+        let vertices = atlas_vertices(mesh, layout, res)?;
+        if vertices.is_empty() {
+            return Err(RenderError::Empty("the mesh has no faces"));
+        }
+        let (center, radius) = bounds(mesh);
+        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh colors vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let vertex_count = u32::try_from(vertices.len()).map_err(|_| RenderError::Empty("too many vertices"))?;
+        Ok(Self { vertices: buffer, vertex_count, center, radius })
+    }
+}
