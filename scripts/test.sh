@@ -7,9 +7,13 @@ source scripts/lib/env.sh
 start=$(date +%s)
 
 ensure_rust_targets
+ensure_lavapipe
 
 step "unit, property and integration tests (native)"
 cargo test --workspace --locked
+
+step "GPU tests again with lavapipe's exact-weight sampler (GALLIVM_PERF=no_aos_sampling)"
+GALLIVM_PERF=no_aos_sampling cargo test -p meshcolors-tests --locked --test precision --test filtering
 
 step "core purity (no wgpu/egui/eframe/winit under meshcolors)"
 bash scripts/check-core-purity.sh

@@ -58,7 +58,9 @@ struct VertexOut {
     @location(2) coord: vec4<f32>,
     @location(3) @interpolate(flat, either) block: vec4<u32>,
     @location(4) @interpolate(flat, either) info: vec2<u32>,
-    @location(5) spacing: f32,
+    // log2 of the sample spacing: interpolating the logarithm makes the level of detail
+    // linear across a face even where its corners' spacings differ by orders of magnitude.
+    @location(5) log_spacing: f32,
     @location(6) bary: vec3<f32>,
 }
 
@@ -71,7 +73,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.coord = vec4<f32>(v.coord);
     out.block = v.block;
     out.info = v.info;
-    out.spacing = v.spacing;
+    out.log_spacing = log2(max(v.spacing, 1e-30));
     let corner = (v.info.y >> 21u) & 3u;
     out.bary = vec3<f32>(f32(corner == 0u), f32(corner == 1u), f32(corner == 2u));
     return out;
@@ -138,9 +140,9 @@ fn bilinear_at(coord: vec4<f32>, info: vec2<u32>, l: u32) -> vec4<f32> {
 }
 
 // The level of detail. Mode 0 uses only quantities that both faces of an edge share (the
-// interpolated per-vertex sample spacing, the distance to the eye, the interpolated smooth
-// normal), so neighbouring faces pick the same level along their edge.
-fn level_of_detail(world: vec3<f32>, normal: vec3<f32>, spacing: f32, dworld: f32) -> f32 {
+// interpolated log of the per-vertex sample spacing, the distance to the eye, the
+// interpolated smooth normal), so neighbouring faces pick the same level along their edge.
+fn level_of_detail(world: vec3<f32>, normal: vec3<f32>, log_spacing: f32, dworld: f32) -> f32 {
     if frame.lod.x >= 0.0 {
         return frame.lod.x;
     }
@@ -154,7 +156,7 @@ fn level_of_detail(world: vec3<f32>, normal: vec3<f32>, spacing: f32, dworld: f3
     } else {
         footprint = dworld;
     }
-    return log2(max(footprint, 1e-30) / max(spacing, 1e-30)) + frame.lod.y;
+    return log2(max(footprint, 1e-30)) - log_spacing + frame.lod.y;
 }
 
 struct Filtered {
@@ -165,7 +167,7 @@ struct Filtered {
 fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> Filtered {
     let top = frame.lod.w - 1.0;
     var out: Filtered;
-    let lod = clamp(level_of_detail(in.world, in.normal, in.spacing, dworld), 0.0, top);
+    let lod = clamp(level_of_detail(in.world, in.normal, in.log_spacing, dworld), 0.0, top);
     out.level = lod;
     if FILTER == 0u {
         // The texel whose centre is nearest (what a nearest sampler returns: floor(u * w)).
@@ -258,10 +260,12 @@ struct Capture {
     @location(0) color: vec4<f32>,
     @location(1) coord: vec4<f32>,
     @location(2) ids: vec4<u32>,
+    @location(3) derivatives: vec4<f32>,
 }
 
-// Test capture: the raw filtered color, the interpolated 4D coordinate, and per pixel
-// (face + 1, level, w1, w2) as bits, so the CPU sampler can redo the lookup exactly.
+// Test capture: the raw filtered color, the interpolated 4D coordinate, per pixel
+// (face + 1, level, w1, w2) as bits, and the screen derivatives of the scaled coordinate,
+// so that the CPU sampler can redo every lookup.
 @fragment
 fn fs_capture(in: VertexOut) -> Capture {
     let dcoord_dx = dpdx(in.coord.xy);
@@ -272,5 +276,6 @@ fn fs_capture(in: VertexOut) -> Capture {
     out.color = filtered.color;
     out.coord = in.coord;
     out.ids = vec4<u32>(in.info.x + 1u, bitcast<u32>(filtered.level), bitcast<u32>(in.bary.y), bitcast<u32>(in.bary.z));
+    out.derivatives = vec4<f32>(dcoord_dx, dcoord_dy);
     return out;
 }

@@ -24,6 +24,7 @@ mod error;
 mod mesh_gpu;
 mod offscreen;
 mod pipeline;
+mod probe;
 pub mod shaders;
 
 pub use atlas_gpu::{AtlasGpu, LEVEL_SLOTS, texture_format};
@@ -33,3 +34,4 @@ pub use error::RenderError;
 pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds, vertex_normals, vertex_spacing};
 pub use offscreen::{Capture, IMAGE_FORMAT, Image};
 pub use pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, RenderSettings, Target, ViewMode};
+pub use probe::{SubTexelPrecision, measure_subtexel_precision};

@@ -28,6 +28,8 @@ pub struct Capture {
     pub coord: Image<[f32; 4]>,
     /// Face id + 1 (0: background), level bits, w1 bits, w2 bits.
     pub ids: Image<[u32; 4]>,
+    /// Screen derivatives of the scaled coordinate: d/dx (x, y), d/dy (x, y).
+    pub derivatives: Image<[f32; 4]>,
 }
 
 fn target(ctx: &GpuContext, format: wgpu::TextureFormat, size: [u32; 2], label: &str) -> wgpu::Texture {
@@ -44,7 +46,11 @@ fn target(ctx: &GpuContext, format: wgpu::TextureFormat, size: [u32; 2], label: 
 }
 
 /// Copies `texture` (4-channel, `bpp` bytes per pixel) back to the CPU.
-fn read_back<T: bytemuck::Pod>(ctx: &GpuContext, texture: &wgpu::Texture, bpp: u32) -> Result<Image<T>, RenderError> {
+pub(crate) fn read_back<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    bpp: u32,
+) -> Result<Image<T>, RenderError> {
     let (width, height) = (texture.width(), texture.height());
     let row = (width * bpp).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -145,9 +151,10 @@ impl MeshRenderer {
         let color = target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture color");
         let coord = target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture coord");
         let ids = target(ctx, wgpu::TextureFormat::Rgba32Uint, size, "capture ids");
+        let derivatives = target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture derivatives");
         let depth = target(ctx, DEPTH_FORMAT, size, "capture depth");
         let views: Vec<wgpu::TextureView> =
-            [&color, &coord, &ids].iter().map(|t| t.create_view(&Default::default())).collect();
+            [&color, &coord, &ids, &derivatives].iter().map(|t| t.create_view(&Default::default())).collect();
         let dv = depth.create_view(&Default::default());
         let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("capture") });
         {
@@ -184,6 +191,7 @@ impl MeshRenderer {
             color: read_back(ctx, &color, 16)?,
             coord: read_back(ctx, &coord, 16)?,
             ids: read_back(ctx, &ids, 16)?,
+            derivatives: read_back(ctx, &derivatives, 16)?,
         })
     }
 }

@@ -131,7 +131,8 @@ pub enum Target {
         /// Depth format, if the pass has depth.
         depth: Option<wgpu::TextureFormat>,
     },
-    /// The test capture: RGBA32F color, RGBA32F coordinate, RGBA32U ids, Depth32Float.
+    /// The test capture: RGBA32F color, RGBA32F coordinate, RGBA32U ids, RGBA32F
+    /// derivatives, Depth32Float.
     Capture,
 }
 
@@ -327,6 +328,7 @@ impl MeshRenderer {
                         Some(wgpu::TextureFormat::Rgba32Float.into()),
                         Some(wgpu::TextureFormat::Rgba32Float.into()),
                         Some(wgpu::TextureFormat::Rgba32Uint.into()),
+                        Some(wgpu::TextureFormat::Rgba32Float.into()),
                     ],
                     Some(DEPTH_FORMAT),
                 ),

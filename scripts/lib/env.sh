@@ -15,3 +15,31 @@ ensure_rust_targets() {
     rustup target add wasm32-unknown-unknown
   fi
 }
+
+# Runs a command as root (directly, or through sudo when available).
+as_root() {
+  if [ "$(id -u)" = 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
+    echo "need root to run: $*" >&2; return 1; fi
+}
+
+# Debian packages, installed when missing; idempotent.
+ensure_apt_packages() {
+  local missing=()
+  for p in "$@"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+  if [ ${#missing[@]} -gt 0 ]; then
+    step "installing ${missing[*]}"
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+# Mesa's lavapipe (software Vulkan) for the GPU tests, selected as the only Vulkan driver.
+ensure_lavapipe() {
+  ensure_apt_packages mesa-vulkan-drivers libvulkan1
+  local icd
+  icd=$(ls /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -n 1)
+  [ -n "$icd" ] || { echo "lavapipe's ICD file is missing after installing mesa-vulkan-drivers" >&2; return 1; }
+  export VK_ICD_FILENAMES="${VK_ICD_FILENAMES:-$icd}"
+  export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp/meshcolor-xdg-$(id -u)}"
+  mkdir -p "$XDG_RUNTIME_DIR" && chmod 0700 "$XDG_RUNTIME_DIR"
+}

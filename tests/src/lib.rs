@@ -2,6 +2,8 @@
 //! (actual and difference images) next to the expected data when a comparison fails.
 #![expect(clippy::print_stderr, reason = "tests log the adapter and where they wrote images")]
 
+pub mod mirror;
+
 use std::path::PathBuf;
 use std::sync::OnceLock;
 

@@ -1,0 +1,129 @@
+//! Every filter mode and atlas format on lavapipe against the core's CPU sampler: the capture
+//! pass records per pixel what the shader looked up, the CPU redoes those lookups on the same
+//! atlas, and the difference must stay within the bound derived from the measured sub-texel
+//! precision of this device (`measure_subtexel_precision`).
+#![expect(clippy::print_stderr, reason = "the measured errors are reported")]
+
+use std::sync::Arc;
+
+use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
+use meshcolors::{LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16, SampleKey, procedural};
+use meshcolors_render::{Camera, FilterMode, MeshRenderer, RenderSettings, bounds, measure_subtexel_precision};
+use meshcolors_tests::mirror::Mirror;
+use meshcolors_tests::{compare, gpu};
+
+struct Case {
+    name: &'static str,
+    mesh: Arc<Mesh>,
+    chain: MipChain<Rgba16>,
+}
+
+fn cases() -> Vec<Case> {
+    let bunny = Arc::new(meshcolors::assets::stanford_bunny());
+    let mut smooth =
+        MeshColors::<Rgba16>::new(bunny.clone(), Resolution::from_segments(8).unwrap(), LinearRgba::ZERO).unwrap();
+    smooth.fill_with(|p| {
+        LinearRgba::new(
+            0.5 + 0.5 * (9.0 * p.x).sin(),
+            0.5 + 0.5 * (7.0 * p.y).cos(),
+            0.5 + 0.4 * (5.0 * p.z).sin(),
+            1.0,
+        )
+    });
+    // Mixed resolutions (1 to 16) and random colors on an icosphere: unpaired diagonals and R = 1 faces.
+    let sphere = Arc::new(procedural::icosphere(2));
+    let mut state = 0x1234_5678_u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let res: Vec<Resolution> =
+        (0..sphere.face_count()).map(|_| Resolution::from_log2((next() % 5) as u8).unwrap()).collect();
+    let mut mixed = MeshColors::<Rgba16>::with_resolutions(sphere.clone(), res, LinearRgba::ZERO).unwrap();
+    let mut keys = Vec::new();
+    mixed.for_each_key(|k| keys.push(k));
+    for k in keys {
+        #[expect(clippy::cast_precision_loss, reason = "random colors")]
+        let mut c = || (next() % 1000) as f64 / 999.0;
+        let color = LinearRgba::new(c(), c(), c(), 1.0);
+        mixed.set(k, color).unwrap();
+    }
+    let _ = SampleKey::Vertex(0);
+    vec![
+        Case { name: "bunny-r8", mesh: bunny, chain: MipChain::new(smooth).unwrap() },
+        Case { name: "sphere-mixed", mesh: sphere, chain: MipChain::new(mixed).unwrap() },
+    ]
+}
+
+#[test]
+fn gpu_filtering_matches_the_cpu_sampler_within_the_measured_bound() {
+    let ctx = gpu();
+    let renderer = MeshRenderer::new(&ctx.device);
+    let size = [160u32, 160u32];
+    let mut report = String::from(
+        "| case | view | filter | format | weights | pixels | max error | mean error |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut failures = Vec::new();
+    for case in cases() {
+        let (_, radius) = bounds(&case.mesh);
+        #[expect(clippy::cast_possible_truncation, reason = "render space")]
+        let radius = radius as f32;
+        let near = Camera::framing(radius, glam::Vec3::new(0.4, 0.3, 1.0));
+        let mut far = Camera::framing(radius, glam::Vec3::new(-1.0, 0.6, 0.2));
+        far.eye *= 2.0;
+        far.far *= 4.0;
+        for format in TexelFormat::ALL {
+            if format == TexelFormat::Rgba32Float && !ctx.device.features().contains(wgpu::Features::FLOAT32_FILTERABLE)
+            {
+                continue;
+            }
+            let precision = measure_subtexel_precision(ctx, format).unwrap();
+            let atlas = Atlas::build(&case.chain, LayoutOptions::default(), format).unwrap();
+            let scene = renderer
+                .create_scene(&ctx.device, &ctx.queue, &atlas, &case.mesh, case.chain.base().face_resolutions())
+                .unwrap();
+            for (view, camera) in [("near", &near), ("far", &far)] {
+                for filter in FilterMode::ALL {
+                    let settings = RenderSettings { filter, lighting: false, ..RenderSettings::default() };
+                    let cap = renderer.capture(ctx, &scene, camera, &settings, size).unwrap();
+                    let mirror = Mirror { atlas: &atlas, precision, max_anisotropy: settings.max_anisotropy };
+                    let expected: Vec<Option<([f32; 4], f64)>> = (0..cap.color.pixels.len())
+                        .map(|i| {
+                            mirror.pixel(filter, cap.coord.pixels[i], cap.ids.pixels[i], cap.derivatives.pixels[i]).map(
+                                |e| {
+                                    #[expect(clippy::cast_possible_truncation, reason = "compared as f32")]
+                                    let c = e.color.0.map(|x| x as f32);
+                                    (c, e.bound + 2e-6)
+                                },
+                            )
+                        })
+                        .collect();
+                    let label = format!("filtering-{}-{view}-{}-{}", case.name, filter.name(), format.name());
+                    let stats = compare(&label, size, &cap.color.pixels, &expected);
+                    let weights = precision.bits.map_or("exact".to_string(), |b| format!("{b} bits"));
+                    report.push_str(&format!(
+                        "| {} | {view} | {} | {} | {weights} | {} | {:.2e} | {:.2e} |\n",
+                        case.name,
+                        filter.name(),
+                        format.name(),
+                        stats.pixels,
+                        stats.max,
+                        stats.mean
+                    ));
+                    assert!(stats.pixels > 500, "{label}: only {} pixels covered", stats.pixels);
+                    if stats.over_bound > 0 {
+                        failures.push(format!(
+                            "{label}: {} of {} pixels over the bound (max {:.3e})",
+                            stats.over_bound, stats.pixels, stats.max
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("{report}");
+    std::fs::write(meshcolors_tests::output_dir().join("filtering.md"), &report).unwrap();
+    assert!(failures.is_empty(), "{failures:#?}");
+}
