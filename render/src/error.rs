@@ -30,6 +30,9 @@ pub enum RenderError {
     /// Reading an image back from the GPU failed.
     #[error("reading back from the GPU failed: {0}")]
     Readback(String),
+    /// A comparison path was drawn before its data was uploaded.
+    #[error("{0} was not uploaded for this scene")]
+    NotEnabled(&'static str),
     /// A mesh with nothing to draw.
     #[error("nothing to draw: {0}")]
     Empty(&'static str),

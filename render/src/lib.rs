@@ -24,8 +24,10 @@ mod error;
 mod mesh_gpu;
 mod offscreen;
 mod pipeline;
+mod plain;
 mod probe;
 pub mod shaders;
+mod software;
 
 pub use atlas_gpu::{AtlasGpu, LEVEL_SLOTS, texture_format};
 pub use camera::Camera;
@@ -34,4 +36,6 @@ pub use error::RenderError;
 pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds, vertex_normals, vertex_spacing};
 pub use offscreen::{Capture, IMAGE_FORMAT, Image};
 pub use pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, RenderSettings, Target, ViewMode};
+pub use plain::plain_mips;
 pub use probe::{SubTexelPrecision, measure_subtexel_precision};
+pub use software::{SoftwareData, software_data};

@@ -132,7 +132,7 @@ impl MeshRenderer {
                 multiview_mask: None,
             });
             let t = Target::Display { color: IMAGE_FORMAT, depth: Some(DEPTH_FORMAT) };
-            self.draw(&ctx.device, &mut pass, scene, settings.filter, t);
+            self.draw(&ctx.device, &mut pass, scene, settings.filter, t)?;
         }
         ctx.queue.submit([encoder.finish()]);
         read_back(ctx, &color, 4)
@@ -184,7 +184,7 @@ impl MeshRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            self.draw(&ctx.device, &mut pass, scene, settings.filter, Target::Capture);
+            self.draw(&ctx.device, &mut pass, scene, settings.filter, Target::Capture)?;
         }
         ctx.queue.submit([encoder.finish()]);
         Ok(Capture {

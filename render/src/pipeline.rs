@@ -25,18 +25,26 @@ pub enum FilterMode {
     Trilinear,
     /// Taps along the footprint's major axis, each clamped to its face, each trilinear.
     Anisotropic,
+    /// Comparison path: the linear mesh color filter evaluated in the shader from raw
+    /// samples in data textures, trilinear over levels (needs [`MeshRenderer::enable_software`]).
+    Software,
+    /// Baseline: level 0 as an ordinary mipmapped texture, one hardware-trilinear lookup
+    /// (needs [`MeshRenderer::enable_plain_texture`]).
+    PlainTexture,
 }
 
 impl FilterMode {
-    /// Every mode.
+    /// The atlas's own filter modes.
     pub const ALL: [Self; 4] = [Self::Nearest, Self::Bilinear, Self::Trilinear, Self::Anisotropic];
 
-    const fn constant(self) -> f64 {
+    /// The pipeline constant `FILTER` of the atlas shader, for the atlas modes.
+    const fn constant(self) -> Option<f64> {
         match self {
-            Self::Nearest => 0.0,
-            Self::Bilinear => 1.0,
-            Self::Trilinear => 2.0,
-            Self::Anisotropic => 3.0,
+            Self::Nearest => Some(0.0),
+            Self::Bilinear => Some(1.0),
+            Self::Trilinear => Some(2.0),
+            Self::Anisotropic => Some(3.0),
+            Self::Software | Self::PlainTexture => None,
         }
     }
 
@@ -47,6 +55,8 @@ impl FilterMode {
             Self::Bilinear => "bilinear",
             Self::Trilinear => "trilinear",
             Self::Anisotropic => "anisotropic",
+            Self::Software => "software",
+            Self::PlainTexture => "plain-texture",
         }
     }
 }
@@ -118,6 +128,7 @@ struct FrameUniform {
     camera: [f32; 4],
     lod: [f32; 4],
     view: [u32; 4],
+    mesh: [u32; 4],
     level_size: [[f32; 4]; LEVEL_SLOTS],
 }
 
@@ -148,7 +159,10 @@ pub struct GpuScene {
     pub mesh: MeshGpu,
     uniform: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    software: Option<wgpu::BindGroup>,
+    plain: Option<wgpu::BindGroup>,
     level_count: u32,
+    face_count: u32,
 }
 
 impl GpuScene {
@@ -158,74 +172,184 @@ impl GpuScene {
     }
 }
 
-/// Owns the shader, bind group layout, samplers and pipelines.
+/// A shader module with its bind group and pipeline layouts.
 #[derive(Debug)]
-pub struct MeshRenderer {
+struct PathObjects {
     module: wgpu::ShaderModule,
     bind_layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
+}
+
+fn uniform_entry() -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn texture_entry(
+    binding: u32,
+    sample_type: wgpu::TextureSampleType,
+    view_dimension: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture { sample_type, view_dimension, multisampled: false },
+        count: None,
+    }
+}
+
+fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+impl PathObjects {
+    fn new(device: &wgpu::Device, label: &str, source: &'static str, entries: &[wgpu::BindGroupLayoutEntry]) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let bind_layout =
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(&bind_layout)],
+            immediate_size: 0,
+        });
+        Self { module, bind_layout, pipeline_layout }
+    }
+}
+
+/// Owns the shaders, bind group layouts, samplers and pipelines.
+#[derive(Debug)]
+pub struct MeshRenderer {
+    atlas: PathObjects,
+    software: PathObjects,
+    plain: PathObjects,
     linear: wgpu::Sampler,
+    trilinear: wgpu::Sampler,
     pipelines: Mutex<HashMap<(FilterMode, Target), wgpu::RenderPipeline>>,
 }
 
 impl MeshRenderer {
-    /// Compiles the shader and creates the shared objects.
+    /// Compiles the shaders and creates the shared objects.
     pub fn new(device: &wgpu::Device) -> Self {
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("mesh_atlas.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(shaders::MESH_ATLAS.into()),
-        });
-        let mut entries = vec![
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
-            wgpu::BindGroupLayoutEntry {
-                binding: 1,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
-        ];
+        let float = wgpu::TextureSampleType::Float { filterable: true };
+        let mut atlas_entries = vec![uniform_entry(), sampler_entry(1)];
         for i in 0..LEVEL_SLOTS {
             #[expect(clippy::cast_possible_truncation, reason = "11 slots")]
-            entries.push(wgpu::BindGroupLayoutEntry {
-                binding: 2 + i as u32,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2Array,
-                    multisampled: false,
-                },
-                count: None,
-            });
+            atlas_entries.push(texture_entry(2 + i as u32, float, wgpu::TextureViewDimension::D2Array));
         }
-        let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("mesh colors atlas"),
-            entries: &entries,
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("mesh colors atlas"),
-            bind_group_layouts: &[Some(&bind_layout)],
-            immediate_size: 0,
-        });
-        let linear = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("atlas linear"),
-            address_mode_u: wgpu::AddressMode::ClampToEdge,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            address_mode_w: wgpu::AddressMode::ClampToEdge,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+        let atlas = PathObjects::new(device, "mesh_atlas", shaders::MESH_ATLAS, &atlas_entries);
+        let uint = wgpu::TextureSampleType::Uint;
+        let software = PathObjects::new(
+            device,
+            "mesh_software",
+            shaders::MESH_SOFTWARE,
+            &[
+                uniform_entry(),
+                texture_entry(1, uint, wgpu::TextureViewDimension::D2),
+                texture_entry(2, uint, wgpu::TextureViewDimension::D2),
+            ],
+        );
+        let plain = PathObjects::new(
+            device,
+            "plain_uv",
+            shaders::PLAIN_UV,
+            &[uniform_entry(), sampler_entry(1), texture_entry(2, float, wgpu::TextureViewDimension::D2Array)],
+        );
+        let sampler = |label, mipmap_filter| {
+            device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some(label),
+                address_mode_u: wgpu::AddressMode::ClampToEdge,
+                address_mode_v: wgpu::AddressMode::ClampToEdge,
+                address_mode_w: wgpu::AddressMode::ClampToEdge,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                mipmap_filter,
+                ..Default::default()
+            })
+        };
+        Self {
+            atlas,
+            software,
+            plain,
+            linear: sampler("atlas linear", wgpu::MipmapFilterMode::Nearest),
+            trilinear: sampler("plain trilinear", wgpu::MipmapFilterMode::Linear),
+            pipelines: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Uploads the software filter's data textures for `scene` from `chain`.
+    pub fn enable_software<S: meshcolors::ColorStorage>(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &mut GpuScene,
+        chain: &meshcolors::MipChain<S>,
+    ) -> Result<(), RenderError> {
+        let data = crate::software::software_data(chain)?;
+        let samples = crate::software::data_texture(
+            device,
+            queue,
+            &data.samples,
+            wgpu::TextureFormat::Rg32Uint,
+            "software samples",
+        )?;
+        let records = crate::software::data_texture(
+            device,
+            queue,
+            &data.records,
+            wgpu::TextureFormat::Rgba32Uint,
+            "software records",
+        )?;
+        let (sv, rv) = (samples.create_view(&Default::default()), records.create_view(&Default::default()));
+        scene.software = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("mesh_software"),
+            layout: &self.software.bind_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: scene.uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&sv) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&rv) },
+            ],
+        }));
+        Ok(())
+    }
+
+    /// Uploads the plain mipmapped baseline texture for `scene` from `atlas`'s level 0.
+    pub fn enable_plain_texture(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &mut GpuScene,
+        atlas: &Atlas,
+    ) {
+        let texture = crate::plain::plain_texture(device, queue, atlas);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        Self { linear, module, bind_layout, pipeline_layout, pipelines: Mutex::new(HashMap::new()) }
+        scene.plain = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("plain_uv"),
+            layout: &self.plain.bind_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: scene.uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&self.trilinear) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view) },
+            ],
+        }));
     }
 
     /// Puts `atlas` and the vertices of `mesh` on the GPU.
@@ -258,12 +382,22 @@ impl MeshRenderer {
         }
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mesh colors atlas"),
-            layout: &self.bind_layout,
+            layout: &self.atlas.bind_layout,
             entries: &entries,
         });
         #[expect(clippy::cast_possible_truncation, reason = "at most 11 levels")]
         let level_count = atlas.levels().len() as u32;
-        Ok(GpuScene { atlas: atlas_gpu, mesh: mesh_gpu, uniform, bind_group, level_count })
+        let face_count = u32::try_from(mesh.face_count()).map_err(|_| RenderError::Empty("too many faces"))?;
+        Ok(GpuScene {
+            atlas: atlas_gpu,
+            mesh: mesh_gpu,
+            uniform,
+            bind_group,
+            software: None,
+            plain: None,
+            level_count,
+            face_count,
+        })
     }
 
     /// Writes the frame uniforms of `scene` for `camera` and `settings` at `size` pixels.
@@ -306,6 +440,7 @@ impl MeshRenderer {
                     LodMode::Derivatives => 1,
                 },
             ],
+            mesh: [scene.face_count, 0, 0, 0],
             level_size,
         };
         queue.write_buffer(&scene.uniform, 0, bytemuck::bytes_of(&uniform));
@@ -318,7 +453,13 @@ impl MeshRenderer {
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
-        let constants = [("FILTER", filter.constant())];
+        let path = match filter {
+            FilterMode::Software => &self.software,
+            FilterMode::PlainTexture => &self.plain,
+            _ => &self.atlas,
+        };
+        let filter_constant = filter.constant().map(|c| [("FILTER", c)]);
+        let constants: &[(&str, f64)] = filter_constant.as_ref().map_or(&[], |c| c.as_slice());
         let (entry, targets, depth): (&str, Vec<Option<wgpu::ColorTargetState>>, Option<wgpu::TextureFormat>) =
             match target {
                 Target::Display { color, depth } => ("fs_main", vec![Some(color.into())], depth),
@@ -335,11 +476,11 @@ impl MeshRenderer {
             };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&format!("mesh colors {}", filter.name())),
-            layout: Some(&self.pipeline_layout),
+            layout: Some(&path.pipeline_layout),
             vertex: wgpu::VertexState {
-                module: &self.module,
+                module: &path.module,
                 entry_point: Some("vs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
                 buffers: &[Some(AtlasVertex::LAYOUT)],
             },
             primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
@@ -352,9 +493,9 @@ impl MeshRenderer {
             }),
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
-                module: &self.module,
+                module: &path.module,
                 entry_point: Some(entry),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
                 targets: &targets,
             }),
             multiview_mask: None,
@@ -362,7 +503,8 @@ impl MeshRenderer {
         })
     }
 
-    /// Records the draw of `scene` into `pass` (after [`MeshRenderer::prepare`]).
+    /// Records the draw of `scene` into `pass` (after [`MeshRenderer::prepare`]). The
+    /// comparison modes need their data enabled first.
     pub fn draw(
         &self,
         device: &wgpu::Device,
@@ -370,10 +512,20 @@ impl MeshRenderer {
         scene: &GpuScene,
         filter: FilterMode,
         target: Target,
-    ) {
+    ) -> Result<(), RenderError> {
+        let bind_group = match filter {
+            FilterMode::Software => {
+                scene.software.as_ref().ok_or(RenderError::NotEnabled("the software filter's data"))?
+            }
+            FilterMode::PlainTexture => {
+                scene.plain.as_ref().ok_or(RenderError::NotEnabled("the plain baseline texture"))?
+            }
+            _ => &scene.bind_group,
+        };
         pass.set_pipeline(&self.pipeline(device, filter, target));
-        pass.set_bind_group(0, &scene.bind_group, &[]);
+        pass.set_bind_group(0, bind_group, &[]);
         pass.set_vertex_buffer(0, scene.mesh.vertices.slice(..));
         pass.draw(0..scene.mesh.vertex_count, 0..1);
+        Ok(())
     }
 }

@@ -21,44 +21,47 @@ fn every_shader_file_is_listed_and_validates() {
         .filter(|n| n.ends_with(".wgsl"))
         .collect();
     on_disk.sort();
-    let mut listed: Vec<String> = shaders::ALL.iter().map(|(n, _)| (*n).to_string()).collect();
+    let mut listed: Vec<String> = shaders::FILES.iter().map(|n| (*n).to_string()).collect();
     listed.sort();
-    assert_eq!(on_disk, listed, "shaders/ and shaders::ALL must list the same files");
-    for (name, source) in shaders::ALL {
+    assert_eq!(on_disk, listed, "shaders/ and shaders::FILES must list the same files");
+    for (name, source) in shaders::MODULES {
         validate(name, source);
     }
 }
 
+/// Translates `source` (with pipeline constants) to GLSL ES 3.00 for WebGL2, both stages.
+fn to_webgl2(name: &str, source: &str, constants: &naga::back::PipelineConstants) {
+    let (module, info) = validate(name, source);
+    let (module, info) = naga::back::pipeline_constants::process_overrides(&module, &info, None, constants).unwrap();
+    for (stage, entry) in [(naga::ShaderStage::Vertex, "vs_main"), (naga::ShaderStage::Fragment, "fs_main")] {
+        let options = naga::back::glsl::Options {
+            version: naga::back::glsl::Version::Embedded { version: 300, is_webgl: true },
+            ..Default::default()
+        };
+        let pipeline =
+            naga::back::glsl::PipelineOptions { shader_stage: stage, entry_point: entry.to_string(), multiview: None };
+        let mut out = String::new();
+        let mut writer = naga::back::glsl::Writer::new(
+            &mut out,
+            &module,
+            &info,
+            &options,
+            &pipeline,
+            naga::proc::BoundsCheckPolicies::default(),
+        )
+        .unwrap_or_else(|e| panic!("{name} {entry}: {e:?}"));
+        writer.write().unwrap_or_else(|e| panic!("{name} {entry}: {e:?}"));
+        assert!(out.contains("#version 300 es"));
+    }
+}
+
 #[test]
-fn the_atlas_shader_translates_to_webgl2_glsl_for_every_filter() {
-    let (module, info) = validate("mesh_atlas.wgsl", shaders::MESH_ATLAS);
+fn every_mesh_pipeline_translates_to_webgl2_glsl() {
     for filter in 0..4 {
         let constants: naga::back::PipelineConstants =
             [("FILTER".to_string(), f64::from(filter))].into_iter().collect();
-        let (module, info) =
-            naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants).unwrap();
-        for (stage, entry) in [(naga::ShaderStage::Vertex, "vs_main"), (naga::ShaderStage::Fragment, "fs_main")] {
-            let options = naga::back::glsl::Options {
-                version: naga::back::glsl::Version::Embedded { version: 300, is_webgl: true },
-                ..Default::default()
-            };
-            let pipeline = naga::back::glsl::PipelineOptions {
-                shader_stage: stage,
-                entry_point: entry.to_string(),
-                multiview: None,
-            };
-            let mut out = String::new();
-            let mut writer = naga::back::glsl::Writer::new(
-                &mut out,
-                &module,
-                &info,
-                &options,
-                &pipeline,
-                naga::proc::BoundsCheckPolicies::default(),
-            )
-            .unwrap_or_else(|e| panic!("filter {filter} {entry}: {e:?}"));
-            writer.write().unwrap_or_else(|e| panic!("filter {filter} {entry}: {e:?}"));
-            assert!(out.contains("#version 300 es"));
-        }
+        to_webgl2(&format!("mesh_atlas, FILTER = {filter}"), shaders::MESH_ATLAS, &constants);
     }
+    to_webgl2("mesh_software", shaders::MESH_SOFTWARE, &naga::back::PipelineConstants::default());
+    to_webgl2("plain_uv", shaders::PLAIN_UV, &naga::back::PipelineConstants::default());
 }

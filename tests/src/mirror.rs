@@ -85,7 +85,8 @@ impl Mirror<'_> {
         [origin[0] + q[0], origin[1] + q[1]]
     }
 
-    /// The expected color of a captured pixel, or `None` for background.
+    /// The expected color of a captured pixel of an atlas filter mode, or `None` for
+    /// background and for the comparison paths (tested against their own references).
     pub fn pixel(&self, filter: FilterMode, coord: [f32; 4], ids: [u32; 4], derivatives: [f32; 4]) -> Option<Expected> {
         let face = ids[0].checked_sub(1)? as usize;
         let layout = self.atlas.layout();
@@ -155,6 +156,7 @@ impl Mirror<'_> {
                 }
                 Some(Expected { color: sum * (1.0 / f64::from(taps)), bound })
             }
+            FilterMode::Software | FilterMode::PlainTexture => None,
         }
     }
 }

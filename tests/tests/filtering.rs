@@ -3,6 +3,7 @@
 //! atlas, and the difference must stay within the bound derived from the measured sub-texel
 //! precision of this device (`measure_subtexel_precision`).
 #![expect(clippy::print_stderr, reason = "the measured errors are reported")]
+#![expect(clippy::cast_precision_loss, reason = "percentages")]
 
 use std::sync::Arc;
 
@@ -50,7 +51,6 @@ fn cases() -> Vec<Case> {
         let color = LinearRgba::new(c(), c(), c(), 1.0);
         mixed.set(k, color).unwrap();
     }
-    let _ = SampleKey::Vertex(0);
     vec![
         Case { name: "bunny-r8", mesh: bunny, chain: MipChain::new(smooth).unwrap() },
         Case { name: "sphere-mixed", mesh: sphere, chain: MipChain::new(mixed).unwrap() },
@@ -126,4 +126,56 @@ fn gpu_filtering_matches_the_cpu_sampler_within_the_measured_bound() {
     eprintln!("{report}");
     std::fs::write(meshcolors_tests::output_dir().join("filtering.md"), &report).unwrap();
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn partial_uploads_after_an_edit_equal_a_full_upload() {
+    let ctx = gpu();
+    let renderer = MeshRenderer::new(&ctx.device);
+    let Case { mesh, mut chain, .. } = cases().remove(0);
+    let mut atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba8Unorm).unwrap();
+    let scene = renderer.create_scene(&ctx.device, &ctx.queue, &atlas, &mesh, chain.base().face_resolutions()).unwrap();
+    let (_, radius) = bounds(&mesh);
+    #[expect(clippy::cast_possible_truncation, reason = "render space")]
+    let camera = Camera::framing(radius as f32, glam::Vec3::new(0.4, 0.3, 1.0));
+    let settings = RenderSettings { filter: FilterMode::Trilinear, lighting: false, ..RenderSettings::default() };
+    let before = renderer.capture(ctx, &scene, &camera, &settings, [128, 128]).unwrap();
+    // Paint every sample of the faces near one point red (a brush stamp), then upload only what changed.
+    let centroid = |f: usize| {
+        let [a, b, c] = mesh.face_positions(f);
+        (a + b + c) / 3.0
+    };
+    let center = centroid(100);
+    let faces: Vec<u32> = (0..mesh.face_count())
+        .filter(|&f| centroid(f).distance(center) < 0.1 * radius)
+        .map(|f| u32::try_from(f).unwrap())
+        .collect();
+    assert!(faces.len() > 5);
+    let red = LinearRgba::new(1.0, 0.0, 0.0, 1.0);
+    let (mut vs, mut es) = (Vec::new(), Vec::new());
+    for &f in &faces {
+        vs.extend(mesh.faces()[f as usize]);
+        es.extend(mesh.face_edges(f as usize));
+        for i in 0..chain.base().face_samples(f as usize).len() {
+            chain.base_mut().set(SampleKey::Face { face: f, index: u32::try_from(i).unwrap() }, red).unwrap();
+        }
+    }
+    for &v in &vs {
+        chain.base_mut().set(SampleKey::Vertex(v), red).unwrap();
+    }
+    let update = atlas.apply_edit(&mut chain, &meshcolors::faces_seeing(&mesh, &vs, &es, &faces)).unwrap();
+    let sent = scene.atlas.update(&ctx.queue, &atlas, &update);
+    assert_eq!(sent, update.bytes);
+    assert!(sent < atlas.byte_size(), "a partial update sends less than the whole atlas");
+    let partial = renderer.capture(ctx, &scene, &camera, &settings, [128, 128]).unwrap();
+    let fresh = renderer.create_scene(&ctx.device, &ctx.queue, &atlas, &mesh, chain.base().face_resolutions()).unwrap();
+    let full = renderer.capture(ctx, &fresh, &camera, &settings, [128, 128]).unwrap();
+    assert!(partial.color.pixels == full.color.pixels, "partial upload differs from a full upload");
+    assert!(partial.color.pixels != before.color.pixels, "the edit is visible");
+    eprintln!(
+        "partial upload: {} rectangles, {sent} bytes of {} ({:.1} %)",
+        update.rects.len(),
+        atlas.byte_size(),
+        100.0 * sent as f64 / atlas.byte_size() as f64
+    );
 }
