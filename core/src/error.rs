@@ -238,3 +238,23 @@ pub enum AtlasError {
     #[error(transparent)]
     Colors(#[from] ColorsError),
 }
+
+/// Why a painting operation failed. The canvas is left as it was before the operation.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PaintError {
+    /// A brush with an out-of-range setting.
+    #[error("invalid brush: {0}")]
+    InvalidBrush(&'static str),
+    /// A position, normal or value that is not usable.
+    #[error("invalid input: {0}")]
+    InvalidInput(&'static str),
+    /// A stroke operation without a stroke in progress.
+    #[error("no stroke is in progress (call begin_stroke first)")]
+    NoStroke,
+    /// An error of the mesh colors.
+    #[error(transparent)]
+    Colors(#[from] ColorsError),
+    /// An error of the atlas.
+    #[error(transparent)]
+    Atlas(#[from] AtlasError),
+}

@@ -38,13 +38,14 @@ mod eval;
 pub mod lattice;
 mod mesh;
 mod mip;
+pub mod paint;
 pub mod procedural;
 mod resample;
 mod resolution;
 
 pub use color::{ColorStorage, LinearRgba, Rgba16, Rgba32F, Rgba64F, linear_to_srgb, srgb_to_linear};
 pub use colors::{DEFAULT_SAMPLE_LIMIT, LatticeRef, MeshColors, SampleKey};
-pub use error::{AtlasError, ColorsError, MeshError};
+pub use error::{AtlasError, ColorsError, MeshError, PaintError};
 pub use eval::{AtlasFrame, Barycentric, Cell, Filter, diagonal_local_edge, locate, unrotate};
 pub use glam::DVec3;
 pub use mesh::{EdgeKind, EdgeUse, Mesh};

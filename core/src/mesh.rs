@@ -253,6 +253,23 @@ impl Mesh {
         p0.distance(p1).max(p1.distance(p2)).max(p2.distance(p0))
     }
 
+    /// Unit vertex normals: the given normals, or area-weighted face normals summed per
+    /// vertex; `(0, 0, 1)` where they vanish (isolated vertices, zero-area fans).
+    pub fn vertex_normals(&self) -> Vec<DVec3> {
+        if let Some(n) = &self.normals {
+            return n.iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z)).collect();
+        }
+        let mut acc = vec![DVec3::ZERO; self.positions.len()];
+        for (f, face) in self.faces.iter().enumerate() {
+            let [a, b, c] = self.face_positions(f);
+            let n = (b - a).cross(c - a);
+            for &v in face {
+                acc[v as usize] += n;
+            }
+        }
+        acc.into_iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z)).collect()
+    }
+
     /// Counts of boundary, manifold and non-manifold edges.
     pub fn edge_kind_counts(&self) -> (usize, usize, usize) {
         let mut counts = (0, 0, 0);

@@ -33,7 +33,7 @@ pub use atlas_gpu::{AtlasGpu, LEVEL_SLOTS, texture_format};
 pub use camera::Camera;
 pub use context::{GpuContext, wanted_features};
 pub use error::RenderError;
-pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds, vertex_normals, vertex_spacing};
+pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds, vertex_spacing};
 pub use offscreen::{Capture, IMAGE_FORMAT, Image};
 pub use pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, RenderSettings, Target, ViewMode};
 pub use plain::plain_mips;

@@ -48,22 +48,6 @@ pub fn bounds(mesh: &Mesh) -> (DVec3, f64) {
     ((lo + hi) * 0.5, (hi - lo).length() * 0.5)
 }
 
-/// Area-weighted smooth normals per vertex ((0, 0, 1) where the weights vanish).
-pub fn vertex_normals(mesh: &Mesh) -> Vec<DVec3> {
-    if let Some(n) = mesh.normals() {
-        return n.iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z)).collect();
-    }
-    let mut acc = vec![DVec3::ZERO; mesh.vertex_count()];
-    for (f, face) in mesh.faces().iter().enumerate() {
-        let [a, b, c] = mesh.face_positions(f);
-        let n = (b - a).cross(c - a);
-        for &v in face {
-            acc[v as usize] += n;
-        }
-    }
-    acc.into_iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z)).collect()
-}
-
 /// World-space sample spacing per vertex: the smallest mean edge length / R of its faces.
 pub fn vertex_spacing(mesh: &Mesh, res: &[Resolution]) -> Vec<f32> {
     let mut spacing = vec![f64::MAX; mesh.vertex_count()];
@@ -86,7 +70,7 @@ fn to_u16(x: u32) -> Result<u16, RenderError> {
 /// The split vertices of every face, three per face in face order.
 pub fn atlas_vertices(mesh: &Mesh, layout: &AtlasLayout, res: &[Resolution]) -> Result<Vec<AtlasVertex>, RenderError> {
     let (center, _) = bounds(mesh);
-    let normals = vertex_normals(mesh);
+    let normals = mesh.vertex_normals();
     let spacing = vertex_spacing(mesh, res);
     let pad = layout.options().padding;
     let mut out = Vec::with_capacity(mesh.face_count() * 3);

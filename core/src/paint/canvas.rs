@@ -1,0 +1,794 @@
+//! [`Canvas`]: the painting engine. Owns the mesh colors with their mip chain, the picking
+//! hierarchy, the history and (optionally) the atlas, and turns brush input into edits that
+//! report exactly what changed.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+use crate::atlas::{Atlas, AtlasUpdate, LayoutOptions, TexelFormat};
+use crate::color::{ColorStorage, LinearRgba, Rgba16};
+use crate::colors::{LatticeRef, MeshColors, SampleKey};
+use crate::error::PaintError;
+use crate::eval::{Barycentric, Filter};
+use crate::mesh::Mesh;
+use crate::mip::{MipChain, faces_seeing};
+use crate::resample::ResolutionReport;
+use crate::resolution::Resolution;
+
+use super::brush::{BlendMode, Brush};
+use super::bvh::{Bvh, Hit, Ray};
+use super::history::{History, Snapshot};
+
+/// Mirror planes through a centre point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Symmetry {
+    /// Mirror across the plane `x = center.x`.
+    pub x: bool,
+    /// Mirror across the plane `y = center.y`.
+    pub y: bool,
+    /// Mirror across the plane `z = center.z`.
+    pub z: bool,
+    /// A point on every mirror plane (world units).
+    pub center: DVec3,
+}
+
+impl Symmetry {
+    /// The point and its mirror images (1, 2, 4 or 8 points), with mirrored normals.
+    pub fn images(&self, p: DVec3, n: DVec3) -> Vec<(DVec3, DVec3)> {
+        let mut out = vec![(p, n)];
+        for (axis, on) in [(0, self.x), (1, self.y), (2, self.z)] {
+            if on {
+                let mirrored: Vec<(DVec3, DVec3)> = out
+                    .iter()
+                    .map(|&(q, m)| {
+                        let (mut q2, mut m2) = (q, m);
+                        q2[axis] = 2.0 * self.center[axis] - q[axis];
+                        m2[axis] = -m[axis];
+                        (q2, m2)
+                    })
+                    .collect();
+                out.extend(mirrored);
+            }
+        }
+        out
+    }
+}
+
+/// What a fill covers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FillTarget {
+    /// One face (with its edges and vertices).
+    Face(u32),
+    /// The faces connected to `face` across edges whose centroid color is within
+    /// `tolerance` (largest channel difference) of `face`'s.
+    Region {
+        /// The seed face.
+        face: u32,
+        /// Largest channel difference from the seed's color.
+        tolerance: f64,
+    },
+    /// Every face.
+    Mesh,
+}
+
+/// What an operation changed, for the renderer.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Edit {
+    /// Faces whose colors changed (sorted), at level 0.
+    pub faces: Vec<u32>,
+    /// The atlas's dirty rectangles, when the atlas was updated in place.
+    pub atlas: Option<AtlasUpdate>,
+    /// True when resolutions changed and the atlas was laid out again: upload it whole.
+    pub relayout: bool,
+    /// The resolution changes made, if any.
+    pub resolution: Option<ResolutionReport>,
+}
+
+impl Edit {
+    fn merge(&mut self, other: Self) {
+        self.faces.extend(other.faces);
+        self.faces.sort_unstable();
+        self.faces.dedup();
+        self.relayout |= other.relayout;
+        if let Some(u) = other.atlas {
+            let mine = self.atlas.get_or_insert_with(AtlasUpdate::default);
+            mine.rects.extend(u.rects);
+            mine.bytes += u.bytes;
+        }
+        if let Some(r) = other.resolution {
+            let mine = self.resolution.get_or_insert(ResolutionReport { samples_before: r.samples_before, ..r });
+            mine.faces_changed += r.faces_changed;
+            mine.edges_changed += r.edges_changed;
+            mine.samples_after = r.samples_after;
+        }
+    }
+}
+
+/// Options of a canvas.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CanvasSettings {
+    /// The color erasing paints back to.
+    pub base_color: LinearRgba,
+    /// Refine faces under the brush up to this resolution before painting; `None` keeps
+    /// resolutions as they are.
+    pub adaptive_cap: Option<Resolution>,
+    /// Mirror painting.
+    pub symmetry: Symmetry,
+}
+
+impl Default for CanvasSettings {
+    fn default() -> Self {
+        Self {
+            base_color: LinearRgba::new(1.0, 1.0, 1.0, 1.0),
+            adaptive_cap: Some(Resolution::from_log2(6).unwrap_or(Resolution::MAX)),
+            symmetry: Symmetry::default(),
+        }
+    }
+}
+
+/// State of the stroke in progress.
+#[derive(Debug)]
+struct StrokeState {
+    brush: Brush,
+    /// Per sample touched by this stroke: its value before the stroke and the coverage so far.
+    touched: HashMap<SampleKey, (Rgba16, f64)>,
+    before: Snapshot,
+    last: Option<DVec3>,
+    /// Distance walked since the last stamp.
+    carry: f64,
+    smudge: Option<LinearRgba>,
+    stabilized: Option<DVec3>,
+    stabilizer: f64,
+    edit: Edit,
+}
+
+/// One sample under a stamp.
+#[derive(Debug, Clone, Copy)]
+struct Under {
+    key: SampleKey,
+    position: DVec3,
+    strength: f64,
+}
+
+/// The painting engine.
+#[derive(Debug)]
+pub struct Canvas {
+    chain: MipChain<Rgba16>,
+    bvh: Bvh,
+    normals: Vec<DVec3>,
+    atlas: Option<(Atlas, LayoutOptions, TexelFormat)>,
+    history: History,
+    stroke: Option<StrokeState>,
+    /// Options (base color, adaptive resolution, symmetry).
+    pub settings: CanvasSettings,
+}
+
+impl Canvas {
+    /// A canvas over `colors`; builds the mip chain and the picking hierarchy.
+    pub fn new(colors: MeshColors<Rgba16>) -> Result<Self, PaintError> {
+        let mesh = colors.mesh().clone();
+        let bvh = Bvh::new(&mesh);
+        let normals = mesh.vertex_normals();
+        Ok(Self {
+            chain: MipChain::new(colors)?,
+            bvh,
+            normals,
+            atlas: None,
+            history: History::default(),
+            stroke: None,
+            settings: CanvasSettings::default(),
+        })
+    }
+
+    /// Builds the atlas, which every later edit keeps up to date.
+    pub fn enable_atlas(&mut self, options: LayoutOptions, format: TexelFormat) -> Result<&Atlas, PaintError> {
+        let atlas = Atlas::build(&self.chain, options, format)?;
+        self.atlas = Some((atlas, options, format));
+        Ok(&self.atlas.as_ref().expect("just set").0)
+    }
+
+    /// The atlas, if enabled.
+    pub fn atlas(&self) -> Option<&Atlas> {
+        self.atlas.as_ref().map(|a| &a.0)
+    }
+
+    /// The mesh colors (level 0).
+    pub fn colors(&self) -> &MeshColors<Rgba16> {
+        self.chain.base()
+    }
+
+    /// The mip chain.
+    pub fn chain(&self) -> &MipChain<Rgba16> {
+        &self.chain
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &std::sync::Arc<Mesh> {
+        self.chain.base().mesh()
+    }
+
+    /// The history.
+    pub fn history(&self) -> &History {
+        &self.history
+    }
+
+    /// Replaces the history (to set another memory cap).
+    pub fn set_history(&mut self, history: History) {
+        self.history = history;
+    }
+
+    /// The closest hit of a ray.
+    pub fn pick(&self, ray: &Ray) -> Option<Hit> {
+        self.bvh.intersect(self.mesh(), ray)
+    }
+
+    /// The smooth surface normal at a hit.
+    pub fn surface_normal(&self, face: u32, bary: Barycentric) -> DVec3 {
+        let w = bary.weights();
+        let f = self.mesh().faces()[face as usize];
+        let n = self.normals[f[0] as usize] * w[0]
+            + self.normals[f[1] as usize] * w[1]
+            + self.normals[f[2] as usize] * w[2];
+        n.try_normalize().unwrap_or(DVec3::Z)
+    }
+
+    /// The color shown at a picked point: atlas bilinear in the atlas's frame when the atlas
+    /// is enabled, else linear.
+    pub fn eyedropper(&self, face: u32, bary: Barycentric) -> Result<LinearRgba, PaintError> {
+        let filter = self
+            .atlas
+            .as_ref()
+            .map_or(Filter::Linear, |(a, _, _)| Filter::AtlasBilinear(a.layout().face(face as usize).frame));
+        Ok(self.chain.base().eval(face as usize, bary, filter)?)
+    }
+
+    /// Starts a stroke (ending an unfinished one first). `stabilizer` is the lazy-mouse
+    /// string length in world units (0: off).
+    pub fn begin_stroke(&mut self, brush: Brush, stabilizer: f64) -> Result<Edit, PaintError> {
+        brush.validate()?;
+        let previous = self.end_stroke()?;
+        self.stroke = Some(StrokeState {
+            brush,
+            touched: HashMap::new(),
+            before: Snapshot::default(),
+            last: None,
+            carry: 0.0,
+            smudge: None,
+            stabilized: None,
+            stabilizer: if stabilizer.is_finite() { stabilizer.max(0.0) } else { 0.0 },
+            edit: Edit::default(),
+        });
+        Ok(previous)
+    }
+
+    /// Moves the stroke to `position` on the surface (normal `normal`, pen `pressure` in
+    /// [0, 1]), placing stamps every `spacing * radius` along the way.
+    pub fn stroke_to(&mut self, position: DVec3, normal: DVec3, pressure: f64) -> Result<Edit, PaintError> {
+        if !(position.is_finite() && normal.is_finite()) {
+            return Err(PaintError::InvalidInput("a non-finite stroke position or normal"));
+        }
+        let pressure = if pressure.is_finite() { pressure.clamp(0.0, 1.0) } else { 1.0 };
+        let mut st = self.stroke.take().ok_or(PaintError::NoStroke)?;
+        // Lazy mouse: the brush follows the pointer on a string of length `stabilizer`.
+        let target = match st.stabilized {
+            None => position,
+            Some(b) => {
+                let d = position.distance(b);
+                if d > st.stabilizer { b + (position - b) * (1.0 - st.stabilizer / d) } else { b }
+            }
+        };
+        st.stabilized = Some(target);
+        let result = self.walk(&mut st, target, normal, pressure);
+        self.stroke = Some(st);
+        result
+    }
+
+    fn walk(&mut self, st: &mut StrokeState, target: DVec3, normal: DVec3, pressure: f64) -> Result<Edit, PaintError> {
+        let radius = st.brush.radius * if st.brush.pressure_size { pressure.max(1e-3) } else { 1.0 };
+        let step = (st.brush.spacing * radius).max(1e-12);
+        let mut edit = Edit::default();
+        let Some(from) = st.last else {
+            st.last = Some(target);
+            edit.merge(self.apply_stamp(st, target, normal, pressure)?);
+            return Ok(edit);
+        };
+        let total = from.distance(target);
+        let mut walked = 0.0;
+        // Stamps at every `step` of distance since the last stamp.
+        while total - walked >= step - st.carry {
+            let advance = step - st.carry;
+            walked += advance;
+            st.carry = 0.0;
+            let p = from.lerp(target, walked / total);
+            edit.merge(self.apply_stamp(st, p, normal, pressure)?);
+        }
+        st.carry += total - walked;
+        st.last = Some(target);
+        Ok(edit)
+    }
+
+    /// Finishes the stroke: records it in the history. Returns what its last stamps changed
+    /// (nothing new: every stamp already reported its edit).
+    pub fn end_stroke(&mut self) -> Result<Edit, PaintError> {
+        if let Some(st) = self.stroke.take() {
+            self.history.push("stroke", st.before);
+        }
+        Ok(Edit::default())
+    }
+
+    /// One stamp at `center` within the current stroke (also how a click paints).
+    pub fn stamp(&mut self, center: DVec3, normal: DVec3, pressure: f64) -> Result<Edit, PaintError> {
+        if !(center.is_finite() && normal.is_finite()) {
+            return Err(PaintError::InvalidInput("a non-finite stamp position or normal"));
+        }
+        let pressure = if pressure.is_finite() { pressure.clamp(0.0, 1.0) } else { 1.0 };
+        let mut st = self.stroke.take().ok_or(PaintError::NoStroke)?;
+        let result = self.apply_stamp(&mut st, center, normal, pressure);
+        self.stroke = Some(st);
+        result
+    }
+
+    /// The samples of `faces` within `radius` of `center` (deduplicated), with strength.
+    fn samples_under(&self, faces: &[u32], center: DVec3, normal: DVec3, radius: f64, brush: &Brush) -> Vec<Under> {
+        let colors = self.chain.base();
+        let mesh = colors.mesh();
+        let mut out: Vec<Under> = Vec::new();
+        for &f in faces {
+            let fu = f as usize;
+            let r = colors.face_resolution(fu).segments();
+            let [p0, p1, p2] = mesh.face_positions(fu);
+            let fv = mesh.faces()[fu];
+            let rf = f64::from(r);
+            for b in 0..=r {
+                for a in 0..=r - b {
+                    let Ok(LatticeRef::Stored(key)) = colors.lattice_ref(fu, a, b) else { continue };
+                    let (wa, wb) = (f64::from(a) / rf, f64::from(b) / rf);
+                    let position = p0 + (p1 - p0) * wa + (p2 - p0) * wb;
+                    let d = position.distance(center);
+                    if d > radius {
+                        continue;
+                    }
+                    if let Some(cutoff) = brush.normal_cutoff {
+                        let n = self.normals[fv[0] as usize] * (1.0 - wa - wb)
+                            + self.normals[fv[1] as usize] * wa
+                            + self.normals[fv[2] as usize] * wb;
+                        if n.try_normalize().unwrap_or(normal).dot(normal.try_normalize().unwrap_or(DVec3::Z)) < cutoff
+                        {
+                            continue;
+                        }
+                    }
+                    out.push(Under { key, position, strength: brush.falloff(d, radius) });
+                }
+            }
+        }
+        out.sort_unstable_by_key(|u| u.key);
+        out.dedup_by_key(|u| u.key);
+        out
+    }
+
+    fn faces_near(&self, center: DVec3, radius: f64) -> Vec<u32> {
+        let mut faces = Vec::new();
+        self.bvh.faces_near(self.mesh(), center, radius, |f| faces.push(f));
+        faces.sort_unstable();
+        faces
+    }
+
+    /// Raises faces under a stamp whose sample spacing is coarser than the brush needs.
+    fn refine_for(
+        &mut self,
+        st: &mut StrokeState,
+        faces: &[u32],
+        radius: f64,
+    ) -> Result<Option<ResolutionReport>, PaintError> {
+        let Some(cap) = self.settings.adaptive_cap else { return Ok(None) };
+        let needed = st.brush.needed_spacing(radius);
+        let mesh = self.mesh().clone();
+        let colors = self.chain.base();
+        let targets: Vec<(usize, Resolution)> = faces
+            .iter()
+            .filter_map(|&f| {
+                let longest = mesh.longest_edge(f as usize);
+                let want = Resolution::at_least(longest / needed).min(cap);
+                (want > colors.face_resolution(f as usize)).then_some((f as usize, want))
+            })
+            .collect();
+        if targets.is_empty() {
+            return Ok(None);
+        }
+        for &(f, _) in &targets {
+            #[expect(clippy::cast_possible_truncation, reason = "face index")]
+            st.before.record_face_with_boundary(self.chain.base(), f as u32);
+        }
+        Ok(Some(self.chain.base_mut().set_resolutions(&targets)?))
+    }
+
+    fn apply_stamp(
+        &mut self,
+        st: &mut StrokeState,
+        center: DVec3,
+        normal: DVec3,
+        pressure: f64,
+    ) -> Result<Edit, PaintError> {
+        let brush = st.brush;
+        let radius = brush.radius * if brush.pressure_size { pressure.max(1e-3) } else { 1.0 };
+        let alpha = if brush.pressure_opacity { pressure } else { 1.0 };
+        let mut changed: Vec<SampleKey> = Vec::new();
+        let mut structure = None::<ResolutionReport>;
+        for (c, n) in self.settings.symmetry.images(center, normal) {
+            let faces = self.faces_near(c, radius);
+            if let Some(report) = self.refine_for(st, &faces, radius)? {
+                let mine =
+                    structure.get_or_insert(ResolutionReport { samples_before: report.samples_before, ..report });
+                mine.faces_changed += report.faces_changed;
+                mine.samples_after = report.samples_after;
+            }
+            let under = self.samples_under(&faces, c, n, radius, &brush);
+            match brush.mode {
+                BlendMode::Normal | BlendMode::Multiply | BlendMode::Erase => {
+                    for u in &under {
+                        let a = brush.flow * u.strength * alpha;
+                        if a <= 0.0 {
+                            continue;
+                        }
+                        let current = self.chain.base().get(u.key)?;
+                        st.before.record_key(self.chain.base(), u.key);
+                        let entry = st.touched.entry(u.key).or_insert((Rgba16::from_linear(current), 0.0));
+                        entry.1 += (1.0 - entry.1) * a;
+                        let (orig, coverage) = (entry.0.to_linear(), entry.1);
+                        let k = brush.opacity * coverage;
+                        let value = match brush.mode {
+                            BlendMode::Normal => orig.lerp(brush.color, k),
+                            BlendMode::Multiply => {
+                                let m = LinearRgba::new(1.0, 1.0, 1.0, 1.0).lerp(brush.color, k);
+                                LinearRgba([
+                                    orig.0[0] * m.0[0],
+                                    orig.0[1] * m.0[1],
+                                    orig.0[2] * m.0[2],
+                                    orig.0[3] * m.0[3],
+                                ])
+                            }
+                            _ => orig.lerp(self.settings.base_color, k),
+                        };
+                        self.chain.base_mut().set(u.key, value)?;
+                        changed.push(u.key);
+                    }
+                }
+                BlendMode::Blur => {
+                    let wide = self.samples_under(
+                        &self.faces_near(c, radius * 1.25),
+                        c,
+                        n,
+                        radius * 1.25,
+                        &Brush { normal_cutoff: brush.normal_cutoff, ..brush },
+                    );
+                    let reach = radius / 4.0;
+                    let grid = SpatialHash::new(&wide, reach);
+                    let colors = self.chain.base();
+                    let mut updates = Vec::with_capacity(under.len());
+                    for u in &under {
+                        let a = brush.flow * u.strength * alpha;
+                        if a <= 0.0 {
+                            continue;
+                        }
+                        let (mut sum, mut count) = (LinearRgba::ZERO, 0.0);
+                        grid.for_each_near(u.position, reach, |i| {
+                            sum += colors.get(wide[i].key).unwrap_or(LinearRgba::ZERO);
+                            count += 1.0;
+                        });
+                        if count > 1.0 {
+                            let current = colors.get(u.key)?;
+                            updates.push((u.key, current.lerp(sum * (1.0 / count), a)));
+                        }
+                    }
+                    for (key, value) in updates {
+                        st.before.record_key(self.chain.base(), key);
+                        self.chain.base_mut().set(key, value)?;
+                        changed.push(key);
+                    }
+                }
+                BlendMode::Smudge => {
+                    let colors = self.chain.base();
+                    let (mut sum, mut weight) = (LinearRgba::ZERO, 0.0);
+                    for u in &under {
+                        sum += colors.get(u.key)? * u.strength;
+                        weight += u.strength;
+                    }
+                    let average = if weight > 0.0 { Some(sum * (1.0 / weight)) } else { None };
+                    if let Some(carried) = st.smudge {
+                        for u in &under {
+                            let a = brush.flow * u.strength * alpha;
+                            if a <= 0.0 {
+                                continue;
+                            }
+                            let current = self.chain.base().get(u.key)?;
+                            st.before.record_key(self.chain.base(), u.key);
+                            self.chain.base_mut().set(u.key, current.lerp(carried, a))?;
+                            changed.push(u.key);
+                        }
+                    }
+                    // The brush picks up 30 % of what is under it at every stamp.
+                    st.smudge = match (st.smudge, average) {
+                        (Some(carried), Some(avg)) => Some(carried.lerp(avg, 0.3)),
+                        (None, avg) => avg,
+                        (carried, None) => carried,
+                    };
+                }
+            }
+        }
+        let edit = self.finish(&changed, structure)?;
+        st.edit.merge(edit.clone());
+        Ok(edit)
+    }
+
+    /// Refreshes the mip chain and the atlas after base samples `changed` (and possibly
+    /// resolutions) changed.
+    fn finish(&mut self, changed: &[SampleKey], resolution: Option<ResolutionReport>) -> Result<Edit, PaintError> {
+        let (mut vs, mut es, mut fs) = (Vec::new(), Vec::new(), Vec::new());
+        for &k in changed {
+            match k {
+                SampleKey::Vertex(v) => vs.push(v),
+                SampleKey::Edge { edge, .. } => es.push(edge),
+                SampleKey::Face { face, .. } => fs.push(face),
+            }
+        }
+        vs.sort_unstable();
+        vs.dedup();
+        es.sort_unstable();
+        es.dedup();
+        fs.sort_unstable();
+        fs.dedup();
+        let faces = faces_seeing(self.mesh(), &vs, &es, &fs);
+        self.refresh(faces, resolution)
+    }
+
+    fn refresh(&mut self, faces: Vec<u32>, resolution: Option<ResolutionReport>) -> Result<Edit, PaintError> {
+        if resolution.is_some() {
+            self.chain.rebuild()?;
+            if let Some((atlas, options, format)) = &mut self.atlas {
+                *atlas = Atlas::build(&self.chain, *options, *format)?;
+            }
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            let all = if faces.is_empty() { (0..self.mesh().face_count() as u32).collect() } else { faces };
+            return Ok(Edit { faces: all, atlas: None, relayout: self.atlas.is_some(), resolution });
+        }
+        if faces.is_empty() {
+            return Ok(Edit::default());
+        }
+        let per_level = self.chain.update(&faces)?;
+        let atlas = match &mut self.atlas {
+            Some((atlas, _, _)) => Some(atlas.update(&self.chain, &per_level)?),
+            None => None,
+        };
+        Ok(Edit { faces, atlas, relayout: false, resolution: None })
+    }
+
+    /// Fills a face, a region or the whole mesh with `color` at `opacity` (one undo step).
+    pub fn fill(&mut self, target: FillTarget, color: LinearRgba, opacity: f64) -> Result<Edit, PaintError> {
+        if !(color.is_finite() && opacity.is_finite() && (0.0..=1.0).contains(&opacity)) {
+            return Err(PaintError::InvalidInput("fill color must be finite and opacity within [0, 1]"));
+        }
+        let mesh = self.mesh().clone();
+        let faces: Vec<u32> = match target {
+            FillTarget::Face(f) => {
+                self.chain.base().check_face(f as usize)?;
+                vec![f]
+            }
+            FillTarget::Region { face, tolerance } => {
+                self.chain.base().check_face(face as usize)?;
+                self.region(face, tolerance)
+            }
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            FillTarget::Mesh => (0..mesh.face_count() as u32).collect(),
+        };
+        let mut keys = Vec::new();
+        for &f in &faces {
+            let r = self.chain.base().face_resolution(f as usize).segments();
+            for b in 0..=r {
+                for a in 0..=r - b {
+                    if let Ok(LatticeRef::Stored(k)) = self.chain.base().lattice_ref(f as usize, a, b) {
+                        keys.push(k);
+                    }
+                }
+            }
+        }
+        keys.sort_unstable();
+        keys.dedup();
+        let _ = self.end_stroke()?;
+        let mut before = Snapshot::default();
+        for &k in &keys {
+            before.record_key(self.chain.base(), k);
+            let current = self.chain.base().get(k)?;
+            self.chain.base_mut().set(k, current.lerp(color, opacity))?;
+        }
+        self.history.push("fill", before);
+        self.finish(&keys, None)
+    }
+
+    /// The faces reachable from `seed` across edges whose centroid color is within `tolerance`.
+    fn region(&self, seed: u32, tolerance: f64) -> Vec<u32> {
+        let mesh = self.mesh();
+        let colors = self.chain.base();
+        let center = |f: u32| colors.eval_linear(f as usize, Barycentric::CENTROID);
+        let reference = center(seed);
+        let mut seen = vec![false; mesh.face_count()];
+        let mut stack = vec![seed];
+        seen[seed as usize] = true;
+        let mut out = Vec::new();
+        while let Some(f) = stack.pop() {
+            out.push(f);
+            for e in mesh.face_edges(f as usize) {
+                for u in mesh.edge_uses(e as usize) {
+                    if !seen[u.face as usize] && center(u.face).max_abs_diff(reference) <= tolerance {
+                        seen[u.face as usize] = true;
+                        stack.push(u.face);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// Sets face resolutions (one undo step).
+    pub fn set_resolutions(&mut self, targets: &[(usize, Resolution)]) -> Result<Edit, PaintError> {
+        let _ = self.end_stroke()?;
+        let mut before = Snapshot::default();
+        for &(f, _) in targets {
+            self.chain.base().check_face(f)?;
+            #[expect(clippy::cast_possible_truncation, reason = "face index")]
+            before.record_face_with_boundary(self.chain.base(), f as u32);
+        }
+        let report = self.chain.base_mut().set_resolutions(targets)?;
+        self.history.push("resolution", before);
+        #[expect(clippy::cast_possible_truncation, reason = "face index")]
+        let faces: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+        let mesh = self.mesh().clone();
+        let edges: Vec<u32> = faces.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
+        let seeing = faces_seeing(&mesh, &[], &edges, &faces);
+        if report.faces_changed == 0 {
+            return Ok(Edit::default());
+        }
+        self.refresh(seeing, Some(report))
+    }
+
+    /// Coarsens every face whose colors a lower resolution reproduces within `max_error`
+    /// (largest channel difference at every lattice point of the original, on the face and
+    /// along its edges as its neighbours see them). One undo step.
+    pub fn optimise(&mut self, max_error: f64) -> Result<Edit, PaintError> {
+        if !(max_error.is_finite() && max_error >= 0.0) {
+            return Err(PaintError::InvalidInput("the error bound must be a non-negative number"));
+        }
+        let _ = self.end_stroke()?;
+        let original = self.chain.base().clone();
+        let mesh = self.mesh().clone();
+        let samples_before = original.sample_count();
+        let mut before = Snapshot::default();
+        let mut changed = 0usize;
+        loop {
+            let mut progress = false;
+            let mut order: Vec<usize> =
+                (0..mesh.face_count()).filter(|&f| self.chain.base().face_resolution(f) > Resolution::ONE).collect();
+            order.sort_by_key(|&f| std::cmp::Reverse(self.chain.base().face_resolution(f)));
+            for f in order {
+                let mut trial = Snapshot::default();
+                #[expect(clippy::cast_possible_truncation, reason = "face index")]
+                trial.record_face_with_boundary(self.chain.base(), f as u32);
+                self.chain.base_mut().halve_faces(&[f])?;
+                if coarsening_error(&original, self.chain.base(), f) <= max_error {
+                    #[expect(clippy::cast_possible_truncation, reason = "face index")]
+                    let face = f as u32;
+                    // Keep the oldest before-image of every element.
+                    for e in mesh.face_edges(f) {
+                        before.record_edge(&original, e);
+                    }
+                    before.record_face(&original, face);
+                    changed += 1;
+                    progress = true;
+                } else {
+                    trial.restore(self.chain.base_mut())?;
+                }
+            }
+            if !progress {
+                break;
+            }
+        }
+        self.history.push("optimise", before);
+        if changed == 0 {
+            return Ok(Edit::default());
+        }
+        let report = ResolutionReport {
+            faces_changed: changed,
+            edges_changed: 0,
+            samples_before,
+            samples_after: self.chain.base().sample_count(),
+        };
+        #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+        let all: Vec<u32> = (0..mesh.face_count() as u32).collect();
+        self.refresh(all, Some(report))
+    }
+
+    /// Undoes the last step (ending a stroke in progress first).
+    pub fn undo(&mut self) -> Result<Option<Edit>, PaintError> {
+        let _ = self.end_stroke()?;
+        match self.history.undo(self.chain.base_mut())? {
+            None => Ok(None),
+            Some((res, faces)) => Ok(Some(self.refresh(faces, res.then(ResolutionReport::default))?)),
+        }
+    }
+
+    /// Redoes the last undone step.
+    pub fn redo(&mut self) -> Result<Option<Edit>, PaintError> {
+        let _ = self.end_stroke()?;
+        match self.history.redo(self.chain.base_mut())? {
+            None => Ok(None),
+            Some((res, faces)) => Ok(Some(self.refresh(faces, res.then(ResolutionReport::default))?)),
+        }
+    }
+}
+
+/// Largest difference between `original` and `current` over `original`'s lattice points of
+/// `face` and of the faces sharing its edges (linear evaluation). Neighbours are checked
+/// everywhere, not only on the shared edge: once a neighbour is coarser than it was, its
+/// cells next to the edge interpolate the edge's new values.
+fn coarsening_error<S: ColorStorage>(original: &MeshColors<S>, current: &MeshColors<S>, face: usize) -> f64 {
+    let mesh = original.mesh();
+    let mut faces = vec![face];
+    for e in mesh.face_edges(face) {
+        faces.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face as usize));
+    }
+    faces.sort_unstable();
+    faces.dedup();
+    let mut worst = 0.0f64;
+    for f in faces {
+        let r = original.face_resolution(f).segments();
+        for b in 0..=r {
+            for a in 0..=r - b {
+                let bary = Barycentric::from_lattice(r, a, b);
+                worst = worst.max(original.eval_linear(f, bary).max_abs_diff(current.eval_linear(f, bary)));
+            }
+        }
+    }
+    worst
+}
+
+/// A uniform grid over sample positions for radius queries.
+struct SpatialHash {
+    cell: f64,
+    cells: HashMap<(i64, i64, i64), Vec<usize>>,
+    positions: Vec<DVec3>,
+}
+
+impl SpatialHash {
+    fn new(samples: &[Under], cell: f64) -> Self {
+        let cell = cell.max(1e-12);
+        let mut cells: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+        let positions: Vec<DVec3> = samples.iter().map(|s| s.position).collect();
+        for (i, p) in positions.iter().enumerate() {
+            cells.entry(Self::key(*p, cell)).or_default().push(i);
+        }
+        Self { cell, cells, positions }
+    }
+
+    #[expect(clippy::cast_possible_truncation, reason = "grid cell indices")]
+    fn key(p: DVec3, cell: f64) -> (i64, i64, i64) {
+        ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64, (p.z / cell).floor() as i64)
+    }
+
+    fn for_each_near(&self, p: DVec3, r: f64, mut visit: impl FnMut(usize)) {
+        let (x, y, z) = Self::key(p, self.cell);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = self.cells.get(&(x + dx, y + dy, z + dz)) {
+                        for &i in list {
+                            if self.positions[i].distance(p) <= r {
+                                visit(i);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,484 @@
+//! The painting engine: picking, stamps, strokes, blend modes, symmetry, adaptive
+//! resolution, coarsening, and undo/redo.
+
+mod support;
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use meshcolors::paint::{BlendMode, Brush, Bvh, Canvas, FillTarget, History, Ray, Symmetry};
+use meshcolors::{
+    Barycentric, ColorStorage, DVec3, Filter, LinearRgba, Mesh, MeshColors, Resolution, Rgba16, SampleKey, procedural,
+};
+use support::{Rng, bary_position, sample_position};
+
+fn canvas(mesh: Mesh, r: u32, fill: LinearRgba) -> Canvas {
+    let colors =
+        MeshColors::<Rgba16>::new(Arc::new(mesh), Resolution::from_segments(u64::from(r)).unwrap(), fill).unwrap();
+    Canvas::new(colors).unwrap()
+}
+
+/// Every stored sample as (key, value), plus every resolution.
+fn state(c: &Canvas) -> (Vec<(SampleKey, Rgba16)>, Vec<Resolution>, Vec<Resolution>) {
+    let colors = c.colors();
+    let mut out = Vec::new();
+    colors.for_each_key(|k| out.push((k, Rgba16::from_linear(colors.get(k).unwrap()))));
+    (out, colors.face_resolutions().to_vec(), colors.edge_resolutions().to_vec())
+}
+
+fn bbox(mesh: &Mesh) -> (DVec3, DVec3) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+    for p in mesh.positions() {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    (lo, hi)
+}
+
+#[test]
+fn picking_agrees_with_brute_force_and_never_loses_hits_at_edges() {
+    let mut rng = Rng::new(1);
+    for mesh in
+        [support::bunny(), procedural::icosphere(3), support::soup(&mut rng, 30, 80), support::holey_grid(&mut rng, 6)]
+    {
+        let bvh = Bvh::new(&mesh);
+        let (lo, hi) = bbox(&mesh);
+        let size = (hi - lo).length();
+        let normals = mesh.vertex_normals();
+        for i in 0..600 {
+            let random_origin = lo
+                + (hi - lo) * DVec3::new(rng.f64(), rng.f64(), rng.f64())
+                + DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, rng.f64() - 0.5) * 3.0 * size;
+            // Aim at random points, and at vertices and edge points (rays through shared
+            // edges) from in front of the surface there, within 45 degrees of its normal.
+            let (target, origin) = match i % 3 {
+                0 => (lo + (hi - lo) * DVec3::new(rng.f64(), rng.f64(), rng.f64()), random_origin),
+                k => {
+                    let f = mesh.faces()[rng.below(mesh.face_count() as u64) as usize];
+                    let (a, b) = (f[rng.below(3) as usize] as usize, f[rng.below(3) as usize] as usize);
+                    let t = if k == 1 || a == b { 0.0 } else { rng.f64() };
+                    let target = mesh.positions()[a].lerp(mesh.positions()[b], t);
+                    let n = normals[a].lerp(normals[b], t).try_normalize().unwrap_or(DVec3::Z);
+                    let wobble = DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, rng.f64() - 0.5);
+                    let dir = (n + (wobble - n * wobble.dot(n)) * 1.4).normalize();
+                    (target, target + dir * size * (0.5 + rng.f64()))
+                }
+            };
+            let ray = Ray { origin, direction: target - origin };
+            let fast = bvh.intersect(&mesh, &ray);
+            let slow = Bvh::intersect_brute_force(&mesh, &ray);
+            assert_eq!(fast.map(|h| (h.face, h.t)), slow.map(|h| (h.face, h.t)), "ray {i}");
+            if i % 3 != 0 && mesh.edge_kind_counts().2 == 0 && mesh.edge_kind_counts().0 == 0 {
+                // The target is on a closed surface, seen from outside: something is hit no later than it.
+                let hit = fast.unwrap_or_else(|| panic!("ray {i} through a vertex or an edge found no face"));
+                assert!(hit.t <= 1.0 + 1e-9, "ray {i}: first hit at t = {} beyond the surface point", hit.t);
+            }
+            if let Some(h) = fast {
+                // The hit point lies on the face it names.
+                let p = bary_position(&mesh, h.face as usize, h.bary);
+                assert!(p.distance(h.position) <= 1e-9 * size.max(1.0), "ray {i}: hit point off its face");
+            }
+        }
+        // Degenerate rays are no hit, not a panic.
+        assert!(bvh.intersect(&mesh, &Ray { origin: DVec3::ZERO, direction: DVec3::ZERO }).is_none());
+        assert!(bvh.intersect(&mesh, &Ray { origin: DVec3::splat(f64::NAN), direction: DVec3::X }).is_none());
+    }
+}
+
+#[test]
+fn picking_handles_slivers_and_zero_area_faces() {
+    let positions = vec![DVec3::ZERO, DVec3::X, DVec3::new(0.5, 1e-13, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::Y];
+    let mesh = Mesh::new(positions, vec![[0, 1, 2], [0, 1, 3], [0, 1, 4]]).unwrap();
+    let bvh = Bvh::new(&mesh);
+    // Through the sliver's plane from above: only the real triangle can be hit.
+    let hit = bvh.intersect(&mesh, &Ray { origin: DVec3::new(0.3, 0.3, 1.0), direction: DVec3::NEG_Z }).unwrap();
+    assert_eq!(hit.face, 2);
+    // Grazing along the zero-area face's line: no hit on it, no panic.
+    let _ = bvh.intersect(&mesh, &Ray { origin: DVec3::new(-1.0, 0.0, 0.0), direction: DVec3::X });
+}
+
+#[test]
+fn a_stamp_changes_only_samples_within_its_radius() {
+    let mesh = support::bunny();
+    let (lo, hi) = bbox(&mesh);
+    let mut c = canvas(mesh, 8, LinearRgba::new(1.0, 1.0, 1.0, 1.0));
+    c.settings.adaptive_cap = None;
+    let before = c.colors().clone();
+    let mid = (lo + hi) * 0.5;
+    let hit = c.pick(&Ray { origin: DVec3::new(mid.x, mid.y, hi.z + 10.0), direction: DVec3::NEG_Z }).unwrap();
+    let brush = Brush { radius: 0.4, hardness: 0.3, flow: 1.0, normal_cutoff: None, ..Brush::default() };
+    c.begin_stroke(brush, 0.0).unwrap();
+    let edit = c.stamp(hit.position, c.surface_normal(hit.face, hit.bary), 1.0).unwrap();
+    c.end_stroke().unwrap();
+    let (mut changed, mut inside) = (0, 0);
+    before.for_each_key(|k| {
+        let p = sample_position(&before, k);
+        let d = p.distance(hit.position);
+        if before.get(k).unwrap() != c.colors().get(k).unwrap() {
+            changed += 1;
+            assert!(d <= 0.4 + 1e-12, "{k:?} at distance {d} changed");
+        } else if d < 0.4 * 0.3 {
+            panic!("{k:?} at distance {d}, inside the hard core, did not change");
+        }
+        if d <= 0.4 {
+            inside += 1;
+        }
+    });
+    assert!(changed > 10 && changed <= inside, "{changed} changed, {inside} inside");
+    // The edit names every face that sees a changed sample.
+    for f in 0..before.mesh().face_count() {
+        let r = before.face_resolution(f).segments();
+        let same =
+            (0..=r).all(|b| (0..=r - b).all(|a| before.lattice_value(f, a, b) == c.colors().lattice_value(f, a, b)));
+        assert!(same || edit.faces.binary_search(&(f as u32)).is_ok(), "face {f} changed but is not in the edit");
+    }
+}
+
+#[test]
+fn mirror_symmetry_paints_mirrored_samples_identically() {
+    let mesh = procedural::icosphere(3);
+    let mut c = canvas(mesh, 4, LinearRgba::new(0.2, 0.2, 0.2, 1.0));
+    c.settings.adaptive_cap = None;
+    c.settings.symmetry = Symmetry { x: true, ..Symmetry::default() };
+    let brush = Brush { radius: 0.3, hardness: 0.2, flow: 0.7, normal_cutoff: None, ..Brush::default() };
+    c.begin_stroke(brush, 0.0).unwrap();
+    let p = DVec3::new(0.6, 0.5, 0.62).normalize();
+    c.stroke_to(p, p, 1.0).unwrap();
+    c.stroke_to(DVec3::new(0.7, 0.2, 0.7).normalize(), p, 0.8).unwrap();
+    c.end_stroke().unwrap();
+    let colors = c.colors();
+    let quant = |p: DVec3| ((p.x * 1e9).round() as i64, (p.y * 1e9).round() as i64, (p.z * 1e9).round() as i64);
+    let mut by_position: HashMap<(i64, i64, i64), LinearRgba> = HashMap::new();
+    colors.for_each_key(|k| {
+        by_position.insert(quant(sample_position(colors, k)), colors.get(k).unwrap());
+    });
+    let mut painted = 0;
+    for (&(x, y, z), &value) in &by_position {
+        let mirror = by_position.get(&(-x, y, z)).expect("the icosphere is mirror-symmetric in x");
+        assert!(value.max_abs_diff(*mirror) <= 1.0 / 65535.0, "({x}, {y}, {z}): {value:?} vs {mirror:?}");
+        if value.0[0] > 0.25 {
+            painted += 1;
+        }
+    }
+    assert!(painted > 20);
+}
+
+#[test]
+fn a_hard_stroke_across_many_faces_leaves_no_gaps_and_no_darker_joins() {
+    for opacity in [1.0, 0.5] {
+        let mesh = procedural::grid(12, 4, 0.25);
+        let mut c = canvas(mesh, 1, LinearRgba::new(0.0, 0.0, 1.0, 1.0));
+        c.settings.adaptive_cap = Some(Resolution::from_segments(64).unwrap());
+        let (r, spacing) = (0.2, 0.5);
+        let brush = Brush {
+            radius: r,
+            hardness: 1.0,
+            flow: 1.0,
+            opacity,
+            spacing,
+            normal_cutoff: None,
+            color: LinearRgba::new(1.0, 0.0, 0.0, 1.0),
+            ..Brush::default()
+        };
+        c.begin_stroke(brush, 0.0).unwrap();
+        let (y, z) = (0.5, 0.0);
+        for i in 0..=30 {
+            let x = 0.2 + 2.6 * f64::from(i) / 30.0;
+            c.stroke_to(DVec3::new(x, y, z), DVec3::Z, 1.0).unwrap();
+        }
+        c.end_stroke().unwrap();
+        let expected = LinearRgba::new(0.0, 0.0, 1.0, 1.0).lerp(LinearRgba::new(1.0, 0.0, 0.0, 1.0), opacity);
+        // Discs of radius r every spacing * r along the line cover a band of half-width
+        // r * sqrt(1 - (spacing / 2)^2); points one sample spacing inside it interpolate only
+        // painted samples.
+        let band = r * (1.0 - (spacing / 2.0) * (spacing / 2.0)).sqrt();
+        let colors = c.colors();
+        let mesh = colors.mesh().clone();
+        let bvh = Bvh::new(&mesh);
+        let mut checked = 0;
+        for i in 0..400 {
+            for j in 0..9 {
+                let x = 0.4 + 2.2 * f64::from(i) / 399.0;
+                let finest = 0.25 / 64.0 * 2.0;
+                let offset = (band - 2.0 * finest) * (f64::from(j) / 4.0 - 1.0);
+                let hit = bvh
+                    .intersect(&mesh, &Ray { origin: DVec3::new(x, y + offset, 1.0), direction: DVec3::NEG_Z })
+                    .unwrap();
+                let got = colors.eval(hit.face as usize, hit.bary, Filter::Linear).unwrap();
+                assert!(
+                    got.max_abs_diff(expected) <= 1.0 / 65535.0,
+                    "opacity {opacity}: gap or dark join at ({x}, {}): {got:?}",
+                    y + offset
+                );
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 3600);
+    }
+}
+
+#[test]
+fn flow_accumulates_towards_opacity_and_never_beyond() {
+    let mut c = canvas(procedural::grid(4, 4, 0.25), 8, LinearRgba::new(0.0, 0.0, 0.0, 1.0));
+    c.settings.adaptive_cap = None;
+    let brush = Brush {
+        radius: 0.3,
+        hardness: 0.0,
+        flow: 0.2,
+        opacity: 0.6,
+        normal_cutoff: None,
+        color: LinearRgba::new(1.0, 1.0, 1.0, 1.0),
+        ..Brush::default()
+    };
+    c.begin_stroke(brush, 0.0).unwrap();
+    let center = DVec3::new(0.5, 0.5, 0.0);
+    let key = SampleKey::Vertex(2 * 5 + 2); // the grid vertex at (0.5, 0.5)
+    let mut last = 0.0;
+    for _ in 0..60 {
+        c.stamp(center, DVec3::Z, 1.0).unwrap();
+        let v = c.colors().get(key).unwrap().0[0];
+        assert!(v >= last - 1e-9 && v <= 0.6 + 1e-4, "{v} after {last}");
+        last = v;
+    }
+    assert!((last - 0.6).abs() < 1e-3, "{last} should approach the opacity 0.6");
+    c.end_stroke().unwrap();
+}
+
+#[test]
+fn blend_modes_do_what_they_say() {
+    let white = LinearRgba::new(1.0, 1.0, 1.0, 1.0);
+    let hard = Brush { radius: 0.3, hardness: 1.0, flow: 1.0, opacity: 1.0, normal_cutoff: None, ..Brush::default() };
+    let center = DVec3::new(0.5, 0.5, 0.0);
+    let key = SampleKey::Vertex(2 * 5 + 2);
+    // Multiply by half grey halves the color.
+    let mut c = canvas(procedural::grid(4, 4, 0.25), 4, LinearRgba::new(0.8, 0.6, 0.4, 1.0));
+    c.settings.adaptive_cap = None;
+    c.begin_stroke(Brush { mode: BlendMode::Multiply, color: LinearRgba::new(0.5, 0.5, 0.5, 1.0), ..hard }, 0.0)
+        .unwrap();
+    c.stamp(center, DVec3::Z, 1.0).unwrap();
+    assert!(c.colors().get(key).unwrap().max_abs_diff(LinearRgba::new(0.4, 0.3, 0.2, 1.0)) <= 1e-4);
+    // Erase paints back to the base color.
+    c.settings.base_color = white;
+    c.begin_stroke(Brush { mode: BlendMode::Erase, ..hard }, 0.0).unwrap();
+    c.stamp(center, DVec3::Z, 1.0).unwrap();
+    assert!(c.colors().get(key).unwrap().max_abs_diff(white) <= 1e-4);
+    // Eyedropper at the stamp: the painted color.
+    let hit = c.pick(&Ray { origin: DVec3::new(0.5, 0.5, 1.0), direction: DVec3::NEG_Z }).unwrap();
+    assert!(c.eyedropper(hit.face, hit.bary).unwrap().max_abs_diff(white) <= 1e-4);
+    c.end_stroke().unwrap();
+
+    // Blur lowers the variance of noisy colors under the brush.
+    let mut rng = Rng::new(5);
+    let mut noisy = canvas(procedural::grid(4, 4, 0.25), 8, LinearRgba::ZERO);
+    noisy.settings.adaptive_cap = None;
+    let mut keys = Vec::new();
+    noisy.colors().for_each_key(|k| keys.push(k));
+    let mut base = noisy.colors().clone();
+    for &k in &keys {
+        base.set(k, rng.color()).unwrap();
+    }
+    let mut noisy = Canvas::new(base).unwrap();
+    noisy.settings.adaptive_cap = None;
+    let variance = |c: &Canvas| {
+        let vals: Vec<f64> = keys
+            .iter()
+            .filter(|&&k| sample_position(c.colors(), k).distance(center) < 0.15)
+            .map(|&k| c.colors().get(k).unwrap().0[0])
+            .collect();
+        let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+        vals.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / vals.len() as f64
+    };
+    let v0 = variance(&noisy);
+    noisy.begin_stroke(Brush { mode: BlendMode::Blur, hardness: 0.8, ..hard }, 0.0).unwrap();
+    for _ in 0..3 {
+        noisy.stamp(center, DVec3::Z, 1.0).unwrap();
+    }
+    noisy.end_stroke().unwrap();
+    assert!(variance(&noisy) < 0.5 * v0, "blur: variance {} from {v0}", variance(&noisy));
+
+    // Smudge drags red into blue along the stroke.
+    let mut s = canvas(procedural::grid(8, 2, 0.25), 4, LinearRgba::new(0.0, 0.0, 1.0, 1.0));
+    s.settings.adaptive_cap = None;
+    s.fill(FillTarget::Region { face: 0, tolerance: 0.0 }, LinearRgba::new(1.0, 0.0, 0.0, 1.0), 1.0).unwrap();
+    let red_face_edge = 0.25;
+    s.begin_stroke(
+        Brush {
+            mode: BlendMode::Smudge,
+            radius: 0.2,
+            hardness: 0.5,
+            flow: 0.8,
+            spacing: 0.2,
+            normal_cutoff: None,
+            ..Brush::default()
+        },
+        0.0,
+    )
+    .unwrap();
+    for i in 0..=20 {
+        s.stroke_to(DVec3::new(0.1 + 0.8 * f64::from(i) / 20.0, 0.25, 0.0), DVec3::Z, 1.0).unwrap();
+    }
+    s.end_stroke().unwrap();
+    let hit = s.pick(&Ray { origin: DVec3::new(red_face_edge + 0.3, 0.25, 1.0), direction: DVec3::NEG_Z }).unwrap();
+    let c = s.colors().eval(hit.face as usize, hit.bary, Filter::Linear).unwrap();
+    assert!(c.0[0] > 0.05, "smudge carried no red to x = {}: {c:?}", red_face_edge + 0.3);
+}
+
+#[test]
+fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
+    let mut rng = Rng::new(7);
+    let mesh = support::bunny();
+    let mut c = canvas(mesh, 2, LinearRgba::ZERO);
+    let mut keys = Vec::new();
+    c.colors().for_each_key(|k| keys.push(k));
+    let mut base = c.colors().clone();
+    for &k in &keys {
+        base.set(k, rng.color()).unwrap();
+    }
+    c = Canvas::new(base).unwrap();
+    c.settings.adaptive_cap = Some(Resolution::from_segments(32).unwrap());
+    let before = c.colors().clone();
+    // A zero-flow stamp refines without painting.
+    let (lo, hi) = bbox(before.mesh());
+    let mid = (lo + hi) * 0.5;
+    let hit = c.pick(&Ray { origin: DVec3::new(mid.x, mid.y, hi.z + 10.0), direction: DVec3::NEG_Z }).unwrap();
+    c.begin_stroke(Brush { radius: 0.5, hardness: 0.9, flow: 0.0, normal_cutoff: None, ..Brush::default() }, 0.0)
+        .unwrap();
+    let edit = c.stamp(hit.position, DVec3::Z, 1.0).unwrap();
+    c.end_stroke().unwrap();
+    let report = edit.resolution.expect("the hard brush needs finer samples");
+    assert!(report.faces_changed > 0 && report.samples_after > report.samples_before);
+    let mut worst = 0.0f64;
+    for f in 0..before.mesh().face_count() {
+        for _ in 0..6 {
+            let b = rng.bary();
+            worst = worst.max(before.eval_linear(f, b).max_abs_diff(c.colors().eval_linear(f, b)));
+        }
+    }
+    assert!(worst <= Rgba16::ROUND_TRIP_ERROR + 1e-12, "refinement moved a color by {worst}");
+
+    // Coarsening: smooth colors at a high resolution come down, within the bound.
+    let mut smooth =
+        MeshColors::<Rgba16>::new(Arc::new(support::bunny()), Resolution::from_segments(16).unwrap(), LinearRgba::ZERO)
+            .unwrap();
+    smooth.fill_with(|p| LinearRgba::new(0.5 + 0.3 * p.x.sin(), 0.5 + 0.3 * p.y.cos(), 0.5, 1.0));
+    let original = smooth.clone();
+    let mut c = Canvas::new(smooth).unwrap();
+    let tol = 2e-3;
+    let edit = c.optimise(tol).unwrap();
+    let report = edit.resolution.expect("smooth colors coarsen");
+    assert!(report.samples_after < report.samples_before / 4, "{report:?}");
+    for f in 0..original.mesh().face_count() {
+        let r = original.face_resolution(f).segments();
+        for b in 0..=r {
+            for a in 0..=r - b {
+                let bary = Barycentric::from_lattice(r, a, b);
+                let d = original.eval_linear(f, bary).max_abs_diff(c.colors().eval_linear(f, bary));
+                assert!(d <= tol, "face {f} ({a}, {b}) moved by {d}");
+            }
+        }
+    }
+    // Undo brings back every sample.
+    c.undo().unwrap().unwrap();
+    assert_eq!(c.colors().face_resolutions(), original.face_resolutions());
+    for f in 0..original.mesh().face_count() {
+        assert_eq!(c.colors().face_samples(f), original.face_samples(f));
+    }
+}
+
+#[test]
+fn undo_and_redo_restore_every_state_bit_for_bit() {
+    let mut rng = Rng::new(9);
+    let mesh = support::bunny();
+    let (lo, hi) = bbox(&mesh);
+    let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
+    c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
+    c.enable_atlas(meshcolors::atlas::LayoutOptions::default(), meshcolors::atlas::TexelFormat::Rgba8Unorm).unwrap();
+    let mut states = vec![state(&c)];
+    for step in 0..14 {
+        match step % 5 {
+            0..=2 => {
+                let mode = BlendMode::ALL[rng.below(5) as usize];
+                let brush = Brush {
+                    radius: 0.2 + 0.4 * rng.f64(),
+                    hardness: rng.f64(),
+                    flow: rng.f64(),
+                    opacity: rng.f64(),
+                    mode,
+                    color: rng.color(),
+                    normal_cutoff: None,
+                    ..Brush::default()
+                };
+                c.begin_stroke(brush, 0.05 * rng.f64()).unwrap();
+                for _ in 0..6 {
+                    let o = lo + (hi - lo) * DVec3::new(rng.f64(), rng.f64(), 0.0) + DVec3::new(0.0, 0.0, 10.0);
+                    if let Some(h) = c.pick(&Ray { origin: o, direction: DVec3::NEG_Z }) {
+                        c.stroke_to(h.position, c.surface_normal(h.face, h.bary), rng.f64()).unwrap();
+                    }
+                }
+                c.end_stroke().unwrap();
+            }
+            3 => {
+                let n = c.colors().mesh().face_count() as u64;
+                let t: Vec<(usize, Resolution)> = (0..40)
+                    .map(|_| (rng.below(n) as usize, Resolution::from_log2(rng.below(5) as u8).unwrap()))
+                    .collect();
+                c.set_resolutions(&t).unwrap();
+            }
+            _ => {
+                c.fill(FillTarget::Region { face: rng.below(100) as u32, tolerance: 0.1 }, rng.color(), rng.f64())
+                    .unwrap();
+            }
+        }
+        states.push(state(&c));
+    }
+    assert_eq!(c.history().undo_len(), 14);
+    for i in (0..14).rev() {
+        let edit = c.undo().unwrap().expect("an undo step");
+        assert!(!edit.faces.is_empty() || edit.relayout);
+        assert!(state(&c) == states[i], "undo to state {i} is not bit-identical");
+    }
+    assert!(c.undo().unwrap().is_none());
+    for (i, expected) in states.iter().enumerate().skip(1) {
+        c.redo().unwrap().expect("a redo step");
+        assert!(state(&c) == *expected, "redo to state {i} is not bit-identical");
+    }
+    // A new stroke clears the redo stack.
+    c.undo().unwrap();
+    c.begin_stroke(Brush::default(), 0.0).unwrap();
+    c.end_stroke().unwrap();
+    c.fill(FillTarget::Face(0), LinearRgba::ZERO, 1.0).unwrap();
+    assert_eq!(c.history().redo_len(), 0);
+    // The atlas follows: it equals a fresh build of the same state in the same layout.
+    let atlas = c.atlas().unwrap().clone();
+    let mut fresh = atlas.clone();
+    fresh.rebuild_texels(c.chain()).unwrap();
+    for l in 0..atlas.levels().len() {
+        assert!(atlas.level(l).data == fresh.level(l).data, "atlas level {l} out of date");
+    }
+}
+
+#[test]
+fn the_history_cap_drops_the_oldest_steps() {
+    let mut c = canvas(procedural::grid(8, 8, 0.25), 8, LinearRgba::ZERO);
+    c.settings.adaptive_cap = None;
+    c.set_history(History::new(5_000));
+    for i in 0..20 {
+        c.fill(FillTarget::Face(i), LinearRgba::new(1.0, 0.0, 0.0, 1.0), 1.0).unwrap();
+    }
+    assert!(c.history().dropped() > 0);
+    assert!(c.history().bytes() <= 5_000 || c.history().undo_len() == 1);
+    assert_eq!(c.history().undo_len() + c.history().dropped(), 20);
+}
+
+#[test]
+fn bad_brush_input_is_an_error() {
+    let mut c = canvas(procedural::grid(2, 2, 1.0), 2, LinearRgba::ZERO);
+    assert!(c.begin_stroke(Brush { radius: f64::NAN, ..Brush::default() }, 0.0).is_err());
+    assert!(c.stroke_to(DVec3::ZERO, DVec3::Z, 1.0).is_err(), "no stroke in progress");
+    c.begin_stroke(Brush::default(), 0.0).unwrap();
+    assert!(c.stroke_to(DVec3::splat(f64::NAN), DVec3::Z, 1.0).is_err());
+    assert!(c.fill(FillTarget::Face(99), LinearRgba::ZERO, 1.0).is_err());
+    assert!(c.fill(FillTarget::Mesh, LinearRgba::ZERO, 2.0).is_err());
+    assert!(c.optimise(f64::NAN).is_err());
+    let _ = ColorStorage::to_linear(Rgba16::default());
+}
