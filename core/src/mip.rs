@@ -171,6 +171,39 @@ fn downsample<S: ColorStorage>(src: &MeshColors<S>, rules: &[VertexRule]) -> Res
     Ok(dst)
 }
 
+/// Gives the faces among `dirty` whose level-`l` resolution no longer follows `base`, and
+/// their edges, new (zero) blocks in `level`; the caller then recomputes their samples.
+fn restructure<S: ColorStorage>(
+    base: &MeshColors<S>,
+    level: &mut MeshColors<S>,
+    l: usize,
+    dirty: &[u32],
+) -> Result<(), ColorsError> {
+    let mesh = base.mesh().clone();
+    let target = |f: usize| base.face_resolution(f).at_level(l);
+    let faces: Vec<(usize, crate::resolution::Resolution, Vec<S>)> = dirty
+        .iter()
+        .map(|&f| f as usize)
+        .filter(|&f| level.face_resolution(f) != target(f))
+        .map(|f| (f, target(f), vec![S::default(); crate::lattice::interior_count(target(f).segments()) as usize]))
+        .collect();
+    if faces.is_empty() {
+        return Ok(());
+    }
+    let mut edges: Vec<u32> = faces.iter().flat_map(|(f, _, _)| mesh.face_edges(*f)).collect();
+    edges.sort_unstable();
+    edges.dedup();
+    let edges: Vec<(usize, crate::resolution::Resolution, Vec<S>)> = edges
+        .into_iter()
+        .map(|e| e as usize)
+        .filter_map(|e| {
+            let r = mesh.edge_uses(e).iter().map(|u| target(u.face as usize)).min()?;
+            (r != level.edge_resolution(e)).then(|| (e, r, vec![S::default(); (r.segments() - 1) as usize]))
+        })
+        .collect();
+    level.install(faces, edges)
+}
+
 /// The sorted faces that see any of the given vertex, edge or face samples: every face
 /// around each vertex, every face of each edge, and the faces themselves.
 pub fn faces_seeing(mesh: &Mesh, vertices: &[u32], edges: &[u32], faces: &[u32]) -> Vec<u32> {
@@ -256,11 +289,12 @@ impl<S: ColorStorage> MipChain<S> {
     /// returns, per level, the sorted faces whose lattice values may have changed there.
     ///
     /// `dirty` must hold every face that sees a changed sample (a changed vertex or edge
-    /// sample dirties all faces around it; see [`faces_seeing`]). Level `l+1` recomputes every
-    /// sample of the level-`l` dirty faces; its own dirty set is then the faces around their
-    /// vertices, so the region grows by one vertex ring per level. If a dirty face's
-    /// resolution no longer matches the levels, everything is rebuilt and every face is
-    /// reported dirty.
+    /// sample dirties all faces around it; see [`faces_seeing`]) and every face whose
+    /// resolution changed. Level `l+1` recomputes every sample of the level-`l` dirty faces;
+    /// its own dirty set is then the faces around their vertices, so the region grows by one
+    /// vertex ring per level. Faces whose resolution changed get new blocks at every level
+    /// first (so a resolution change costs in proportion to the faces it touches); only a
+    /// change of the number of levels rebuilds everything (then every face is reported).
     pub fn update(&mut self, dirty: &[u32]) -> Result<Vec<Vec<u32>>, ColorsError> {
         let mut current: Vec<u32> = dirty.to_vec();
         current.sort_unstable();
@@ -273,7 +307,7 @@ impl<S: ColorStorage> MipChain<S> {
             self.levels.iter().enumerate().any(|(l, level)| level.face_resolution(f as usize) != r.at_level(l))
         });
         let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0) as usize;
-        if stale || top + 1 != self.levels.len() {
+        if top + 1 != self.levels.len() {
             self.rebuild()?;
             #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
             let all: Vec<u32> = (0..self.levels[0].mesh().face_count() as u32).collect();
@@ -284,6 +318,9 @@ impl<S: ColorStorage> MipChain<S> {
         for l in 1..self.levels.len() {
             let (finer, coarser) = self.levels.split_at_mut(l);
             let (src, dst) = (&finer[l - 1], &mut coarser[0]);
+            if stale {
+                restructure(&finer[0], dst, l, &current)?;
+            }
             let mut vertices: Vec<u32> = current.iter().flat_map(|&f| mesh.faces()[f as usize]).collect();
             vertices.sort_unstable();
             vertices.dedup();

@@ -208,3 +208,44 @@ fn incremental_update_equals_a_full_rebuild() {
         }
     }
 }
+
+#[test]
+fn incremental_update_after_resolution_changes_equals_a_full_rebuild() {
+    let mut rng = Rng::new(31);
+    for kind in 0..5 {
+        let colors: MeshColors<Rgba16> = support::random_test_colors(&mut rng, kind, 4);
+        let mut chain = MipChain::new(colors).unwrap();
+        for round in 0..6 {
+            let mesh = chain.base().mesh().clone();
+            let n = mesh.face_count() as u64;
+            // Change some resolutions (keeping the top class, so the level count stays) and paint a bit.
+            let top = chain.base().face_resolutions().iter().max().copied().unwrap();
+            let targets: Vec<(usize, Resolution)> = (0..1 + n / 10)
+                .map(|_| {
+                    (rng.below(n) as usize, Resolution::from_log2(rng.below(u64::from(top.log2()) + 1) as u8).unwrap())
+                })
+                .collect();
+            chain.base_mut().set_resolutions(&targets).unwrap();
+            let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+            let edges: Vec<u32> = changed.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
+            let dirty = meshcolors::faces_seeing(&mesh, &[], &edges, &changed);
+            if chain.base().face_resolutions().iter().max().copied().unwrap() != top {
+                continue;
+            }
+            chain.update(&dirty).unwrap();
+            let fresh = MipChain::new(chain.base().clone()).unwrap();
+            assert_eq!(chain.level_count(), fresh.level_count());
+            for (l, (a, b)) in chain.levels().iter().zip(fresh.levels()).enumerate() {
+                assert_eq!(a.face_resolutions(), b.face_resolutions(), "mesh {kind} round {round} level {l}");
+                assert_eq!(a.edge_resolutions(), b.edge_resolutions(), "mesh {kind} round {round} level {l}");
+                assert_eq!(a.vertex_samples(), b.vertex_samples(), "mesh {kind} round {round} level {l}");
+                for e in 0..mesh.edge_count() {
+                    assert_eq!(a.edge_samples(e), b.edge_samples(e), "mesh {kind} round {round} level {l} edge {e}");
+                }
+                for f in 0..mesh.face_count() {
+                    assert_eq!(a.face_samples(f), b.face_samples(f), "mesh {kind} round {round} level {l} face {f}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,7 @@
+//! Benchmarks: each function measures one thing and returns a Markdown report that names the
+//! machine it ran on. Timings are medians of many repetitions.
+
+pub mod machine;
+pub mod paint;
+
+pub use machine::machine_description;
