@@ -15,8 +15,10 @@ use crate::machine::percentile;
 pub struct StampTimes {
     /// Seconds per stamp, every stamp.
     pub all: Vec<f64>,
-    /// Seconds per stamp that refined resolutions (and so laid the atlas out again).
+    /// Seconds per stamp that refined resolutions (faces moved into reserved blocks).
     pub refining: Vec<f64>,
+    /// Seconds per stamp that laid the atlas out again (a class ran out of reserved blocks).
+    pub relayout: Vec<f64>,
     /// Bytes of atlas data each non-refining stamp rewrote.
     pub bytes: Vec<f64>,
     /// Seconds to build the canvas and the atlas.
@@ -52,7 +54,7 @@ fn bbox(mesh: &Mesh) -> (DVec3, DVec3) {
 /// brush of `radius_fraction` of the bounding-box diagonal, starting at resolution `start`
 /// with adaptive refinement up to `cap` (or none), an RGBA8 atlas kept up to date.
 pub fn stamp_times(
-    mesh: Arc<Mesh>,
+    mesh: &Arc<Mesh>,
     start: Resolution,
     cap: Option<Resolution>,
     radius_fraction: f64,
@@ -65,9 +67,9 @@ pub fn stamp_times(
     colors.fill_with(|p| LinearRgba::new(0.5 + 0.4 * (3.0 * p.x).sin(), 0.5 + 0.4 * (3.0 * p.y).sin(), 0.6, 1.0));
     let mut canvas = Canvas::new(colors).expect("canvas");
     canvas.settings.adaptive_cap = cap;
-    canvas.enable_atlas(LayoutOptions::default(), TexelFormat::Rgba8Unorm).expect("atlas");
+    canvas.enable_atlas(LayoutOptions::for_painting(), TexelFormat::Rgba8Unorm).expect("atlas");
     let mut times = StampTimes { setup: t0.elapsed().as_secs_f64(), ..StampTimes::default() };
-    let (lo, hi) = bbox(&mesh);
+    let (lo, hi) = bbox(mesh);
     let diag = lo.distance(hi);
     let mut rng = Rng(17);
     let brush = Brush { radius: radius_fraction * diag, hardness: 0.6, flow: 0.6, spacing: 0.25, ..Brush::default() };
@@ -85,7 +87,9 @@ pub fn stamp_times(
             let edit = canvas.stamp(hit.position, normal, 1.0).expect("stamp");
             let dt = start.elapsed().as_secs_f64();
             times.all.push(dt);
-            if edit.resolution.is_some() {
+            if edit.relayout {
+                times.relayout.push(dt);
+            } else if edit.resolution.is_some() {
                 times.refining.push(dt);
             } else if let Some(u) = &edit.atlas {
                 #[expect(clippy::cast_precision_loss, reason = "a byte count")]
@@ -103,13 +107,15 @@ pub fn row(name: &str, faces: usize, times: &StampTimes) -> String {
     let mut s = String::new();
     write!(
         s,
-        "| {name} | {faces} | {:.0} ms | {} | {:.2} ms | {:.2} ms | {} | {:.1} ms | {:.1} KiB |",
+        "| {name} | {faces} | {:.0} ms | {} | {:.2} ms | {:.2} ms | {} | {:.1} ms | {} | {:.0} ms | {:.1} KiB |",
         times.setup * 1e3,
         times.all.len(),
         ms(&times.all, 50.0),
         ms(&times.all, 90.0),
         times.refining.len(),
         ms(&times.refining, 50.0),
+        times.relayout.len(),
+        ms(&times.relayout, 50.0),
         if times.bytes.is_empty() { f64::NAN } else { percentile(&times.bytes, 50.0) / 1024.0 },
     )
     .expect("write to a String");

@@ -70,6 +70,8 @@ pub struct MeshColors<S: ColorStorage = Rgba16> {
     arena: Vec<S>,
     garbage: u64,
     sample_limit: u64,
+    /// Stored samples (vertices + edge samples + face samples), kept up to date.
+    stored: u64,
 }
 
 /// Samples stored on edges and faces (not vertices) for the given resolutions.
@@ -136,7 +138,18 @@ impl<S: ColorStorage> MeshColors<S> {
         let mut vertex_samples = Vec::new();
         try_reserve(&mut vertex_samples, mesh.vertex_count() as u64)?;
         vertex_samples.resize(mesh.vertex_count(), value);
-        Ok(Self { mesh, face_res, edge_res, vertex_samples, edge_start, face_start, arena, garbage: 0, sample_limit })
+        Ok(Self {
+            mesh,
+            face_res,
+            edge_res,
+            vertex_samples,
+            edge_start,
+            face_start,
+            arena,
+            garbage: 0,
+            sample_limit,
+            stored: total,
+        })
     }
 
     /// The mesh these colors belong to.
@@ -182,7 +195,11 @@ impl<S: ColorStorage> MeshColors<S> {
 
     /// Number of stored samples: vertices + edge samples + face samples.
     pub fn sample_count(&self) -> u64 {
-        self.vertex_samples.len() as u64 + arena_samples(&self.mesh, &self.face_res, &self.edge_res)
+        debug_assert_eq!(
+            self.stored,
+            self.vertex_samples.len() as u64 + arena_samples(&self.mesh, &self.face_res, &self.edge_res)
+        );
+        self.stored
     }
 
     /// Bytes of sample storage in use (stored samples times `S::BYTES`, without garbage).
@@ -468,6 +485,7 @@ impl<S: ColorStorage> MeshColors<S> {
             self.arena.extend_from_slice(&samples);
             self.edge_res[e] = r;
         }
+        self.stored = total;
         if self.garbage > 4096 && self.garbage * 2 > self.arena.len() as u64 {
             self.compact()?;
         }
@@ -518,6 +536,7 @@ impl<S: ColorStorage> MeshColors<S> {
             arena: self.arena.iter().map(conv).collect(),
             garbage: self.garbage,
             sample_limit: self.sample_limit,
+            stored: self.stored,
         }
     }
 }

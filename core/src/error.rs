@@ -220,6 +220,16 @@ pub enum AtlasError {
     /// More blocks than 32-bit indices can address.
     #[error("the atlas has more blocks than 32-bit indices can address")]
     TooManyBlocks,
+    /// A class has too few free blocks for an incremental change: lay the atlas out again.
+    #[error("resolution class {class} needs {needed} free blocks and has {free}")]
+    NoRoom {
+        /// The class `k` (`R = 2^k`).
+        class: u8,
+        /// Blocks needed.
+        needed: u32,
+        /// Blocks free.
+        free: u32,
+    },
     /// The texel data would exceed the memory budget.
     #[error("the atlas needs {bytes} bytes of texel data, more than the budget of {max_bytes}")]
     TooLarge {

@@ -226,14 +226,23 @@ pub fn faces_seeing(mesh: &Mesh, vertices: &[u32], edges: &[u32], faces: &[u32])
 pub struct MipChain<S: ColorStorage> {
     levels: Vec<MeshColors<S>>,
     rules: Vec<VertexRule>,
+    min_levels: usize,
 }
 
 impl<S: ColorStorage> MipChain<S> {
     /// Builds every level of `base`, down to the level where all faces are vertex colors.
     pub fn new(base: MeshColors<S>) -> Result<Self, ColorsError> {
+        Self::with_min_levels(base, 1)
+    }
+
+    /// Like [`MipChain::new`], with at least `min_levels` levels (further levels keep
+    /// filtering the vertex colors), so that faces can be refined up to class
+    /// `min_levels - 1` without the number of levels changing.
+    pub fn with_min_levels(base: MeshColors<S>, min_levels: usize) -> Result<Self, ColorsError> {
         let mesh = base.mesh().clone();
         let rules = (0..mesh.vertex_count()).map(|v| VertexRule::classify(&mesh, v)).collect();
-        let mut chain = Self { levels: vec![base], rules };
+        let min_levels = min_levels.clamp(1, crate::resolution::MAX_LOG2_RESOLUTION as usize + 1);
+        let mut chain = Self { levels: vec![base], rules, min_levels };
         chain.rebuild()?;
         Ok(chain)
     }
@@ -241,15 +250,15 @@ impl<S: ColorStorage> MipChain<S> {
     /// Recomputes every level from level 0.
     pub fn rebuild(&mut self) -> Result<(), ColorsError> {
         self.levels.truncate(1);
-        let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0);
-        for _ in 0..top {
+        let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0) as usize;
+        for _ in 0..top.max(self.min_levels - 1) {
             let next = downsample(self.levels.last().expect("level 0 exists"), &self.rules)?;
             self.levels.push(next);
         }
         Ok(())
     }
 
-    /// Number of levels: `1 + log2` of the largest face resolution.
+    /// Number of levels: `1 + log2` of the largest face resolution (or the minimum asked for).
     #[inline]
     pub fn level_count(&self) -> usize {
         self.levels.len()
@@ -307,7 +316,7 @@ impl<S: ColorStorage> MipChain<S> {
             self.levels.iter().enumerate().any(|(l, level)| level.face_resolution(f as usize) != r.at_level(l))
         });
         let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0) as usize;
-        if top + 1 != self.levels.len() {
+        if (top + 1).max(self.min_levels) != self.levels.len() {
             self.rebuild()?;
             #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
             let all: Vec<u32> = (0..self.levels[0].mesh().face_count() as u32).collect();

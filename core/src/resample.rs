@@ -6,13 +6,13 @@
 //! step at a time with the mip filter of [`crate::mip`]. Vertex samples never change, and
 //! an edge's samples change only when its resolution (the minimum of its faces') does.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 
 use crate::color::{ColorStorage, LinearRgba};
-use crate::colors::{MeshColors, arena_samples, check_budget};
+use crate::colors::{MeshColors, check_budget};
 use crate::error::ColorsError;
 use crate::eval::Barycentric;
-use crate::lattice::for_each_interior;
+use crate::lattice::{for_each_interior, interior_count};
 use crate::mesh::Mesh;
 use crate::mip::{filter_edge, filter_interior};
 use crate::resolution::Resolution;
@@ -68,15 +68,27 @@ impl<S: ColorStorage> MeshColors<S> {
         }
 
         // Check the final state against the budget before touching anything: intermediate
-        // states hold no more samples than the larger of the start and the end.
-        let mut final_res = self.face_resolutions().to_vec();
+        // states hold no more samples than the larger of the start and the end. Only the
+        // changed faces and their edges count, so this costs in proportion to the change.
+        let target_of: HashMap<usize, Resolution> = target.iter().copied().collect();
+        let res_after = |f: usize| target_of.get(&f).copied().unwrap_or_else(|| self.face_resolution(f));
+        let edges = self.touched_edges(&target.iter().map(|&(f, _)| f).collect::<Vec<_>>());
+        let mut samples_final = samples_before;
         for &(f, r) in &target {
-            final_res[f] = r;
+            samples_final = samples_final + u64::from(interior_count(r.segments()))
+                - u64::from(interior_count(self.face_resolution(f).segments()));
         }
-        let final_edges = crate::colors::edge_resolutions(self.mesh(), &final_res);
-        let samples_final = self.mesh().vertex_count() as u64 + arena_samples(self.mesh(), &final_res, &final_edges);
+        let mut edges_changed = 0;
+        for &e in &edges {
+            let r =
+                self.mesh().edge_uses(e).iter().map(|u| res_after(u.face as usize)).min().unwrap_or(Resolution::ONE);
+            let old = self.edge_resolution(e);
+            if r != old {
+                edges_changed += 1;
+            }
+            samples_final = samples_final + u64::from(r.segments() - 1) - u64::from(old.segments() - 1);
+        }
         check_budget(samples_final, self.sample_limit())?;
-        let edges_changed = final_edges.iter().zip(self.edge_resolutions()).filter(|(a, b)| a != b).count();
 
         // Lower first, one halving at a time, then raise in one step.
         loop {
@@ -130,21 +142,19 @@ impl<S: ColorStorage> MeshColors<S> {
 
     /// Halves each face of `batch` once (all above `R = 1`), filtering from the current state.
     fn halve_once(&mut self, batch: &[usize]) -> Result<(), ColorsError> {
-        let mut new_res = self.face_resolutions().to_vec();
-        for &f in batch {
-            new_res[f] = new_res[f].halved();
-        }
+        let halved: HashMap<usize, Resolution> = batch.iter().map(|&f| (f, self.face_resolution(f).halved())).collect();
+        let new_res = |f: usize| halved.get(&f).copied().unwrap_or_else(|| self.face_resolution(f));
         let mut faces = Vec::with_capacity(batch.len());
         for &f in batch {
             let mut values = Vec::new();
-            for_each_interior(new_res[f].segments(), |a, b, _| {
+            for_each_interior(new_res(f).segments(), |a, b, _| {
                 values.push(S::from_linear(filter_interior(self, f, 2 * a, 2 * b)));
             });
-            faces.push((f, new_res[f], values));
+            faces.push((f, new_res(f), values));
         }
         let mut edges = Vec::new();
         for e in self.touched_edges(batch) {
-            let re = self.mesh().edge_uses(e).iter().map(|u| new_res[u.face as usize]).min().unwrap_or(Resolution::ONE);
+            let re = self.mesh().edge_uses(e).iter().map(|u| new_res(u.face as usize)).min().unwrap_or(Resolution::ONE);
             if re < self.edge_resolution(e) {
                 let values = (1..re.segments()).map(|i| S::from_linear(filter_edge(self, e, 2 * i))).collect();
                 edges.push((e, re, values));
@@ -155,10 +165,8 @@ impl<S: ColorStorage> MeshColors<S> {
 
     /// Raises each face of `raise` to its target, sampling the linear evaluator.
     fn raise(&mut self, raise: &[(usize, Resolution)]) -> Result<(), ColorsError> {
-        let mut new_res = self.face_resolutions().to_vec();
-        for &(f, r) in raise {
-            new_res[f] = r;
-        }
+        let raised: HashMap<usize, Resolution> = raise.iter().copied().collect();
+        let new_res = |f: usize| raised.get(&f).copied().unwrap_or_else(|| self.face_resolution(f));
         let mut faces = Vec::with_capacity(raise.len());
         for &(f, r) in raise {
             let mut values = Vec::new();
@@ -171,7 +179,7 @@ impl<S: ColorStorage> MeshColors<S> {
         let batch: Vec<usize> = raise.iter().map(|&(f, _)| f).collect();
         let mut edges = Vec::new();
         for e in self.touched_edges(&batch) {
-            let re = self.mesh().edge_uses(e).iter().map(|u| new_res[u.face as usize]).min().unwrap_or(Resolution::ONE);
+            let re = self.mesh().edge_uses(e).iter().map(|u| new_res(u.face as usize)).min().unwrap_or(Resolution::ONE);
             let old = self.edge_resolution(e);
             if re > old {
                 let m = re.segments() / old.segments();

@@ -319,3 +319,48 @@ fn padding_of_one_texel_removes_leaks_from_neighbouring_blocks() {
         assert!(p0 > 0.3 * delta, "padding 0, delta {delta}: {p0}");
     }
 }
+
+#[test]
+fn resolution_changes_move_faces_into_reserved_blocks_without_a_new_layout() {
+    let mut rng = Rng::new(13);
+    for kind in [0u32, 2, 4] {
+        let colors = random_test_colors::<Rgba16>(&mut rng, kind, 3);
+        let mut chain = MipChain::with_min_levels(colors, 5).unwrap();
+        let mut atlas = Atlas::build(&chain, LayoutOptions::for_painting(), TexelFormat::Rgba32Float).unwrap();
+        let (mut incremental, mut relayouts) = (0, 0);
+        for _ in 0..12 {
+            let mesh = chain.base().mesh().clone();
+            let n = mesh.face_count() as u64;
+            let targets: Vec<(usize, Resolution)> = (0..1 + n / 40)
+                .map(|_| (rng.below(n) as usize, Resolution::from_log2(rng.below(5) as u8).unwrap()))
+                .collect();
+            chain.base_mut().set_resolutions(&targets).unwrap();
+            let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+            let edges: Vec<u32> = changed.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
+            let per_level = chain.update(&faces_seeing(&mesh, &[], &edges, &changed)).unwrap();
+            let s = atlas.update_structure(&chain, &changed, &per_level).unwrap();
+            if s.relayout {
+                relayouts += 1;
+            } else {
+                incremental += 1;
+            }
+            // Whatever happened, the atlas is exact and equals a full rewrite of its layout.
+            assert_blocks_disjoint(atlas.layout());
+            let mut full = atlas.clone();
+            full.rebuild_texels(&chain).unwrap();
+            for l in 0..atlas.levels().len() {
+                assert!(
+                    atlas.level(l).data == full.level(l).data,
+                    "mesh {kind}: level {l} differs from a full rewrite"
+                );
+            }
+            let err = max_sampler_error(&atlas, &chain, &mut rng, WeightPrecision::Exact);
+            assert!(err < 1e-6, "mesh {kind}: sampler error {err} after a resolution change");
+            for f in 0..mesh.face_count() {
+                let b = atlas.layout().blocks()[atlas.layout().face(f).block as usize];
+                assert_eq!(b.log2, chain.base().face_resolution(f).log2(), "face {f} in a block of another class");
+            }
+        }
+        assert!(incremental > relayouts, "mesh {kind}: {incremental} incremental, {relayouts} new layouts");
+    }
+}

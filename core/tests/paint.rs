@@ -392,7 +392,8 @@ fn undo_and_redo_restore_every_state_bit_for_bit() {
     let (lo, hi) = bbox(&mesh);
     let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
     c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
-    c.enable_atlas(meshcolors::atlas::LayoutOptions::default(), meshcolors::atlas::TexelFormat::Rgba8Unorm).unwrap();
+    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba8Unorm)
+        .unwrap();
     let mut states = vec![state(&c)];
     for step in 0..14 {
         match step % 5 {

@@ -112,7 +112,7 @@ fn header(bytes: &[u8]) -> Result<(Encoding, Vec<Element>, usize), IoError> {
     for (n, line) in lines.enumerate() {
         let words: Vec<&str> = line.split_whitespace().collect();
         match words.as_slice() {
-            [] | ["comment", ..] | ["obj_info", ..] => {}
+            [] | ["comment" | "obj_info", ..] => {}
             ["format", f, _version] => {
                 encoding = Some(match *f {
                     "ascii" => Encoding::Ascii,

@@ -51,11 +51,59 @@ pub struct LayoutOptions {
     pub padding: u32,
     /// Pair faces that share a diagonal into one block.
     pub pairing: bool,
+    /// Free blocks reserved per resolution class, as a percentage of the class's blocks, so
+    /// that faces refined while painting move into them without a new layout (0: none).
+    pub reserve_percent: u32,
+    /// Free blocks reserved at least for every class up to the finest level (with a
+    /// reserve), and for classes that have no faces yet.
+    pub reserve_min_blocks: u32,
 }
 
 impl Default for LayoutOptions {
     fn default() -> Self {
-        Self { limits: AtlasLimits::default(), padding: 1, pairing: true }
+        Self { limits: AtlasLimits::default(), padding: 1, pairing: true, reserve_percent: 0, reserve_min_blocks: 0 }
+    }
+}
+
+impl LayoutOptions {
+    /// Options for painting with adaptive resolution: 25 % spare blocks per class, at least
+    /// 32 or 1/64 of all blocks per class.
+    pub fn for_painting() -> Self {
+        Self { reserve_percent: 25, reserve_min_blocks: 32, ..Self::default() }
+    }
+}
+
+/// Number of resolution classes (`k = 0 ..= MAX_LOG2_RESOLUTION`).
+pub const CLASSES: usize = crate::resolution::MAX_LOG2_RESOLUTION as usize + 1;
+
+/// The levels and the free blocks per class a layout is made with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LayoutPlan {
+    /// Number of mip levels (at least `1 + ` the finest class with faces).
+    pub level_count: usize,
+    /// Free blocks to reserve in each class.
+    pub reserve: [u32; CLASSES],
+}
+
+impl LayoutPlan {
+    /// The plan `options` ask for: `level_count` levels, and a reserve in every class up to
+    /// the finest level when `options` reserve anything.
+    pub fn new(res: &[Resolution], level_count: usize, options: &LayoutOptions) -> Self {
+        let mut counts = [0u64; CLASSES];
+        for r in res {
+            counts[r.log2() as usize] += 1;
+        }
+        let total: u64 = counts.iter().sum::<u64>() / 2 + 1;
+        let mut reserve = [0u32; CLASSES];
+        if options.reserve_percent > 0 || options.reserve_min_blocks > 0 {
+            for (k, slot) in reserve.iter_mut().enumerate().take(level_count.min(CLASSES)) {
+                let pairs = counts[k].div_ceil(2);
+                let by_share = pairs * u64::from(options.reserve_percent) / 100;
+                let floor = u64::from(options.reserve_min_blocks).max(total / 64);
+                *slot = u32::try_from(by_share.max(floor)).unwrap_or(u32::MAX);
+            }
+        }
+        Self { level_count, reserve }
     }
 }
 
@@ -118,6 +166,15 @@ const fn right_angle_corners(corner: u8) -> [u8; 3] {
     out
 }
 
+/// What [`AtlasLayout::reassign`] changed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Reassignment {
+    /// Faces whose block, side or corners changed (their vertices need new coordinates).
+    pub moved: Vec<u32>,
+    /// Blocks whose contents must be written again.
+    pub blocks: Vec<u32>,
+}
+
 /// One class's run of rows on one page (used for level sizes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct ClassRun {
@@ -141,11 +198,26 @@ pub struct AtlasLayout {
     faces: Vec<FacePlacement>,
     runs: Vec<ClassRun>,
     paired_faces: usize,
+    /// Free blocks per class.
+    free: Vec<Vec<u32>>,
+    plan: LayoutPlan,
 }
 
 impl AtlasLayout {
-    /// Lays out a mesh with per-face resolutions `res` (level 0).
+    /// Lays out a mesh with per-face resolutions `res` (level 0), with as many levels as
+    /// the finest class needs and the reserve `options` ask for.
     pub fn new(mesh: &Mesh, res: &[Resolution], options: LayoutOptions) -> Result<Self, AtlasError> {
+        let level_count = res.iter().map(|r| r.log2()).max().unwrap_or(0) as usize + 1;
+        Self::with_plan(mesh, res, options, LayoutPlan::new(res, level_count, &options))
+    }
+
+    /// Lays out a mesh with per-face resolutions `res` following `plan`.
+    pub fn with_plan(
+        mesh: &Mesh,
+        res: &[Resolution],
+        options: LayoutOptions,
+        plan: LayoutPlan,
+    ) -> Result<Self, AtlasError> {
         if res.len() != mesh.face_count() {
             return Err(AtlasError::Mismatch {
                 detail: format!("{} resolutions for {} faces", res.len(), mesh.face_count()),
@@ -155,80 +227,76 @@ impl AtlasLayout {
         if l.max_page_size == 0 || l.max_pages == 0 {
             return Err(AtlasError::InvalidLimits { detail: "page size and page count must be positive" });
         }
+        let needed_levels = res.iter().map(|r| r.log2()).max().unwrap_or(0) as usize + 1;
+        if plan.level_count < needed_levels || plan.level_count > CLASSES {
+            return Err(AtlasError::Mismatch {
+                detail: format!("{} levels planned, {needed_levels} needed", plan.level_count),
+            });
+        }
         let pad = options.padding;
         let partners: Vec<Option<Partner>> =
             if options.pairing { pair_faces(mesh, res) } else { vec![None; mesh.face_count()] };
 
-        // Blocks in class order, finest first, then by first face.
+        // Blocks in class order, finest first, then by first face; each class's free
+        // blocks after its faces.
         let mut blocks: Vec<AtlasBlock> = Vec::new();
+        let mut free: Vec<Vec<u32>> = vec![Vec::new(); CLASSES];
         let mut faces = vec![
             FacePlacement { block: 0, side: 0, frame: AtlasFrame::default(), corners: [0, 1, 2] };
             mesh.face_count()
         ];
         let mut order: Vec<u32> = (0..u32::try_from(mesh.face_count()).unwrap_or(u32::MAX)).collect();
         order.sort_by_key(|&f| (std::cmp::Reverse(res[f as usize]), f));
-        for &f in &order {
-            let fi = f as usize;
-            match partners[fi] {
-                Some(p) if p.face < f => continue, // placed with its partner
-                Some(p) => {
-                    let bi = u32::try_from(blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?;
-                    let corner = (p.local_edge + 2) % 3;
-                    let partner_edge = partners[p.face as usize].expect("pairs are mutual").local_edge;
-                    let partner_corner = (partner_edge + 2) % 3;
-                    faces[fi] = FacePlacement {
-                        block: bi,
-                        side: 0,
-                        frame: AtlasFrame { corner, partner: Some(p.face) },
-                        corners: right_angle_corners(corner),
-                    };
-                    // The partner, mirrored: its far corner at (R, R); the shared vertices where
-                    // face fi has them, at (R, 0) and (0, R).
-                    let fv = mesh.faces()[fi];
-                    let (v1, v2) = (fv[(corner as usize + 1) % 3], fv[(corner as usize + 2) % 3]);
-                    let corners = mesh.faces()[p.face as usize].map(|v| {
-                        if v == v1 {
-                            1
-                        } else if v == v2 {
-                            2
-                        } else {
-                            3
-                        }
-                    });
-                    faces[p.face as usize] = FacePlacement {
-                        block: bi,
-                        side: 1,
-                        frame: AtlasFrame { corner: partner_corner, partner: Some(f) },
-                        corners,
-                    };
-                    blocks.push(AtlasBlock {
-                        page: 0,
-                        log2: res[fi].log2(),
-                        scaled: [0; 2],
-                        offset: [0; 2],
-                        faces: [f, p.face],
-                    });
-                }
-                None => {
-                    let bi = u32::try_from(blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?;
-                    faces[fi] = FacePlacement {
-                        block: bi,
-                        side: 0,
-                        frame: AtlasFrame { corner: 0, partner: None },
-                        corners: [0, 1, 2],
-                    };
-                    blocks.push(AtlasBlock {
-                        page: 0,
-                        log2: res[fi].log2(),
-                        scaled: [0; 2],
-                        offset: [0; 2],
-                        faces: [f, NO_FACE],
-                    });
+        let mut next = 0usize;
+        for k in (0..CLASSES).rev() {
+            #[expect(clippy::cast_possible_truncation, reason = "k < 11")]
+            let class = k as u8;
+            while next < order.len() && res[order[next] as usize].log2() == class {
+                let f = order[next];
+                next += 1;
+                let fi = f as usize;
+                let bi = u32::try_from(blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?;
+                match partners[fi] {
+                    Some(p) if p.face < f => continue, // placed with its partner
+                    Some(p) => {
+                        let partner_edge = partners[p.face as usize].expect("pairs are mutual").local_edge;
+                        place_pair(mesh, &mut faces, bi, f, p.local_edge, p.face, partner_edge);
+                        blocks.push(AtlasBlock {
+                            page: 0,
+                            log2: class,
+                            scaled: [0; 2],
+                            offset: [0; 2],
+                            faces: [f, p.face],
+                        });
+                    }
+                    None => {
+                        place_single(&mut faces, bi, f, 0);
+                        blocks.push(AtlasBlock {
+                            page: 0,
+                            log2: class,
+                            scaled: [0; 2],
+                            offset: [0; 2],
+                            faces: [f, NO_FACE],
+                        });
+                    }
                 }
             }
+            for _ in 0..plan.reserve[k] {
+                free[k].push(u32::try_from(blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?);
+                blocks.push(AtlasBlock {
+                    page: 0,
+                    log2: class,
+                    scaled: [0; 2],
+                    offset: [0; 2],
+                    faces: [NO_FACE, NO_FACE],
+                });
+            }
+        }
+        for list in &mut free {
+            list.reverse(); // pop from the front of each class first
         }
         let paired_faces = partners.iter().filter(|p| p.is_some()).count();
-        let level_count = res.iter().map(|r| r.log2()).max().unwrap_or(0) as usize + 1;
+        let level_count = plan.level_count;
 
         // Page width: one roughly square page when everything fits, else full-size pages.
         let largest = blocks.iter().map(|b| block_size(b.log2, 0, pad)).max().unwrap_or(1);
@@ -273,6 +341,8 @@ impl AtlasLayout {
             faces,
             runs,
             paired_faces,
+            free,
+            plan,
         };
         layout.level_sizes = (0..level_count).map(|lv| layout.level_size_uncached(lv)).collect();
         Ok(layout)
@@ -379,10 +449,186 @@ impl AtlasLayout {
         })
     }
 
+    /// The plan the layout was made with.
+    pub fn plan(&self) -> LayoutPlan {
+        self.plan
+    }
+
+    /// Free blocks left in each class.
+    pub fn free_blocks(&self) -> [u32; CLASSES] {
+        let mut out = [0u32; CLASSES];
+        for (k, list) in self.free.iter().enumerate() {
+            out[k] = u32::try_from(list.len()).unwrap_or(u32::MAX);
+        }
+        out
+    }
+
+    /// Moves the faces among `changed` whose class no longer matches `res` into free blocks
+    /// of their new class, pairing them among themselves where they share a manifold edge.
+    /// Partners they leave behind stay in their blocks, unpaired. Nothing changes when a
+    /// class lacks free blocks ([`AtlasError::NoRoom`]): then lay the atlas out again.
+    pub fn reassign(&mut self, mesh: &Mesh, res: &[Resolution], changed: &[u32]) -> Result<Reassignment, AtlasError> {
+        let mut moving: Vec<u32> = changed
+            .iter()
+            .copied()
+            .filter(|&f| {
+                (f as usize) < self.faces.len()
+                    && res[f as usize].log2() != self.blocks[self.faces[f as usize].block as usize].log2
+            })
+            .collect();
+        moving.sort_unstable();
+        moving.dedup();
+        if moving.is_empty() {
+            return Ok(Reassignment::default());
+        }
+        if let Some(&f) = moving.iter().find(|&&f| res[f as usize].log2() as usize >= self.level_count) {
+            return Err(AtlasError::NoRoom { class: res[f as usize].log2(), needed: 1, free: 0 });
+        }
+        // Pair the moving faces among themselves (greedy).
+        let is_moving = |g: u32| moving.binary_search(&g).is_ok();
+        let mut partner: Vec<Option<(u8, u32, u8)>> = vec![None; moving.len()];
+        if self.options.pairing {
+            for i in 0..moving.len() {
+                if partner[i].is_some() {
+                    continue;
+                }
+                let f = moving[i] as usize;
+                for j in 0..3u8 {
+                    let e = mesh.face_edges(f)[j as usize] as usize;
+                    let uses = mesh.edge_uses(e);
+                    if uses.len() != 2 {
+                        continue;
+                    }
+                    let other = if uses[0].face as usize == f { uses[1] } else { uses[0] };
+                    let g = other.face;
+                    if g as usize == f || !is_moving(g) || res[g as usize] != res[f] {
+                        continue;
+                    }
+                    let gi = moving.binary_search(&g).expect("g is moving");
+                    if partner[gi].is_none() {
+                        partner[i] = Some((j, g, other.local_edge));
+                        partner[gi] = Some((other.local_edge, moving[i], j));
+                        break;
+                    }
+                }
+            }
+        }
+        // Blocks needed and available per class (blocks emptied by the move count as free).
+        let mut needed = [0u32; CLASSES];
+        for (i, &f) in moving.iter().enumerate() {
+            match partner[i] {
+                Some((_, g, _)) if g < f => {}
+                _ => needed[res[f as usize].log2() as usize] += 1,
+            }
+        }
+        let mut touched: Vec<u32> = moving.iter().map(|&f| self.faces[f as usize].block).collect();
+        touched.sort_unstable();
+        touched.dedup();
+        let mut freed = [0u32; CLASSES];
+        for &b in &touched {
+            let block = self.blocks[b as usize];
+            if block.faces.iter().all(|&g| g == NO_FACE || is_moving(g)) {
+                freed[block.log2 as usize] += 1;
+            }
+        }
+        for k in 0..CLASSES {
+            let free = u32::try_from(self.free[k].len()).unwrap_or(u32::MAX).saturating_add(freed[k]);
+            if needed[k] > free {
+                #[expect(clippy::cast_possible_truncation, reason = "k < 11")]
+                return Err(AtlasError::NoRoom { class: k as u8, needed: needed[k], free });
+            }
+        }
+        // Take the moving faces out of their blocks.
+        let mut out = Reassignment::default();
+        for &b in &touched {
+            let block = &mut self.blocks[b as usize];
+            if block.faces[0] != NO_FACE && block.faces[1] != NO_FACE {
+                self.paired_faces -= 2;
+            }
+            let remaining: Vec<u32> = block.faces.iter().copied().filter(|&g| g != NO_FACE && !is_moving(g)).collect();
+            match remaining[..] {
+                [] => {
+                    block.faces = [NO_FACE, NO_FACE];
+                    let k = block.log2 as usize;
+                    self.free[k].push(b);
+                }
+                [g, ..] => {
+                    block.faces = [g, NO_FACE];
+                    let corner = self.faces[g as usize].frame.corner;
+                    place_single(&mut self.faces, b, g, corner);
+                    out.moved.push(g);
+                    out.blocks.push(b);
+                }
+            }
+        }
+        // Place them in free blocks of their new class.
+        for (i, &f) in moving.iter().enumerate() {
+            let k = res[f as usize].log2();
+            match partner[i] {
+                Some((_, g, _)) if g < f => {}
+                Some((fe, g, ge)) => {
+                    let bi = self.free[k as usize].pop().expect("room was checked");
+                    place_pair(mesh, &mut self.faces, bi, f, fe, g, ge);
+                    self.blocks[bi as usize].faces = [f, g];
+                    self.paired_faces += 2;
+                    out.blocks.push(bi);
+                }
+                None => {
+                    let bi = self.free[k as usize].pop().expect("room was checked");
+                    place_single(&mut self.faces, bi, f, 0);
+                    self.blocks[bi as usize].faces = [f, NO_FACE];
+                    out.blocks.push(bi);
+                }
+            }
+            out.moved.push(f);
+        }
+        out.moved.sort_unstable();
+        out.moved.dedup();
+        out.blocks.sort_unstable();
+        out.blocks.dedup();
+        Ok(out)
+    }
+
     /// Texels of all levels and pages.
     pub fn texel_count(&self) -> u64 {
         self.level_sizes.iter().map(|s| u64::from(s[0]) * u64::from(s[1]) * u64::from(self.page_count)).sum()
     }
+}
+
+/// Places faces `f` and `p` (sharing `f`'s local edge `fe` and `p`'s local edge `pe`) in
+/// block `bi`: `f` at the right angle, `p` mirrored with its far corner at `(R, R)`.
+fn place_pair(mesh: &Mesh, faces: &mut [FacePlacement], bi: u32, f: u32, fe: u8, p: u32, pe: u8) {
+    let corner = (fe + 2) % 3;
+    faces[f as usize] = FacePlacement {
+        block: bi,
+        side: 0,
+        frame: AtlasFrame { corner, partner: Some(p) },
+        corners: right_angle_corners(corner),
+    };
+    // The shared vertices where face f has them, at (R, 0) and (0, R).
+    let fv = mesh.faces()[f as usize];
+    let (v1, v2) = (fv[(corner as usize + 1) % 3], fv[(corner as usize + 2) % 3]);
+    let corners = mesh.faces()[p as usize].map(|v| {
+        if v == v1 {
+            1
+        } else if v == v2 {
+            2
+        } else {
+            3
+        }
+    });
+    faces[p as usize] =
+        FacePlacement { block: bi, side: 1, frame: AtlasFrame { corner: (pe + 2) % 3, partner: Some(f) }, corners };
+}
+
+/// Places face `f` alone in block `bi` with frame corner `corner`.
+fn place_single(faces: &mut [FacePlacement], bi: u32, f: u32, corner: u8) {
+    faces[f as usize] = FacePlacement {
+        block: bi,
+        side: 0,
+        frame: AtlasFrame { corner, partner: None },
+        corners: right_angle_corners(corner),
+    };
 }
 
 /// Side of a class-`log2` block at level `level`: `R_l + 1 + 2 * padding`.

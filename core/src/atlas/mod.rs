@@ -21,7 +21,10 @@ mod sampler;
 mod texels;
 
 pub use format::TexelFormat;
-pub use layout::{AtlasBlock, AtlasLayout, AtlasLimits, Coord4, FacePlacement, LayoutOptions, NO_FACE};
+pub use layout::{
+    AtlasBlock, AtlasLayout, AtlasLimits, CLASSES, Coord4, FacePlacement, LayoutOptions, LayoutPlan, NO_FACE,
+    Reassignment,
+};
 pub use sampler::WeightPrecision;
 pub use texels::LevelTexture;
 
@@ -55,6 +58,17 @@ pub struct AtlasUpdate {
     pub bytes: u64,
 }
 
+/// What [`Atlas::update_structure`] did.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct StructureUpdate {
+    /// Rectangles rewritten (empty after a new layout: upload everything).
+    pub update: AtlasUpdate,
+    /// Faces whose atlas coordinates changed.
+    pub moved: Vec<u32>,
+    /// True when the atlas was laid out again.
+    pub relayout: bool,
+}
+
 /// The atlas: layout plus texel data of every level.
 #[derive(Debug, Clone)]
 pub struct Atlas {
@@ -72,11 +86,20 @@ impl Atlas {
         format: TexelFormat,
     ) -> Result<Self, AtlasError> {
         let base = chain.base();
-        let mut layout = AtlasLayout::new(base.mesh(), base.face_resolutions(), options)?;
-        if layout.level_count() != chain.level_count() {
-            return Err(AtlasError::Mismatch { detail: "the mip chain is out of date with its base".into() });
-        }
-        choose_unpaired_corners(&mut layout, chain);
+        let plan = LayoutPlan::new(base.face_resolutions(), chain.level_count(), &options);
+        Self::build_with_plan(chain, options, format, plan)
+    }
+
+    fn build_with_plan<S: ColorStorage>(
+        chain: &MipChain<S>,
+        options: LayoutOptions,
+        format: TexelFormat,
+        plan: LayoutPlan,
+    ) -> Result<Self, AtlasError> {
+        let base = chain.base();
+        let mut layout = AtlasLayout::with_plan(base.mesh(), base.face_resolutions(), options, plan)?;
+        let all: Vec<usize> = (0..layout.face_count()).collect();
+        choose_unpaired_corners(&mut layout, chain, &all);
         Self::from_layout(chain, layout, format)
     }
 
@@ -173,6 +196,49 @@ impl Atlas {
         Ok(update)
     }
 
+    /// After resolutions changed on `changed` faces (and the mip chain was updated, giving
+    /// `dirty_per_level`): moves the faces into free blocks of their new classes and rewrites
+    /// what changed, or, when a class has no room left (or the chain's level count changed),
+    /// lays the atlas out again with twice the reserve. Returns the update, the faces whose
+    /// coordinates changed, and whether a new layout was made (then upload everything).
+    pub fn update_structure<S: ColorStorage>(
+        &mut self,
+        chain: &MipChain<S>,
+        changed: &[u32],
+        dirty_per_level: &[Vec<u32>],
+    ) -> Result<StructureUpdate, AtlasError> {
+        let base = chain.base();
+        let mut reassigned = None;
+        if chain.level_count() == self.layout.level_count() {
+            // `reassign` checks for room before it changes anything.
+            match self.layout.reassign(base.mesh(), base.face_resolutions(), changed) {
+                Ok(r) => reassigned = Some(r),
+                Err(AtlasError::NoRoom { .. }) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        let Some(r) = reassigned else {
+            let options = *self.layout.options();
+            let mut plan = LayoutPlan::new(base.face_resolutions(), chain.level_count(), &options);
+            for (k, slot) in plan.reserve.iter_mut().enumerate() {
+                *slot = (*slot).max(self.layout.plan().reserve.get(k).copied().unwrap_or(0).saturating_mul(2));
+            }
+            *self = Self::build_with_plan(chain, options, self.format, plan)?;
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            let all = (0..self.layout.face_count() as u32).collect();
+            return Ok(StructureUpdate { update: AtlasUpdate::default(), moved: all, relayout: true });
+        };
+        let placed: Vec<usize> = r.moved.iter().map(|&f| f as usize).collect();
+        choose_unpaired_corners(&mut self.layout, chain, &placed);
+        let mut per_level: Vec<Vec<u32>> = dirty_per_level.to_vec();
+        per_level.resize(chain.level_count(), Vec::new());
+        for level in &mut per_level {
+            level.extend(&r.moved);
+        }
+        let update = self.update(chain, &per_level)?;
+        Ok(StructureUpdate { update, moved: r.moved, relayout: false })
+    }
+
     /// Applies an edit: refreshes the mip chain for the faces that see changed base samples,
     /// then rewrites their blocks at every level.
     pub fn apply_edit<S: ColorStorage>(
@@ -214,10 +280,10 @@ impl Atlas {
     }
 }
 
-/// Gives each unpaired face the frame corner whose extrapolated texels leave [0, 1] least,
-/// summed over all levels (ties keep the lowest corner).
-fn choose_unpaired_corners<S: ColorStorage>(layout: &mut AtlasLayout, chain: &MipChain<S>) {
-    for f in 0..layout.face_count() {
+/// Gives each unpaired face among `faces` the frame corner whose extrapolated texels leave
+/// [0, 1] least, summed over all levels (ties keep the lowest corner).
+fn choose_unpaired_corners<S: ColorStorage>(layout: &mut AtlasLayout, chain: &MipChain<S>, faces: &[usize]) {
+    for &f in faces {
         if layout.face(f).frame.partner.is_some() {
             continue;
         }

@@ -69,6 +69,9 @@ pub(crate) fn write_block<S: ColorStorage>(
     grid: &mut Vec<LinearRgba>,
 ) -> Result<(), AtlasError> {
     let b = layout.blocks()[block];
+    if b.faces[0] == NO_FACE {
+        return Ok(()); // a free block: nothing reads it
+    }
     let a = b.faces[0] as usize;
     let r = colors.face_resolution(a).segments();
     let expected = 1u32 << (b.log2 as usize).saturating_sub(level);

@@ -79,8 +79,11 @@ pub struct Edit {
     pub faces: Vec<u32>,
     /// The atlas's dirty rectangles, when the atlas was updated in place.
     pub atlas: Option<AtlasUpdate>,
-    /// True when resolutions changed and the atlas was laid out again: upload it whole.
+    /// True when the atlas was laid out again: upload it whole and rebuild the vertices.
     pub relayout: bool,
+    /// Faces whose atlas coordinates changed (their vertices need rewriting); after a
+    /// relayout, every face.
+    pub moved: Vec<u32>,
     /// The resolution changes made, if any.
     pub resolution: Option<ResolutionReport>,
 }
@@ -91,6 +94,9 @@ impl Edit {
         self.faces.sort_unstable();
         self.faces.dedup();
         self.relayout |= other.relayout;
+        self.moved.extend(other.moved);
+        self.moved.sort_unstable();
+        self.moved.dedup();
         if let Some(u) = other.atlas {
             let mine = self.atlas.get_or_insert_with(AtlasUpdate::default);
             mine.rects.extend(u.rects);
@@ -170,14 +176,16 @@ impl Canvas {
         let mesh = colors.mesh().clone();
         let bvh = Bvh::new(&mesh);
         let normals = mesh.vertex_normals();
+        let settings = CanvasSettings::default();
+        let levels = settings.adaptive_cap.map_or(1, |r| r.log2() as usize + 1);
         Ok(Self {
-            chain: MipChain::new(colors)?,
+            chain: MipChain::with_min_levels(colors, levels)?,
             bvh,
             normals,
             atlas: None,
             history: History::default(),
             stroke: None,
-            settings: CanvasSettings::default(),
+            settings,
         })
     }
 
@@ -380,7 +388,7 @@ impl Canvas {
         st: &mut StrokeState,
         faces: &[u32],
         radius: f64,
-    ) -> Result<Option<ResolutionReport>, PaintError> {
+    ) -> Result<Option<(ResolutionReport, Vec<u32>)>, PaintError> {
         let Some(cap) = self.settings.adaptive_cap else { return Ok(None) };
         let needed = st.brush.needed_spacing(radius);
         let mesh = self.mesh().clone();
@@ -400,7 +408,10 @@ impl Canvas {
             #[expect(clippy::cast_possible_truncation, reason = "face index")]
             st.before.record_face_with_boundary(self.chain.base(), f as u32);
         }
-        Ok(Some(self.chain.base_mut().set_resolutions(&targets)?))
+        let report = self.chain.base_mut().set_resolutions(&targets)?;
+        #[expect(clippy::cast_possible_truncation, reason = "face index")]
+        let changed = targets.iter().map(|&(f, _)| f as u32).collect();
+        Ok(Some((report, changed)))
     }
 
     fn apply_stamp(
@@ -415,13 +426,20 @@ impl Canvas {
         let alpha = if brush.pressure_opacity { pressure } else { 1.0 };
         let mut changed: Vec<SampleKey> = Vec::new();
         let mut structure = None::<ResolutionReport>;
+        let mut refined: Vec<u32> = Vec::new();
         for (c, n) in self.settings.symmetry.images(center, normal) {
             let faces = self.faces_near(c, radius);
-            if let Some(report) = self.refine_for(st, &faces, radius)? {
-                let mine =
-                    structure.get_or_insert(ResolutionReport { samples_before: report.samples_before, ..report });
-                mine.faces_changed += report.faces_changed;
-                mine.samples_after = report.samples_after;
+            if let Some((report, faces)) = self.refine_for(st, &faces, radius)? {
+                structure = Some(match structure {
+                    None => report,
+                    Some(mut total) => {
+                        total.faces_changed += report.faces_changed;
+                        total.edges_changed += report.edges_changed;
+                        total.samples_after = report.samples_after;
+                        total
+                    }
+                });
+                refined.extend(faces);
             }
             let under = self.samples_under(&faces, c, n, radius, &brush);
             match brush.mode {
@@ -516,14 +534,19 @@ impl Canvas {
                 }
             }
         }
-        let edit = self.finish(&changed, structure)?;
+        let edit = self.finish(&changed, structure, &refined)?;
         st.edit.merge(edit.clone());
         Ok(edit)
     }
 
-    /// Refreshes the mip chain and the atlas after base samples `changed` (and possibly
-    /// resolutions) changed.
-    fn finish(&mut self, changed: &[SampleKey], resolution: Option<ResolutionReport>) -> Result<Edit, PaintError> {
+    /// Refreshes the mip chain and the atlas after base samples `changed` (and possibly the
+    /// resolutions of `refined` faces) changed.
+    fn finish(
+        &mut self,
+        changed: &[SampleKey],
+        resolution: Option<ResolutionReport>,
+        refined: &[u32],
+    ) -> Result<Edit, PaintError> {
         let (mut vs, mut es, mut fs) = (Vec::new(), Vec::new(), Vec::new());
         for &k in changed {
             match k {
@@ -536,31 +559,42 @@ impl Canvas {
         vs.dedup();
         es.sort_unstable();
         es.dedup();
+        fs.extend(refined);
         fs.sort_unstable();
         fs.dedup();
-        let faces = faces_seeing(self.mesh(), &vs, &es, &fs);
-        self.refresh(faces, resolution)
+        let mesh = self.mesh().clone();
+        es.extend(refined.iter().flat_map(|&f| mesh.face_edges(f as usize)));
+        es.sort_unstable();
+        es.dedup();
+        let faces = faces_seeing(&mesh, &vs, &es, &fs);
+        self.refresh(faces, resolution, refined)
     }
 
-    fn refresh(&mut self, faces: Vec<u32>, resolution: Option<ResolutionReport>) -> Result<Edit, PaintError> {
-        if resolution.is_some() {
-            self.chain.rebuild()?;
-            if let Some((atlas, options, format)) = &mut self.atlas {
-                *atlas = Atlas::build(&self.chain, *options, *format)?;
-            }
-            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-            let all = if faces.is_empty() { (0..self.mesh().face_count() as u32).collect() } else { faces };
-            return Ok(Edit { faces: all, atlas: None, relayout: self.atlas.is_some(), resolution });
-        }
+    /// Brings the mip chain and the atlas up to date: `faces` see changed samples (and
+    /// include every face of `changed`, whose resolution changed).
+    fn refresh(
+        &mut self,
+        faces: Vec<u32>,
+        resolution: Option<ResolutionReport>,
+        changed: &[u32],
+    ) -> Result<Edit, PaintError> {
         if faces.is_empty() {
             return Ok(Edit::default());
         }
+        let levels_before = self.chain.level_count();
         let per_level = self.chain.update(&faces)?;
-        let atlas = match &mut self.atlas {
-            Some((atlas, _, _)) => Some(atlas.update(&self.chain, &per_level)?),
-            None => None,
-        };
-        Ok(Edit { faces, atlas, relayout: false, resolution: None })
+        let mut edit = Edit { faces, atlas: None, relayout: false, moved: Vec::new(), resolution };
+        if let Some((atlas, _, _)) = &mut self.atlas {
+            if resolution.is_some() || levels_before != self.chain.level_count() {
+                let s = atlas.update_structure(&self.chain, changed, &per_level)?;
+                edit.relayout = s.relayout;
+                edit.moved = s.moved;
+                edit.atlas = (!s.relayout).then_some(s.update);
+            } else {
+                edit.atlas = Some(atlas.update(&self.chain, &per_level)?);
+            }
+        }
+        Ok(edit)
     }
 
     /// Fills a face, a region or the whole mesh with `color` at `opacity` (one undo step).
@@ -602,7 +636,7 @@ impl Canvas {
             self.chain.base_mut().set(k, current.lerp(color, opacity))?;
         }
         self.history.push("fill", before);
-        self.finish(&keys, None)
+        self.finish(&keys, None, &[])
     }
 
     /// The faces reachable from `seed` across edges whose centroid color is within `tolerance`.
@@ -649,7 +683,7 @@ impl Canvas {
         if report.faces_changed == 0 {
             return Ok(Edit::default());
         }
-        self.refresh(seeing, Some(report))
+        self.refresh(seeing, Some(report), &faces)
     }
 
     /// Coarsens every face whose colors a lower resolution reproduces within `max_error`
@@ -705,7 +739,7 @@ impl Canvas {
         };
         #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
         let all: Vec<u32> = (0..mesh.face_count() as u32).collect();
-        self.refresh(all, Some(report))
+        self.refresh(all.clone(), Some(report), &all)
     }
 
     /// Undoes the last step (ending a stroke in progress first).
@@ -713,7 +747,7 @@ impl Canvas {
         let _ = self.end_stroke()?;
         match self.history.undo(self.chain.base_mut())? {
             None => Ok(None),
-            Some((res, faces)) => Ok(Some(self.refresh(faces, res.then(ResolutionReport::default))?)),
+            Some((res, faces)) => Ok(Some(self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces)?)),
         }
     }
 
@@ -722,7 +756,7 @@ impl Canvas {
         let _ = self.end_stroke()?;
         match self.history.redo(self.chain.base_mut())? {
             None => Ok(None),
-            Some((res, faces)) => Ok(Some(self.refresh(faces, res.then(ResolutionReport::default))?)),
+            Some((res, faces)) => Ok(Some(self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces)?)),
         }
     }
 }
