@@ -483,3 +483,33 @@ fn bad_brush_input_is_an_error() {
     assert!(c.optimise(f64::NAN).is_err());
     let _ = ColorStorage::to_linear(Rgba16::default());
 }
+
+#[test]
+fn the_lazy_mouse_holds_the_brush_until_the_string_is_taut() {
+    let mut c = canvas(procedural::grid(8, 2, 0.25), 4, LinearRgba::ZERO);
+    c.settings.adaptive_cap = None;
+    let brush = Brush {
+        radius: 0.05,
+        hardness: 1.0,
+        flow: 1.0,
+        spacing: 0.5,
+        normal_cutoff: None,
+        color: LinearRgba::new(1.0, 1.0, 1.0, 1.0),
+        ..Brush::default()
+    };
+    c.begin_stroke(brush, 0.5).unwrap();
+    c.stroke_to(DVec3::new(0.2, 0.25, 0.0), DVec3::Z, 1.0).unwrap();
+    // Within the string's length of the brush: no stamps.
+    let held = c.stroke_to(DVec3::new(0.6, 0.25, 0.0), DVec3::Z, 1.0).unwrap();
+    assert!(held.faces.is_empty(), "the brush moved while the string was slack");
+    // Further: the brush follows, staying 0.5 behind, and paints on the way.
+    let moved = c.stroke_to(DVec3::new(1.2, 0.25, 0.0), DVec3::Z, 1.0).unwrap();
+    assert!(!moved.faces.is_empty());
+    c.end_stroke().unwrap();
+    let probe = |x: f64| {
+        let hit = c.pick(&Ray { origin: DVec3::new(x, 0.25, 1.0), direction: DVec3::NEG_Z }).unwrap();
+        c.colors().eval(hit.face as usize, hit.bary, Filter::Linear).unwrap().0[0]
+    };
+    assert!(probe(0.5) > 0.99, "painted up to where the brush went (0.7)");
+    assert!(probe(1.0) < 0.01, "not painted beyond the brush, half a unit behind the pointer");
+}

@@ -72,9 +72,23 @@ pub fn atlas_vertices(mesh: &Mesh, layout: &AtlasLayout, res: &[Resolution]) -> 
     let (center, _) = bounds(mesh);
     let normals = mesh.vertex_normals();
     let spacing = vertex_spacing(mesh, res);
+    let faces: Vec<usize> = (0..mesh.face_count()).collect();
+    face_vertices(mesh, layout, &normals, &spacing, center, &faces)
+}
+
+/// The three vertices of each face of `faces`, in that order.
+fn face_vertices(
+    mesh: &Mesh,
+    layout: &AtlasLayout,
+    normals: &[DVec3],
+    spacing: &[f32],
+    center: DVec3,
+    faces: &[usize],
+) -> Result<Vec<AtlasVertex>, RenderError> {
     let pad = layout.options().padding;
-    let mut out = Vec::with_capacity(mesh.face_count() * 3);
-    for (f, face) in mesh.faces().iter().enumerate() {
+    let mut out = Vec::with_capacity(faces.len() * 3);
+    for &f in faces {
+        let face = &mesh.faces()[f];
         let place = layout.face(f);
         let block = layout.blocks()[place.block as usize];
         let coords = layout.face_coords(f);
@@ -109,6 +123,13 @@ pub fn atlas_vertices(mesh: &Mesh, layout: &AtlasLayout, res: &[Resolution]) -> 
     Ok(out)
 }
 
+/// Per-vertex data kept to rewrite some faces' vertices later.
+#[derive(Debug, Clone)]
+struct VertexData {
+    normals: Vec<DVec3>,
+    center: DVec3,
+}
+
 /// A mesh's vertex buffer on the GPU.
 #[derive(Debug)]
 pub struct MeshGpu {
@@ -120,6 +141,7 @@ pub struct MeshGpu {
     pub center: DVec3,
     /// Bounding sphere radius.
     pub radius: f64,
+    data: VertexData,
 }
 
 impl MeshGpu {
@@ -138,9 +160,74 @@ impl MeshGpu {
         let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("mesh colors vertices"),
             contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
         });
         let vertex_count = u32::try_from(vertices.len()).map_err(|_| RenderError::Empty("too many vertices"))?;
-        Ok(Self { vertices: buffer, vertex_count, center, radius })
+        Ok(Self {
+            vertices: buffer,
+            vertex_count,
+            center,
+            radius,
+            data: VertexData { normals: mesh.vertex_normals(), center },
+        })
+    }
+
+    /// Rewrites the vertices of the faces whose atlas coordinates changed (`moved`), and of
+    /// every face around their vertices (whose sample spacing may have changed with the
+    /// resolutions). Returns the bytes written.
+    pub fn update_faces(
+        &self,
+        queue: &wgpu::Queue,
+        mesh: &Mesh,
+        layout: &AtlasLayout,
+        res: &[Resolution],
+        moved: &[u32],
+    ) -> Result<u64, RenderError> {
+        let mut vertices: Vec<u32> = moved.iter().flat_map(|&f| mesh.faces()[f as usize]).collect();
+        vertices.sort_unstable();
+        vertices.dedup();
+        let mut faces: Vec<usize> = moved.iter().map(|&f| f as usize).collect();
+        for &v in &vertices {
+            for &e in mesh.vertex_edges(v as usize) {
+                faces.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face as usize));
+            }
+        }
+        faces.sort_unstable();
+        faces.dedup();
+        // Spacing of the vertices those faces use.
+        let mut spacing = vec![f32::MIN_POSITIVE; mesh.vertex_count()];
+        let mut needed: Vec<u32> = faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
+        needed.sort_unstable();
+        needed.dedup();
+        for &v in &needed {
+            let mut s = f64::MAX;
+            for &e in mesh.vertex_edges(v as usize) {
+                for u in mesh.edge_uses(e as usize) {
+                    let [a, b, c] = mesh.face_positions(u.face as usize);
+                    let mean = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
+                    s = s.min(mean / f64::from(res[u.face as usize].segments()));
+                }
+            }
+            #[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
+            {
+                spacing[v as usize] = if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE };
+            }
+        }
+        let data = face_vertices(mesh, layout, &self.data.normals, &spacing, self.data.center, &faces)?;
+        // Contiguous runs of faces go in one write each.
+        let stride = 3 * size_of::<AtlasVertex>() as u64;
+        let mut written = 0u64;
+        let mut start = 0;
+        while start < faces.len() {
+            let mut end = start + 1;
+            while end < faces.len() && faces[end] == faces[end - 1] + 1 {
+                end += 1;
+            }
+            let bytes: &[u8] = bytemuck::cast_slice(&data[3 * start..3 * end]);
+            queue.write_buffer(&self.vertices, faces[start] as u64 * stride, bytes);
+            written += bytes.len() as u64;
+            start = end;
+        }
+        Ok(written)
     }
 }

@@ -400,6 +400,32 @@ impl MeshRenderer {
         })
     }
 
+    /// Brings `scene` up to date with a painting edit of `canvas` (whose atlas must be
+    /// enabled): uploads the dirty rectangles and rewrites moved faces' vertices, or, after a
+    /// new layout, rebuilds the scene's atlas textures and vertices. Returns the bytes sent.
+    pub fn apply_edit(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &mut GpuScene,
+        canvas: &meshcolors::paint::Canvas,
+        edit: &meshcolors::paint::Edit,
+    ) -> Result<u64, RenderError> {
+        let atlas = canvas.atlas().ok_or(RenderError::NotEnabled("the canvas's atlas"))?;
+        let res = canvas.colors().face_resolutions();
+        if edit.relayout {
+            let fresh = self.create_scene(device, queue, atlas, canvas.mesh(), res)?;
+            let bytes = atlas.byte_size() + u64::from(fresh.mesh.vertex_count) * size_of::<AtlasVertex>() as u64;
+            *scene = fresh;
+            return Ok(bytes);
+        }
+        let mut bytes = edit.atlas.as_ref().map_or(0, |u| scene.atlas.update(queue, atlas, u));
+        if !edit.moved.is_empty() {
+            bytes += scene.mesh.update_faces(queue, canvas.mesh(), atlas.layout(), res, &edit.moved)?;
+        }
+        Ok(bytes)
+    }
+
     /// Writes the frame uniforms of `scene` for `camera` and `settings` at `size` pixels.
     pub fn prepare(
         &self,
