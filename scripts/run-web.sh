@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Builds the browser app and serves it on 127.0.0.1. The app arrives with issue 7 (the
-# egui painting app); until then this says so and exits without error.
+# Builds the browser version of Meshcolor Studio and serves it on http://127.0.0.1:8080
+# (PORT to change). Installs what the build needs when it is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-echo "Meshcolor Studio's browser app is not built yet: the core library (core/) is what exists so far."
-echo "Run the test suite with: bash scripts/test.sh"
+bash scripts/build-web.sh
+port="${PORT:-8080}"
+echo "Meshcolor Studio: open http://127.0.0.1:$port/ (Ctrl+C to stop)"
+exec python3 -m http.server "$port" --bind 127.0.0.1

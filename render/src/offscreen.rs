@@ -45,6 +45,15 @@ fn target(ctx: &GpuContext, format: wgpu::TextureFormat, size: [u32; 2], label: 
     })
 }
 
+/// Copies `texture` (4-channel, `bpp` bytes per pixel, usage `COPY_SRC`) back to the CPU.
+pub fn read_texture<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    bpp: u32,
+) -> Result<Image<T>, RenderError> {
+    read_back(ctx, texture, bpp)
+}
+
 /// Copies `texture` (4-channel, `bpp` bytes per pixel) back to the CPU.
 pub(crate) fn read_back<T: bytemuck::Pod>(
     ctx: &GpuContext,

@@ -16,6 +16,9 @@ pub const MESH_SOFTWARE: &str =
 pub const PLAIN_UV: &str =
     concat!(include_str!("../../shaders/common.wgsl"), include_str!("../../shaders/plain_uv.wgsl"));
 
+/// Copies a viewport image into a render pass.
+pub const BLIT: &str = include_str!("../../shaders/blit.wgsl");
+
 /// The sub-texel precision probe.
 pub const PRECISION_PROBE: &str = include_str!("../../shaders/precision_probe.wgsl");
 
@@ -25,6 +28,7 @@ pub const MODULES: &[(&str, &str)] = &[
     ("mesh_software", MESH_SOFTWARE),
     ("plain_uv", PLAIN_UV),
     ("precision_probe", PRECISION_PROBE),
+    ("blit", BLIT),
 ];
 
 /// Every file in `shaders/` that the modules are made of.

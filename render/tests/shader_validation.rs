@@ -64,4 +64,8 @@ fn every_mesh_pipeline_translates_to_webgl2_glsl() {
     }
     to_webgl2("mesh_software", shaders::MESH_SOFTWARE, &naga::back::PipelineConstants::default());
     to_webgl2("plain_uv", shaders::PLAIN_UV, &naga::back::PipelineConstants::default());
+    for encode in [0.0, 1.0] {
+        let constants: naga::back::PipelineConstants = [("SRGB_ENCODE".to_string(), encode)].into_iter().collect();
+        to_webgl2("blit", shaders::BLIT, &constants);
+    }
 }

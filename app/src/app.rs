@@ -1,0 +1,513 @@
+//! The egui application: panels, the viewport, navigation and painting input, shortcuts.
+
+use egui::{Color32, Key, Modifiers, PointerButton, Pos2, Sense, Stroke, Vec2 as EVec2};
+use glam::{Vec2, Vec3};
+use meshcolors::atlas::AtlasLimits;
+use meshcolors_render::{FilterMode, RenderSettings, ViewMode};
+
+use crate::studio::{Studio, Tool};
+use crate::viewport::{ViewportCallback, ViewportResources};
+
+/// Keyboard shortcuts, listed in the help window.
+pub const SHORTCUTS: &[(&str, &str)] = &[
+    ("Left drag", "paint with the current tool"),
+    ("Middle drag / Alt + left drag", "orbit"),
+    ("Shift + middle drag / Alt + middle drag", "pan"),
+    ("Wheel / Alt + right drag / pinch", "zoom"),
+    ("F", "frame the mesh"),
+    ("Ctrl + Z", "undo"),
+    ("Ctrl + Shift + Z / Ctrl + Y", "redo"),
+    ("B E R S G I", "paint, erase, blur, smudge, fill, eyedropper"),
+    ("[ and ]", "brush smaller / larger"),
+    ("W", "wireframe"),
+    ("H", "resolution heat map"),
+    ("F1", "this help"),
+];
+
+/// Meshcolor Studio.
+pub struct StudioApp {
+    studio: Option<Studio>,
+    error: Option<String>,
+    show_help: bool,
+    density: f64,
+    optimise_error: f64,
+    frame_ms: f32,
+    last_frame: Option<f64>,
+    cursor: Option<(Vec3, Vec3, f32)>,
+    backend: String,
+    /// A dropped file read but not opened yet (the browser reads files asynchronously).
+    pending_open: PendingOpen,
+    /// Set when the scene has been drawn once (the web page's readiness signal).
+    pub drawn: bool,
+}
+
+type PendingOpen = std::sync::Arc<std::sync::Mutex<Option<(String, Result<Vec<u8>, String>)>>>;
+
+impl StudioApp {
+    /// Creates the app with its default scene on `cc`'s wgpu device.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let Some(rs) = cc.wgpu_render_state.as_ref() else {
+            return Self::failed("this build needs a wgpu (WebGPU, WebGL2, Vulkan, Metal or DX12) device".into());
+        };
+        let limits = rs.device.limits();
+        let atlas_limits = AtlasLimits {
+            max_page_size: limits.max_texture_dimension_2d.min(8192),
+            max_pages: limits.max_texture_array_layers.min(256),
+            max_bytes: 1 << 30,
+        };
+        rs.renderer.write().callback_resources.insert(ViewportResources::new(&rs.device, rs.target_format));
+        let info = rs.adapter.get_info();
+        log::info!("Meshcolor Studio on {} ({:?})", info.name, info.backend);
+        let backend = format!("{:?}", info.backend);
+        match Studio::default_scene(atlas_limits) {
+            Ok(studio) => Self { studio: Some(studio), backend, ..Self::failed(String::new()) }.ok(),
+            Err(e) => Self::failed(format!("could not create the default scene: {e:#}")),
+        }
+    }
+
+    fn failed(error: String) -> Self {
+        Self {
+            studio: None,
+            error: (!error.is_empty()).then_some(error),
+            show_help: false,
+            density: 40.0,
+            optimise_error: 0.004,
+            frame_ms: 0.0,
+            last_frame: None,
+            cursor: None,
+            backend: String::new(),
+            pending_open: PendingOpen::default(),
+            drawn: false,
+        }
+    }
+
+    /// The graphics backend in use (`Vulkan`, `Gl`, `BrowserWebGpu`, ...).
+    pub fn backend(&self) -> &str {
+        &self.backend
+    }
+
+    fn ok(mut self) -> Self {
+        self.error = None;
+        self
+    }
+
+    /// The application state (for tests and the web handle).
+    pub fn studio(&self) -> Option<&Studio> {
+        self.studio.as_ref()
+    }
+
+    fn report<T>(&mut self, r: anyhow::Result<T>) -> Option<T> {
+        match r {
+            Ok(v) => Some(v),
+            Err(e) => {
+                if let Some(s) = &mut self.studio {
+                    s.message = format!("{e:#}");
+                }
+                log::error!("{e:#}");
+                None
+            }
+        }
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        let Some(studio) = &mut self.studio else { return };
+        let (undo, redo, redo_y) = ctx.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::COMMAND, Key::Z),
+                i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z),
+                i.consume_key(Modifiers::COMMAND, Key::Y),
+            )
+        });
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let pressed = |k| ctx.input(|i| i.key_pressed(k) && i.modifiers.is_none());
+        for (tool, key) in Tool::ALL.iter().zip([Key::B, Key::E, Key::R, Key::S, Key::G, Key::I]) {
+            if pressed(key) {
+                studio.tool = *tool;
+            }
+        }
+        if pressed(Key::F) {
+            studio.camera.frame();
+        }
+        if pressed(Key::W) {
+            studio.view.wireframe = !studio.view.wireframe;
+        }
+        if pressed(Key::H) {
+            studio.view.view = if studio.view.view == ViewMode::ResolutionHeatMap {
+                ViewMode::Color
+            } else {
+                ViewMode::ResolutionHeatMap
+            };
+        }
+        if pressed(Key::OpenBracket) {
+            studio.brush.radius_px = (studio.brush.radius_px / 1.2).max(1.0);
+        }
+        if pressed(Key::CloseBracket) {
+            studio.brush.radius_px = (studio.brush.radius_px * 1.2).min(500.0);
+        }
+        if pressed(Key::F1) {
+            self.show_help = !self.show_help;
+        }
+        let result = if redo || redo_y {
+            studio.redo().map(|_| ())
+        } else if undo {
+            studio.undo().map(|_| ())
+        } else {
+            Ok(())
+        };
+        self.report(result);
+    }
+
+    fn tool_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(studio) = &mut self.studio else { return };
+        ui.heading("Tools");
+        ui.horizontal_wrapped(|ui| {
+            for tool in Tool::ALL {
+                ui.selectable_value(&mut studio.tool, tool, tool.name())
+                    .on_hover_text(format!("shortcut {}", tool.key()));
+            }
+        });
+        ui.separator();
+        ui.heading("Brush");
+        let b = &mut studio.brush;
+        ui.add(egui::Slider::new(&mut b.radius_px, 1.0..=300.0).logarithmic(true).text("radius (px)"));
+        ui.add(egui::Slider::new(&mut b.hardness, 0.0..=1.0).text("hardness"));
+        ui.add(egui::Slider::new(&mut b.opacity, 0.0..=1.0).text("opacity"));
+        ui.add(egui::Slider::new(&mut b.flow, 0.0..=1.0).text("flow"));
+        ui.add(egui::Slider::new(&mut b.spacing, 0.02..=2.0).logarithmic(true).text("spacing"));
+        ui.add(egui::Slider::new(&mut b.stabilizer_px, 0.0..=200.0).text("stabiliser (px)"));
+        ui.checkbox(&mut b.pressure_size, "pressure → size");
+        ui.checkbox(&mut b.pressure_opacity, "pressure → opacity");
+        ui.checkbox(&mut b.front_only, "front faces only");
+        if studio.tool == Tool::Fill {
+            ui.add(egui::Slider::new(&mut b.fill_tolerance, 0.0..=1.0).text("fill tolerance"));
+        }
+        ui.separator();
+        ui.heading("Color");
+        ui.horizontal(|ui| {
+            let mut c = studio.brush.color;
+            if ui.color_edit_button_srgb(&mut c).changed() {
+                studio.brush.color = c;
+            }
+            if ui.button("eyedropper").clicked() {
+                studio.tool = Tool::Eyedropper;
+            }
+        });
+        ui.horizontal_wrapped(|ui| {
+            let recent = studio.recent_colors.clone();
+            for c in recent {
+                let (rect, resp) = ui.allocate_exact_size(EVec2::splat(18.0), Sense::click());
+                ui.painter().rect_filled(rect, 3.0, Color32::from_rgb(c[0], c[1], c[2]));
+                if resp.clicked() {
+                    studio.set_color(c);
+                }
+            }
+        });
+        ui.separator();
+        ui.heading("Symmetry");
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut studio.symmetry[0], "X");
+            ui.checkbox(&mut studio.symmetry[1], "Y");
+            ui.checkbox(&mut studio.symmetry[2], "Z");
+        });
+        ui.separator();
+        ui.horizontal(|ui| {
+            if ui.button("⟲ undo").clicked() {
+                let r = studio.undo().map(|_| ());
+                if let Err(e) = r {
+                    studio.message = format!("{e:#}");
+                }
+            }
+            if ui.button("⟳ redo").clicked() {
+                let r = studio.redo().map(|_| ());
+                if let Err(e) = r {
+                    studio.message = format!("{e:#}");
+                }
+            }
+            if ui.button("help").clicked() {
+                self.show_help = true;
+            }
+        });
+    }
+
+    fn resolution_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(studio) = &mut self.studio else { return };
+        ui.heading("Resolution");
+        let mut heat = studio.view.view == ViewMode::ResolutionHeatMap;
+        if ui.checkbox(&mut heat, "heat map").changed() {
+            studio.view.view = if heat { ViewMode::ResolutionHeatMap } else { ViewMode::Color };
+        }
+        let mut result = Ok(());
+        ui.horizontal(|ui| {
+            if ui.button("refine all ×2").clicked() {
+                result = studio.change_all_resolutions(true);
+            }
+            if ui.button("coarsen all ÷2").clicked() {
+                result = studio.change_all_resolutions(false);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::DragValue::new(&mut self.density).range(0.01..=1e5).speed(0.5).prefix("density "));
+            if ui.button("apply").on_hover_text("samples per world unit").clicked() {
+                result = studio.apply_texel_density(self.density);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::DragValue::new(&mut self.optimise_error).range(0.0..=0.5).speed(0.0005).prefix("max error "));
+            if ui.button("optimise").clicked() {
+                result = studio.optimise(self.optimise_error);
+            }
+        });
+        if let Err(e) = result {
+            studio.message = format!("{e:#}");
+        }
+        let s = studio.stats();
+        #[expect(clippy::cast_precision_loss, reason = "sizes in MiB")]
+        ui.label(format!(
+            "samples: {} ({:.2} MiB)\natlas: {:.2} MiB",
+            s.samples,
+            s.sample_bytes as f64 / 1_048_576.0,
+            s.atlas_bytes as f64 / 1_048_576.0
+        ));
+        ui.separator();
+        ui.heading("View");
+        egui::ComboBox::from_label("filter").selected_text(studio.view.filter.name()).show_ui(ui, |ui| {
+            for f in FilterMode::ALL {
+                ui.selectable_value(&mut studio.view.filter, f, f.name());
+            }
+        });
+        ui.checkbox(&mut studio.view.lighting, "lighting");
+        ui.checkbox(&mut studio.view.wireframe, "wireframe");
+        let mut mips = studio.view.view == ViewMode::MipLevel;
+        if ui.checkbox(&mut mips, "mip level").changed() {
+            studio.view.view = if mips { ViewMode::MipLevel } else { ViewMode::Color };
+        }
+    }
+
+    fn status_bar(&self, ui: &mut egui::Ui) {
+        let Some(studio) = &self.studio else { return };
+        let s = studio.stats();
+        ui.horizontal(|ui| {
+            ui.label(format!(
+                "{} · {} faces · {} samples · atlas {}×{}×{} · {:.1} ms/frame · undo {} redo {}",
+                studio.name,
+                s.faces,
+                s.samples,
+                s.atlas_size[0],
+                s.atlas_size[1],
+                s.atlas_size[2],
+                self.frame_ms,
+                s.undo,
+                s.redo
+            ));
+            if !studio.message.is_empty() {
+                ui.separator();
+                ui.label(&studio.message);
+            }
+        });
+    }
+
+    fn viewport(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        let Some(studio) = &mut self.studio else { return };
+        let ppp = ui.ctx().pixels_per_point();
+        let height = rect.height().max(1.0);
+        let aspect = rect.width().max(1.0) / height;
+        let to_ndc = |p: Pos2| {
+            Vec2::new((p.x - rect.left()) / rect.width() * 2.0 - 1.0, 1.0 - (p.y - rect.top()) / rect.height() * 2.0)
+        };
+        let (modifiers, delta, scroll, primary_down, middle, secondary, pressure) = ui.input(|i| {
+            (
+                i.modifiers,
+                i.pointer.delta(),
+                i.smooth_scroll_delta.y,
+                i.pointer.button_down(PointerButton::Primary),
+                i.pointer.button_down(PointerButton::Middle),
+                i.pointer.button_down(PointerButton::Secondary),
+                i.multi_touch().map_or(1.0, |t| t.force.clamp(0.05, 1.0)),
+            )
+        });
+        let d = Vec2::new(delta.x, delta.y);
+        // Navigation: Blender's middle-button conventions, and Alt + buttons.
+        let nav = response.hovered() || response.dragged();
+        if nav {
+            if (middle && !modifiers.shift && !modifiers.alt) || (primary_down && modifiers.alt) {
+                studio.camera.orbit(d);
+            } else if (middle && (modifiers.shift || modifiers.alt)) || (secondary && modifiers.shift) {
+                studio.camera.pan(d, height);
+            } else if secondary && modifiers.alt {
+                studio.camera.zoom((d.y * 0.01).exp());
+            }
+            if scroll != 0.0 {
+                studio.camera.zoom((-scroll * 0.002).exp());
+            }
+            if let Some(t) = ui.input(egui::InputState::multi_touch)
+                && t.num_touches >= 2
+            {
+                studio.camera.zoom(1.0 / t.zoom_delta.max(1e-3));
+                studio.camera.pan(Vec2::new(t.translation_delta.x, t.translation_delta.y), height);
+            }
+        }
+        // Painting with the primary button (not while navigating with Alt).
+        let painting = !modifiers.alt && ui.input(|i| i.multi_touch().is_none_or(|t| t.num_touches < 2));
+        let mut result = Ok(());
+        if painting {
+            if response.drag_started_by(PointerButton::Primary) || response.clicked_by(PointerButton::Primary) {
+                if let Some(p) = response.interact_pointer_pos() {
+                    result = studio.press(to_ndc(p), aspect, height, pressure);
+                }
+            } else if response.dragged_by(PointerButton::Primary)
+                && studio.is_stroking()
+                && let Some(p) = response.interact_pointer_pos()
+            {
+                result = studio.drag(to_ndc(p), aspect, pressure);
+            }
+        }
+        if (response.drag_stopped() || response.clicked()) && studio.is_stroking() {
+            result = result.and(studio.release());
+        }
+        if let Err(e) = result {
+            studio.message = format!("{e:#}");
+        }
+        // Upload what the edits changed, then draw.
+        if let Some(rs) = frame.wgpu_render_state() {
+            let work = studio.take_gpu_work();
+            if work.rebuild || !work.edits.is_empty() {
+                let mut renderer = rs.renderer.write();
+                if let Some(res) = renderer.callback_resources.get_mut::<ViewportResources>()
+                    && let Err(e) = res.apply(&rs.device, &rs.queue, studio, &work)
+                {
+                    studio.message = format!("{e:#}");
+                }
+            }
+        }
+        let settings = RenderSettings {
+            filter: studio.view.filter,
+            view: studio.view.view,
+            wireframe: studio.view.wireframe,
+            lighting: studio.view.lighting,
+            ..RenderSettings::default()
+        };
+        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "pixel sizes")]
+        let size = [(rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32];
+        let camera = studio.camera.camera();
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, ViewportCallback { camera, settings, size }));
+        self.drawn = true;
+        // The brush cursor: a circle on the surface with the brush's radius, and its hard core.
+        self.cursor = response.hover_pos().and_then(|p| studio.cursor(to_ndc(p), aspect, height));
+        if let Some((center, normal, radius)) = self.cursor
+            && matches!(studio.tool, Tool::Paint | Tool::Erase | Tool::Blur | Tool::Smudge)
+        {
+            let vp = camera.view_proj(aspect);
+            let tangent = normal.any_orthonormal_vector();
+            let bitangent = normal.cross(tangent);
+            let project = |q: Vec3| {
+                let c = vp.project_point3(q);
+                Pos2::new(
+                    rect.left() + (c.x + 1.0) * 0.5 * rect.width(),
+                    rect.top() + (1.0 - c.y) * 0.5 * rect.height(),
+                )
+            };
+            for (scale, color) in [(1.0, Color32::WHITE), (studio.brush.hardness, Color32::from_white_alpha(110))] {
+                if scale <= 0.01 {
+                    continue;
+                }
+                let points: Vec<Pos2> = (0..=48)
+                    .map(|i| {
+                        let a = std::f32::consts::TAU * i as f32 / 48.0;
+                        project(center + (tangent * a.cos() + bitangent * a.sin()) * radius * scale)
+                    })
+                    .collect();
+                ui.painter().add(egui::Shape::line(points, Stroke::new(1.2, color)));
+            }
+        }
+        if studio.is_stroking() || response.hovered() {
+            ui.ctx().request_repaint();
+        }
+    }
+}
+
+impl eframe::App for StudioApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let now = ctx.input(|i| i.time);
+        if let Some(last) = self.last_frame {
+            #[expect(clippy::cast_possible_truncation, reason = "milliseconds")]
+            let ms = ((now - last) * 1e3) as f32;
+            self.frame_ms = if self.frame_ms == 0.0 { ms } else { 0.9 * self.frame_ms + 0.1 * ms };
+        }
+        self.last_frame = Some(now);
+        if let Some(error) = &self.error {
+            egui::CentralPanel::default().show(ui, |ui| {
+                ui.heading("Meshcolor Studio could not start");
+                ui.label(error);
+            });
+            return;
+        }
+        self.open_dropped_files(&ctx);
+        self.shortcuts(&ctx);
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("tools").resizable(false).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| self.tool_panel(ui));
+        });
+        egui::Panel::right("resolution").resizable(false).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| self.resolution_panel(ui));
+        });
+        egui::CentralPanel::no_frame().show(ui, |ui| self.viewport(ui, frame));
+        let mut open = self.show_help;
+        egui::Window::new("Shortcuts").open(&mut open).collapsible(false).show(&ctx, |ui| {
+            egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                for (keys, what) in SHORTCUTS {
+                    ui.label(*keys);
+                    ui.label(*what);
+                    ui.end_row();
+                }
+            });
+            ui.label("Open a mesh: drop a .ply file on the window.");
+        });
+        self.show_help = open;
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(&mut *self)
+    }
+}
+
+impl StudioApp {
+    /// Opens a file dropped on the window (natively at once; in the browser once it is read).
+    fn open_dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        if let Some(file) = dropped.into_iter().next() {
+            let name = file.path().file_name().map_or_else(|| "mesh".to_string(), |n| n.to_string_lossy().into_owned());
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                *self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner) =
+                    Some((name, file.bytes()));
+            }
+            #[cfg(target_arch = "wasm32")]
+            {
+                let slot = std::sync::Arc::clone(&self.pending_open);
+                let ctx = ctx.clone();
+                wasm_bindgen_futures::spawn_local(async move {
+                    let bytes = file.bytes_async().await;
+                    *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some((name, bytes));
+                    ctx.request_repaint();
+                });
+            }
+        }
+        let pending = self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
+        let Some((name, bytes)) = pending else { return };
+        let limits = self.studio.as_ref().map_or(AtlasLimits::WEBGL2, Studio::limits);
+        let opened = bytes.map_err(|e| anyhow::anyhow!(e)).and_then(|b| Studio::open(&b, &name, limits));
+        match opened {
+            Ok(studio) => self.studio = Some(studio),
+            Err(e) => {
+                if let Some(s) = &mut self.studio {
+                    s.message = format!("could not open {name}: {e:#}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,533 @@
+//! The application's state and logic, without a window: tools, brush settings, camera,
+//! painting through the core's [`Canvas`], undo, resolution operations, and the GPU work an
+//! edit leaves for the viewport. The egui layer only maps input to these calls.
+
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use glam::{Vec2, Vec3};
+use meshcolors::atlas::{AtlasLimits, LayoutOptions, TexelFormat};
+use meshcolors::paint::{BlendMode, Brush, Canvas, Edit, FillTarget, Ray, Symmetry};
+use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, Resolution, Rgba16, linear_to_srgb, srgb_to_linear};
+use meshcolors_render::{FilterMode, ViewMode};
+
+use crate::camera::OrbitCamera;
+
+/// What the left mouse button does in the viewport.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Tool {
+    /// Paint the brush color.
+    #[default]
+    Paint,
+    /// Paint back to the base color.
+    Erase,
+    /// Blur.
+    Blur,
+    /// Smudge.
+    Smudge,
+    /// Fill the connected region of similar color.
+    Fill,
+    /// Pick the color under the pointer.
+    Eyedropper,
+}
+
+impl Tool {
+    /// Every tool, in toolbar order.
+    pub const ALL: [Self; 6] = [Self::Paint, Self::Erase, Self::Blur, Self::Smudge, Self::Fill, Self::Eyedropper];
+
+    /// The tool's name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Paint => "Paint",
+            Self::Erase => "Erase",
+            Self::Blur => "Blur",
+            Self::Smudge => "Smudge",
+            Self::Fill => "Fill",
+            Self::Eyedropper => "Eyedropper",
+        }
+    }
+
+    /// Its keyboard shortcut.
+    pub const fn key(self) -> &'static str {
+        match self {
+            Self::Paint => "B",
+            Self::Erase => "E",
+            Self::Blur => "R",
+            Self::Smudge => "S",
+            Self::Fill => "G",
+            Self::Eyedropper => "I",
+        }
+    }
+}
+
+/// Brush settings as the user sets them (radius in screen pixels, color in sRGB).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BrushSettings {
+    /// Radius in screen pixels.
+    pub radius_px: f32,
+    /// 0 soft, 1 hard.
+    pub hardness: f32,
+    /// Most a stroke changes a sample.
+    pub opacity: f32,
+    /// Per-stamp amount.
+    pub flow: f32,
+    /// Stamp spacing as a fraction of the radius.
+    pub spacing: f32,
+    /// Pressure scales size.
+    pub pressure_size: bool,
+    /// Pressure scales opacity.
+    pub pressure_opacity: bool,
+    /// Lazy-mouse string length in screen pixels (0: off).
+    pub stabilizer_px: f32,
+    /// Brush color, sRGB.
+    pub color: [u8; 3],
+    /// Region fill tolerance (largest channel difference, linear).
+    pub fill_tolerance: f32,
+    /// Paint only surfaces facing the stroke.
+    pub front_only: bool,
+}
+
+impl Default for BrushSettings {
+    fn default() -> Self {
+        Self {
+            radius_px: 24.0,
+            hardness: 0.6,
+            opacity: 1.0,
+            flow: 0.6,
+            spacing: 0.2,
+            pressure_size: false,
+            pressure_opacity: true,
+            stabilizer_px: 0.0,
+            color: [210, 40, 40],
+            fill_tolerance: 0.05,
+            front_only: true,
+        }
+    }
+}
+
+/// What the viewport shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewSettings {
+    /// Filter mode.
+    pub filter: FilterMode,
+    /// Color, resolution heat map or mip level.
+    pub view: ViewMode,
+    /// Headlight.
+    pub lighting: bool,
+    /// Triangle edges.
+    pub wireframe: bool,
+}
+
+impl Default for ViewSettings {
+    fn default() -> Self {
+        Self { filter: FilterMode::Trilinear, view: ViewMode::Color, lighting: true, wireframe: false }
+    }
+}
+
+/// Figures for the status bar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Stats {
+    /// Faces.
+    pub faces: usize,
+    /// Stored samples.
+    pub samples: u64,
+    /// Bytes of samples.
+    pub sample_bytes: u64,
+    /// Atlas texel bytes.
+    pub atlas_bytes: u64,
+    /// Atlas level-0 size and pages.
+    pub atlas_size: [u32; 3],
+    /// Undo steps.
+    pub undo: usize,
+    /// Redo steps.
+    pub redo: usize,
+}
+
+/// GPU work left by edits, for the viewport to apply.
+#[derive(Debug, Default)]
+pub struct GpuWork {
+    /// Edits since the last call, in order.
+    pub edits: Vec<Edit>,
+    /// The scene must be rebuilt (new mesh or new layout).
+    pub rebuild: bool,
+}
+
+/// The application state.
+pub struct Studio {
+    /// The painting engine with the document's colors.
+    pub canvas: Canvas,
+    /// The document's name.
+    pub name: String,
+    /// Current tool.
+    pub tool: Tool,
+    /// Brush settings.
+    pub brush: BrushSettings,
+    /// View settings.
+    pub view: ViewSettings,
+    /// The camera.
+    pub camera: OrbitCamera,
+    /// Recently used colors, newest first (sRGB).
+    pub recent_colors: Vec<[u8; 3]>,
+    /// Mirror painting across X, Y, Z.
+    pub symmetry: [bool; 3],
+    /// A message for the status bar (last error or result).
+    pub message: String,
+    center: DVec3,
+    work: GpuWork,
+    stroking: bool,
+    limits: AtlasLimits,
+}
+
+/// The atlas format the app renders with (signed, so extrapolated texels are exact).
+pub const ATLAS_FORMAT: TexelFormat = TexelFormat::Rgba16Float;
+
+fn bounds(mesh: &Mesh) -> (DVec3, f64) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+    for p in mesh.positions() {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    ((lo + hi) * 0.5, (hi - lo).length() * 0.5)
+}
+
+/// sRGB bytes to a linear color.
+pub fn srgb8_to_linear(c: [u8; 3]) -> LinearRgba {
+    LinearRgba::new(
+        srgb_to_linear(f64::from(c[0]) / 255.0),
+        srgb_to_linear(f64::from(c[1]) / 255.0),
+        srgb_to_linear(f64::from(c[2]) / 255.0),
+        1.0,
+    )
+}
+
+/// A linear color to sRGB bytes.
+pub fn linear_to_srgb8(c: LinearRgba) -> [u8; 3] {
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
+    let enc = |x: f64| (linear_to_srgb(x) * 255.0).round() as u8;
+    [enc(c.0[0]), enc(c.0[1]), enc(c.0[2])]
+}
+
+impl Studio {
+    /// A studio painting `colors` (named `name`), with an atlas within `limits`.
+    pub fn new(colors: MeshColors<Rgba16>, name: &str, limits: AtlasLimits) -> anyhow::Result<Self> {
+        let (center, radius) = bounds(colors.mesh());
+        let mut canvas = Canvas::new(colors).context("preparing the canvas")?;
+        canvas.settings.adaptive_cap = Some(Resolution::from_segments(64).unwrap_or(Resolution::MAX));
+        canvas
+            .enable_atlas(LayoutOptions { limits, ..LayoutOptions::for_painting() }, ATLAS_FORMAT)
+            .context("building the atlas")?;
+        #[expect(clippy::cast_possible_truncation, reason = "render space")]
+        let camera = OrbitCamera::framing(radius as f32);
+        Ok(Self {
+            canvas,
+            name: name.to_string(),
+            tool: Tool::default(),
+            brush: BrushSettings::default(),
+            view: ViewSettings::default(),
+            camera,
+            recent_colors: vec![[210, 40, 40], [40, 90, 200], [250, 200, 40], [30, 30, 30], [245, 245, 245]],
+            symmetry: [false; 3],
+            message: String::new(),
+            center,
+            work: GpuWork { edits: Vec::new(), rebuild: true },
+            stroking: false,
+            limits,
+        })
+    }
+
+    /// The default scene: the Stanford bunny, lightly pre-painted.
+    pub fn default_scene(limits: AtlasLimits) -> anyhow::Result<Self> {
+        let mesh = Arc::new(meshcolors::assets::stanford_bunny());
+        let mut colors =
+            MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).unwrap_or(Resolution::ONE), LinearRgba::ZERO)?;
+        // A soft two-tone glaze with fine stripes, so that the first frame shows detail.
+        colors.fill_with(|p| {
+            let band = 0.5 + 0.5 * (3.0 * p.y).sin();
+            let stripe = ((9.0 * (p.x + 0.6 * p.z)).sin() * 0.5 + 0.5).powi(8);
+            let base = LinearRgba::new(0.80, 0.62, 0.40, 1.0).lerp(LinearRgba::new(0.35, 0.55, 0.75, 1.0), band);
+            base.lerp(LinearRgba::new(0.95, 0.95, 0.92, 1.0), 0.6 * stripe)
+        });
+        let mut studio = Self::new(colors, "Stanford bunny", limits)?;
+        // A painted stroke across the front with the default brush.
+        let r = studio.camera.scene_radius;
+        let brush = Brush {
+            radius: f64::from(r) * 0.06,
+            hardness: 0.7,
+            flow: 0.9,
+            color: LinearRgba::new(0.62, 0.05, 0.05, 1.0),
+            ..Brush::default()
+        };
+        studio.canvas.begin_stroke(brush, 0.0)?;
+        for i in 0..=24 {
+            let t = f32::from(u8::try_from(i).unwrap_or(0)) / 24.0;
+            let ndc = Vec2::new(-0.35 + 0.5 * t, 0.1 + 0.15 * (t * 6.0).sin());
+            if let Some(hit) = studio.canvas.pick(&studio.world_ray(ndc, 1.5)) {
+                let n = studio.canvas.surface_normal(hit.face, hit.bary);
+                studio.canvas.stroke_to(hit.position, n, 1.0)?;
+            }
+        }
+        studio.canvas.end_stroke()?;
+        // The default scene's own strokes are not the user's to undo.
+        studio.canvas.set_history(meshcolors::paint::History::default());
+        studio.work = GpuWork { edits: Vec::new(), rebuild: true };
+        Ok(studio)
+    }
+
+    /// Opens a mesh file (PLY for now) from its bytes.
+    pub fn open(bytes: &[u8], name: &str, limits: AtlasLimits) -> anyhow::Result<Self> {
+        let lower = name.to_ascii_lowercase();
+        let mut imported = if lower.ends_with(".ply") {
+            meshcolors_io::read_ply(bytes).with_context(|| format!("reading {name}"))?
+        } else {
+            anyhow::bail!("{name}: only PLY files can be opened in this version");
+        };
+        imported.drop_repeated_vertex_faces();
+        let mesh = Arc::new(imported.to_mesh().with_context(|| format!("{name} is not a valid mesh"))?);
+        let mut colors = MeshColors::<Rgba16>::new(mesh.clone(), Resolution::ONE, LinearRgba::new(0.8, 0.8, 0.8, 1.0))?;
+        if let Some(vc) = &imported.colors {
+            for (v, c) in vc.iter().enumerate() {
+                #[expect(clippy::cast_possible_truncation, reason = "vertex count < u32::MAX")]
+                colors.set(meshcolors::SampleKey::Vertex(v as u32), *c)?;
+            }
+        }
+        Self::new(colors, name, limits)
+    }
+
+    /// The world-space ray through a viewport point.
+    pub fn world_ray(&self, ndc: Vec2, aspect: f32) -> Ray {
+        let (o, d) = self.camera.ray(ndc, aspect);
+        Ray {
+            origin: DVec3::new(f64::from(o.x), f64::from(o.y), f64::from(o.z)) + self.center,
+            direction: DVec3::new(f64::from(d.x), f64::from(d.y), f64::from(d.z)),
+        }
+    }
+
+    /// The world-space centre of the mesh's bounding box (render space is world minus this).
+    pub fn center(&self) -> DVec3 {
+        self.center
+    }
+
+    fn brush_for(&self, hit_distance: f64, height_px: f32) -> Brush {
+        #[expect(clippy::cast_possible_truncation, reason = "screen-space sizes")]
+        let px = f64::from(self.camera.pixel_size_at(hit_distance as f32, height_px));
+        let b = &self.brush;
+        let mode = match self.tool {
+            Tool::Erase => BlendMode::Erase,
+            Tool::Blur => BlendMode::Blur,
+            Tool::Smudge => BlendMode::Smudge,
+            _ => BlendMode::Normal,
+        };
+        Brush {
+            radius: f64::from(b.radius_px.max(0.5)) * px,
+            hardness: f64::from(b.hardness),
+            opacity: f64::from(b.opacity),
+            flow: f64::from(b.flow),
+            color: srgb8_to_linear(b.color),
+            mode,
+            spacing: f64::from(b.spacing.clamp(0.02, 4.0)),
+            normal_cutoff: b.front_only.then_some(0.0),
+            pressure_size: b.pressure_size,
+            pressure_opacity: b.pressure_opacity,
+        }
+    }
+
+    fn push(&mut self, edit: Edit) {
+        if !edit.faces.is_empty() || edit.relayout {
+            self.work.rebuild |= edit.relayout;
+            self.work.edits.push(edit);
+        }
+    }
+
+    /// The left button went down at `ndc` (viewport height `height_px`, pen `pressure`).
+    pub fn press(&mut self, ndc: Vec2, aspect: f32, height_px: f32, pressure: f32) -> anyhow::Result<()> {
+        let ray = self.world_ray(ndc, aspect);
+        let Some(hit) = self.canvas.pick(&ray) else { return Ok(()) };
+        match self.tool {
+            Tool::Eyedropper => {
+                let c = self.canvas.eyedropper(hit.face, hit.bary)?;
+                self.set_color(linear_to_srgb8(c));
+            }
+            Tool::Fill => {
+                let target = FillTarget::Region { face: hit.face, tolerance: f64::from(self.brush.fill_tolerance) };
+                let edit =
+                    self.canvas.fill(target, srgb8_to_linear(self.brush.color), f64::from(self.brush.opacity))?;
+                self.remember_color();
+                self.push(edit);
+            }
+            _ => {
+                let distance = (hit.position - ray.origin).length() / ray.direction.length();
+                let brush = self.brush_for(distance, height_px);
+                #[expect(clippy::cast_possible_truncation, reason = "screen-space sizes")]
+                let px = f64::from(self.camera.pixel_size_at(distance as f32, height_px));
+                self.canvas.settings.symmetry =
+                    Symmetry { x: self.symmetry[0], y: self.symmetry[1], z: self.symmetry[2], center: self.center };
+                let edit = self.canvas.begin_stroke(brush, f64::from(self.brush.stabilizer_px) * px)?;
+                self.push(edit);
+                self.stroking = true;
+                self.remember_color();
+                let n = self.canvas.surface_normal(hit.face, hit.bary);
+                let edit = self.canvas.stroke_to(hit.position, n, f64::from(pressure))?;
+                self.push(edit);
+            }
+        }
+        Ok(())
+    }
+
+    /// The pointer moved with the left button down.
+    pub fn drag(&mut self, ndc: Vec2, aspect: f32, pressure: f32) -> anyhow::Result<()> {
+        if !self.stroking {
+            return Ok(());
+        }
+        let Some(hit) = self.canvas.pick(&self.world_ray(ndc, aspect)) else { return Ok(()) };
+        let n = self.canvas.surface_normal(hit.face, hit.bary);
+        let edit = self.canvas.stroke_to(hit.position, n, f64::from(pressure))?;
+        self.push(edit);
+        Ok(())
+    }
+
+    /// The left button went up.
+    pub fn release(&mut self) -> anyhow::Result<()> {
+        if self.stroking {
+            self.stroking = false;
+            let edit = self.canvas.end_stroke()?;
+            self.push(edit);
+        }
+        Ok(())
+    }
+
+    /// True while a stroke is in progress.
+    pub fn is_stroking(&self) -> bool {
+        self.stroking
+    }
+
+    /// Undoes the last step.
+    pub fn undo(&mut self) -> anyhow::Result<bool> {
+        self.stroking = false;
+        match self.canvas.undo()? {
+            Some(edit) => {
+                self.push(edit);
+                Ok(true)
+            }
+            None => Ok(false),
+        }
+    }
+
+    /// Redoes the last undone step.
+    pub fn redo(&mut self) -> anyhow::Result<bool> {
+        self.stroking = false;
+        match self.canvas.redo()? {
+            Some(edit) => {
+                self.push(edit);
+                Ok(true)
+            }
+            None => Ok(false),
+        }
+    }
+
+    /// Sets the brush color and remembers it.
+    pub fn set_color(&mut self, c: [u8; 3]) {
+        self.brush.color = c;
+        self.remember_color();
+    }
+
+    fn remember_color(&mut self) {
+        let c = self.brush.color;
+        self.recent_colors.retain(|&r| r != c);
+        self.recent_colors.insert(0, c);
+        self.recent_colors.truncate(10);
+    }
+
+    /// Doubles (`up`) or halves every face's resolution.
+    pub fn change_all_resolutions(&mut self, up: bool) -> anyhow::Result<()> {
+        let colors = self.canvas.colors();
+        let targets: Vec<(usize, Resolution)> = (0..colors.mesh().face_count())
+            .map(|f| {
+                let r = colors.face_resolution(f);
+                (f, if up { r.doubled().unwrap_or(r) } else { r.halved() })
+            })
+            .collect();
+        let edit = self.canvas.set_resolutions(&targets)?;
+        self.message = edit.resolution.map_or_else(String::new, |r| {
+            format!("{} faces changed, {} → {} samples", r.faces_changed, r.samples_before, r.samples_after)
+        });
+        self.push(edit);
+        Ok(())
+    }
+
+    /// Sets every face's resolution from a texel density (samples per world unit).
+    pub fn apply_texel_density(&mut self, density: f64) -> anyhow::Result<()> {
+        let res = meshcolors::resolutions_for_density(self.canvas.mesh(), density)?;
+        let targets: Vec<(usize, Resolution)> = res.into_iter().enumerate().collect();
+        let edit = self.canvas.set_resolutions(&targets)?;
+        self.message = edit.resolution.map_or_else(String::new, |r| {
+            format!("{} faces changed, {} → {} samples", r.faces_changed, r.samples_before, r.samples_after)
+        });
+        self.push(edit);
+        Ok(())
+    }
+
+    /// Coarsens faces that a lower resolution reproduces within `max_error`.
+    pub fn optimise(&mut self, max_error: f64) -> anyhow::Result<()> {
+        let edit = self.canvas.optimise(max_error)?;
+        #[expect(clippy::cast_precision_loss, reason = "sizes in MiB")]
+        let mib = |samples: u64| (samples * 8) as f64 / 1_048_576.0;
+        self.message = match edit.resolution {
+            Some(r) => format!(
+                "optimised {} faces: {:.2} → {:.2} MiB",
+                r.faces_changed,
+                mib(r.samples_before),
+                mib(r.samples_after)
+            ),
+            None => "nothing to optimise within that error".into(),
+        };
+        self.push(edit);
+        Ok(())
+    }
+
+    /// GPU work since the last call.
+    pub fn take_gpu_work(&mut self) -> GpuWork {
+        std::mem::take(&mut self.work)
+    }
+
+    /// Atlas limits of the device.
+    pub fn limits(&self) -> AtlasLimits {
+        self.limits
+    }
+
+    /// Status bar figures.
+    pub fn stats(&self) -> Stats {
+        let colors = self.canvas.colors();
+        let atlas = self.canvas.atlas();
+        Stats {
+            faces: colors.mesh().face_count(),
+            samples: colors.sample_count(),
+            sample_bytes: colors.sample_bytes(),
+            atlas_bytes: atlas.map_or(0, meshcolors::atlas::Atlas::byte_size),
+            atlas_size: atlas.map_or([0; 3], |a| {
+                let [w, h] = a.layout().level_size(0);
+                [w, h, a.layout().page_count()]
+            }),
+            undo: self.canvas.history().undo_len(),
+            redo: self.canvas.history().redo_len(),
+        }
+    }
+
+    /// The mesh's bounding radius (world units).
+    pub fn radius(&self) -> f32 {
+        self.camera.scene_radius
+    }
+
+    /// A point of the surface under `ndc`, in render space, with the brush radius there in
+    /// world units (for the brush cursor).
+    pub fn cursor(&self, ndc: Vec2, aspect: f32, height_px: f32) -> Option<(Vec3, Vec3, f32)> {
+        let ray = self.world_ray(ndc, aspect);
+        let hit = self.canvas.pick(&ray)?;
+        let distance = (hit.position - ray.origin).length() / ray.direction.length();
+        let p = hit.position - self.center;
+        let n = self.canvas.surface_normal(hit.face, hit.bary);
+        #[expect(clippy::cast_possible_truncation, reason = "render space")]
+        let radius = self.brush.radius_px * self.camera.pixel_size_at(distance as f32, height_px);
+        #[expect(clippy::cast_possible_truncation, reason = "render space")]
+        Some((Vec3::new(p.x as f32, p.y as f32, p.z as f32), Vec3::new(n.x as f32, n.y as f32, n.z as f32), radius))
+    }
+}

@@ -1,0 +1,67 @@
+//! The browser entry point: `index.html` creates a [`WebHandle`] and starts it on a canvas.
+
+use eframe::wasm_bindgen::{self, prelude::*};
+
+use crate::StudioApp;
+
+/// The app in a page.
+#[wasm_bindgen]
+pub struct WebHandle {
+    runner: eframe::WebRunner,
+}
+
+#[wasm_bindgen]
+impl WebHandle {
+    /// Installs the logger and panic hook.
+    #[wasm_bindgen(constructor)]
+    #[expect(clippy::new_without_default, reason = "a JavaScript constructor")]
+    pub fn new() -> Self {
+        eframe::WebLogger::init(log::LevelFilter::Info).ok();
+        Self { runner: eframe::WebRunner::new() }
+    }
+
+    /// Starts the app on `canvas`. `backend`: "webgpu", "webgl2" or anything else for WebGPU
+    /// where the browser has it and WebGL2 otherwise.
+    pub async fn start(&self, canvas: web_sys::HtmlCanvasElement, backend: String) -> Result<(), JsValue> {
+        let mut options = eframe::WebOptions::default();
+        if let egui_wgpu::WgpuSetup::CreateNew(create) = &mut options.wgpu_options.wgpu_setup {
+            match backend.as_str() {
+                "webgl2" => create.instance_descriptor.backends = wgpu::Backends::GL,
+                "webgpu" => create.instance_descriptor.backends = wgpu::Backends::BROWSER_WEBGPU,
+                _ => {}
+            }
+        }
+        self.runner.start(canvas, options, Box::new(|cc| Ok(Box::new(StudioApp::new(cc))))).await
+    }
+
+    /// Stops the app.
+    pub fn destroy(&self) {
+        self.runner.destroy();
+    }
+
+    /// True after a panic.
+    pub fn has_panicked(&self) -> bool {
+        self.runner.has_panicked()
+    }
+
+    /// The panic message, if there was one.
+    pub fn panic_message(&self) -> Option<String> {
+        self.runner.panic_summary().map(|s| s.message())
+    }
+
+    /// A one-line JSON status for tests: whether the scene was drawn, the backend, counts.
+    pub fn status(&self) -> String {
+        let Some(app) = self.runner.app_mut::<StudioApp>() else { return "{}".into() };
+        let (drawn, backend) = (app.drawn, app.backend().to_string());
+        match app.studio() {
+            Some(s) => {
+                let st = s.stats();
+                format!(
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"faces\":{},\"undo\":{},\"redo\":{},\"message\":{:?}}}",
+                    st.faces, st.undo, st.redo, s.message
+                )
+            }
+            None => format!("{{\"drawn\":false,\"backend\":{backend:?},\"error\":true}}"),
+        }
+    }
+}

@@ -1,0 +1,117 @@
+//! The app's state logic without a window (tools, painting, undo, panels' operations), and
+//! the app's viewport rendered headless on lavapipe through the same bridge code.
+
+use glam::Vec2;
+use meshcolor_studio::studio::{Studio, Tool};
+use meshcolor_studio::viewport::ViewportResources;
+use meshcolors::atlas::AtlasLimits;
+use meshcolors::{Barycentric, Filter};
+
+fn studio() -> Studio {
+    Studio::default_scene(AtlasLimits::WEBGL2).unwrap()
+}
+
+/// The color under the centre of the view.
+fn center_color(s: &Studio) -> [f64; 4] {
+    let hit = s.canvas.pick(&s.world_ray(Vec2::new(0.0, 0.0), 1.5)).expect("the bunny is under the centre");
+    s.canvas.colors().eval(hit.face as usize, hit.bary, Filter::Linear).unwrap().0
+}
+
+#[test]
+fn the_default_scene_is_painted_and_starts_with_an_empty_history() {
+    let mut s = studio();
+    assert!(s.stats().faces > 3000);
+    assert_eq!((s.stats().undo, s.stats().redo), (0, 0));
+    let work = s.take_gpu_work();
+    assert!(work.rebuild, "the first frame uploads the scene");
+    // Not a flat color: the pre-painted pattern varies over the surface.
+    let colors = s.canvas.colors();
+    let a = colors.eval(0, Barycentric::CENTROID, Filter::Linear).unwrap();
+    let differs = (1..colors.mesh().face_count())
+        .any(|f| colors.eval(f, Barycentric::CENTROID, Filter::Linear).unwrap().max_abs_diff(a) > 0.1);
+    assert!(differs);
+}
+
+#[test]
+fn a_drag_paints_the_brush_color_and_undo_restores_it() {
+    let mut s = studio();
+    let _ = s.take_gpu_work();
+    let before = center_color(&s);
+    s.tool = Tool::Paint;
+    s.brush.color = [20, 200, 30];
+    s.brush.hardness = 1.0;
+    s.brush.flow = 1.0;
+    s.brush.radius_px = 30.0;
+    s.press(Vec2::new(-0.05, 0.0), 1.5, 600.0, 1.0).unwrap();
+    assert!(s.is_stroking());
+    s.drag(Vec2::new(0.05, 0.0), 1.5, 1.0).unwrap();
+    s.release().unwrap();
+    let painted = center_color(&s);
+    let green = meshcolor_studio::studio::srgb8_to_linear([20, 200, 30]);
+    assert!((0..3).all(|c| (painted[c] - green.0[c]).abs() < 2e-3), "{painted:?} vs {green:?}");
+    let work = s.take_gpu_work();
+    assert!(!work.edits.is_empty(), "the stroke left GPU work");
+    assert_eq!(s.stats().undo, 1);
+    assert_eq!(s.recent_colors[0], [20, 200, 30]);
+    assert!(s.undo().unwrap());
+    assert_eq!(center_color(&s), before);
+    assert!(s.redo().unwrap());
+    assert_eq!(center_color(&s), painted);
+}
+
+#[test]
+fn eyedropper_fill_and_resolution_tools_work() {
+    let mut s = studio();
+    s.tool = Tool::Eyedropper;
+    s.press(Vec2::ZERO, 1.5, 600.0, 1.0).unwrap();
+    let picked = meshcolor_studio::studio::srgb8_to_linear(s.brush.color);
+    let under = center_color(&s);
+    assert!((0..3).all(|c| (picked.0[c] - under[c]).abs() < 0.01), "eyedropper {picked:?} vs {under:?}");
+    s.tool = Tool::Fill;
+    s.brush.color = [0, 0, 255];
+    s.brush.fill_tolerance = 1.0;
+    s.press(Vec2::ZERO, 1.5, 600.0, 1.0).unwrap();
+    let filled = center_color(&s);
+    assert!(filled[2] > 0.99 && filled[0] < 0.01, "{filled:?}");
+    let samples = s.stats().samples;
+    s.change_all_resolutions(true).unwrap();
+    assert!(s.stats().samples > samples);
+    s.optimise(0.01).unwrap();
+    assert!(s.stats().samples < samples * 4);
+    s.apply_texel_density(1.0).unwrap();
+    assert!(s.stats().undo >= 4);
+    assert!(Studio::open(b"not a mesh", "broken.ply", AtlasLimits::WEBGL2).is_err());
+    let unsupported = Studio::open(b"", "model.xyz", AtlasLimits::WEBGL2).err().expect("not a supported format");
+    assert!(unsupported.to_string().contains("PLY"), "{unsupported}");
+}
+
+#[test]
+fn the_viewport_renders_headless_on_lavapipe() {
+    let ctx =
+        pollster::block_on(meshcolors_render::GpuContext::headless(wgpu::Backends::VULKAN, true)).expect("lavapipe");
+    let mut s = studio();
+    let format = wgpu::TextureFormat::Rgba8UnormSrgb;
+    let mut res = ViewportResources::new(&ctx.device, format);
+    let work = s.take_gpu_work();
+    res.apply(&ctx.device, &ctx.queue, &s, &work).unwrap();
+    let size = [200u32, 140u32];
+    let image =
+        res.render_to_image(&ctx, &s.camera.camera(), &meshcolors_render::RenderSettings::default(), size).unwrap();
+    let (w, h) = (image.width as usize, image.height as usize);
+    let center = image.pixels[(h / 2) * w + w / 2];
+    let corner = image.pixels[0];
+    assert_ne!(center[..3], corner[..3], "the bunny covers the centre");
+    let covered = image.pixels.iter().filter(|p| p[..3] != corner[..3]).count();
+    assert!(covered > w * h / 8, "only {covered} pixels drawn");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/test-output");
+    std::fs::create_dir_all(&path).unwrap();
+    let bytes: Vec<u8> = image.pixels.iter().flatten().copied().collect();
+    image::save_buffer(
+        path.join("app-viewport.png"),
+        &bytes,
+        image.width,
+        image.height,
+        image::ExtendedColorType::Rgba8,
+    )
+    .unwrap();
+}
