@@ -9,6 +9,6 @@ step "cargo fmt --check"
 cargo fmt --all -- --check
 step "clippy, native"
 cargo clippy --workspace --all-targets --locked -- -D warnings
-step "clippy, wasm32 (core, renderer)"
-cargo clippy -p meshcolors -p meshcolors-render --locked --target wasm32-unknown-unknown -- -D warnings
+step "clippy, wasm32 (core, renderer, app)"
+cargo clippy -p meshcolors -p meshcolors-render -p meshcolor-studio --locked --target wasm32-unknown-unknown -- -D warnings
 bash scripts/test.sh

@@ -18,8 +18,10 @@ GALLIVM_PERF=no_aos_sampling cargo test -p meshcolors-tests --locked --test prec
 step "core purity (no wgpu/egui/eframe/winit under meshcolors)"
 bash scripts/check-core-purity.sh
 
-step "the core and the renderer build for wasm32-unknown-unknown"
+step "the core builds for wasm32-unknown-unknown on its own"
 cargo build -p meshcolors --locked --release --target wasm32-unknown-unknown
-cargo build -p meshcolors-render --locked --target wasm32-unknown-unknown
+
+step "browser end-to-end test: the web build in headless Chromium, WebGPU and WebGL2"
+bash scripts/test-browser.sh
 
 step "all tests passed in $(( $(date +%s) - start )) s"

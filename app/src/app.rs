@@ -35,6 +35,8 @@ pub struct StudioApp {
     last_frame: Option<f64>,
     cursor: Option<(Vec3, Vec3, f32)>,
     backend: String,
+    /// The viewport's rectangle in points (for tests driving the page).
+    viewport_rect: egui::Rect,
     /// A dropped file read but not opened yet (the browser reads files asynchronously).
     pending_open: PendingOpen,
     /// Set when the scene has been drawn once (the web page's readiness signal).
@@ -76,9 +78,20 @@ impl StudioApp {
             last_frame: None,
             cursor: None,
             backend: String::new(),
+            viewport_rect: egui::Rect::NOTHING,
             pending_open: PendingOpen::default(),
             drawn: false,
         }
+    }
+
+    /// The viewport's rectangle in points and the smoothed frame time in milliseconds.
+    pub fn viewport_and_frame_time(&self) -> (egui::Rect, f32) {
+        (self.viewport_rect, self.frame_ms)
+    }
+
+    /// The application state, mutable (for the web page's test hooks).
+    pub fn studio_mut(&mut self) -> Option<&mut Studio> {
+        self.studio.as_mut()
     }
 
     /// The graphics backend in use (`Vulkan`, `Gl`, `BrowserWebGpu`, ...).
@@ -310,6 +323,7 @@ impl StudioApp {
 
     fn viewport(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        self.viewport_rect = rect;
         let Some(studio) = &mut self.studio else { return };
         let ppp = ui.ctx().pixels_per_point();
         let height = rect.height().max(1.0);
@@ -422,7 +436,9 @@ impl StudioApp {
                 ui.painter().add(egui::Shape::line(points, Stroke::new(1.2, color)));
             }
         }
-        if studio.is_stroking() || response.hovered() {
+        // Reactive: egui repaints on input; only a stroke in progress asks for more frames
+        // (the stabiliser's brush keeps moving toward the pointer).
+        if studio.is_stroking() {
             ui.ctx().request_repaint();
         }
     }

@@ -1,5 +1,4 @@
 //! Meshcolor Studio's native entry point: without a command it opens the painting window.
-#![cfg_attr(target_arch = "wasm32", expect(clippy::missing_const_for_fn, reason = "the wasm entry is in lib.rs"))]
 
 #[cfg(not(target_arch = "wasm32"))]
 fn main() -> anyhow::Result<()> {

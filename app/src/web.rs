@@ -14,7 +14,6 @@ pub struct WebHandle {
 impl WebHandle {
     /// Installs the logger and panic hook.
     #[wasm_bindgen(constructor)]
-    #[expect(clippy::new_without_default, reason = "a JavaScript constructor")]
     pub fn new() -> Self {
         eframe::WebLogger::init(log::LevelFilter::Info).ok();
         Self { runner: eframe::WebRunner::new() }
@@ -49,19 +48,38 @@ impl WebHandle {
         self.runner.panic_summary().map(|s| s.message())
     }
 
-    /// A one-line JSON status for tests: whether the scene was drawn, the backend, counts.
+    /// A one-line JSON status for tests: whether the scene was drawn, the backend, the
+    /// viewport rectangle (CSS pixels), the frame time and history counts.
     pub fn status(&self) -> String {
         let Some(app) = self.runner.app_mut::<StudioApp>() else { return "{}".into() };
         let (drawn, backend) = (app.drawn, app.backend().to_string());
+        let (rect, frame_ms) = app.viewport_and_frame_time();
+        let viewport = if rect.is_finite() {
+            format!("[{},{},{},{}]", rect.left(), rect.top(), rect.width(), rect.height())
+        } else {
+            "[0,0,0,0]".to_string()
+        };
         match app.studio() {
             Some(s) => {
                 let st = s.stats();
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"faces\":{},\"undo\":{},\"redo\":{},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"undo\":{},\"redo\":{},\"message\":{:?}}}",
                     st.faces, st.undo, st.redo, s.message
                 )
             }
             None => format!("{{\"drawn\":false,\"backend\":{backend:?},\"error\":true}}"),
+        }
+    }
+
+    /// Sets the brush color (sRGB bytes) and radius in pixels (a hook for tests and scripts).
+    pub fn set_brush(&self, r: u8, g: u8, b: u8, radius_px: f32) {
+        if let Some(mut app) = self.runner.app_mut::<StudioApp>()
+            && let Some(studio) = app.studio_mut()
+        {
+            studio.brush.color = [r, g, b];
+            studio.brush.radius_px = radius_px;
+            studio.brush.hardness = 0.9;
+            studio.brush.flow = 1.0;
         }
     }
 }

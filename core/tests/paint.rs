@@ -513,3 +513,35 @@ fn the_lazy_mouse_holds_the_brush_until_the_string_is_taut() {
     assert!(probe(0.5) > 0.99, "painted up to where the brush went (0.7)");
     assert!(probe(1.0) < 0.01, "not painted beyond the brush, half a unit behind the pointer");
 }
+
+#[test]
+fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
+    let mesh = support::bunny();
+    let (lo, hi) = bbox(&mesh);
+    let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
+    c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
+    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
+        .unwrap();
+    let frames = |c: &Canvas| {
+        (0..c.colors().mesh().face_count()).map(|f| c.atlas().unwrap().layout().face(f).frame).collect::<Vec<_>>()
+    };
+    let before = frames(&c);
+    let mid = (lo + hi) * 0.5;
+    c.begin_stroke(Brush { radius: 0.3, hardness: 0.8, ..Brush::default() }, 0.0).unwrap();
+    for i in 0..10 {
+        let o = DVec3::new(mid.x - 0.5 + 0.1 * f64::from(i), mid.y, hi.z + 10.0);
+        if let Some(h) = c.pick(&Ray { origin: o, direction: DVec3::NEG_Z }) {
+            c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+        }
+    }
+    c.end_stroke().unwrap();
+    assert_ne!(frames(&c), before, "the stroke refined faces and moved them");
+    c.undo().unwrap().unwrap();
+    let after = frames(&c);
+    let differing: Vec<(usize, meshcolors::AtlasFrame, meshcolors::AtlasFrame)> =
+        (0..before.len()).filter(|&f| after[f] != before[f]).map(|f| (f, before[f], after[f])).take(6).collect();
+    assert!(
+        differing.is_empty(),
+        "undo restores every face's atlas frame; differing (face, before, after): {differing:?}"
+    );
+}

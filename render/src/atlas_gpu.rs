@@ -9,6 +9,12 @@ use crate::error::RenderError;
 /// 1×1 placeholder.
 pub const LEVEL_SLOTS: usize = meshcolors::MAX_LOG2_RESOLUTION as usize + 1;
 
+/// Layers to allocate for `pages` pages. wgpu's GL backend makes a one-layer texture a
+/// `TEXTURE_2D`, which cannot be sampled as a 2D array: there, allocate at least two.
+pub fn array_layers(device: &wgpu::Device, pages: u32) -> u32 {
+    if device.adapter_info().backend == wgpu::Backend::Gl { pages.max(2) } else { pages }
+}
+
 /// The wgpu format of an atlas texel format.
 pub fn texture_format(format: TexelFormat) -> wgpu::TextureFormat {
     match format {
@@ -35,7 +41,8 @@ impl AtlasGpu {
             return Err(RenderError::MissingFeature("filtering of rgba32float textures (FLOAT32_FILTERABLE)"));
         }
         let limits = device.limits();
-        let layers = atlas.layout().page_count();
+        let pages = atlas.layout().page_count();
+        let layers = array_layers(device, pages);
         if layers > limits.max_texture_array_layers {
             return Err(RenderError::DeviceLimit {
                 what: "array layers",
@@ -56,7 +63,7 @@ impl AtlasGpu {
             }
             let texture = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&format!("mesh color atlas level {l}")),
-                size: wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: level.layers },
+                size: wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: layers },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -86,7 +93,7 @@ impl AtlasGpu {
         while textures.len() < LEVEL_SLOTS {
             textures.push(device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("unused atlas level"),
-                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: array_layers(device, 1) },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,

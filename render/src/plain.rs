@@ -43,10 +43,11 @@ pub fn plain_mips(atlas: &Atlas) -> Vec<(u32, u32, Vec<u8>)> {
 pub(crate) fn plain_texture(device: &wgpu::Device, queue: &wgpu::Queue, atlas: &Atlas) -> wgpu::Texture {
     let mips = plain_mips(atlas);
     let layers = atlas.level(0).layers;
+    let allocated = crate::atlas_gpu::array_layers(device, layers);
     #[expect(clippy::cast_possible_truncation, reason = "a mip count")]
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("plain uv texture"),
-        size: wgpu::Extent3d { width: mips[0].0, height: mips[0].1, depth_or_array_layers: layers },
+        size: wgpu::Extent3d { width: mips[0].0, height: mips[0].1, depth_or_array_layers: allocated },
         mip_level_count: mips.len() as u32,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,

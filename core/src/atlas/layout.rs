@@ -201,6 +201,10 @@ pub struct AtlasLayout {
     /// Free blocks per class.
     free: Vec<Vec<u32>>,
     plan: LayoutPlan,
+    /// Each face's partner when the layout was made ([`NO_FACE`] if none): faces that lose
+    /// it to a resolution change pair with it again when both are back in one class, so
+    /// undoing a refinement restores the original pairs (and the rendering, bit for bit).
+    preferred: Vec<u32>,
 }
 
 impl AtlasLayout {
@@ -343,6 +347,7 @@ impl AtlasLayout {
             paired_faces,
             free,
             plan,
+            preferred: partners.iter().map(|p| p.map_or(NO_FACE, |p| p.face)).collect(),
         };
         layout.level_sizes = (0..level_count).map(|lv| layout.level_size_uncached(lv)).collect();
         Ok(layout)
@@ -484,40 +489,79 @@ impl AtlasLayout {
         if let Some(&f) = moving.iter().find(|&&f| res[f as usize].log2() as usize >= self.level_count) {
             return Err(AtlasError::NoRoom { class: res[f as usize].log2(), needed: 1, free: 0 });
         }
-        // Pair the moving faces among themselves (greedy).
+        // Pairing, in order of preference: the partner a face had when the layout was made
+        // (moving too, or staying and about to be alone), then any moving neighbour, then any
+        // neighbour that stays alone. Preferred partners first means that undoing a
+        // refinement re-forms the original pairs.
         let is_moving = |g: u32| moving.binary_search(&g).is_ok();
         let mut partner: Vec<Option<(u8, u32, u8)>> = vec![None; moving.len()];
-        if self.options.pairing {
-            for i in 0..moving.len() {
-                if partner[i].is_some() {
-                    continue;
+        let mut joins: Vec<(u32, u8, u32, u8)> = Vec::new();
+        let shared_edge = |f: u32, g: u32| -> Option<(u8, u8)> {
+            (0..3u8).find_map(|j| {
+                let e = mesh.face_edges(f as usize)[j as usize] as usize;
+                let uses = mesh.edge_uses(e);
+                if uses.len() != 2 {
+                    return None;
                 }
-                let f = moving[i] as usize;
-                for j in 0..3u8 {
-                    let e = mesh.face_edges(f)[j as usize] as usize;
-                    let uses = mesh.edge_uses(e);
-                    if uses.len() != 2 {
+                let other = if uses[0].face == f { uses[1] } else { uses[0] };
+                (other.face == g && g != f).then_some((j, other.local_edge))
+            })
+        };
+        let alone_after = |g: u32| {
+            let b = self.blocks[self.faces[g as usize].block as usize];
+            b.faces.iter().filter(|&&h| h != NO_FACE && !is_moving(h)).count() == 1
+        };
+        let neighbours = |f: u32| -> Vec<u32> {
+            (0..3usize)
+                .filter_map(|j| {
+                    let uses = mesh.edge_uses(mesh.face_edges(f as usize)[j] as usize);
+                    (uses.len() == 2).then(|| if uses[0].face == f { uses[1].face } else { uses[0].face })
+                })
+                .filter(|&g| g != f)
+                .collect()
+        };
+        if self.options.pairing {
+            let mut claimed: Vec<u32> = Vec::new();
+            for pass in 0..2 {
+                for i in 0..moving.len() {
+                    let f = moving[i];
+                    if partner[i].is_some() || joins.iter().any(|&(jf, ..)| jf == f) {
                         continue;
                     }
-                    let other = if uses[0].face as usize == f { uses[1] } else { uses[0] };
-                    let g = other.face;
-                    if g as usize == f || !is_moving(g) || res[g as usize] != res[f] {
-                        continue;
-                    }
-                    let gi = moving.binary_search(&g).expect("g is moving");
-                    if partner[gi].is_none() {
-                        partner[i] = Some((j, g, other.local_edge));
-                        partner[gi] = Some((other.local_edge, moving[i], j));
-                        break;
+                    let candidates = if pass == 0 {
+                        let g = self.preferred[f as usize];
+                        if g == NO_FACE { Vec::new() } else { vec![g] }
+                    } else {
+                        neighbours(f)
+                    };
+                    for g in candidates {
+                        if res[g as usize] != res[f as usize] {
+                            continue;
+                        }
+                        let Some((fe, ge)) = shared_edge(f, g) else { continue };
+                        if is_moving(g) {
+                            let gi = moving.binary_search(&g).expect("g is moving");
+                            if partner[gi].is_none() && !joins.iter().any(|&(jf, ..)| jf == g) {
+                                partner[i] = Some((fe, g, ge));
+                                partner[gi] = Some((ge, f, fe));
+                                break;
+                            }
+                        } else if !claimed.contains(&g) && alone_after(g) {
+                            claimed.push(g);
+                            joins.push((f, fe, g, ge));
+                            break;
+                        }
                     }
                 }
             }
         }
+        let joined = |f: u32| joins.iter().any(|&(jf, ..)| jf == f);
         // Blocks needed and available per class (blocks emptied by the move count as free).
         let mut needed = [0u32; CLASSES];
         for (i, &f) in moving.iter().enumerate() {
             match partner[i] {
                 Some((_, g, _)) if g < f => {}
+                None if joined(f) => {}
                 _ => needed[res[f as usize].log2() as usize] += 1,
             }
         }
@@ -561,11 +605,21 @@ impl AtlasLayout {
                 }
             }
         }
-        // Place them in free blocks of their new class.
+        // Join the neighbours that are alone now.
+        for &(f, fe, g, ge) in &joins {
+            let bi = self.faces[g as usize].block;
+            place_pair(mesh, &mut self.faces, bi, g, ge, f, fe);
+            self.blocks[bi as usize].faces = [g, f];
+            self.paired_faces += 2;
+            out.moved.extend([f, g]);
+            out.blocks.push(bi);
+        }
+        // Place the others in free blocks of their new class.
         for (i, &f) in moving.iter().enumerate() {
             let k = res[f as usize].log2();
             match partner[i] {
                 Some((_, g, _)) if g < f => {}
+                None if joined(f) => {}
                 Some((fe, g, ge)) => {
                     let bi = self.free[k as usize].pop().expect("room was checked");
                     place_pair(mesh, &mut self.faces, bi, f, fe, g, ge);
