@@ -190,8 +190,8 @@ impl StudioApp {
         ui.add(egui::Slider::new(&mut b.flow, 0.0..=1.0).text("flow"));
         ui.add(egui::Slider::new(&mut b.spacing, 0.02..=2.0).logarithmic(true).text("spacing"));
         ui.add(egui::Slider::new(&mut b.stabilizer_px, 0.0..=200.0).text("stabiliser (px)"));
-        ui.checkbox(&mut b.pressure_size, "pressure → size");
-        ui.checkbox(&mut b.pressure_opacity, "pressure → opacity");
+        ui.checkbox(&mut b.pressure_size, "pressure: size");
+        ui.checkbox(&mut b.pressure_opacity, "pressure: opacity");
         ui.checkbox(&mut b.front_only, "front faces only");
         if studio.tool == Tool::Fill {
             ui.add(egui::Slider::new(&mut b.fill_tolerance, 0.0..=1.0).text("fill tolerance"));
@@ -226,19 +226,19 @@ impl StudioApp {
         });
         ui.separator();
         ui.horizontal(|ui| {
-            if ui.button("⟲ undo").clicked() {
+            if ui.button("Undo").clicked() {
                 let r = studio.undo().map(|_| ());
                 if let Err(e) = r {
                     studio.message = format!("{e:#}");
                 }
             }
-            if ui.button("⟳ redo").clicked() {
+            if ui.button("Redo").clicked() {
                 let r = studio.redo().map(|_| ());
                 if let Err(e) = r {
                     studio.message = format!("{e:#}");
                 }
             }
-            if ui.button("help").clicked() {
+            if ui.button("Help").clicked() {
                 self.show_help = true;
             }
         });
@@ -253,10 +253,10 @@ impl StudioApp {
         }
         let mut result = Ok(());
         ui.horizontal(|ui| {
-            if ui.button("refine all ×2").clicked() {
+            if ui.button("refine all x2").clicked() {
                 result = studio.change_all_resolutions(true);
             }
-            if ui.button("coarsen all ÷2").clicked() {
+            if ui.button("coarsen all /2").clicked() {
                 result = studio.change_all_resolutions(false);
             }
         });

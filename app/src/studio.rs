@@ -448,7 +448,7 @@ impl Studio {
             .collect();
         let edit = self.canvas.set_resolutions(&targets)?;
         self.message = edit.resolution.map_or_else(String::new, |r| {
-            format!("{} faces changed, {} → {} samples", r.faces_changed, r.samples_before, r.samples_after)
+            format!("{} faces changed, {} -> {} samples", r.faces_changed, r.samples_before, r.samples_after)
         });
         self.push(edit);
         Ok(())
@@ -460,7 +460,7 @@ impl Studio {
         let targets: Vec<(usize, Resolution)> = res.into_iter().enumerate().collect();
         let edit = self.canvas.set_resolutions(&targets)?;
         self.message = edit.resolution.map_or_else(String::new, |r| {
-            format!("{} faces changed, {} → {} samples", r.faces_changed, r.samples_before, r.samples_after)
+            format!("{} faces changed, {} -> {} samples", r.faces_changed, r.samples_before, r.samples_after)
         });
         self.push(edit);
         Ok(())
@@ -473,7 +473,7 @@ impl Studio {
         let mib = |samples: u64| (samples * 8) as f64 / 1_048_576.0;
         self.message = match edit.resolution {
             Some(r) => format!(
-                "optimised {} faces: {:.2} → {:.2} MiB",
+                "optimised {} faces: {:.2} -> {:.2} MiB",
                 r.faces_changed,
                 mib(r.samples_before),
                 mib(r.samples_after)
