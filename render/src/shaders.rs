@@ -33,4 +33,4 @@ pub const MODULES: &[(&str, &str)] = &[
 
 /// Every file in `shaders/` that the modules are made of.
 pub const FILES: &[&str] =
-    &["common.wgsl", "mesh_atlas.wgsl", "mesh_software.wgsl", "plain_uv.wgsl", "precision_probe.wgsl"];
+    &["blit.wgsl", "common.wgsl", "mesh_atlas.wgsl", "mesh_software.wgsl", "plain_uv.wgsl", "precision_probe.wgsl"];
