@@ -15,14 +15,152 @@ pub struct ImportedMesh {
     pub colors: Option<Vec<LinearRgba>>,
     /// Triangles (polygons are fan-triangulated).
     pub faces: Vec<[u32; 3]>,
+    /// Texture coordinates per face corner (for baking a texture), when every face has them.
+    pub corner_uvs: Option<Vec<[[f64; 2]; 3]>>,
+    /// Base-color textures the file uses (for baking).
+    pub textures: Vec<Texture>,
+    /// Per face: its material's base color factor (linear) and texture index into
+    /// `textures`, when the file has materials.
+    pub face_materials: Option<Vec<FaceMaterial>>,
+}
+
+/// A face's material as far as its base color goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaceMaterial {
+    /// Base color factor, linear (multiplies the texture).
+    pub factor: LinearRgba,
+    /// Index into [`ImportedMesh::textures`], if textured.
+    pub texture: Option<u32>,
+}
+
+/// An RGBA texture in linear light, rows top to bottom, for baking into mesh colors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Texture {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Linear RGBA texels, row-major.
+    pub texels: Vec<LinearRgba>,
+    /// How coordinates outside [0, 1] wrap, in u and v.
+    pub wrap: [Wrap; 2],
+}
+
+/// Texture coordinate wrapping (glTF sampler `wrapS`/`wrapT`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wrap {
+    /// Repeat (the glTF default).
+    Repeat,
+    /// Clamp to the edge texel.
+    Clamp,
+    /// Mirrored repeat.
+    Mirror,
+}
+
+impl Texture {
+    /// Bilinear lookup at `uv` (glTF convention: `(0, 0)` is the first texel's corner of
+    /// the first row), with the texture's wrap modes.
+    pub fn sample(&self, uv: [f64; 2]) -> LinearRgba {
+        let size = [self.width, self.height];
+        let mut idx = [[0usize; 2]; 2];
+        let mut frac = [0.0; 2];
+        for axis in 0..2 {
+            let n = i64::from(size[axis]);
+            let x = uv[axis] * f64::from(size[axis]) - 0.5;
+            let x = if x.is_finite() { x.clamp(-1e9, 1e9) } else { 0.0 };
+            let x0 = x.floor();
+            frac[axis] = x - x0;
+            #[expect(clippy::cast_possible_truncation, reason = "clamped to +-1e9")]
+            let x0 = x0 as i64;
+            for (k, i) in [x0, x0 + 1].into_iter().enumerate() {
+                let wrapped = match self.wrap[axis] {
+                    Wrap::Repeat => i.rem_euclid(n),
+                    Wrap::Clamp => i.clamp(0, n - 1),
+                    Wrap::Mirror => {
+                        let m = i.rem_euclid(2 * n);
+                        if m < n { m } else { 2 * n - 1 - m }
+                    }
+                };
+                #[expect(clippy::cast_sign_loss, clippy::cast_possible_truncation, reason = "wrapped into 0..n")]
+                {
+                    idx[axis][k] = wrapped as usize;
+                }
+            }
+        }
+        let w = self.width as usize;
+        let t = |x: usize, y: usize| self.texels[y * w + x];
+        let top = t(idx[0][0], idx[1][0]).lerp(t(idx[0][1], idx[1][0]), frac[0]);
+        let bottom = t(idx[0][0], idx[1][1]).lerp(t(idx[0][1], idx[1][1]), frac[0]);
+        top.lerp(bottom, frac[1])
+    }
 }
 
 impl ImportedMesh {
+    /// Merges vertices at exactly the same position (after transforms), so that faces split
+    /// along UV seams share their vertices and edges again. Normals and colors of merged
+    /// vertices are averaged. Returns how many vertices were merged away.
+    pub fn weld(&mut self) -> usize {
+        use std::collections::HashMap;
+        let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut remap = Vec::with_capacity(self.positions.len());
+        let mut positions = Vec::new();
+        let mut counts: Vec<f64> = Vec::new();
+        let mut normals = self.normals.as_ref().map(|_| Vec::new());
+        let mut colors = self.colors.as_ref().map(|_| Vec::new());
+        for (i, p) in self.positions.iter().enumerate() {
+            // +0.0 and -0.0 weld; NaN never equals, and is rejected later by Mesh::new.
+            let key = [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f64::to_bits);
+            let next = u32::try_from(positions.len()).unwrap_or(u32::MAX);
+            let j = *index.entry(key).or_insert(next);
+            if j == next {
+                positions.push(*p);
+                counts.push(0.0);
+                if let Some(out) = &mut normals {
+                    out.push(DVec3::ZERO);
+                }
+                if let Some(out) = &mut colors {
+                    out.push(LinearRgba::ZERO);
+                }
+            }
+            counts[j as usize] += 1.0;
+            if let (Some(out), Some(src)) = (&mut normals, &self.normals) {
+                out[j as usize] += src[i];
+            }
+            if let (Some(out), Some(src)) = (&mut colors, &self.colors) {
+                out[j as usize] += src[i];
+            }
+            remap.push(j);
+        }
+        let merged = self.positions.len() - positions.len();
+        if let Some(c) = &mut colors {
+            for (c, n) in c.iter_mut().zip(&counts) {
+                *c = *c * (1.0 / n);
+            }
+        }
+        self.positions = positions;
+        self.normals = normals.map(|n| n.into_iter().map(|v: DVec3| v.try_normalize().unwrap_or(DVec3::Z)).collect());
+        self.colors = colors;
+        for f in &mut self.faces {
+            *f = f.map(|v| remap[v as usize]);
+        }
+        merged
+    }
+
     /// Drops triangles that repeat a vertex (degenerate in topology; zero-area triangles with
     /// distinct vertices are kept) and returns how many were dropped.
     pub fn drop_repeated_vertex_faces(&mut self) -> usize {
         let before = self.faces.len();
-        self.faces.retain(|f| f[0] != f[1] && f[1] != f[2] && f[0] != f[2]);
+        let keep: Vec<bool> = self.faces.iter().map(|f| f[0] != f[1] && f[1] != f[2] && f[0] != f[2]).collect();
+        let mut k = keep.iter();
+        self.faces.retain(|_| *k.next().unwrap_or(&true));
+        if let Some(uvs) = &mut self.corner_uvs {
+            let mut k = keep.iter();
+            uvs.retain(|_| *k.next().unwrap_or(&true));
+        }
+        if let Some(m) = &mut self.face_materials {
+            let mut k = keep.iter();
+            m.retain(|_| *k.next().unwrap_or(&true));
+        }
         before - self.faces.len()
     }
 

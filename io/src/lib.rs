@@ -8,9 +8,13 @@
 //! linear-light colors); file colors in 8-bit or [0, 1] sRGB are converted to linear.
 
 mod error;
+pub mod gltf_read;
 mod imported;
+pub mod obj;
 pub mod ply;
 
 pub use error::IoError;
-pub use imported::ImportedMesh;
+pub use gltf_read::{GltfOptions, read_gltf, read_gltf_with};
+pub use imported::{FaceMaterial, ImportedMesh, Texture, Wrap};
+pub use obj::read_obj;
 pub use ply::read_ply;

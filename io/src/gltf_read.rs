@@ -1,0 +1,346 @@
+//! glTF 2.0 reading (`.gltf` with its buffers and images, and `.glb`): every triangle
+//! primitive of the default scene, with node transforms applied, merged into one mesh; vertex
+//! colors (`COLOR_0`), texture coordinates (`TEXCOORD_n` of the base color texture) and the
+//! base color factor and texture of each primitive's material, for baking.
+
+use meshcolors::{DVec3, LinearRgba, srgb_to_linear};
+
+use gltf::accessor::{DataType, Dimensions};
+use gltf::texture::WrappingMode;
+
+use crate::error::IoError;
+use crate::imported::{FaceMaterial, ImportedMesh, Texture, Wrap};
+
+const FORMAT: &str = "glTF";
+
+fn malformed(detail: impl Into<String>) -> IoError {
+    IoError::Malformed { format: FORMAT, detail: detail.into() }
+}
+
+/// Decodes standard base64 (for `data:` URIs).
+fn base64(text: &str) -> Result<Vec<u8>, IoError> {
+    let mut out = Vec::with_capacity(text.len() * 3 / 4);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    for c in text.bytes() {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            b'=' | b'\n' | b'\r' | b' ' => continue,
+            _ => return Err(malformed("a data URI is not base64")),
+        };
+        acc = (acc << 6) | u32::from(v);
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push(u8::try_from((acc >> bits) & 0xff).unwrap_or(0));
+        }
+    }
+    Ok(out)
+}
+
+/// The bytes a URI names: a `data:` URI or a file that `resolve` provides.
+fn load_uri(uri: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<Vec<u8>, IoError> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (_, data) = rest.split_once(";base64,").ok_or_else(|| malformed("only base64 data URIs are supported"))?;
+        return base64(data);
+    }
+    let decoded = uri.replace("%20", " ");
+    resolve(&decoded).ok_or_else(|| IoError::Malformed {
+        format: FORMAT,
+        detail: format!("the file {decoded:?} it refers to is missing"),
+    })
+}
+
+/// Decodes a PNG or JPEG image into a linear texture (sRGB decoded).
+pub fn decode_texture(bytes: &[u8]) -> Result<Texture, IoError> {
+    let image = image::load_from_memory(bytes)
+        .map_err(|e| IoError::Malformed { format: "image", detail: e.to_string() })?
+        .to_rgba8();
+    let (width, height) = image.dimensions();
+    let texels = image
+        .pixels()
+        .map(|p| {
+            let c = |i: usize| srgb_to_linear(f64::from(p.0[i]) / 255.0);
+            LinearRgba::new(c(0), c(1), c(2), f64::from(p.0[3]) / 255.0)
+        })
+        .collect();
+    if width == 0 || height == 0 {
+        return Err(IoError::Malformed { format: "image", detail: "an empty image".into() });
+    }
+    Ok(Texture { width, height, texels, wrap: [Wrap::Repeat; 2] })
+}
+
+/// Checks that an accessor can be read without going outside its buffer, and has one of the
+/// layouts the reader expects (the `gltf` crate's readers assume both).
+fn check_accessor(
+    accessor: &gltf::Accessor<'_>,
+    buffers: &[Vec<u8>],
+    what: &str,
+    dimensions: &[Dimensions],
+    types: &[DataType],
+) -> Result<(), IoError> {
+    let index = accessor.index();
+    if accessor.sparse().is_some() {
+        return Err(IoError::Unsupported { format: FORMAT, detail: format!("sparse accessor {index} ({what})") });
+    }
+    if !dimensions.contains(&accessor.dimensions()) || !types.contains(&accessor.data_type()) {
+        return Err(malformed(format!(
+            "accessor {index} ({what}) is {:?} of {:?}, which is not allowed there",
+            accessor.dimensions(),
+            accessor.data_type()
+        )));
+    }
+    let count = accessor.count();
+    if count == 0 {
+        return Err(malformed(format!("accessor {index} ({what}) is empty")));
+    }
+    let view = accessor.view().ok_or_else(|| IoError::Unsupported {
+        format: FORMAT,
+        detail: format!("accessor {index} ({what}) without a buffer view"),
+    })?;
+    let size = accessor.size();
+    let stride = view.stride().unwrap_or(size);
+    if stride < size {
+        return Err(malformed(format!(
+            "buffer view {} has a stride of {stride} bytes for {size}-byte elements",
+            view.index()
+        )));
+    }
+    let buffer_len = buffers.get(view.buffer().index()).map_or(0, Vec::len);
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > buffer_len) {
+        return Err(IoError::Truncated {
+            format: FORMAT,
+            detail: format!("buffer view {} reaches beyond its buffer's {buffer_len} bytes", view.index()),
+        });
+    }
+    let end =
+        stride.checked_mul(count - 1).and_then(|x| x.checked_add(size)).and_then(|x| x.checked_add(accessor.offset()));
+    if end.is_none_or(|end| end > view.length()) {
+        return Err(IoError::Truncated {
+            format: FORMAT,
+            detail: format!("accessor {index} ({what}) needs more bytes than its buffer view's {}", view.length()),
+        });
+    }
+    Ok(())
+}
+
+/// What to read from a glTF file.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GltfOptions {
+    /// Read only the glTF mesh with this index (all nodes that use it); `None` merges every
+    /// mesh of the default scene.
+    pub mesh: Option<usize>,
+}
+
+/// The meshes of a glTF file: index, name and triangle count, for choosing one.
+pub fn gltf_meshes(bytes: &[u8]) -> Result<Vec<(usize, String)>, IoError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
+    Ok(gltf.document.meshes().map(|m| (m.index(), m.name().unwrap_or("").to_string())).collect())
+}
+
+/// Reads a glTF or GLB file, merging every mesh of its default scene; `resolve` returns the
+/// bytes of a file it refers to by relative URI.
+pub fn read_gltf(bytes: &[u8], resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<ImportedMesh, IoError> {
+    read_gltf_with(bytes, resolve, GltfOptions::default())
+}
+
+/// Reads a glTF or GLB file with options.
+pub fn read_gltf_with(
+    bytes: &[u8],
+    resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    options: GltfOptions,
+) -> Result<ImportedMesh, IoError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
+    let mut buffers: Vec<Vec<u8>> = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => {
+                gltf.blob.clone().ok_or_else(|| malformed("a GLB buffer without its binary chunk"))?
+            }
+            gltf::buffer::Source::Uri(uri) => load_uri(uri, resolve)?,
+        };
+        if data.len() < buffer.length() {
+            return Err(IoError::Truncated {
+                format: FORMAT,
+                detail: format!("buffer {} has {} of its {} bytes", buffer.index(), data.len(), buffer.length()),
+            });
+        }
+        buffers.push(data);
+    }
+    let scene =
+        gltf.document.default_scene().or_else(|| gltf.document.scenes().next()).ok_or_else(|| malformed("no scene"))?;
+    let mut mesh = ImportedMesh::default();
+    let mut colors: Vec<LinearRgba> = Vec::new();
+    let mut any_color = false;
+    let mut uvs: Vec<[[f64; 2]; 3]> = Vec::new();
+    let mut materials: Vec<FaceMaterial> = Vec::new();
+    let mut texture_of_image: std::collections::HashMap<usize, u32> = std::collections::HashMap::new();
+    let mut stack: Vec<(gltf::Node<'_>, glam::DMat4)> = scene.nodes().map(|n| (n, glam::DMat4::IDENTITY)).collect();
+    let mut visited = 0usize;
+    while let Some((node, parent)) = stack.pop() {
+        visited += 1;
+        if visited > 100_000 {
+            return Err(malformed("the node hierarchy is too deep or cyclic"));
+        }
+        let local = glam::DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
+        let world = parent * local;
+        for child in node.children() {
+            stack.push((child, world));
+        }
+        let Some(gmesh) = node.mesh() else { continue };
+        if options.mesh.is_some_and(|m| m != gmesh.index()) {
+            continue;
+        }
+        let normal_matrix = glam::DMat3::from_mat4(world).inverse().transpose();
+        for primitive in gmesh.primitives() {
+            if primitive.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let check = |semantic: &gltf::Semantic, what: &str, dims: &[Dimensions], types: &[DataType]| {
+                primitive.get(semantic).map_or(Ok(()), |a| check_accessor(&a, &buffers, what, dims, types))
+            };
+            check(&gltf::Semantic::Positions, "POSITION", &[Dimensions::Vec3], &[DataType::F32])?;
+            check(&gltf::Semantic::Normals, "NORMAL", &[Dimensions::Vec3], &[DataType::F32])?;
+            check(
+                &gltf::Semantic::Colors(0),
+                "COLOR_0",
+                &[Dimensions::Vec3, Dimensions::Vec4],
+                &[DataType::U8, DataType::U16, DataType::F32],
+            )?;
+            if let Some(a) = primitive.indices() {
+                check_accessor(
+                    &a,
+                    &buffers,
+                    "indices",
+                    &[Dimensions::Scalar],
+                    &[DataType::U8, DataType::U16, DataType::U32],
+                )?;
+            }
+            let pbr = primitive.material().pbr_metallic_roughness();
+            if let Some(info) = pbr.base_color_texture() {
+                check(
+                    &gltf::Semantic::TexCoords(info.tex_coord()),
+                    "TEXCOORD",
+                    &[Dimensions::Vec2],
+                    &[DataType::F32, DataType::U8, DataType::U16],
+                )?;
+            }
+            let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+            let positions: Vec<[f32; 3]> =
+                reader.read_positions().ok_or_else(|| malformed("a primitive without positions"))?.collect();
+            let base = u32::try_from(mesh.positions.len()).map_err(|_| malformed("too many vertices"))?;
+            for p in &positions {
+                mesh.positions.push(world.transform_point3(DVec3::new(
+                    f64::from(p[0]),
+                    f64::from(p[1]),
+                    f64::from(p[2]),
+                )));
+            }
+            let prim_colors: Option<Vec<[f32; 4]>> = reader.read_colors(0).map(|c| c.into_rgba_f32().collect());
+            match &prim_colors {
+                Some(c) if c.len() == positions.len() => {
+                    any_color = true;
+                    colors.extend(
+                        c.iter().map(|c| {
+                            LinearRgba::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]), f64::from(c[3]))
+                        }),
+                    );
+                }
+                _ => colors.extend(std::iter::repeat_n(LinearRgba::new(1.0, 1.0, 1.0, 1.0), positions.len())),
+            }
+            let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
+            match (&mut mesh.normals, normals) {
+                (Some(all), Some(n)) if n.len() == positions.len() => {
+                    all.extend(n.iter().map(|n| {
+                        (normal_matrix * DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2])))
+                            .normalize_or(DVec3::Z)
+                    }));
+                }
+                (None, Some(n)) if base == 0 && n.len() == positions.len() => {
+                    mesh.normals = Some(
+                        n.iter()
+                            .map(|n| {
+                                (normal_matrix * DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2])))
+                                    .normalize_or(DVec3::Z)
+                            })
+                            .collect(),
+                    );
+                }
+                _ => mesh.normals = None,
+            }
+            let count = u32::try_from(positions.len()).map_err(|_| malformed("too many vertices"))?;
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..count).collect(),
+            };
+            if indices.len() % 3 != 0 {
+                return Err(malformed(format!("a triangle primitive has {} indices", indices.len())));
+            }
+            if let Some(&bad) = indices.iter().find(|&&i| i >= count) {
+                return Err(malformed(format!("index {bad} is beyond the primitive's {count} vertices")));
+            }
+            // Material: base color factor and texture (with its texture coordinate set).
+            let f = pbr.base_color_factor();
+            let factor = LinearRgba::new(f64::from(f[0]), f64::from(f[1]), f64::from(f[2]), f64::from(f[3]));
+            let mut texture = None;
+            let mut prim_uvs: Option<Vec<[f32; 2]>> = None;
+            if let Some(info) = pbr.base_color_texture() {
+                prim_uvs = reader.read_tex_coords(info.tex_coord()).map(|t| t.into_f32().collect());
+                let image = info.texture().source();
+                let id = if let Some(&id) = texture_of_image.get(&image.index()) {
+                    id
+                } else {
+                    let data = match image.source() {
+                        gltf::image::Source::View { view, .. } => {
+                            let b = buffers
+                                .get(view.buffer().index())
+                                .ok_or_else(|| malformed("an image in a missing buffer"))?;
+                            b.get(view.offset()..view.offset() + view.length())
+                                .ok_or_else(|| malformed("an image outside its buffer"))?
+                                .to_vec()
+                        }
+                        gltf::image::Source::Uri { uri, .. } => load_uri(uri, resolve)?,
+                    };
+                    let id = u32::try_from(mesh.textures.len()).map_err(|_| malformed("too many textures"))?;
+                    let mut decoded = decode_texture(&data)?;
+                    let sampler = info.texture().sampler();
+                    decoded.wrap = [sampler.wrap_s(), sampler.wrap_t()].map(|w| match w {
+                        WrappingMode::ClampToEdge => Wrap::Clamp,
+                        WrappingMode::MirroredRepeat => Wrap::Mirror,
+                        WrappingMode::Repeat => Wrap::Repeat,
+                    });
+                    mesh.textures.push(decoded);
+                    texture_of_image.insert(image.index(), id);
+                    id
+                };
+                texture = prim_uvs.as_ref().filter(|t| t.len() == positions.len()).map(|_| id);
+            }
+            for tri in indices.chunks_exact(3) {
+                mesh.faces.push([base + tri[0], base + tri[1], base + tri[2]]);
+                let uv = |i: u32| {
+                    prim_uvs
+                        .as_ref()
+                        .and_then(|t| t.get(i as usize))
+                        .map_or([0.0, 0.0], |t| [f64::from(t[0]), f64::from(t[1])])
+                };
+                uvs.push([uv(tri[0]), uv(tri[1]), uv(tri[2])]);
+                materials.push(FaceMaterial { factor, texture });
+            }
+        }
+    }
+    if mesh.faces.is_empty() {
+        return Err(malformed("no triangles in the default scene"));
+    }
+    if any_color {
+        mesh.colors = Some(colors);
+    }
+    if materials.iter().any(|m| m.texture.is_some()) {
+        mesh.corner_uvs = Some(uvs);
+    }
+    mesh.face_materials = Some(materials);
+    Ok(mesh)
+}
