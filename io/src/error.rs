@@ -35,6 +35,9 @@ pub enum IoError {
     /// An error of the mesh colors.
     #[error(transparent)]
     Colors(#[from] meshcolors::ColorsError),
+    /// The export could not be made (an atlas over the limits, a level that does not exist, ...).
+    #[error("export failed: {0}")]
+    Export(String),
     /// An operating-system I/O error.
     #[error("I/O error: {0}")]
     Os(#[from] std::io::Error),

@@ -277,7 +277,7 @@ pub fn read_gltf_with(
                 Some(i) => i.into_u32().collect(),
                 None => (0..count).collect(),
             };
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(malformed(format!("a triangle primitive has {} indices", indices.len())));
             }
             if let Some(&bad) = indices.iter().find(|&&i| i >= count) {

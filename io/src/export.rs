@@ -1,0 +1,402 @@
+//! Export for standard viewers: the hardware-filtered atlas as sRGB PNG base-color textures
+//! and a glTF 2.0 mesh with `TEXCOORD_0` per face corner (vertices split where the atlas
+//! needs it), or vertex colors only, or the plain mesh.
+//!
+//! ## What a viewer does with the atlas
+//!
+//! A viewer samples the exported level with its own bilinear filter, which at the face
+//! corners' texel-centre coordinates reproduces the mesh colors' linear interpolation (the
+//! method of the atlas). Its own mipmaps are 2×2 box averages of that image; at viewer
+//! mip `m` a bilinear footprint reaches `~1.5 · 2^m` texels past a face's corner, so gutter
+//! texels (copies of the block's edge) keep other blocks out for the first few mips.
+//! [`mip_bleed`] measures, for a layout, the largest weight a viewer's mip `m` gives to
+//! texels outside a face's own padded block; [`ExportReport::protected_levels`] is the number
+//! of viewer mips (after level 0) with no such weight anywhere. Image sizes are rounded up
+//! to a multiple of `2^ALIGN_LOG2` so that the viewer's box mips stay aligned with the atlas.
+
+use std::collections::HashMap;
+
+use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, TexelFormat};
+use meshcolors::{ColorStorage as _, LinearRgba, MeshColors, MipChain, Rgba16, linear_to_srgb};
+use serde_json::{Value, json};
+
+use crate::error::IoError;
+use crate::glb::{GltfBuilder, write_glb};
+
+/// Exported image sizes are multiples of `2^ALIGN_LOG2`.
+pub const ALIGN_LOG2: u32 = 6;
+
+/// The default gutter of exported atlases (see [`mip_bleed`] and the closing measurement in
+/// `io/docs/export.md`).
+pub const DEFAULT_EXPORT_PADDING: u32 = 4;
+
+/// What the exported mesh carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportContent {
+    /// The atlas at this mip level (0: the finest) as a base-color texture.
+    Atlas {
+        /// The exported level.
+        level: usize,
+    },
+    /// Vertex colors only (`COLOR_0`, clamped to [0, 1]).
+    VertexColors,
+    /// Geometry only.
+    PlainMesh,
+}
+
+/// Options of [`export_gltf`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ExportOptions {
+    /// What the mesh carries.
+    pub content: ExportContent,
+    /// Gutter texels around every atlas block.
+    pub padding: u32,
+    /// Largest exported image side.
+    pub max_page_size: u32,
+    /// Also write every atlas level as a PNG (`NAME_level{l}_page{p}.png`).
+    pub all_levels: bool,
+    /// One `.glb` (true) or `.gltf` + `.bin` + PNG files (false).
+    pub binary: bool,
+    /// Mark the material `KHR_materials_unlit` (the painted color as is, without lighting).
+    pub unlit: bool,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        Self {
+            content: ExportContent::Atlas { level: 0 },
+            padding: DEFAULT_EXPORT_PADDING,
+            max_page_size: 8192,
+            all_levels: false,
+            binary: true,
+            unlit: false,
+        }
+    }
+}
+
+/// One written file: a name (relative to the main file's folder) and its bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExportedFile {
+    /// File name.
+    pub name: String,
+    /// Contents.
+    pub bytes: Vec<u8>,
+}
+
+/// What an export made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportReport {
+    /// Atlas pages (one material and primitive each); 0 without an atlas.
+    pub pages: u32,
+    /// Exported image size.
+    pub image_size: [u32; 2],
+    /// Vertices written (after splitting per atlas coordinate).
+    pub vertices: usize,
+    /// Viewer mip levels after level 0 that take no texel from outside a face's block.
+    pub protected_levels: u32,
+    /// Per viewer mip `m = 0 ..= ALIGN_LOG2`: the largest foreign weight at a face corner.
+    pub bleed: Vec<f64>,
+}
+
+/// The export: the main file first, then images and buffers it refers to (empty for GLB),
+/// then the extra level images.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Export {
+    /// Files to write.
+    pub files: Vec<ExportedFile>,
+    /// Figures.
+    pub report: ExportReport,
+}
+
+/// The atlas an export uses: level count of the chain, no reserve, pairing, `padding`.
+pub fn export_atlas(chain: &MipChain<Rgba16>, options: &ExportOptions) -> Result<Atlas, IoError> {
+    let layout = LayoutOptions {
+        limits: AtlasLimits { max_page_size: options.max_page_size, max_pages: 4096, max_bytes: 16 << 30 },
+        padding: options.padding,
+        pairing: true,
+        reserve_percent: 0,
+        reserve_min_blocks: 0,
+    };
+    Atlas::build(chain, layout, TexelFormat::Rgba32Float).map_err(|e| IoError::Export(e.to_string()))
+}
+
+/// The image size of `level` rounded up to a multiple of `2^ALIGN_LOG2`.
+pub fn image_size(layout: &AtlasLayout, level: usize) -> [u32; 2] {
+    let align = 1u32 << ALIGN_LOG2;
+    layout.level_size(level).map(|s| s.div_ceil(align) * align)
+}
+
+/// One face corner's exported texture coordinate at `level`: `(x + 0.5) / width`.
+pub fn corner_uv(layout: &AtlasLayout, face: usize, corner: usize, level: usize) -> [f32; 2] {
+    let size = image_size(layout, level);
+    let l_eff = u32::try_from(level).unwrap_or(u32::MAX).min(layout.face_max_level(face));
+    let c = layout.face_coords(face)[corner].at_level(l_eff);
+    #[expect(clippy::cast_possible_truncation, reason = "texel coordinates < 2^24")]
+    let uv =
+        [((f64::from(c[0]) + 0.5) / f64::from(size[0])) as f32, ((f64::from(c[1]) + 0.5) / f64::from(size[1])) as f32];
+    uv
+}
+
+/// The largest weight a viewer's box mip `m` (bilinear, 2×2-box pyramid of `level`'s image)
+/// gives to texels outside a face's padded block, over every face corner, for
+/// `m = 0 ..= max_m`.
+pub fn mip_bleed(layout: &AtlasLayout, level: usize, max_m: u32) -> Vec<f64> {
+    (0..=max_m)
+        .map(|m| {
+            let cell = f64::from(1u32 << m);
+            let mut worst = 0.0f64;
+            for face in 0..layout.face_count() {
+                let block = layout.face(face).block as usize;
+                let [bx, by, bs] = layout.block_rect(block, level);
+                let l_eff = u32::try_from(level).unwrap_or(u32::MAX).min(layout.face_max_level(face));
+                for coord in layout.face_coords(face) {
+                    let c = coord.at_level(l_eff);
+                    // Per axis: the weight the bilinear lookup at mip m puts inside [lo, lo + size).
+                    let inside = |x: u32, lo: u32| -> f64 {
+                        let pos = (f64::from(x) + 0.5) / cell - 0.5;
+                        let i0 = pos.floor();
+                        let frac = pos - i0;
+                        let mut w_in = 0.0;
+                        for (i, w) in [(i0, 1.0 - frac), (i0 + 1.0, frac)] {
+                            if w <= 0.0 {
+                                continue;
+                            }
+                            // Level texels [i*cell, (i+1)*cell) of which inside the block's range.
+                            let a = (i * cell).max(f64::from(lo));
+                            let b = ((i + 1.0) * cell).min(f64::from(lo + bs));
+                            w_in += w * ((b - a).max(0.0) / cell);
+                        }
+                        w_in
+                    };
+                    worst = worst.max(1.0 - inside(c[0], bx) * inside(c[1], by));
+                }
+            }
+            worst
+        })
+        .collect()
+}
+
+/// Linear RGBA → 8-bit sRGB (alpha linear), rounded, clamped.
+fn srgb8(c: LinearRgba) -> [u8; 4] {
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
+    let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    [q(linear_to_srgb(c.0[0])), q(linear_to_srgb(c.0[1])), q(linear_to_srgb(c.0[2])), q(c.0[3])]
+}
+
+/// `level`'s page `page` as an sRGB PNG of [`image_size`] (the rounding-up area transparent black).
+pub fn level_png(atlas: &Atlas, level: usize, page: u32) -> Result<Vec<u8>, IoError> {
+    let tex = atlas.level(level);
+    let [w, h] = image_size(atlas.layout(), level);
+    let format = atlas.format();
+    let bpt = format.bytes_per_texel();
+    let mut rgba = vec![0u8; w as usize * h as usize * 4];
+    for y in 0..tex.height {
+        for x in 0..tex.width {
+            let at = tex.offset(page, x, y, bpt);
+            let c = format.decode(&tex.data[at..at + bpt]);
+            let o = (y as usize * w as usize + x as usize) * 4;
+            rgba[o..o + 4].copy_from_slice(&srgb8(c));
+        }
+    }
+    encode_png(w, h, &rgba)
+}
+
+/// Encodes 8-bit RGBA as PNG.
+pub fn encode_png(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, IoError> {
+    use image::ImageEncoder as _;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgba, w, h, image::ExtendedColorType::Rgba8)
+        .map_err(|e| IoError::Export(format!("PNG encoding: {e}")))?;
+    Ok(out)
+}
+
+/// The glTF JSON and buffer of an export, before packing, so that the project file can add
+/// its extension.
+#[derive(Debug)]
+pub struct ExportParts {
+    /// The JSON root.
+    pub json: Value,
+    /// The buffer builder (holds the binary data; images too for GLB).
+    pub builder: GltfBuilder,
+    /// Image files for `.gltf` (name, PNG bytes).
+    pub images: Vec<ExportedFile>,
+    /// Extra level images.
+    pub extra: Vec<ExportedFile>,
+    /// The atlas, when one was made.
+    pub atlas: Option<Atlas>,
+    /// Figures.
+    pub report: ExportReport,
+}
+
+/// Builds the glTF of `colors` named `name` (file names derive from it).
+pub fn export_parts(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOptions) -> Result<ExportParts, IoError> {
+    let mesh = colors.mesh();
+    let normals: Vec<[f32; 3]> = mesh
+        .normals()
+        .map_or_else(|| mesh.vertex_normals(), <[_]>::to_vec)
+        .iter()
+        .map(|n| {
+            let n = if n.length_squared() > 0.0 { n.normalize() } else { meshcolors::DVec3::Y };
+            #[expect(clippy::cast_possible_truncation, reason = "f32 vertex data")]
+            let v = [n.x as f32, n.y as f32, n.z as f32];
+            v
+        })
+        .collect();
+    #[expect(clippy::cast_possible_truncation, reason = "f32 vertex data")]
+    let positions: Vec<[f32; 3]> = mesh.positions().iter().map(|p| [p.x as f32, p.y as f32, p.z as f32]).collect();
+    let mut b = GltfBuilder::default();
+    let mut materials = Vec::new();
+    let mut primitives = Vec::new();
+    let mut textures = Vec::new();
+    let mut images = Vec::new();
+    let mut image_files = Vec::new();
+    let mut extra = Vec::new();
+    let mut report = ExportReport { pages: 0, image_size: [0, 0], vertices: 0, protected_levels: 0, bleed: Vec::new() };
+    let mut atlas_out = None;
+    let mut extensions_used: Vec<&str> = Vec::new();
+    let material = |base: Value, unlit: bool| {
+        let mut m =
+            json!({ "pbrMetallicRoughness": { "metallicFactor": 0.0, "roughnessFactor": 1.0 }, "doubleSided": false });
+        for (k, v) in base.as_object().into_iter().flatten() {
+            m["pbrMetallicRoughness"][k] = v.clone();
+        }
+        if unlit {
+            m["extensions"] = json!({ "KHR_materials_unlit": {} });
+        }
+        m
+    };
+    if options.unlit && options.content != ExportContent::PlainMesh {
+        extensions_used.push("KHR_materials_unlit");
+    }
+    match options.content {
+        ExportContent::PlainMesh | ExportContent::VertexColors => {
+            let pos = b.vec_f32(&positions, true);
+            let nor = b.vec_f32(&normals, false);
+            let mut attributes = json!({ "POSITION": pos, "NORMAL": nor });
+            if options.content == ExportContent::VertexColors {
+                #[expect(clippy::cast_possible_truncation, reason = "f32 vertex data")]
+                let vc: Vec<[f32; 4]> =
+                    colors.vertex_samples().iter().map(|s| s.to_linear().0.map(|x| x.clamp(0.0, 1.0) as f32)).collect();
+                attributes["COLOR_0"] = json!(b.vec_f32(&vc, false));
+            }
+            let idx: Vec<u32> = mesh.faces().iter().flatten().copied().collect();
+            let ind = b.indices(&idx);
+            materials.push(material(json!({}), options.unlit && options.content == ExportContent::VertexColors));
+            primitives.push(json!({ "attributes": attributes, "indices": ind, "material": 0, "mode": 4 }));
+            report.vertices = positions.len();
+        }
+        ExportContent::Atlas { level } => {
+            let chain = MipChain::new(colors.clone())?;
+            if level >= chain.level_count() {
+                return Err(IoError::Export(format!(
+                    "level {level} does not exist (the mesh colors have levels 0 ..= {})",
+                    chain.level_count() - 1
+                )));
+            }
+            let atlas = export_atlas(&chain, options)?;
+            let layout = atlas.layout();
+            report.pages = layout.page_count();
+            report.image_size = image_size(layout, level);
+            report.bleed = mip_bleed(layout, level, ALIGN_LOG2);
+            report.protected_levels =
+                u32::try_from(report.bleed.iter().skip(1).take_while(|&&w| w == 0.0).count()).unwrap_or(0);
+            let mut per_page: Vec<Vec<usize>> = vec![Vec::new(); layout.page_count() as usize];
+            for f in 0..layout.face_count() {
+                per_page[layout.blocks()[layout.face(f).block as usize].page as usize].push(f);
+            }
+            for (page, faces) in per_page.iter().enumerate() {
+                let page_u32 = u32::try_from(page).unwrap_or(u32::MAX);
+                let png = level_png(&atlas, level, page_u32)?;
+                let image_name = format!("{name}_page{page}.png");
+                if options.binary {
+                    let view = b.view(&png, crate::glb::Target::None);
+                    images.push(json!({ "bufferView": view, "mimeType": "image/png", "name": image_name }));
+                } else {
+                    images.push(json!({ "uri": image_name, "name": image_name }));
+                    image_files.push(ExportedFile { name: image_name, bytes: png });
+                }
+                textures.push(json!({ "source": page, "sampler": 0 }));
+                materials
+                    .push(material(json!({ "baseColorTexture": { "index": page, "texCoord": 0 } }), options.unlit));
+                let mut key_to_vertex: HashMap<(u32, [u32; 2]), u32> = HashMap::new();
+                let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                for &f in faces {
+                    let face = mesh.faces()[f];
+                    for (corner, &v) in face.iter().enumerate() {
+                        let uv = corner_uv(layout, f, corner, level);
+                        let key = (v, [uv[0].to_bits(), uv[1].to_bits()]);
+                        let i = *key_to_vertex.entry(key).or_insert_with(|| {
+                            p.push(positions[v as usize]);
+                            n.push(normals[v as usize]);
+                            t.push(uv);
+                            u32::try_from(p.len() - 1).unwrap_or(u32::MAX)
+                        });
+                        idx.push(i);
+                    }
+                }
+                report.vertices += p.len();
+                let pos = b.vec_f32(&p, true);
+                let nor = b.vec_f32(&n, false);
+                let tex = b.vec_f32(&t, false);
+                let ind = b.indices(&idx);
+                primitives.push(json!({
+                    "attributes": { "POSITION": pos, "NORMAL": nor, "TEXCOORD_0": tex },
+                    "indices": ind, "material": page, "mode": 4
+                }));
+            }
+            if options.all_levels {
+                for l in 0..atlas.levels().len() {
+                    for page in 0..layout.page_count() {
+                        extra.push(ExportedFile {
+                            name: format!("{name}_level{l}_page{page}.png"),
+                            bytes: level_png(&atlas, l, page)?,
+                        });
+                    }
+                }
+            }
+            atlas_out = Some(atlas);
+        }
+    }
+    let mut root = json!({
+        "asset": { "version": "2.0", "generator": concat!("Meshcolor Studio ", env!("CARGO_PKG_VERSION")) },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0, "name": name }],
+        "meshes": [{ "primitives": primitives, "name": name }],
+        "materials": materials,
+    });
+    if !textures.is_empty() {
+        root["textures"] = json!(textures);
+        root["images"] = json!(images);
+        root["samplers"] = json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071 }]);
+    }
+    if !extensions_used.is_empty() {
+        root["extensionsUsed"] = json!(extensions_used);
+    }
+    Ok(ExportParts { json: root, builder: b, images: image_files, extra, atlas: atlas_out, report })
+}
+
+/// Packs export parts into files: `NAME.glb`, or `NAME.gltf` + `NAME.bin` + images.
+pub fn pack(mut parts: ExportParts, name: &str, binary: bool) -> Result<Export, IoError> {
+    let mut files = Vec::new();
+    if binary {
+        parts.builder.finish_json(&mut parts.json, None);
+        files.push(ExportedFile { name: format!("{name}.glb"), bytes: write_glb(&parts.json, &parts.builder.bin)? });
+    } else {
+        let bin_name = format!("{name}.bin");
+        parts.builder.finish_json(&mut parts.json, Some(&bin_name));
+        let text = serde_json::to_vec_pretty(&parts.json).map_err(|e| IoError::Export(e.to_string()))?;
+        files.push(ExportedFile { name: format!("{name}.gltf"), bytes: text });
+        files.push(ExportedFile { name: bin_name, bytes: std::mem::take(&mut parts.builder.bin) });
+        files.append(&mut parts.images);
+    }
+    files.append(&mut parts.extra);
+    Ok(Export { files, report: parts.report })
+}
+
+/// Exports `colors` as glTF for standard viewers. `name` is the base of the file names.
+pub fn export_gltf(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOptions) -> Result<Export, IoError> {
+    let parts = export_parts(colors, name, options)?;
+    pack(parts, name, options.binary)
+}
