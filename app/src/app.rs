@@ -516,7 +516,7 @@ impl StudioApp {
         let pending = self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
         let Some((name, bytes)) = pending else { return };
         let limits = self.studio.as_ref().map_or(AtlasLimits::WEBGL2, Studio::limits);
-        let opened = bytes.map_err(|e| anyhow::anyhow!(e)).and_then(|b| Studio::open(&b, &name, limits));
+        let opened = bytes.map_err(|e| anyhow::anyhow!(e)).and_then(|b| Studio::open(&b, &name, &|_| None, limits));
         match opened {
             Ok(studio) => self.studio = Some(studio),
             Err(e) => {

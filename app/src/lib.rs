@@ -9,6 +9,8 @@
 //! * [`app`]: the egui layer (panels, input mapping, shortcuts);
 //! * [`viewport`]: the one egui↔wgpu bridge (an `egui_wgpu::CallbackTrait`);
 //! * [`camera`]: the orbit camera and its navigation;
+//! * [`document`]: opening any supported file, and the project file a save writes;
+//! * `cli` (native): the command line (`info`, `convert`, `render`);
 //! * `web` (wasm32 only): the browser entry point.
 //!
 //! Conventions are those of `meshcolors` (world space, linear colors) and
@@ -17,6 +19,9 @@
 
 pub mod app;
 pub mod camera;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod cli;
+pub mod document;
 pub mod studio;
 pub mod viewport;
 #[cfg(target_arch = "wasm32")]

@@ -176,6 +176,7 @@ pub struct Studio {
     work: GpuWork,
     stroking: bool,
     limits: AtlasLimits,
+    revision: u64,
 }
 
 /// The atlas format the app renders with (signed, so extrapolated texels are exact).
@@ -232,6 +233,7 @@ impl Studio {
             work: GpuWork { edits: Vec::new(), rebuild: true },
             stroking: false,
             limits,
+            revision: 0,
         })
     }
 
@@ -241,12 +243,7 @@ impl Studio {
         let mut colors =
             MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).unwrap_or(Resolution::ONE), LinearRgba::ZERO)?;
         // A soft two-tone glaze with fine stripes, so that the first frame shows detail.
-        colors.fill_with(|p| {
-            let band = 0.5 + 0.5 * (3.0 * p.y).sin();
-            let stripe = ((9.0 * (p.x + 0.6 * p.z)).sin() * 0.5 + 0.5).powi(8);
-            let base = LinearRgba::new(0.80, 0.62, 0.40, 1.0).lerp(LinearRgba::new(0.35, 0.55, 0.75, 1.0), band);
-            base.lerp(LinearRgba::new(0.95, 0.95, 0.92, 1.0), 0.6 * stripe)
-        });
+        colors.fill_with(crate::document::glaze);
         let mut studio = Self::new(colors, "Stanford bunny", limits)?;
         // A painted stroke across the front with the default brush.
         let r = studio.camera.scene_radius;
@@ -273,24 +270,62 @@ impl Studio {
         Ok(studio)
     }
 
-    /// Opens a mesh file (PLY for now) from its bytes.
-    pub fn open(bytes: &[u8], name: &str, limits: AtlasLimits) -> anyhow::Result<Self> {
-        let lower = name.to_ascii_lowercase();
-        let mut imported = if lower.ends_with(".ply") {
-            meshcolors_io::read_ply(bytes).with_context(|| format!("reading {name}"))?
-        } else {
-            anyhow::bail!("{name}: only PLY files can be opened in this version");
-        };
-        imported.drop_repeated_vertex_faces();
-        let mesh = Arc::new(imported.to_mesh().with_context(|| format!("{name} is not a valid mesh"))?);
-        let mut colors = MeshColors::<Rgba16>::new(mesh.clone(), Resolution::ONE, LinearRgba::new(0.8, 0.8, 0.8, 1.0))?;
-        if let Some(vc) = &imported.colors {
-            for (v, c) in vc.iter().enumerate() {
-                #[expect(clippy::cast_possible_truncation, reason = "vertex count < u32::MAX")]
-                colors.set(meshcolors::SampleKey::Vertex(v as u32), *c)?;
-            }
+    /// Opens a file from its bytes: a project is restored exactly; PLY, OBJ, glTF and GLB
+    /// are imported (welded, color baked). `resolve` gives the files it refers to.
+    pub fn open(
+        bytes: &[u8],
+        name: &str,
+        resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+        limits: AtlasLimits,
+    ) -> anyhow::Result<Self> {
+        let doc = crate::document::open(name, bytes, resolve, &meshcolors_io::ImportOptions::default())
+            .with_context(|| format!("opening {name}"))?;
+        Self::from_document(doc, limits)
+    }
+
+    /// A studio painting an opened document.
+    pub fn from_document(doc: crate::document::Document, limits: AtlasLimits) -> anyhow::Result<Self> {
+        let mut studio = Self::new(doc.colors, &doc.name, limits)?;
+        studio.canvas.settings.base_color = doc.base_color;
+        studio.canvas.settings.adaptive_cap = doc.adaptive_cap;
+        if let Some(r) = doc.import {
+            studio.message = format!(
+                "imported {} {}: {} faces ({} welded vertices, {} textured faces baked), {} samples",
+                r.format.name(),
+                doc.name,
+                r.faces,
+                r.welded,
+                r.bake.textured_faces,
+                r.samples
+            );
         }
-        Self::new(colors, name, limits)
+        Ok(studio)
+    }
+
+    /// The document as it is now (for saving).
+    pub fn document(&self) -> crate::document::Document {
+        crate::document::Document {
+            colors: self.canvas.colors().clone(),
+            name: self.name.clone(),
+            base_color: self.canvas.settings.base_color,
+            adaptive_cap: self.canvas.settings.adaptive_cap,
+            import: None,
+        }
+    }
+
+    /// The project file of the document as it is now.
+    pub fn project_bytes(&self) -> anyhow::Result<Vec<u8>> {
+        self.document().project_bytes().context("writing the project")
+    }
+
+    /// A glTF export of the document as it is now.
+    pub fn export(&self, options: &meshcolors_io::ExportOptions) -> anyhow::Result<meshcolors_io::Export> {
+        meshcolors_io::export_gltf(self.canvas.colors(), &self.name, options).context("exporting")
+    }
+
+    /// A counter that changes with every edit, undo and redo (for autosave and "unsaved" marks).
+    pub fn revision(&self) -> u64 {
+        self.revision
     }
 
     /// The world-space ray through a viewport point.
@@ -335,6 +370,7 @@ impl Studio {
         if !edit.faces.is_empty() || edit.relayout {
             self.work.rebuild |= edit.relayout;
             self.work.edits.push(edit);
+            self.revision += 1;
         }
     }
 

@@ -80,9 +80,25 @@ fn eyedropper_fill_and_resolution_tools_work() {
     assert!(s.stats().samples < samples * 4);
     s.apply_texel_density(1.0).unwrap();
     assert!(s.stats().undo >= 4);
-    assert!(Studio::open(b"not a mesh", "broken.ply", AtlasLimits::WEBGL2).is_err());
-    let unsupported = Studio::open(b"", "model.xyz", AtlasLimits::WEBGL2).err().expect("not a supported format");
-    assert!(unsupported.to_string().contains("PLY"), "{unsupported}");
+    assert!(Studio::open(b"not a mesh", "broken.ply", &|_| None, AtlasLimits::WEBGL2).is_err());
+    let unsupported =
+        Studio::open(b"", "model.xyz", &|_| None, AtlasLimits::WEBGL2).err().expect("not a supported format");
+    assert!(format!("{unsupported:#}").contains(".ply"), "{unsupported:#}");
+    // Save the painted document as a project and open it again: the same samples, bit for bit.
+    let revision = s.revision();
+    assert!(revision > 0);
+    let bytes = s.project_bytes().unwrap();
+    let back = Studio::open(&bytes, "saved.glb", &|_| None, AtlasLimits::WEBGL2).unwrap();
+    let (a, b) = (s.canvas.colors(), back.canvas.colors());
+    assert_eq!(a.face_resolutions(), b.face_resolutions());
+    assert_eq!(a.vertex_samples(), b.vertex_samples());
+    for f in 0..a.mesh().face_count() {
+        assert_eq!(a.face_samples(f), b.face_samples(f));
+    }
+    for e in 0..a.mesh().edge_count() {
+        assert_eq!(a.edge_samples(e), b.edge_samples(e));
+    }
+    assert_eq!(back.name, s.name);
 }
 
 #[test]

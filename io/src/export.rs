@@ -28,7 +28,7 @@ pub const ALIGN_LOG2: u32 = 6;
 
 /// The default gutter of exported atlases (see [`mip_bleed`] and the closing measurement in
 /// `io/docs/export.md`).
-pub const DEFAULT_EXPORT_PADDING: u32 = 4;
+pub const DEFAULT_EXPORT_PADDING: u32 = 2;
 
 /// What the exported mesh carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

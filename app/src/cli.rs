@@ -1,0 +1,426 @@
+//! The command line: `meshcolor-studio <command> ...`. Without a command the binary opens
+//! the painting window. Progress goes to stderr, results to stdout; bad input is a clear
+//! message and exit status 1, usage errors status 2.
+#![expect(clippy::print_stdout, clippy::print_stderr, reason = "the command line prints")]
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context as _, anyhow, bail};
+use meshcolors::atlas::{Atlas, LayoutOptions};
+use meshcolors::{MipChain, Resolution};
+use meshcolors_io::{ExportContent, ExportOptions, ImportOptions, ResolutionChoice};
+
+use crate::document::{self, Document};
+
+/// The usage text.
+pub const USAGE: &str = "\
+Meshcolor Studio — paint mesh colors on 3D meshes.
+
+usage: meshcolor-studio                      open the painting window
+       meshcolor-studio info FILE            faces, samples, resolutions, atlas, memory
+       meshcolor-studio convert INPUT -o OUTPUT [options]
+       meshcolor-studio render FILE -o IMAGE.png [options]
+       meshcolor-studio help
+
+FILE / INPUT: .ply, .obj, .gltf, .glb, a Meshcolor Studio project (.glb),
+              or builtin:bunny / builtin:torus.
+
+import options (info, convert, render):
+  --resolution R          every face R segments (a power of two, 1..=1024)
+  --texel-density D       at least D samples per world unit along each face's longest edge
+  --max-auto-resolution R most segments the automatic choice gives a textured face (64)
+  --mesh N                glTF: only mesh N (default: all meshes of the scene, merged)
+
+convert options:
+  -o OUTPUT               .glb (one file) or .gltf (+ .bin + PNGs beside it)
+  --format F              atlas (default) | vertex-colors | plain | project
+  --level L               export atlas level L (0: finest)
+  --padding P             gutter texels per atlas block (default 4)
+  --all-levels            also write every atlas level as PNG
+  --unlit                 mark the material KHR_materials_unlit
+
+render options:
+  -o IMAGE.png            the image
+  --size WxH              image size (default 800x600)
+  --filter F              nearest | bilinear | trilinear (default) | anisotropic
+  --camera AZ,EL[,ZOOM]   orbit angles in degrees and a distance factor (default 30,20,1)
+  --unlit                 raw colors, no headlight
+  --camera-json PATH      also write the camera (world space) as JSON
+";
+
+/// Runs the command line `args` (without the program name); returns the exit status.
+pub fn run(args: &[String]) -> i32 {
+    let result = match args.first().map(String::as_str) {
+        Some("info") => info(&args[1..]),
+        Some("convert") => convert(&args[1..]),
+        Some("render") => render(&args[1..]),
+        Some("help" | "--help" | "-h") => {
+            print!("{USAGE}");
+            return 0;
+        }
+        Some(other) => {
+            eprintln!("meshcolor-studio: unknown command {other:?}\n\n{USAGE}");
+            return 2;
+        }
+        None => return 0,
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("meshcolor-studio: error: {e:#}");
+            1
+        }
+    }
+}
+
+/// Parsed flags: positional arguments and `--name value` / `--switch` options.
+struct Args {
+    positional: Vec<String>,
+    options: Vec<(String, Option<String>)>,
+}
+
+/// Switches that take no value.
+const SWITCHES: [&str; 3] = ["--all-levels", "--unlit", "--verbose"];
+
+impl Args {
+    fn parse(args: &[String]) -> anyhow::Result<Self> {
+        let mut positional = Vec::new();
+        let mut options = Vec::new();
+        let mut it = args.iter();
+        while let Some(a) = it.next() {
+            if a.starts_with('-') && a.len() > 1 {
+                if SWITCHES.contains(&a.as_str()) {
+                    options.push((a.clone(), None));
+                } else {
+                    let v = it.next().ok_or_else(|| anyhow!("{a} needs a value"))?;
+                    options.push((a.clone(), Some(v.clone())));
+                }
+            } else {
+                positional.push(a.clone());
+            }
+        }
+        Ok(Self { positional, options })
+    }
+
+    fn get(&self, name: &str) -> Option<&str> {
+        self.options.iter().rev().find(|(n, _)| n == name).and_then(|(_, v)| v.as_deref())
+    }
+
+    fn has(&self, name: &str) -> bool {
+        self.options.iter().any(|(n, _)| n == name)
+    }
+
+    fn check_known(&self, known: &[&str]) -> anyhow::Result<()> {
+        for (n, _) in &self.options {
+            if !known.contains(&n.as_str()) {
+                bail!("unknown option {n}");
+            }
+        }
+        Ok(())
+    }
+
+    fn number<T: std::str::FromStr>(&self, name: &str) -> anyhow::Result<Option<T>> {
+        self.get(name).map(|v| v.parse::<T>().map_err(|_| anyhow!("{name} {v:?} is not a valid number"))).transpose()
+    }
+
+    fn input(&self) -> anyhow::Result<PathBuf> {
+        match self.positional.as_slice() {
+            [one] => Ok(PathBuf::from(one)),
+            [] => bail!("no input file"),
+            more => bail!("one input file expected, got {}", more.len()),
+        }
+    }
+}
+
+const IMPORT_OPTIONS: [&str; 4] = ["--resolution", "--texel-density", "--max-auto-resolution", "--mesh"];
+
+fn resolution(v: u64, name: &str) -> anyhow::Result<Resolution> {
+    Resolution::from_segments(v).map_err(|e| anyhow!("{name} {v}: {e}"))
+}
+
+fn import_options(args: &Args) -> anyhow::Result<ImportOptions> {
+    let mut o = ImportOptions::default();
+    match (args.number::<u64>("--resolution")?, args.number::<f64>("--texel-density")?) {
+        (Some(_), Some(_)) => bail!("--resolution and --texel-density exclude each other"),
+        (Some(r), None) => o.resolution = ResolutionChoice::Fixed(resolution(r, "--resolution")?),
+        (None, Some(d)) => {
+            if !(d.is_finite() && d > 0.0) {
+                bail!("--texel-density must be a positive number, got {d}");
+            }
+            o.resolution = ResolutionChoice::TexelDensity(d);
+        }
+        (None, None) => {}
+    }
+    if let Some(r) = args.number::<u64>("--max-auto-resolution")? {
+        o.max_auto_resolution = resolution(r, "--max-auto-resolution")?;
+    }
+    o.mesh = args.number::<usize>("--mesh")?;
+    Ok(o)
+}
+
+/// Reads and opens `path`, reporting progress on stderr.
+pub fn load(path: &Path, options: &ImportOptions) -> anyhow::Result<Document> {
+    let t = Instant::now();
+    if let Some(name) = path.to_str().and_then(|p| p.strip_prefix("builtin:")) {
+        return document::builtin(name)
+            .ok_or_else(|| anyhow!("no built-in document {name:?} (try builtin:bunny or builtin:torus)"));
+    }
+    eprintln!("reading {}", path.display());
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let resolve = document::resolver(path);
+    let doc =
+        document::open(&name, &bytes, &resolve, options).with_context(|| format!("opening {}", path.display()))?;
+    match &doc.import {
+        Some(r) => eprintln!(
+            "imported {} ({}): {} vertices read, {} welded, {} degenerate faces dropped, {} faces, {} textured faces baked ({} texture lookups), {} samples, {:.2} s",
+            path.display(),
+            r.format.name(),
+            r.vertices_read,
+            r.welded,
+            r.dropped_faces,
+            r.faces,
+            r.bake.textured_faces,
+            r.bake.texture_lookups,
+            r.samples,
+            t.elapsed().as_secs_f64()
+        ),
+        None => eprintln!("opened project {:?} in {:.2} s", doc.name, t.elapsed().as_secs_f64()),
+    }
+    Ok(doc)
+}
+
+fn mib(bytes: u64) -> f64 {
+    #[expect(clippy::cast_precision_loss, reason = "a display value")]
+    let x = bytes as f64 / f64::from(1u32 << 20);
+    x
+}
+
+fn info(args: &[String]) -> anyhow::Result<()> {
+    let args = Args::parse(args)?;
+    args.check_known(&IMPORT_OPTIONS)?;
+    let doc = load(&args.input()?, &import_options(&args)?)?;
+    let colors = &doc.colors;
+    let mesh = colors.mesh();
+    let (boundary, manifold, non_manifold) = mesh.edge_kind_counts();
+    println!("name: {}", doc.name);
+    println!("vertices: {}  edges: {}  faces: {}", mesh.vertex_count(), mesh.edge_count(), mesh.face_count());
+    println!("edges: {boundary} boundary, {manifold} manifold, {non_manifold} non-manifold");
+    println!("samples: {} ({:.2} MiB as RGBA16)", colors.sample_count(), mib(colors.sample_bytes()));
+    let mut histogram = [0usize; meshcolors::MAX_LOG2_RESOLUTION as usize + 1];
+    for r in colors.face_resolutions() {
+        histogram[r.log2() as usize] += 1;
+    }
+    println!("face resolutions:");
+    for (k, n) in histogram.iter().enumerate().filter(|(_, n)| **n > 0) {
+        println!("  R = {:>4}: {n} faces", 1u32 << k);
+    }
+    let t = Instant::now();
+    let chain = MipChain::new(colors.clone())?;
+    let atlas = Atlas::build(&chain, LayoutOptions::default(), crate::studio::ATLAS_FORMAT)?;
+    let layout = atlas.layout();
+    println!(
+        "atlas ({}, padding {}, {} pages, {} of {} faces paired, built in {:.2} s):",
+        atlas.format().name(),
+        layout.options().padding,
+        layout.page_count(),
+        layout.paired_faces(),
+        mesh.face_count(),
+        t.elapsed().as_secs_f64()
+    );
+    for (l, tex) in atlas.levels().iter().enumerate() {
+        let texels = u64::from(tex.width) * u64::from(tex.height) * u64::from(tex.layers);
+        println!(
+            "  level {l}: {} x {} x {} pages = {texels} texels, {:.2} MiB",
+            tex.width,
+            tex.height,
+            tex.layers,
+            mib(tex.data.len() as u64)
+        );
+    }
+    println!(
+        "memory: samples {:.2} MiB, mip chain {:.2} MiB, atlas {:.2} MiB",
+        mib(colors.sample_bytes()),
+        mib(chain.levels().iter().map(meshcolors::MeshColors::sample_bytes).sum()),
+        mib(atlas.byte_size())
+    );
+    Ok(())
+}
+
+fn convert(args: &[String]) -> anyhow::Result<()> {
+    let args = Args::parse(args)?;
+    let mut known = IMPORT_OPTIONS.to_vec();
+    known.extend(["-o", "--format", "--level", "--padding", "--all-levels", "--unlit"]);
+    args.check_known(&known)?;
+    let input = args.input()?;
+    let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("convert needs -o OUTPUT"))?);
+    let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let binary = match ext.as_str() {
+        "glb" => true,
+        "gltf" => false,
+        _ => bail!("the output must be a .glb or a .gltf file, got {}", out.display()),
+    };
+    let format = args.get("--format").unwrap_or("atlas");
+    let level = args.number::<usize>("--level")?.unwrap_or(0);
+    let content = match format {
+        "atlas" | "project" => ExportContent::Atlas { level },
+        "vertex-colors" => ExportContent::VertexColors,
+        "plain" => ExportContent::PlainMesh,
+        other => bail!("--format {other:?}: expected atlas, vertex-colors, plain or project"),
+    };
+    if format == "project" && !binary {
+        bail!("a project file is a .glb");
+    }
+    let padding = args.number::<u32>("--padding")?.unwrap_or(meshcolors_io::export::DEFAULT_EXPORT_PADDING);
+    if padding > 64 {
+        bail!("--padding {padding} is absurd (at most 64)");
+    }
+    let options = ExportOptions {
+        content,
+        padding,
+        all_levels: args.has("--all-levels"),
+        binary,
+        unlit: args.has("--unlit"),
+        ..ExportOptions::default()
+    };
+    let doc = load(&input, &import_options(&args)?)?;
+    let t = Instant::now();
+    eprintln!("building the atlas and writing {}", out.display());
+    let dir = out.parent().map(Path::to_path_buf).unwrap_or_default();
+    let name = document::stem(&out.to_string_lossy());
+    let files = if format == "project" {
+        let doc = Document { name: name.clone(), ..doc };
+        vec![meshcolors_io::ExportedFile { name: format!("{name}.glb"), bytes: doc.project_bytes()? }]
+    } else {
+        let export = meshcolors_io::export_gltf(&doc.colors, &name, &options)?;
+        let r = &export.report;
+        if matches!(content, ExportContent::Atlas { .. }) {
+            eprintln!(
+                "atlas: {} page(s) of {} x {}, {} vertices; viewer mips without bleeding: {} (foreign weight per mip: {:?})",
+                r.pages, r.image_size[0], r.image_size[1], r.vertices, r.protected_levels, r.bleed
+            );
+        }
+        export.files
+    };
+    let mut total = 0;
+    for f in &files {
+        let path = dir.join(&f.name);
+        meshcolors_io::save::save_atomic(&path, &f.bytes, &mut |_| test_delay())
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {} ({} bytes)", path.display(), f.bytes.len());
+        total += f.bytes.len();
+    }
+    eprintln!("done: {} file(s), {total} bytes in {:.2} s", files.len(), t.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// A test hook: `MESHCOLOR_TEST_SAVE_DELAY_MS` sleeps after every written chunk, so that a
+/// test can kill the process in the middle of a save.
+pub fn test_delay() {
+    if let Some(ms) = std::env::var("MESHCOLOR_TEST_SAVE_DELAY_MS").ok().and_then(|v| v.parse::<u64>().ok()) {
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+    }
+}
+
+fn render(args: &[String]) -> anyhow::Result<()> {
+    use meshcolors_render::{Camera, FilterMode, GpuContext, MeshRenderer, RenderSettings};
+    let args = Args::parse(args)?;
+    let mut known = IMPORT_OPTIONS.to_vec();
+    known.extend(["-o", "--size", "--filter", "--camera", "--unlit", "--camera-json"]);
+    args.check_known(&known)?;
+    let input = args.input()?;
+    let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("render needs -o IMAGE.png"))?);
+    let size = match args.get("--size") {
+        None => [800, 600],
+        Some(s) => {
+            let (w, h) = s.split_once('x').ok_or_else(|| anyhow!("--size {s:?}: expected WxH"))?;
+            let p = |x: &str| x.parse::<u32>().ok().filter(|v| (1..=8192).contains(v));
+            [p(w), p(h)]
+                .into_iter()
+                .collect::<Option<Vec<_>>>()
+                .and_then(|v| <[u32; 2]>::try_from(v).ok())
+                .ok_or_else(|| anyhow!("--size {s:?}: width and height must be 1..=8192"))?
+        }
+    };
+    let filter = match args.get("--filter").unwrap_or("trilinear") {
+        "nearest" => FilterMode::Nearest,
+        "bilinear" => FilterMode::Bilinear,
+        "trilinear" => FilterMode::Trilinear,
+        "anisotropic" => FilterMode::Anisotropic,
+        f => bail!("--filter {f:?}: expected nearest, bilinear, trilinear or anisotropic"),
+    };
+    let cam: Vec<f32> = args
+        .get("--camera")
+        .unwrap_or("30,20,1")
+        .split(',')
+        .map(|x| x.trim().parse::<f32>().map_err(|_| anyhow!("--camera: {x:?} is not a number")))
+        .collect::<anyhow::Result<_>>()?;
+    let (az, el, zoom) = match cam.as_slice() {
+        [a, e] => (*a, *e, 1.0),
+        [a, e, z] if *z > 0.0 && z.is_finite() => (*a, *e, *z),
+        _ => bail!("--camera expects AZ,EL or AZ,EL,ZOOM (ZOOM > 0)"),
+    };
+    let doc = load(&input, &import_options(&args)?)?;
+    let t = Instant::now();
+    let chain = MipChain::new(doc.colors.clone())?;
+    let atlas = Atlas::build(&chain, LayoutOptions::default(), crate::studio::ATLAS_FORMAT)?;
+    let ctx = pollster::block_on(GpuContext::headless(
+        wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12,
+        false,
+    ))
+    .context("no GPU adapter (on Linux without a GPU, install mesa-vulkan-drivers for lavapipe)")?;
+    eprintln!("rendering on {}", ctx.describe());
+    let renderer = MeshRenderer::new(&ctx.device);
+    let mesh = doc.colors.mesh();
+    let scene = renderer.create_scene(&ctx.device, &ctx.queue, &atlas, mesh, doc.colors.face_resolutions())?;
+    let (center, radius) = meshcolors_render::bounds(mesh);
+    let (az, el) = (az.to_radians(), el.to_radians());
+    let dir = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
+    #[expect(clippy::cast_possible_truncation, reason = "render space")]
+    let mut camera = Camera::framing(radius as f32, dir);
+    camera.eye *= zoom;
+    camera.near = (camera.eye.length() - radius as f32 * 1.5).max(camera.eye.length() * 1e-3);
+    camera.far = camera.eye.length() + radius as f32 * 1.5;
+    let settings = RenderSettings { filter, lighting: !args.has("--unlit"), ..RenderSettings::default() };
+    let background = [0.02, 0.02, 0.025, 1.0];
+    let image = renderer.render_image(&ctx, &scene, &camera, &settings, size, background)?;
+    let bytes: Vec<u8> = image.pixels.iter().flatten().copied().collect();
+    let png = meshcolors_io::export::encode_png(image.width, image.height, &bytes)?;
+    meshcolors_io::save::save_atomic(&out, &png, &mut |_| {}).with_context(|| format!("writing {}", out.display()))?;
+    println!("wrote {} ({} x {}) in {:.2} s", out.display(), size[0], size[1], t.elapsed().as_secs_f64());
+    if let Some(json_path) = args.get("--camera-json") {
+        #[expect(clippy::cast_possible_truncation, reason = "f32 camera")]
+        let c = glam::Vec3::new(center.x as f32, center.y as f32, center.z as f32);
+        let bg: Vec<u8> = background[..3]
+            .iter()
+            .map(|&x| {
+                #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0..=255")]
+                let b = (meshcolors::linear_to_srgb(x) * 255.0).round() as u8;
+                b
+            })
+            .collect();
+        let json = format!(
+            "{{\"width\":{},\"height\":{},\"eye\":[{},{},{}],\"target\":[{},{},{}],\"up\":[{},{},{}],\"fovYDegrees\":{},\"near\":{},\"far\":{},\"background\":[{},{},{}]}}\n",
+            size[0],
+            size[1],
+            camera.eye.x + c.x,
+            camera.eye.y + c.y,
+            camera.eye.z + c.z,
+            camera.target.x + c.x,
+            camera.target.y + c.y,
+            camera.target.z + c.z,
+            camera.up.x,
+            camera.up.y,
+            camera.up.z,
+            camera.fov_y.to_degrees(),
+            camera.near,
+            camera.far,
+            bg[0],
+            bg[1],
+            bg[2]
+        );
+        std::fs::write(json_path, json).with_context(|| format!("writing {json_path}"))?;
+    }
+    Ok(())
+}

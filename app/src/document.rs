@@ -1,0 +1,150 @@
+//! Opening any supported file as a document, and what saving one writes: shared by the GUI,
+//! the browser build and the CLI.
+
+use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
+use meshcolors_io::{ImportOptions, ImportReport, Project};
+
+/// An opened document.
+#[derive(Debug, Clone)]
+pub struct Document {
+    /// The mesh colors.
+    pub colors: MeshColors<Rgba16>,
+    /// Its name (the file name without folder and extension, or the project's name).
+    pub name: String,
+    /// The canvas's base color.
+    pub base_color: LinearRgba,
+    /// The adaptive-resolution cap.
+    pub adaptive_cap: Option<Resolution>,
+    /// How the mesh was imported (`None` for a project file, which is restored exactly).
+    pub import: Option<ImportReport>,
+}
+
+/// The default cap of adaptive refinement while painting.
+pub fn default_adaptive_cap() -> Option<Resolution> {
+    Resolution::from_segments(64).ok()
+}
+
+/// `path/to/name.ext` → `name`.
+pub fn stem(file_name: &str) -> String {
+    let base = file_name.rsplit(['/', '\\']).next().unwrap_or(file_name);
+    base.rsplit_once('.').map_or(base, |(s, _)| s).to_string()
+}
+
+/// Opens `bytes` (named `file_name`): a project file is restored exactly, any other mesh
+/// file is imported with `options`. `resolve` gives the files it refers to.
+pub fn open(
+    file_name: &str,
+    bytes: &[u8],
+    resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    options: &ImportOptions,
+) -> Result<Document, meshcolors_io::IoError> {
+    if meshcolors_io::project::is_project(bytes) {
+        let p = meshcolors_io::read_project(bytes)?;
+        return Ok(Document {
+            colors: p.colors,
+            name: p.name,
+            base_color: p.base_color,
+            adaptive_cap: p.adaptive_cap,
+            import: None,
+        });
+    }
+    let (colors, report) = meshcolors_io::import_mesh(file_name, bytes, resolve, options)?;
+    Ok(Document {
+        colors,
+        name: stem(file_name),
+        base_color: options.base_color,
+        adaptive_cap: default_adaptive_cap(),
+        import: Some(report),
+    })
+}
+
+impl Document {
+    /// The project file's bytes.
+    pub fn project_bytes(&self) -> Result<Vec<u8>, meshcolors_io::IoError> {
+        let project = Project {
+            colors: self.colors.clone(),
+            name: self.name.clone(),
+            base_color: self.base_color,
+            adaptive_cap: self.adaptive_cap,
+        };
+        meshcolors_io::write_project(&project, &meshcolors_io::ExportOptions::default())
+    }
+}
+
+/// Reads files beside `path` (for glTF buffers, images and OBJ materials); native only.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn resolver(path: &std::path::Path) -> impl Fn(&str) -> Option<Vec<u8>> + use<> {
+    let dir = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+    move |rel: &str| {
+        let rel = rel.replace('\\', "/");
+        let decoded = percent_decode(&rel);
+        std::fs::read(dir.join(&decoded)).ok()
+    }
+}
+
+/// Decodes `%XX` escapes of a URI path.
+pub fn percent_decode(s: &str) -> String {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%'
+            && i + 2 < bytes.len()
+            && let Some(v) = std::str::from_utf8(&bytes[i + 1..i + 3]).ok().and_then(|h| u8::from_str_radix(h, 16).ok())
+        {
+            out.push(v);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// The built-in sample documents (`builtin:NAME` on the command line): `bunny` (the
+/// Stanford bunny at R = 4 with the default scene's glaze) and `torus` (faces at
+/// R = 1, 2, 4, 8 in turn, with smooth color waves).
+pub fn builtin(name: &str) -> Option<Document> {
+    use std::sync::Arc;
+    let colors = match name {
+        "bunny" => {
+            let mesh = Arc::new(meshcolors::assets::stanford_bunny());
+            let mut c = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).ok()?, LinearRgba::ZERO).ok()?;
+            c.fill_with(glaze);
+            c
+        }
+        "torus" => {
+            let mesh = Arc::new(meshcolors::procedural::torus(48, 24, 1.0, 0.35));
+            #[expect(clippy::cast_possible_truncation, reason = "f % 4 < 4")]
+            let res =
+                (0..mesh.face_count()).map(|f| Resolution::from_log2((f % 4) as u8)).collect::<Result<_, _>>().ok()?;
+            let mut c = MeshColors::<Rgba16>::with_resolutions(mesh, res, LinearRgba::ZERO).ok()?;
+            c.fill_with(|p| {
+                LinearRgba::new(
+                    0.5 + 0.45 * (5.0 * p.x).sin(),
+                    0.5 + 0.45 * (4.0 * p.y + 2.0 * p.z).cos(),
+                    0.5 + 0.45 * (3.0 * p.z - p.x).sin(),
+                    1.0,
+                )
+            });
+            c
+        }
+        _ => return None,
+    };
+    Some(Document {
+        colors,
+        name: name.to_string(),
+        base_color: LinearRgba::new(0.8, 0.8, 0.8, 1.0),
+        adaptive_cap: default_adaptive_cap(),
+        import: None,
+    })
+}
+
+/// The default scene's two-tone glaze with fine stripes (world position → linear color).
+pub fn glaze(p: meshcolors::DVec3) -> LinearRgba {
+    let band = 0.5 + 0.5 * (3.0 * p.y).sin();
+    let stripe = ((9.0 * (p.x + 0.6 * p.z)).sin() * 0.5 + 0.5).powi(8);
+    let base = LinearRgba::new(0.80, 0.62, 0.40, 1.0).lerp(LinearRgba::new(0.35, 0.55, 0.75, 1.0), band);
+    base.lerp(LinearRgba::new(0.95, 0.95, 0.92, 1.0), 0.6 * stripe)
+}
