@@ -24,4 +24,7 @@ cargo build -p meshcolors --locked --release --target wasm32-unknown-unknown
 step "browser end-to-end test: the web build in headless Chromium, WebGPU and WebGL2"
 bash scripts/test-browser.sh
 
+step "export: glTF-Validator on exported files, three.js GLTFLoader against our render"
+bash scripts/test-export.sh
+
 step "all tests passed in $(( $(date +%s) - start )) s"

@@ -163,8 +163,19 @@ fn import_options(args: &Args) -> anyhow::Result<ImportOptions> {
 pub fn load(path: &Path, options: &ImportOptions) -> anyhow::Result<Document> {
     let t = Instant::now();
     if let Some(name) = path.to_str().and_then(|p| p.strip_prefix("builtin:")) {
-        return document::builtin(name)
-            .ok_or_else(|| anyhow!("no built-in document {name:?} (try builtin:bunny or builtin:torus)"));
+        let mut doc = document::builtin(name)
+            .ok_or_else(|| anyhow!("no built-in document {name:?} (try builtin:bunny or builtin:torus)"))?;
+        let mesh = doc.colors.mesh().clone();
+        let res = match options.resolution {
+            ResolutionChoice::Auto => None,
+            ResolutionChoice::Fixed(r) => Some(vec![r; mesh.face_count()]),
+            ResolutionChoice::TexelDensity(d) => Some(meshcolors::resolutions_for_density(&mesh, d)?),
+        };
+        if let Some(res) = res {
+            let targets: Vec<(usize, Resolution)> = res.into_iter().enumerate().collect();
+            doc.colors.set_resolutions(&targets).context("changing the built-in document's resolutions")?;
+        }
+        return Ok(doc);
     }
     eprintln!("reading {}", path.display());
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;

@@ -154,6 +154,10 @@ pub fn read_gltf_with(
     resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     options: GltfOptions,
 ) -> Result<ImportedMesh, IoError> {
+    if bytes.starts_with(b"glTF") {
+        // The container's own checks give a clearer message than the parser's.
+        crate::glb::read_glb(bytes)?;
+    }
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for buffer in gltf.document.buffers() {

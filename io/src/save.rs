@@ -20,7 +20,7 @@ pub fn save_atomic(target: &Path, bytes: &[u8], progress: &mut dyn FnMut(f64)) -
     let tmp = temp_path(target);
     let result = (|| -> Result<(), IoError> {
         let mut file = std::fs::File::create(&tmp)?;
-        let chunk = 1 << 20;
+        let chunk = 1 << 16;
         let total = bytes.len().max(1);
         for (i, part) in bytes.chunks(chunk).enumerate() {
             file.write_all(part)?;
