@@ -5,6 +5,7 @@ use glam::{Vec2, Vec3};
 use meshcolors::atlas::AtlasLimits;
 use meshcolors_render::{FilterMode, RenderSettings, ViewMode};
 
+use crate::files::FileState;
 use crate::studio::{Studio, Tool};
 use crate::viewport::{ViewportCallback, ViewportResources};
 
@@ -41,6 +42,8 @@ pub struct StudioApp {
     pending_open: PendingOpen,
     /// Set when the scene has been drawn once (the web page's readiness signal).
     pub drawn: bool,
+    /// Open, save, export, autosave.
+    pub files: FileState,
 }
 
 type PendingOpen = std::sync::Arc<std::sync::Mutex<Option<(String, Result<Vec<u8>, String>)>>>;
@@ -62,7 +65,13 @@ impl StudioApp {
         log::info!("Meshcolor Studio on {} ({:?})", info.name, info.backend);
         let backend = format!("{:?}", info.backend);
         match Studio::default_scene(atlas_limits) {
-            Ok(studio) => Self { studio: Some(studio), backend, ..Self::failed(String::new()) }.ok(),
+            Ok(studio) => {
+                #[cfg_attr(target_arch = "wasm32", expect(unused_mut, reason = "recovery is the page's on the web"))]
+                let mut app = Self { studio: Some(studio), backend, ..Self::failed(String::new()) }.ok();
+                #[cfg(not(target_arch = "wasm32"))]
+                app.files.check_recovery();
+                app
+            }
             Err(e) => Self::failed(format!("could not create the default scene: {e:#}")),
         }
     }
@@ -81,6 +90,7 @@ impl StudioApp {
             viewport_rect: egui::Rect::NOTHING,
             pending_open: PendingOpen::default(),
             drawn: false,
+            files: FileState::default(),
         }
     }
 
@@ -463,6 +473,10 @@ impl eframe::App for StudioApp {
         }
         self.open_dropped_files(&ctx);
         self.shortcuts(&ctx);
+        #[cfg(not(target_arch = "wasm32"))]
+        self.autosave(&ctx, now);
+        egui::Panel::top("file").show(ui, |ui| self.file_bar(ui));
+        self.recovery_window(&ctx);
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("tools").resizable(false).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.tool_panel(ui));
@@ -480,7 +494,8 @@ impl eframe::App for StudioApp {
                     ui.end_row();
                 }
             });
-            ui.label("Open a mesh: drop a .ply file on the window.");
+            ui.label("Open a mesh or project: drop a .ply, .obj, .gltf or .glb file on the window, or type its path in the file bar (desktop).");
+            ui.label("Ctrl + S saves the project (desktop: to the path in the file bar; browser: a download).");
         });
         self.show_help = open;
     }
@@ -499,6 +514,11 @@ impl StudioApp {
             let name = file.path().file_name().map_or_else(|| "mesh".to_string(), |n| n.to_string_lossy().into_owned());
             #[cfg(not(target_arch = "wasm32"))]
             {
+                let path = file.path().to_path_buf();
+                if path.is_file() {
+                    self.open_path(&path);
+                    return;
+                }
                 *self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner) =
                     Some((name, file.bytes()));
             }
@@ -515,15 +535,224 @@ impl StudioApp {
         }
         let pending = self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
         let Some((name, bytes)) = pending else { return };
+        let _ = self.open_bytes(&name, bytes, &|_| None);
+    }
+
+    /// Opens a file's bytes as the new document (reporting failure in the status bar; the
+    /// current document stays open then). Returns the error message, if any.
+    pub fn open_bytes(
+        &mut self,
+        name: &str,
+        bytes: Result<Vec<u8>, String>,
+        resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    ) -> Option<String> {
         let limits = self.studio.as_ref().map_or(AtlasLimits::WEBGL2, Studio::limits);
-        let opened = bytes.map_err(|e| anyhow::anyhow!(e)).and_then(|b| Studio::open(&b, &name, &|_| None, limits));
+        let opened = bytes.map_err(|e| anyhow::anyhow!(e)).and_then(|b| Studio::open(&b, name, resolve, limits));
         match opened {
-            Ok(studio) => self.studio = Some(studio),
+            Ok(studio) => {
+                self.studio = Some(studio);
+                self.files.opened();
+                None
+            }
             Err(e) => {
+                let message = format!("could not open {name}: {e:#}");
+                log::error!("{message}");
                 if let Some(s) = &mut self.studio {
-                    s.message = format!("could not open {name}: {e:#}");
+                    s.message.clone_from(&message);
+                }
+                Some(message)
+            }
+        }
+    }
+}
+
+impl StudioApp {
+    /// Opens the file at `path` (with the files it refers to beside it).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn open_path(&mut self, path: &std::path::Path) {
+        let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let bytes = std::fs::read(path).map_err(|e| format!("reading {}: {e}", path.display()));
+        let resolve = crate::document::resolver(path);
+        let _ = self.open_bytes(&name, bytes, &resolve);
+        self.files.path = path.display().to_string();
+    }
+
+    /// The project bytes when the document changed since the last snapshot (the browser's
+    /// recovery snapshots call this after strokes and on `pagehide`).
+    pub fn snapshot(&mut self) -> Option<Vec<u8>> {
+        let studio = self.studio.as_ref()?;
+        match self.files.snapshot(studio) {
+            Ok(b) => b,
+            Err(e) => {
+                log::error!("recovery snapshot failed: {e:#}");
+                None
+            }
+        }
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn autosave(&mut self, ctx: &egui::Context, now: f64) {
+        let Some(studio) = &mut self.studio else { return };
+        if self.files.unsaved(studio) && self.files.autosave_minutes > 0.0 {
+            let due = self.files.last_autosave + f64::from(self.files.autosave_minutes) * 60.0 - now;
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(due.clamp(0.5, 3600.0)));
+        }
+        let r = self.files.autosave(studio, now);
+        self.report(r);
+    }
+
+    fn save(&mut self) {
+        let Some(studio) = &mut self.studio else { return };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let mut path = std::path::PathBuf::from(self.files.path.trim());
+            if self.files.path.trim().is_empty() {
+                path = std::path::PathBuf::from(format!("{}.glb", studio.name));
+            } else if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb")) {
+                path.set_extension("glb");
+            }
+            let r = self.files.save_project(studio, &path);
+            if r.is_ok() {
+                self.files.path = path.display().to_string();
+            }
+            self.report(r);
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let r = studio.project_bytes().and_then(|b| {
+                crate::files::download(&format!("{}.glb", studio.name), &b, "model/gltf-binary")
+                    .map_err(|e| anyhow::anyhow!("download failed: {e}"))
+            });
+            if r.is_ok() {
+                self.files.saved_revision = studio.revision();
+                studio.message = "project downloaded".into();
+            }
+            self.report(r);
+        }
+    }
+
+    fn export(&mut self) {
+        let Some(studio) = &mut self.studio else { return };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let base = if self.files.path.trim().is_empty() {
+                studio.name.clone()
+            } else {
+                self.files.path.trim().to_string()
+            };
+            let mut path = std::path::PathBuf::from(base);
+            if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gltf")) {
+                path.set_extension("glb");
+            }
+            let stem = crate::document::stem(&path.to_string_lossy());
+            path.set_file_name(format!(
+                "{stem}-export.{}",
+                path.extension().map_or("glb".into(), |e| e.to_string_lossy())
+            ));
+            let r = self.files.export(studio, &path);
+            self.report(r);
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let r = studio.export(&self.files.export_options(true)).and_then(|e| {
+                for f in &e.files {
+                    crate::files::download(
+                        &f.name,
+                        &f.bytes,
+                        if f.name.ends_with(".png") { "image/png" } else { "model/gltf-binary" },
+                    )
+                    .map_err(|e| anyhow::anyhow!("download failed: {e}"))?;
+                }
+                Ok(())
+            });
+            self.report(r);
+        }
+    }
+
+    fn file_bar(&mut self, ui: &mut egui::Ui) {
+        let save_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND, Key::S));
+        ui.horizontal(|ui| {
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                ui.label("File:");
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.files.path)
+                        .desired_width(320.0)
+                        .hint_text("path of a mesh or project"),
+                );
+                if ui.button("Open").on_hover_text(".ply .obj .gltf .glb, or a project").clicked() {
+                    let path = std::path::PathBuf::from(self.files.path.trim());
+                    self.open_path(&path);
                 }
             }
+            if ui.button("Save project").on_hover_text("Ctrl + S").clicked() || save_key {
+                self.save();
+            }
+            ui.separator();
+            if ui.button("Export glTF").clicked() {
+                self.export();
+            }
+            egui::ComboBox::from_id_salt("export format").selected_text(self.files.export_format.name()).show_ui(
+                ui,
+                |ui| {
+                    for f in crate::files::ExportFormat::ALL {
+                        ui.selectable_value(&mut self.files.export_format, f, f.name());
+                    }
+                },
+            );
+            ui.checkbox(&mut self.files.export_unlit, "unlit");
+            ui.checkbox(&mut self.files.export_all_levels, "all levels as PNG");
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                ui.separator();
+                ui.add(
+                    egui::DragValue::new(&mut self.files.autosave_minutes).range(0.0..=120.0).speed(0.1).suffix(" min"),
+                )
+                .on_hover_text("autosave interval (0: off)");
+                ui.label("autosave");
+            }
+            if let Some(studio) = &self.studio
+                && self.files.unsaved(studio)
+            {
+                ui.separator();
+                ui.colored_label(Color32::from_rgb(230, 180, 80), "unsaved changes");
+            }
+        });
+    }
+
+    fn recovery_window(&mut self, ctx: &egui::Context) {
+        let Some(path) = self.files.recovery_offer.clone() else { return };
+        let mut choice = None;
+        egui::Window::new("Recover unsaved work?").collapsible(false).resizable(false).show(ctx, |ui| {
+            ui.label(format!("An earlier session left unsaved work in {path}."));
+            ui.horizontal(|ui| {
+                if ui.button("Recover").clicked() {
+                    choice = Some(true);
+                }
+                if ui.button("Discard").clicked() {
+                    choice = Some(false);
+                }
+            });
+        });
+        match choice {
+            Some(true) => {
+                self.files.recovery_offer = None;
+                #[cfg(not(target_arch = "wasm32"))]
+                {
+                    let p = std::path::PathBuf::from(&path);
+                    let name = "recovered.glb".to_string();
+                    let bytes = std::fs::read(&p).map_err(|e| format!("reading {path}: {e}"));
+                    let _ = self.open_bytes(&name, bytes, &|_| None);
+                    // Still unsaved: the recovered work is not in a file of the user's yet.
+                    self.files.saved_revision = u64::MAX;
+                }
+            }
+            Some(false) => {
+                self.files.recovery_offer = None;
+                #[cfg(not(target_arch = "wasm32"))]
+                let _ = std::fs::remove_file(&path);
+            }
+            None => {}
         }
     }
 }

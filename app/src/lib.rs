@@ -10,6 +10,7 @@
 //! * [`viewport`]: the one egui↔wgpu bridge (an `egui_wgpu::CallbackTrait`);
 //! * [`camera`]: the orbit camera and its navigation;
 //! * [`document`]: opening any supported file, and the project file a save writes;
+//! * [`files`]: save, export, autosave and recovery;
 //! * `cli` (native): the command line (`info`, `convert`, `render`);
 //! * `web` (wasm32 only): the browser entry point.
 //!
@@ -22,6 +23,7 @@ pub mod camera;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 pub mod document;
+pub mod files;
 pub mod studio;
 pub mod viewport;
 #[cfg(target_arch = "wasm32")]

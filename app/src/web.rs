@@ -82,4 +82,31 @@ impl WebHandle {
             studio.brush.flow = 1.0;
         }
     }
+
+    /// The project file's bytes when the document changed since the last snapshot, else
+    /// `undefined` (the page stores them in `IndexedDB` for recovery).
+    pub fn snapshot(&self) -> Option<Vec<u8>> {
+        self.runner.app_mut::<StudioApp>()?.snapshot()
+    }
+
+    /// The current document's name.
+    pub fn document_name(&self) -> String {
+        self.runner.app_mut::<StudioApp>().and_then(|a| a.studio().map(|s| s.name.clone())).unwrap_or_default()
+    }
+
+    /// Opens a file's bytes (a mesh or a project, e.g. a recovery snapshot); returns an
+    /// empty string on success, else the error. `recovered` marks the document unsaved.
+    pub fn open_bytes(&self, name: &str, bytes: Vec<u8>, recovered: bool) -> String {
+        let Some(mut app) = self.runner.app_mut::<StudioApp>() else { return "the app is not running".into() };
+        if let Some(error) = app.open_bytes(name, Ok(bytes), &|_| None) {
+            return error;
+        }
+        if recovered {
+            app.files.saved_revision = u64::MAX;
+            if let Some(s) = app.studio_mut() {
+                s.message = format!("recovered unsaved work: {}", s.name);
+            }
+        }
+        String::new()
+    }
 }

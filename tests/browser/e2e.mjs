@@ -1,7 +1,8 @@
 // End-to-end test of the browser build in real headless Chromium, with WebGPU and with
 // WebGL2: the page loads, the default scene renders (pixels checked), a mouse drag over the
-// mesh paints a stroke in the brush color, Ctrl+Z restores the pixels, and the console has
-// no errors. Writes screenshots and a JSON summary to target/test-output/.
+// mesh paints a stroke in the brush color, Ctrl+Z restores the pixels, a recovery snapshot
+// goes to IndexedDB and a reload offers and restores it, and the console has no errors.
+// Writes screenshots and a JSON summary to target/test-output/.
 //
 // Usage: node e2e.mjs [webgpu] [webgl2]   (both by default). Needs web/pkg (scripts/build-web.sh).
 import { createServer } from "node:http";
@@ -114,6 +115,17 @@ for (const mode of modes) {
       const diffs = onMesh.filter(([x, yy]) => !near(pixel(undone, x, yy), pixel(first, x, yy), 3)).map(([x, yy]) => `${pixel(first, x, yy)} -> ${pixel(undone, x, yy)}`);
       throw new Error(`undo restored ${restored} of ${onMesh.length} points; differing: ${diffs.join("; ")}`);
     }
+    // Recovery: the unsaved work goes to IndexedDB, a reload offers it, Recover restores it.
+    await page.waitForFunction(() => typeof window.meshcolorSnapshotNow === "function", null, { timeout: 30000 });
+    const wrote = await page.evaluate(() => window.meshcolorSnapshotNow());
+    if (!wrote) throw new Error("no recovery snapshot was written after the edits");
+    const facesBefore = (await status()).faces;
+    await page.reload();
+    await page.waitForFunction(() => window.meshcolor && JSON.parse(window.meshcolor.status()).drawn === true, null, { timeout: 180000 });
+    await page.waitForSelector("#recovery", { state: "visible", timeout: 30000 });
+    await page.click("#recover");
+    await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).message.startsWith("recovered unsaved work"), null, { timeout: 60000 });
+    if ((await status()).faces !== facesBefore) throw new Error("the recovered document has another face count");
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();

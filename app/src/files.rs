@@ -1,0 +1,222 @@
+//! Files in the app: open, save the project, export glTF, autosave and recovery.
+//!
+//! Natively every write goes through [`meshcolors_io::save::save_atomic`] (temporary file,
+//! flush, rename), and autosave writes a recovery project every N minutes while there are
+//! unsaved changes; the next start offers it. In the browser, saving and exporting are
+//! downloads, and recovery snapshots live in `IndexedDB` (written by `index.html` from
+//! [`crate::StudioApp::snapshot`] after strokes and on `pagehide`).
+
+use meshcolors_io::{ExportContent, ExportOptions};
+
+use crate::studio::Studio;
+
+/// What "Export" writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportFormat {
+    /// The atlas as a base-color texture.
+    Atlas,
+    /// Vertex colors (`COLOR_0`).
+    VertexColors,
+    /// The mesh only.
+    Plain,
+}
+
+impl ExportFormat {
+    /// Every format, in menu order.
+    pub const ALL: [Self; 3] = [Self::Atlas, Self::VertexColors, Self::Plain];
+
+    /// Its name in the menu.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Atlas => "atlas texture",
+            Self::VertexColors => "vertex colors",
+            Self::Plain => "plain mesh",
+        }
+    }
+}
+
+/// The file state of the app.
+#[derive(Debug, Clone)]
+pub struct FileState {
+    /// The path typed in the file bar (native).
+    pub path: String,
+    /// Export format.
+    pub export_format: ExportFormat,
+    /// Export with `KHR_materials_unlit`.
+    pub export_unlit: bool,
+    /// Also export every level as PNG.
+    pub export_all_levels: bool,
+    /// Autosave interval in minutes (0: off).
+    pub autosave_minutes: f32,
+    /// The studio revision last saved (by the user).
+    pub saved_revision: u64,
+    /// The studio revision last written to the recovery file or snapshot.
+    pub snapshot_revision: u64,
+    /// When the last autosave happened (egui time, seconds).
+    pub last_autosave: f64,
+    /// A recovery file found at start, offered to the user.
+    pub recovery_offer: Option<String>,
+}
+
+impl Default for FileState {
+    fn default() -> Self {
+        Self {
+            path: String::new(),
+            export_format: ExportFormat::Atlas,
+            export_unlit: false,
+            export_all_levels: false,
+            autosave_minutes: 2.0,
+            saved_revision: 0,
+            snapshot_revision: 0,
+            last_autosave: 0.0,
+            recovery_offer: None,
+        }
+    }
+}
+
+impl FileState {
+    /// Forgets the revisions of the previous document (after opening another).
+    pub fn opened(&mut self) {
+        self.saved_revision = 0;
+        self.snapshot_revision = 0;
+    }
+
+    /// Whether `studio` has changes that were not saved.
+    pub fn unsaved(&self, studio: &Studio) -> bool {
+        studio.revision() != self.saved_revision
+    }
+
+    /// The export options chosen.
+    pub fn export_options(&self, binary: bool) -> ExportOptions {
+        ExportOptions {
+            content: match self.export_format {
+                ExportFormat::Atlas => ExportContent::Atlas { level: 0 },
+                ExportFormat::VertexColors => ExportContent::VertexColors,
+                ExportFormat::Plain => ExportContent::PlainMesh,
+            },
+            unlit: self.export_unlit,
+            all_levels: self.export_all_levels,
+            binary,
+            ..ExportOptions::default()
+        }
+    }
+
+    /// The project bytes of `studio` if it changed since the last snapshot (and marks it
+    /// snapshotted).
+    pub fn snapshot(&mut self, studio: &Studio) -> anyhow::Result<Option<Vec<u8>>> {
+        if studio.revision() == self.snapshot_revision {
+            return Ok(None);
+        }
+        let bytes = studio.project_bytes()?;
+        self.snapshot_revision = studio.revision();
+        Ok(Some(bytes))
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+pub use native::*;
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native {
+    use std::path::{Path, PathBuf};
+
+    use anyhow::Context as _;
+    use meshcolors_io::save::save_atomic;
+
+    use super::FileState;
+    use crate::studio::Studio;
+
+    /// Where autosave writes: `$MESHCOLOR_RECOVERY_DIR`, else `$XDG_DATA_HOME/meshcolor-studio`,
+    /// else `~/.local/share/meshcolor-studio`; the file is `recovery.glb`.
+    pub fn recovery_path() -> PathBuf {
+        let dir = std::env::var_os("MESHCOLOR_RECOVERY_DIR").map(PathBuf::from).unwrap_or_else(|| {
+            std::env::var_os("XDG_DATA_HOME")
+                .map(PathBuf::from)
+                .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/share")))
+                .unwrap_or_else(std::env::temp_dir)
+                .join("meshcolor-studio")
+        });
+        dir.join("recovery.glb")
+    }
+
+    /// Writes `bytes` to `path` atomically, creating its folder.
+    pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        save_atomic(path, bytes, &mut |_| crate::cli::test_delay())
+            .with_context(|| format!("writing {}", path.display()))
+    }
+
+    impl FileState {
+        /// Looks for a recovery file left by an earlier session (call once at start).
+        pub fn check_recovery(&mut self) {
+            let path = recovery_path();
+            if let Some(dir) = path.parent() {
+                meshcolors_io::save::remove_stale_temps(dir);
+            }
+            if path.is_file() {
+                self.recovery_offer = Some(path.display().to_string());
+            }
+        }
+
+        /// Saves `studio` as a project at `path`; the recovery file is no longer needed.
+        pub fn save_project(&mut self, studio: &mut Studio, path: &Path) -> anyhow::Result<()> {
+            let bytes = studio.project_bytes()?;
+            write_file(path, &bytes)?;
+            self.saved_revision = studio.revision();
+            let _ = std::fs::remove_file(recovery_path());
+            studio.message = format!("saved {} ({} bytes)", path.display(), bytes.len());
+            Ok(())
+        }
+
+        /// Exports `studio` as `.glb` or `.gltf` (by `path`'s extension) beside `path`.
+        pub fn export(&self, studio: &mut Studio, path: &Path) -> anyhow::Result<()> {
+            let binary = !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
+            let name = crate::document::stem(&path.to_string_lossy());
+            let export = meshcolors_io::export_gltf(studio.canvas.colors(), &name, &self.export_options(binary))?;
+            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            for f in &export.files {
+                write_file(&dir.join(&f.name), &f.bytes)?;
+            }
+            studio.message = format!("exported {} file(s) to {}", export.files.len(), dir.display());
+            Ok(())
+        }
+
+        /// Writes the recovery file when the interval has passed and there are changes.
+        pub fn autosave(&mut self, studio: &mut Studio, now: f64) -> anyhow::Result<()> {
+            if self.autosave_minutes <= 0.0 || now - self.last_autosave < f64::from(self.autosave_minutes) * 60.0 {
+                return Ok(());
+            }
+            self.last_autosave = now;
+            if !self.unsaved(studio) {
+                return Ok(());
+            }
+            if let Some(bytes) = self.snapshot(studio)? {
+                write_file(&recovery_path(), &bytes)?;
+                studio.message = format!("autosaved to {}", recovery_path().display());
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Downloads `bytes` as a file named `name` (browser).
+#[cfg(target_arch = "wasm32")]
+pub fn download(name: &str, bytes: &[u8], mime: &str) -> Result<(), String> {
+    use wasm_bindgen::JsCast as _;
+    let err = |e: wasm_bindgen::JsValue| format!("{e:?}");
+    let array = js_sys::Uint8Array::from(bytes);
+    let parts = js_sys::Array::of1(&array);
+    let options = web_sys::BlobPropertyBag::new();
+    options.set_type(mime);
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options).map_err(err)?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(err)?;
+    let document = web_sys::window().and_then(|w| w.document()).ok_or("no document")?;
+    let a: web_sys::HtmlAnchorElement =
+        document.create_element("a").map_err(err)?.dyn_into().map_err(|_| "no anchor")?;
+    a.set_href(&url);
+    a.set_download(name);
+    a.click();
+    Ok(())
+}
