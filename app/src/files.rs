@@ -56,6 +56,8 @@ pub struct FileState {
     pub last_autosave: f64,
     /// A recovery file found at start, offered to the user.
     pub recovery_offer: Option<String>,
+    /// Where the desktop recovery file goes (`None`: [`recovery_path`]'s default).
+    pub recovery_file: Option<std::path::PathBuf>,
 }
 
 impl Default for FileState {
@@ -70,6 +72,7 @@ impl Default for FileState {
             snapshot_revision: 0,
             last_autosave: 0.0,
             recovery_offer: None,
+            recovery_file: None,
         }
     }
 }
@@ -149,9 +152,14 @@ mod native {
     }
 
     impl FileState {
+        /// The recovery file this state writes.
+        pub fn recovery(&self) -> PathBuf {
+            self.recovery_file.clone().unwrap_or_else(recovery_path)
+        }
+
         /// Looks for a recovery file left by an earlier session (call once at start).
         pub fn check_recovery(&mut self) {
-            let path = recovery_path();
+            let path = self.recovery();
             if let Some(dir) = path.parent() {
                 meshcolors_io::save::remove_stale_temps(dir);
             }
@@ -165,7 +173,7 @@ mod native {
             let bytes = studio.project_bytes()?;
             write_file(path, &bytes)?;
             self.saved_revision = studio.revision();
-            let _ = std::fs::remove_file(recovery_path());
+            let _ = std::fs::remove_file(self.recovery());
             studio.message = format!("saved {} ({} bytes)", path.display(), bytes.len());
             Ok(())
         }
@@ -193,8 +201,9 @@ mod native {
                 return Ok(());
             }
             if let Some(bytes) = self.snapshot(studio)? {
-                write_file(&recovery_path(), &bytes)?;
-                studio.message = format!("autosaved to {}", recovery_path().display());
+                let path = self.recovery();
+                write_file(&path, &bytes)?;
+                studio.message = format!("autosaved to {}", path.display());
             }
             Ok(())
         }

@@ -131,3 +131,37 @@ fn the_viewport_renders_headless_on_lavapipe() {
     )
     .unwrap();
 }
+
+#[test]
+fn autosave_writes_a_recovery_file_that_the_next_start_offers_and_saving_clears() {
+    use meshcolor_studio::files::FileState;
+    let dir = std::env::temp_dir().join(format!("meshcolor-autosave-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut files =
+        FileState { autosave_minutes: 1.0, recovery_file: Some(dir.join("recovery.glb")), ..FileState::default() };
+    let mut s = studio();
+    // No changes: nothing written, even when the interval has passed.
+    files.autosave(&mut s, 120.0).unwrap();
+    assert!(!dir.join("recovery.glb").exists());
+    // A stroke, then the interval: the recovery file appears.
+    s.tool = Tool::Paint;
+    s.press(Vec2::ZERO, 1.5, 600.0, 1.0).unwrap();
+    s.release().unwrap();
+    assert!(files.unsaved(&s));
+    files.autosave(&mut s, 130.0).unwrap();
+    assert!(!dir.join("recovery.glb").exists(), "not before the interval");
+    files.autosave(&mut s, 181.0).unwrap();
+    assert!(dir.join("recovery.glb").exists());
+    // The next start finds it; it opens as the painted document.
+    let mut next = FileState { recovery_file: Some(dir.join("recovery.glb")), ..FileState::default() };
+    next.check_recovery();
+    assert!(next.recovery_offer.is_some());
+    let bytes = std::fs::read(dir.join("recovery.glb")).unwrap();
+    let recovered = Studio::open(&bytes, "recovery.glb", &|_| None, AtlasLimits::WEBGL2).unwrap();
+    assert_eq!(recovered.canvas.colors().vertex_samples(), s.canvas.colors().vertex_samples());
+    // Saving the project removes the recovery file.
+    let target = dir.join("saved.glb");
+    files.save_project(&mut s, &target).unwrap();
+    assert!(target.exists() && !dir.join("recovery.glb").exists());
+    assert!(!files.unsaved(&s));
+}
