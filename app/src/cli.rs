@@ -21,6 +21,7 @@ usage: meshcolor-studio                      open the painting window
        meshcolor-studio info FILE            faces, samples, resolutions, atlas, memory
        meshcolor-studio convert INPUT -o OUTPUT [options]
        meshcolor-studio render FILE -o IMAGE.png [options]
+       meshcolor-studio bench core [--dragon PLY] [--out DIR]
        meshcolor-studio help
 
 FILE / INPUT: .ply, .obj, .gltf, .glb, a Meshcolor Studio project (.glb),
@@ -40,6 +41,11 @@ convert options:
   --all-levels            also write every atlas level as PNG
   --unlit                 mark the material KHR_materials_unlit
 
+bench options:
+  core                    import, mip chain, atlas build (vs memcpy), BVH, picking, stamps
+  --dragon PLY            also the Stanford dragon (scripts/fetch-dragon.sh prints its path)
+  --out DIR               write DIR/core.md and DIR/core.csv (default docs/bench)
+
 render options:
   -o IMAGE.png            the image
   --size WxH              image size (default 800x600)
@@ -55,6 +61,7 @@ pub fn run(args: &[String]) -> i32 {
         Some("info") => info(&args[1..]),
         Some("convert") => convert(&args[1..]),
         Some("render") => render(&args[1..]),
+        Some("bench") => bench(&args[1..]),
         Some("help" | "--help" | "-h") => {
             print!("{USAGE}");
             return 0;
@@ -433,5 +440,37 @@ fn render(args: &[String]) -> anyhow::Result<()> {
         );
         std::fs::write(json_path, json).with_context(|| format!("writing {json_path}"))?;
     }
+    Ok(())
+}
+
+fn bench(args: &[String]) -> anyhow::Result<()> {
+    let args = Args::parse(args)?;
+    args.check_known(&["--dragon", "--out"])?;
+    match args.positional.as_slice() {
+        [what] if what == "core" => {}
+        [other] => bail!("unknown benchmark {other:?} (available: core)"),
+        _ => bail!("bench needs one benchmark name (available: core)"),
+    }
+    if cfg!(debug_assertions) {
+        eprintln!("warning: a debug build; benchmark figures need --release");
+    }
+    let dragon = args.get("--dragon").map(PathBuf::from);
+    let out = PathBuf::from(args.get("--out").unwrap_or("docs/bench"));
+    let rows = meshcolors_bench::core::run(dragon.as_deref(), &mut |s| eprintln!("bench core: {s}"))
+        .map_err(|e| anyhow!(e))?;
+    let command = format!(
+        "meshcolor-studio bench core{}",
+        dragon.as_ref().map_or(String::new(), |_| " --dragon $(bash scripts/fetch-dragon.sh)".into())
+    );
+    let md = meshcolors_bench::core::markdown(&rows, &command);
+    print!("{md}");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    meshcolors_io::save::save_atomic(&out.join("core.md"), md.as_bytes(), &mut |_| {})?;
+    meshcolors_io::save::save_atomic(
+        &out.join("core.csv"),
+        meshcolors_bench::core::csv(&rows).as_bytes(),
+        &mut |_| {},
+    )?;
+    eprintln!("wrote {} and {}", out.join("core.md").display(), out.join("core.csv").display());
     Ok(())
 }

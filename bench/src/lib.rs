@@ -1,6 +1,7 @@
 //! Benchmarks: each function measures one thing and returns a Markdown report that names the
 //! machine it ran on. Timings are medians of many repetitions.
 
+pub mod core;
 pub mod machine;
 pub mod paint;
 

@@ -3,8 +3,14 @@
 //! Raising a resolution samples the linear evaluator at the finer lattice. The finer
 //! triangle lattice refines every coarse sub-triangle, so the piecewise-linear color is
 //! reproduced exactly (up to the storage's rounding). Lowering a resolution halves it one
-//! step at a time with the mip filter of [`crate::mip`]. Vertex samples never change, and
-//! an edge's samples change only when its resolution (the minimum of its faces') does.
+//! step at a time with the lifting scheme of [`crate::mip`] (`lift_interior`, `lift_edge`):
+//! the even samples, corrected by a share of the neighbouring odd samples' detail (their
+//! difference from the linear prediction). That keeps the mean and removes what the coarser
+//! lattice cannot hold, and it is the exact inverse of raising: lowering what a raise made
+//! gives back the original samples, so refine/coarsen cycles do not drift (the mip chain's
+//! hat filter, a stronger low-pass, would blur a little more on every cycle). Vertex samples
+//! never change, and an edge's samples change only when its resolution (the minimum of its
+//! faces') does.
 
 use std::collections::{BTreeSet, HashMap};
 
@@ -14,7 +20,7 @@ use crate::error::ColorsError;
 use crate::eval::Barycentric;
 use crate::lattice::{for_each_interior, interior_count};
 use crate::mesh::Mesh;
-use crate::mip::{filter_edge, filter_interior};
+use crate::mip::{lift_edge, lift_interior};
 use crate::resolution::Resolution;
 
 /// What a resolution change did.
@@ -148,7 +154,7 @@ impl<S: ColorStorage> MeshColors<S> {
         for &f in batch {
             let mut values = Vec::new();
             for_each_interior(new_res(f).segments(), |a, b, _| {
-                values.push(S::from_linear(filter_interior(self, f, 2 * a, 2 * b)));
+                values.push(S::from_linear(lift_interior(self, f, 2 * a, 2 * b)));
             });
             faces.push((f, new_res(f), values));
         }
@@ -156,7 +162,7 @@ impl<S: ColorStorage> MeshColors<S> {
         for e in self.touched_edges(batch) {
             let re = self.mesh().edge_uses(e).iter().map(|u| new_res(u.face as usize)).min().unwrap_or(Resolution::ONE);
             if re < self.edge_resolution(e) {
-                let values = (1..re.segments()).map(|i| S::from_linear(filter_edge(self, e, 2 * i))).collect();
+                let values = (1..re.segments()).map(|i| S::from_linear(lift_edge(self, e, 2 * i))).collect();
                 edges.push((e, re, values));
             }
         }

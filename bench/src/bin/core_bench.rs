@@ -1,0 +1,25 @@
+//! The core benchmark without the app: `cargo run --release -p meshcolors-bench --bin core_bench -- [DRAGON.ply]`
+//! (the same as `meshcolor-studio bench core`). Prints Markdown, writes `docs/bench/core.md` and `core.csv`.
+#![expect(clippy::print_stdout, clippy::print_stderr, reason = "a benchmark prints its report")]
+
+fn main() {
+    let dragon = std::env::args().nth(1).map(std::path::PathBuf::from);
+    let rows = match meshcolors_bench::core::run(dragon.as_deref(), &mut |s| eprintln!("core bench: {s}")) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("core bench failed: {e}");
+            std::process::exit(1);
+        }
+    };
+    let command = format!(
+        "cargo run --release -p meshcolors-bench --bin core_bench{}",
+        dragon.as_ref().map_or(String::new(), |_| " -- $(bash scripts/fetch-dragon.sh)".into())
+    );
+    let md = meshcolors_bench::core::markdown(&rows, &command);
+    print!("{md}");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/bench");
+    if std::fs::create_dir_all(&dir).is_ok() {
+        let _ = std::fs::write(dir.join("core.md"), &md);
+        let _ = std::fs::write(dir.join("core.csv"), meshcolors_bench::core::csv(&rows));
+    }
+}
