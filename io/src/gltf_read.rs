@@ -128,6 +128,105 @@ fn check_accessor(
     Ok(())
 }
 
+/// Checks that every index the document uses points at an object that exists (the `gltf`
+/// crate's own validation indexes without checking in places), and that images stored in
+/// buffer views name their MIME type.
+fn check_references(json: &serde_json::Value) -> Result<(), IoError> {
+    use serde_json::Value;
+    let len = |key: &str| json[key].as_array().map_or(0, Vec::len);
+    let counts: Vec<(&str, usize)> = [
+        "accessors",
+        "bufferViews",
+        "buffers",
+        "materials",
+        "meshes",
+        "nodes",
+        "images",
+        "samplers",
+        "textures",
+        "scenes",
+        "skins",
+        "cameras",
+    ]
+    .iter()
+    .map(|k| (*k, len(k)))
+    .collect();
+    let count = |key: &str| counts.iter().find(|(k, _)| *k == key).map_or(0, |(_, n)| *n);
+    let check = |v: &Value, target: &str, what: &str| -> Result<(), IoError> {
+        match v {
+            Value::Null => Ok(()),
+            Value::Number(n) if n.as_u64().is_some_and(|i| i < count(target) as u64) => Ok(()),
+            other => Err(malformed(format!("{what} refers to {target}[{other}], but there are {}", count(target)))),
+        }
+    };
+    let items = |key: &str| json[key].as_array().cloned().unwrap_or_default();
+    for (i, m) in items("meshes").iter().enumerate() {
+        for (j, p) in m["primitives"].as_array().into_iter().flatten().enumerate() {
+            let what = format!("mesh {i} primitive {j}");
+            for (_, a) in p["attributes"].as_object().into_iter().flatten() {
+                check(a, "accessors", &what)?;
+            }
+            check(&p["indices"], "accessors", &what)?;
+            check(&p["material"], "materials", &what)?;
+            for t in p["targets"].as_array().into_iter().flatten() {
+                for (_, a) in t.as_object().into_iter().flatten() {
+                    check(a, "accessors", &what)?;
+                }
+            }
+        }
+    }
+    for (i, a) in items("accessors").iter().enumerate() {
+        check(&a["bufferView"], "bufferViews", &format!("accessor {i}"))?;
+        check(&a["sparse"]["indices"]["bufferView"], "bufferViews", &format!("accessor {i}"))?;
+        check(&a["sparse"]["values"]["bufferView"], "bufferViews", &format!("accessor {i}"))?;
+    }
+    for (i, v) in items("bufferViews").iter().enumerate() {
+        check(&v["buffer"], "buffers", &format!("buffer view {i}"))?;
+    }
+    for (i, n) in items("nodes").iter().enumerate() {
+        let what = format!("node {i}");
+        check(&n["mesh"], "meshes", &what)?;
+        check(&n["skin"], "skins", &what)?;
+        check(&n["camera"], "cameras", &what)?;
+        for c in n["children"].as_array().into_iter().flatten() {
+            check(c, "nodes", &what)?;
+        }
+    }
+    for (i, sc) in items("scenes").iter().enumerate() {
+        for n in sc["nodes"].as_array().into_iter().flatten() {
+            check(n, "nodes", &format!("scene {i}"))?;
+        }
+    }
+    check(&json["scene"], "scenes", "the default scene")?;
+    for (i, im) in items("images").iter().enumerate() {
+        check(&im["bufferView"], "bufferViews", &format!("image {i}"))?;
+        if !im["bufferView"].is_null() && !im["mimeType"].is_string() {
+            return Err(malformed(format!("image {i} is in a buffer view but has no mimeType")));
+        }
+        if im["bufferView"].is_null() && !im["uri"].is_string() {
+            return Err(malformed(format!("image {i} has neither a uri nor a buffer view")));
+        }
+    }
+    for (i, t) in items("textures").iter().enumerate() {
+        check(&t["source"], "images", &format!("texture {i}"))?;
+        check(&t["sampler"], "samplers", &format!("texture {i}"))?;
+    }
+    for (i, m) in items("materials").iter().enumerate() {
+        let what = format!("material {i}");
+        let pbr = &m["pbrMetallicRoughness"];
+        for t in [
+            &pbr["baseColorTexture"],
+            &pbr["metallicRoughnessTexture"],
+            &m["normalTexture"],
+            &m["occlusionTexture"],
+            &m["emissiveTexture"],
+        ] {
+            check(&t["index"], "textures", &what)?;
+        }
+    }
+    Ok(())
+}
+
 /// What to read from a glTF file.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct GltfOptions {
@@ -154,10 +253,14 @@ pub fn read_gltf_with(
     resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     options: GltfOptions,
 ) -> Result<ImportedMesh, IoError> {
-    if bytes.starts_with(b"glTF") {
-        // The container's own checks give a clearer message than the parser's.
-        crate::glb::read_glb(bytes)?;
-    }
+    // The container's own checks give a clearer message than the parser's, and the index
+    // checks keep the `gltf` crate's validation from panicking on out-of-range references.
+    let json = if bytes.starts_with(b"glTF") {
+        crate::glb::read_glb(bytes)?.json
+    } else {
+        serde_json::from_slice(bytes).map_err(|e| malformed(format!("not glTF JSON: {e}")))?
+    };
+    check_references(&json)?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for buffer in gltf.document.buffers() {

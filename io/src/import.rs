@@ -148,6 +148,7 @@ pub fn import_mesh(
 ) -> Result<(MeshColors<Rgba16>, ImportReport), IoError> {
     let (mut imported, format) = read_any(name, bytes, resolve, options.mesh)?;
     let vertices_read = imported.positions.len();
+    imported.check_indices()?;
     let welded = imported.weld();
     let dropped_faces = imported.drop_repeated_vertex_faces();
     let (colors, bake_report) = colors_from_imported(&imported, options)?;

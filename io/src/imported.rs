@@ -96,6 +96,45 @@ impl Texture {
 }
 
 impl ImportedMesh {
+    /// Checks that every face's vertex indices exist and that the per-vertex and per-face
+    /// attributes have the right lengths (before [`Self::weld`], which relies on it).
+    pub fn check_indices(&self) -> Result<(), IoError> {
+        let n = self.positions.len();
+        if let Some((f, v)) =
+            self.faces.iter().enumerate().find_map(|(f, t)| t.iter().find(|&&v| v as usize >= n).map(|v| (f, *v)))
+        {
+            return Err(IoError::Malformed {
+                format: "mesh",
+                detail: format!("face {f} refers to vertex {v}, but there are {n} vertices"),
+            });
+        }
+        let bad = |what: &str, len: usize, want: usize| IoError::Malformed {
+            format: "mesh",
+            detail: format!("{len} {what} for {want} elements"),
+        };
+        if let Some(x) = &self.normals
+            && x.len() != n
+        {
+            return Err(bad("normals", x.len(), n));
+        }
+        if let Some(x) = &self.colors
+            && x.len() != n
+        {
+            return Err(bad("vertex colors", x.len(), n));
+        }
+        if let Some(x) = &self.corner_uvs
+            && x.len() != self.faces.len()
+        {
+            return Err(bad("UV triples", x.len(), self.faces.len()));
+        }
+        if let Some(x) = &self.face_materials
+            && x.len() != self.faces.len()
+        {
+            return Err(bad("face materials", x.len(), self.faces.len()));
+        }
+        Ok(())
+    }
+
     /// Merges vertices at exactly the same position (after transforms), so that faces split
     /// along UV seams share their vertices and edges again. Normals and colors of merged
     /// vertices are averaged. Returns how many vertices were merged away.

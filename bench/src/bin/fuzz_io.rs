@@ -1,0 +1,182 @@
+//! A mutation fuzzer for every importer and the project reader, on stable Rust (cargo-fuzz
+//! needs a nightly toolchain, which this project's machines cannot install).
+//!
+//! `cargo run --release -p meshcolors-bench --bin fuzz_io -- [SECONDS_PER_TARGET] [TARGET...]`
+//!
+//! Seeds are valid files made in-process (PLY ASCII and binary, OBJ with MTL and a texture,
+//! glTF with a data-URI buffer, GLB exports, a project file); each run mutates one (bit
+//! flips, interesting bytes and 32-bit values, truncation, chunk deletion, duplication and
+//! insertion) and feeds it to the reader under `catch_unwind`. A panic is a bug: its input is
+//! written to `io/tests/fuzz-regressions/TARGET-HASH.bin`, which `io/tests/fuzz_regressions.rs`
+//! replays in the test suite. Prints executions per target.
+#![expect(clippy::print_stdout, clippy::print_stderr, reason = "a fuzzer reports what it ran")]
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
+use meshcolors_io::{ExportContent, ExportOptions, ImportOptions, Project};
+
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn below(&mut self, n: usize) -> usize {
+        if n == 0 { 0 } else { usize::try_from(self.next() % n as u64).unwrap_or(0) }
+    }
+}
+
+fn seeds() -> Vec<(&'static str, Vec<u8>)> {
+    let mut out: Vec<(&'static str, Vec<u8>)> = Vec::new();
+    out.push(("ply", b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0 255 0 0\n1 0 0 0 255 0\n1 1 0 0 0 255\n0 1 0 9 9 9\n3 0 1 2\n4 0 1 2 3\n".to_vec()));
+    let mut bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n".to_vec();
+    for c in [0.0f64, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        bin.extend_from_slice(&c.to_le_bytes());
+    }
+    bin.push(3);
+    for i in [0u32, 1, 2] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    out.push(("ply", bin));
+    out.push(("obj", b"mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0 0.5 0.5 0.5\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\nusemtl paint\nf 1/1/1 2/2/1 3/3/1 4/1/1\nf -1 -2 -3\n".to_vec()));
+    let mesh = Arc::new(meshcolors::procedural::icosphere(1));
+    let res = (0..mesh.face_count()).map(|f| Resolution::from_log2((f % 3) as u8).unwrap_or(Resolution::ONE)).collect();
+    let mut colors = MeshColors::<Rgba16>::with_resolutions(mesh, res, LinearRgba::ZERO).expect("colors");
+    colors.fill_with(|p| LinearRgba::new(p.x.abs(), p.y.abs(), p.z.abs(), 1.0));
+    for content in [ExportContent::Atlas { level: 0 }, ExportContent::VertexColors] {
+        let e = meshcolors_io::export_gltf(&colors, "s", &ExportOptions { content, ..ExportOptions::default() })
+            .expect("export");
+        out.push(("gltf", e.files[0].bytes.clone()));
+    }
+    let project = Project { colors, name: "p".into(), base_color: LinearRgba::ZERO, adaptive_cap: None };
+    out.push(("project", meshcolors_io::write_project(&project, &ExportOptions::default()).expect("project")));
+    out.push(("gltf", br#"{"asset":{"version":"2.0"},"buffers":[{"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA=","byteLength":44}],"bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"nodes":[{"mesh":0,"matrix":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1]}],"scenes":[{"nodes":[0]}]}"#.to_vec()));
+    out
+}
+
+fn png() -> Vec<u8> {
+    let mut png = Vec::new();
+    let img = image::RgbaImage::from_fn(2, 2, |x, y| image::Rgba([(x * 200) as u8, (y * 200) as u8, 90, 255]));
+    let _ = img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png);
+    png
+}
+
+/// Runs one input through `target`'s reader (the result, error or not, is dropped).
+pub fn run_target(target: &str, data: &[u8]) {
+    let mtl = b"newmtl paint\nKd 0.5 0.5 0.5\nmap_Kd t.png\n".to_vec();
+    let texture = png();
+    let resolve = move |name: &str| match name {
+        "m.mtl" => Some(mtl.clone()),
+        "t.png" => Some(texture.clone()),
+        _ => None,
+    };
+    let small = ImportOptions { sample_limit: 1 << 20, ..ImportOptions::default() };
+    match target {
+        "ply" => {
+            let _ = meshcolors_io::import_mesh("f.ply", data, &resolve, &small);
+        }
+        "obj" => {
+            let _ = meshcolors_io::import_mesh("f.obj", data, &resolve, &small);
+        }
+        "gltf" => {
+            let _ = meshcolors_io::import_mesh("f.glb", data, &resolve, &small);
+        }
+        "project" => {
+            let _ = meshcolors_io::read_project(data);
+        }
+        _ => {}
+    }
+}
+
+fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
+    let mut d = seed.to_vec();
+    let rounds = 1 + rng.below(4);
+    for _ in 0..rounds {
+        let len = d.len();
+        match rng.below(7) {
+            0 if len > 0 => {
+                let i = rng.below(len);
+                d[i] ^= 1 << rng.below(8);
+            }
+            1 if len > 0 => {
+                let i = rng.below(len);
+                d[i] = [0u8, 0xff, 0x7f, 0x80, b'-', b'9', b' ', b'\n'][rng.below(8)];
+            }
+            2 if len >= 4 => {
+                let i = rng.below(len - 3);
+                let v: u32 =
+                    [0, 1, u32::MAX, 0x7fff_ffff, 0x8000_0000, 65535, u32::try_from(len).unwrap_or(0)][rng.below(7)];
+                d[i..i + 4].copy_from_slice(&v.to_le_bytes());
+            }
+            3 => d.truncate(rng.below(len + 1)),
+            4 if len > 1 => {
+                let a = rng.below(len);
+                let b = (a + 1 + rng.below(64)).min(len);
+                d.drain(a..b);
+            }
+            5 if len > 1 => {
+                let a = rng.below(len);
+                let b = (a + 1 + rng.below(64)).min(len);
+                let chunk = d[a..b].to_vec();
+                let at = rng.below(len);
+                d.splice(at..at, chunk);
+            }
+            _ => {
+                let at = rng.below(len + 1);
+                let n = 1 + rng.below(8);
+                let bytes: Vec<u8> = (0..n).map(|_| rng.next() as u8).collect();
+                d.splice(at..at, bytes);
+            }
+        }
+    }
+    d
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let seconds: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(30.0);
+    let mut targets: Vec<String> = args.collect();
+    if targets.is_empty() {
+        targets = ["ply", "obj", "gltf", "project"].map(String::from).to_vec();
+    }
+    let out_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../io/tests/fuzz-regressions");
+    std::panic::set_hook(Box::new(|_| {}));
+    let seeds = seeds();
+    let mut rng = Rng(0x853c_49e6_748f_ea9b ^ u64::from(std::process::id()));
+    let mut crashes = 0;
+    println!("| target | seeds | executions | seconds | crashes |\n|---|---|---|---|---|");
+    for target in &targets {
+        let pool: Vec<&Vec<u8>> = seeds.iter().filter(|(t, _)| t == target).map(|(_, d)| d).collect();
+        if pool.is_empty() {
+            eprintln!("no seeds for target {target:?}");
+            continue;
+        }
+        let start = Instant::now();
+        let mut runs = 0u64;
+        let mut found = 0;
+        while start.elapsed() < Duration::from_secs_f64(seconds) {
+            let pick = rng.below(pool.len());
+            let input = mutate(&mut rng, pool[pick]);
+            let t = target.clone();
+            let data = input.clone();
+            let ok = std::panic::catch_unwind(move || run_target(&t, &data)).is_ok();
+            runs += 1;
+            if !ok {
+                found += 1;
+                let name = format!("{target}-{:016x}.bin", meshcolors_io::project::fnv1a64(&input));
+                let _ = std::fs::create_dir_all(&out_dir);
+                let _ = std::fs::write(out_dir.join(&name), &input);
+                eprintln!("PANIC in {target}: input saved as io/tests/fuzz-regressions/{name}");
+            }
+        }
+        crashes += found;
+        println!("| {target} | {} | {runs} | {:.0} | {found} |", pool.len(), start.elapsed().as_secs_f64());
+    }
+    std::process::exit(i32::from(crashes > 0));
+}
