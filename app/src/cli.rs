@@ -21,7 +21,7 @@ usage: meshcolor-studio                      open the painting window
        meshcolor-studio info FILE            faces, samples, resolutions, atlas, memory
        meshcolor-studio convert INPUT -o OUTPUT [options]
        meshcolor-studio render FILE -o IMAGE.png [options]
-       meshcolor-studio bench core [--dragon PLY] [--out DIR]
+       meshcolor-studio bench core|render|adaptive [--dragon PLY] [--out DIR]
        meshcolor-studio help
 
 FILE / INPUT: .ply, .obj, .gltf, .glb, a Meshcolor Studio project (.glb),
@@ -43,8 +43,10 @@ convert options:
 
 bench options:
   core                    import, mip chain, atlas build (vs memcpy), BVH, picking, stamps
+  render                  frame time against error of every filter, format and path (GPU)
+  adaptive                memory against error: uniform vs adaptive + optimise
   --dragon PLY            also the Stanford dragon (scripts/fetch-dragon.sh prints its path)
-  --out DIR               write DIR/core.md and DIR/core.csv (default docs/bench)
+  --out DIR               write DIR/NAME.md and DIR/NAME.csv (default docs/bench)
 
 render options:
   -o IMAGE.png            the image
@@ -446,31 +448,43 @@ fn render(args: &[String]) -> anyhow::Result<()> {
 fn bench(args: &[String]) -> anyhow::Result<()> {
     let args = Args::parse(args)?;
     args.check_known(&["--dragon", "--out"])?;
-    match args.positional.as_slice() {
-        [what] if what == "core" => {}
-        [other] => bail!("unknown benchmark {other:?} (available: core)"),
-        _ => bail!("bench needs one benchmark name (available: core)"),
-    }
+    let which = match args.positional.as_slice() {
+        [what] if ["core", "render", "adaptive"].contains(&what.as_str()) => what.clone(),
+        [other] => bail!("unknown benchmark {other:?} (available: core, render, adaptive)"),
+        _ => bail!("bench needs one benchmark name (available: core, render, adaptive)"),
+    };
     if cfg!(debug_assertions) {
         eprintln!("warning: a debug build; benchmark figures need --release");
     }
     let dragon = args.get("--dragon").map(PathBuf::from);
     let out = PathBuf::from(args.get("--out").unwrap_or("docs/bench"));
-    let rows = meshcolors_bench::core::run(dragon.as_deref(), &mut |s| eprintln!("bench core: {s}"))
-        .map_err(|e| anyhow!(e))?;
     let command = format!(
-        "meshcolor-studio bench core{}",
+        "meshcolor-studio bench {which}{}",
         dragon.as_ref().map_or(String::new(), |_| " --dragon $(bash scripts/fetch-dragon.sh)".into())
     );
-    let md = meshcolors_bench::core::markdown(&rows, &command);
+    let mut progress = |s: &str| eprintln!("bench {which}: {s}");
+    let (md, csv) = match which.as_str() {
+        "core" => {
+            let rows = meshcolors_bench::core::run(dragon.as_deref(), &mut progress).map_err(|e| anyhow!(e))?;
+            (meshcolors_bench::core::markdown(&rows, &command), meshcolors_bench::core::csv(&rows))
+        }
+        "render" => {
+            meshcolors_bench::render::run(dragon.as_deref(), &command, &mut progress).map_err(|e| anyhow!(e))?
+        }
+        _ => {
+            let mesh = std::sync::Arc::new(meshcolors::assets::stanford_bunny());
+            let rows = meshcolors_bench::adaptive::run(&mesh, &[0.002, 0.005, 0.01, 0.02, 0.05, 0.1]);
+            meshcolors_bench::adaptive::report(
+                &rows,
+                &format!("# Adaptive resolution against error\n\nCommand: `{command}`."),
+            )
+        }
+    };
     print!("{md}");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    meshcolors_io::save::save_atomic(&out.join("core.md"), md.as_bytes(), &mut |_| {})?;
-    meshcolors_io::save::save_atomic(
-        &out.join("core.csv"),
-        meshcolors_bench::core::csv(&rows).as_bytes(),
-        &mut |_| {},
-    )?;
-    eprintln!("wrote {} and {}", out.join("core.md").display(), out.join("core.csv").display());
+    let (md_path, csv_path) = (out.join(format!("{which}.md")), out.join(format!("{which}.csv")));
+    meshcolors_io::save::save_atomic(&md_path, md.as_bytes(), &mut |_| {})?;
+    meshcolors_io::save::save_atomic(&csv_path, csv.as_bytes(), &mut |_| {})?;
+    eprintln!("wrote {} and {}", md_path.display(), csv_path.display());
     Ok(())
 }

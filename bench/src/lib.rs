@@ -1,8 +1,10 @@
 //! Benchmarks: each function measures one thing and returns a Markdown report that names the
 //! machine it ran on. Timings are medians of many repetitions.
 
+pub mod adaptive;
 pub mod core;
 pub mod machine;
 pub mod paint;
+pub mod render;
 
 pub use machine::machine_description;
