@@ -171,3 +171,29 @@ pub fn report(rows: &[AdaptiveRow], header: &str) -> (String, String) {
     }
     (md, csv)
 }
+
+/// The plot of memory against max error.
+pub fn plot(rows: &[AdaptiveRow]) -> Result<Vec<u8>, String> {
+    #[expect(clippy::cast_precision_loss, reason = "display")]
+    let points = rows
+        .iter()
+        .map(|r| {
+            let label = if r.variant.starts_with("uniform") {
+                "uniform R = 32".to_string()
+            } else if r.variant.starts_with("adaptive painting") {
+                "adaptive (exact)".to_string()
+            } else {
+                r.variant.replace("adaptive + optimise ", "optimise ")
+            };
+            (r.bytes as f64 / f64::from(1u32 << 20), r.max_error, label)
+        })
+        .collect();
+    crate::plot::scatter(
+        "Memory against error: painted bunny (errors below 1e-6 drawn at 1e-6)",
+        "sample memory (MiB)",
+        "max error vs the painted document",
+        &[crate::plot::Series { name: "Stanford bunny".into(), points }],
+        (1000, 620),
+        1e-6,
+    )
+}

@@ -5,6 +5,7 @@ pub mod adaptive;
 pub mod core;
 pub mod machine;
 pub mod paint;
+pub mod plot;
 pub mod render;
 
 pub use machine::machine_description;

@@ -146,7 +146,7 @@ pub fn measure(
                 filter: FilterMode::Software,
             });
             modes.push(Mode {
-                name: "plain UV texture, trilinear (baseline)".into(),
+                name: "plain UV texture trilinear (baseline)".into(),
                 scene: i,
                 filter: FilterMode::PlainTexture,
             });
@@ -304,4 +304,29 @@ pub fn run(
         size[1]
     );
     Ok((markdown(&rows, &header), csv(&rows)))
+}
+
+/// The plot of frame time against mean error, one series per mesh.
+pub fn plot_csv(csv_text: &str) -> Result<Vec<u8>, String> {
+    let mut series: Vec<crate::plot::Series> = Vec::new();
+    for line in csv_text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let [mesh, _, mode, frame, _, mean, _] = f.as_slice() else { continue };
+        let (Ok(frame), Ok(mean)) = (frame.parse::<f64>(), mean.parse::<f64>()) else { continue };
+        let name = (*mesh).to_string();
+        if !series.iter().any(|s| s.name == name) {
+            series.push(crate::plot::Series { name: name.clone(), points: Vec::new() });
+        }
+        if let Some(s) = series.iter_mut().find(|s| s.name == name) {
+            s.points.push((frame * 1e3, mean, crate::plot::short_mode(mode)));
+        }
+    }
+    crate::plot::scatter(
+        "Frame time against error (1024x1024, lavapipe)",
+        "frame time (ms, median)",
+        "mean error vs f64 reference",
+        &series,
+        (1100, 700),
+        1e-8,
+    )
 }

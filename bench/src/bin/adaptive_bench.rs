@@ -1,6 +1,6 @@
 //! Adaptive resolution against error: `cargo run --release -p meshcolors-bench --bin adaptive_bench`.
 //! Prints Markdown, writes `docs/bench/adaptive.md` and `adaptive.csv`.
-#![expect(clippy::print_stdout, reason = "a benchmark prints its report")]
+#![expect(clippy::print_stdout, clippy::print_stderr, reason = "a benchmark prints its report")]
 
 fn main() {
     let mesh = std::sync::Arc::new(meshcolors::assets::stanford_bunny());
@@ -22,5 +22,9 @@ fn main() {
     if std::fs::create_dir_all(&dir).is_ok() {
         let _ = std::fs::write(dir.join("adaptive.md"), &md);
         let _ = std::fs::write(dir.join("adaptive.csv"), csv);
+        match meshcolors_bench::adaptive::plot(&rows) {
+            Ok(png) => drop(std::fs::write(dir.join("adaptive.png"), png)),
+            Err(e) => eprintln!("adaptive bench: no plot: {e}"),
+        }
     }
 }
