@@ -1,9 +1,12 @@
 // The hardware-filtered atlas (core/docs/atlas.md): each mip level is its own 2D array texture
 // (one layer per page), so trilinear is two explicit-level lookups. Prepended: common.wgsl.
 //
-// Pipeline constant FILTER: 0 nearest, 1 bilinear, 2 trilinear, 3 anisotropic.
+// Pipeline constants FILTER: 0 nearest, 1 bilinear, 2 trilinear, 3 anisotropic; LEVELS: the
+// atlas's level count.
 
 override FILTER: u32 = 2u;
+// The atlas's level count (1 ..= 11): lookups of higher levels are compiled out.
+override LEVELS: u32 = 11u;
 
 @group(0) @binding(1) var s_linear: sampler;
 @group(0) @binding(2) var t0: texture_2d_array<f32>;
@@ -18,21 +21,22 @@ override FILTER: u32 = 2u;
 @group(0) @binding(11) var t9: texture_2d_array<f32>;
 @group(0) @binding(12) var t10: texture_2d_array<f32>;
 
-// Bilinear lookup of level l at normalised uv on page `page`.
+// Bilinear lookup of level l at normalised uv on page `page`. An if-chain that ends at the
+// scene's level count (pipeline constant LEVELS): the lookups of levels the atlas does not
+// have are not compiled, which matters where a renderer runs every branch under a mask
+// (llvmpipe).
 fn sample_level(l: u32, uv: vec2<f32>, page: u32) -> vec4<f32> {
-    switch l {
-        case 0u: { return textureSampleLevel(t0, s_linear, uv, page, 0.0); }
-        case 1u: { return textureSampleLevel(t1, s_linear, uv, page, 0.0); }
-        case 2u: { return textureSampleLevel(t2, s_linear, uv, page, 0.0); }
-        case 3u: { return textureSampleLevel(t3, s_linear, uv, page, 0.0); }
-        case 4u: { return textureSampleLevel(t4, s_linear, uv, page, 0.0); }
-        case 5u: { return textureSampleLevel(t5, s_linear, uv, page, 0.0); }
-        case 6u: { return textureSampleLevel(t6, s_linear, uv, page, 0.0); }
-        case 7u: { return textureSampleLevel(t7, s_linear, uv, page, 0.0); }
-        case 8u: { return textureSampleLevel(t8, s_linear, uv, page, 0.0); }
-        case 9u: { return textureSampleLevel(t9, s_linear, uv, page, 0.0); }
-        default: { return textureSampleLevel(t10, s_linear, uv, page, 0.0); }
-    }
+    if LEVELS <= 1u || l == 0u { return textureSampleLevel(t0, s_linear, uv, page, 0.0); }
+    if LEVELS <= 2u || l == 1u { return textureSampleLevel(t1, s_linear, uv, page, 0.0); }
+    if LEVELS <= 3u || l == 2u { return textureSampleLevel(t2, s_linear, uv, page, 0.0); }
+    if LEVELS <= 4u || l == 3u { return textureSampleLevel(t3, s_linear, uv, page, 0.0); }
+    if LEVELS <= 5u || l == 4u { return textureSampleLevel(t4, s_linear, uv, page, 0.0); }
+    if LEVELS <= 6u || l == 5u { return textureSampleLevel(t5, s_linear, uv, page, 0.0); }
+    if LEVELS <= 7u || l == 6u { return textureSampleLevel(t6, s_linear, uv, page, 0.0); }
+    if LEVELS <= 8u || l == 7u { return textureSampleLevel(t7, s_linear, uv, page, 0.0); }
+    if LEVELS <= 9u || l == 8u { return textureSampleLevel(t8, s_linear, uv, page, 0.0); }
+    if LEVELS <= 10u || l == 9u { return textureSampleLevel(t9, s_linear, uv, page, 0.0); }
+    return textureSampleLevel(t10, s_linear, uv, page, 0.0);
 }
 
 // The texel-centre coordinate of a 4D coordinate at level l (clamped to the face's class k).
@@ -86,6 +90,11 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         return out;
     }
     if FILTER == 2u {
+        if lod <= 0.0 {
+            // Magnified: one lookup at a constant level.
+            out.color = bilinear_at(in.coord, in.info, 0u);
+            return out;
+        }
         let l0 = u32(floor(lod));
         let f = lod - floor(lod);
         let c0 = bilinear_at(in.coord, in.info, l0);

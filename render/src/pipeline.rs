@@ -4,6 +4,9 @@
 use std::collections::HashMap;
 use std::sync::Mutex;
 
+#[expect(clippy::cast_possible_truncation, reason = "11 slots")]
+const LEVEL_SLOTS_U32: u32 = LEVEL_SLOTS as u32;
+
 use bytemuck::{Pod, Zeroable};
 use meshcolors::Mesh;
 use meshcolors::atlas::Atlas;
@@ -240,7 +243,7 @@ pub struct MeshRenderer {
     plain: PathObjects,
     linear: wgpu::Sampler,
     trilinear: wgpu::Sampler,
-    pipelines: Mutex<HashMap<(FilterMode, Target), wgpu::RenderPipeline>>,
+    pipelines: Mutex<HashMap<(FilterMode, Target, u32), wgpu::RenderPipeline>>,
 }
 
 impl MeshRenderer {
@@ -474,17 +477,38 @@ impl MeshRenderer {
 
     /// The pipeline for `filter` into `target`, created on first use.
     pub fn pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
-        let mut cache = self.pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        cache.entry((filter, target)).or_insert_with(|| self.create_pipeline(device, filter, target)).clone()
+        self.pipeline_for_levels(device, filter, target, LEVEL_SLOTS_U32)
     }
 
-    fn create_pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
+    /// The pipeline for an atlas of `levels` levels (lookups of missing levels compiled out).
+    pub fn pipeline_for_levels(
+        &self,
+        device: &wgpu::Device,
+        filter: FilterMode,
+        target: Target,
+        levels: u32,
+    ) -> wgpu::RenderPipeline {
+        let levels = if filter.constant().is_some() { levels.clamp(1, LEVEL_SLOTS_U32) } else { 0 };
+        let mut cache = self.pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        cache
+            .entry((filter, target, levels))
+            .or_insert_with(|| self.create_pipeline(device, filter, target, levels))
+            .clone()
+    }
+
+    fn create_pipeline(
+        &self,
+        device: &wgpu::Device,
+        filter: FilterMode,
+        target: Target,
+        levels: u32,
+    ) -> wgpu::RenderPipeline {
         let path = match filter {
             FilterMode::Software => &self.software,
             FilterMode::PlainTexture => &self.plain,
             _ => &self.atlas,
         };
-        let filter_constant = filter.constant().map(|c| [("FILTER", c)]);
+        let filter_constant = filter.constant().map(|c| [("FILTER", c), ("LEVELS", f64::from(levels))]);
         let constants: &[(&str, f64)] = filter_constant.as_ref().map_or(&[], |c| c.as_slice());
         let (entry, targets, depth): (&str, Vec<Option<wgpu::ColorTargetState>>, Option<wgpu::TextureFormat>) =
             match target {
@@ -548,7 +572,7 @@ impl MeshRenderer {
             }
             _ => &scene.bind_group,
         };
-        pass.set_pipeline(&self.pipeline(device, filter, target));
+        pass.set_pipeline(&self.pipeline_for_levels(device, filter, target, scene.level_count));
         pass.set_bind_group(0, bind_group, &[]);
         pass.set_vertex_buffer(0, scene.mesh.vertices.slice(..));
         pass.draw(0..scene.mesh.vertex_count, 0..1);
