@@ -1,0 +1,73 @@
+//! The core benchmark's units of work, the same code natively and in wasm32: each function
+//! does one piece of work on the bundled bunny and returns a checksum (so that nothing is
+//! optimised away). `scripts/bench-wasm.sh` times them in Node (wasm) and natively
+//! (`cargo run --release -p meshcolors-bench --bin wasm_native`) and reports wasm / native.
+
+use std::sync::Arc;
+
+use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
+use meshcolors::paint::{Canvas, Ray};
+use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
+use wasm_bindgen::prelude::wasm_bindgen;
+
+fn bunny() -> Arc<Mesh> {
+    Arc::new(meshcolors::assets::stanford_bunny())
+}
+
+fn painted(r: u64) -> MeshColors<Rgba16> {
+    let res = Resolution::from_segments(r).unwrap_or(Resolution::ONE);
+    let mut c = MeshColors::<Rgba16>::new(bunny(), res, LinearRgba::ZERO).unwrap_or_else(|_| unreachable!());
+    c.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0));
+    c
+}
+
+/// The names of the units, in order.
+pub const UNITS: [&str; 5] =
+    ["parse the bunny (OBJ)", "mesh colors R = 16 + fill", "mip chain", "atlas build RGBA16F", "1000 picks"];
+
+/// Runs unit `i` of [`UNITS`] once; returns a checksum.
+#[wasm_bindgen]
+pub fn run_unit(i: u32) -> f64 {
+    match i {
+        0 => bunny().face_count() as f64,
+        1 => painted(16).sample_count() as f64,
+        2 => {
+            let c = painted(16);
+            MipChain::new(c).map_or(0.0, |m| m.level_count() as f64)
+        }
+        3 => {
+            let chain = MipChain::new(painted(16)).unwrap_or_else(|_| unreachable!());
+            Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba16Float)
+                .map_or(0.0, |a| a.byte_size() as f64)
+        }
+        _ => {
+            let canvas = Canvas::new(painted(4)).unwrap_or_else(|_| unreachable!());
+            let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+            for p in canvas.mesh().positions() {
+                lo = lo.min(*p);
+                hi = hi.max(*p);
+            }
+            let mut hits = 0.0;
+            for k in 0..1000u32 {
+                let (u, v) = (f64::from(k % 40) / 40.0, f64::from(k / 40) / 25.0);
+                let origin = DVec3::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y), hi.z + 1.0);
+                if let Some(hit) = canvas.pick(&Ray { origin, direction: DVec3::NEG_Z }) {
+                    hits += hit.t;
+                }
+            }
+            hits
+        }
+    }
+}
+
+/// How many units there are.
+#[wasm_bindgen]
+pub fn unit_count() -> u32 {
+    UNITS.len() as u32
+}
+
+/// The name of unit `i`.
+#[wasm_bindgen]
+pub fn unit_name(i: u32) -> String {
+    UNITS.get(i as usize).copied().unwrap_or("").to_string()
+}
