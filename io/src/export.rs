@@ -142,38 +142,43 @@ pub fn corner_uv(layout: &AtlasLayout, face: usize, corner: usize, level: usize)
 /// `m = 0 ..= max_m`.
 pub fn mip_bleed(layout: &AtlasLayout, level: usize, max_m: u32) -> Vec<f64> {
     (0..=max_m)
-        .map(|m| {
-            let cell = f64::from(1u32 << m);
-            let mut worst = 0.0f64;
-            for face in 0..layout.face_count() {
-                let block = layout.face(face).block as usize;
-                let [bx, by, bs] = layout.block_rect(block, level);
-                let l_eff = u32::try_from(level).unwrap_or(u32::MAX).min(layout.face_max_level(face));
-                for coord in layout.face_coords(face) {
-                    let c = coord.at_level(l_eff);
-                    // Per axis: the weight the bilinear lookup at mip m puts inside [lo, lo + size).
-                    let inside = |x: u32, lo: u32| -> f64 {
-                        let pos = (f64::from(x) + 0.5) / cell - 0.5;
-                        let i0 = pos.floor();
-                        let frac = pos - i0;
-                        let mut w_in = 0.0;
-                        for (i, w) in [(i0, 1.0 - frac), (i0 + 1.0, frac)] {
-                            if w <= 0.0 {
-                                continue;
-                            }
-                            // Level texels [i*cell, (i+1)*cell) of which inside the block's range.
-                            let a = (i * cell).max(f64::from(lo));
-                            let b = ((i + 1.0) * cell).min(f64::from(lo + bs));
-                            w_in += w * ((b - a).max(0.0) / cell);
-                        }
-                        w_in
-                    };
-                    worst = worst.max(1.0 - inside(c[0], bx) * inside(c[1], by));
-                }
-            }
-            worst
-        })
+        .map(|m| (0..layout.face_count()).map(|f| corner_bleed(layout, level, f, m)).fold(0.0, f64::max))
         .collect()
+}
+
+/// The largest weight that a bilinear lookup at viewer mip `m` at one of `face`'s corners
+/// gives to texels outside the face's padded block. An upper bound where the lookup would
+/// reach past the image's edge (a clamp-to-edge sampler reads the edge texel instead).
+pub fn corner_bleed(layout: &AtlasLayout, level: usize, face: usize, m: u32) -> f64 {
+    let cell = f64::from(1u32 << m);
+    let block = layout.face(face).block as usize;
+    let [bx, by, bs] = layout.block_rect(block, level);
+    let l_eff = u32::try_from(level).unwrap_or(u32::MAX).min(layout.face_max_level(face));
+    // Per axis: the weight the bilinear lookup at mip m puts inside [lo, lo + size).
+    let inside = |x: u32, lo: u32| -> f64 {
+        let pos = (f64::from(x) + 0.5) / cell - 0.5;
+        let i0 = pos.floor();
+        let frac = pos - i0;
+        let mut w_in = 0.0;
+        for (i, w) in [(i0, 1.0 - frac), (i0 + 1.0, frac)] {
+            if w <= 0.0 {
+                continue;
+            }
+            // Level texels [i*cell, (i+1)*cell) of which inside the block's range.
+            let a = (i * cell).max(f64::from(lo));
+            let b = ((i + 1.0) * cell).min(f64::from(lo + bs));
+            w_in += w * ((b - a).max(0.0) / cell);
+        }
+        w_in
+    };
+    layout
+        .face_coords(face)
+        .iter()
+        .map(|coord| {
+            let c = coord.at_level(l_eff);
+            1.0 - inside(c[0], bx) * inside(c[1], by)
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Linear RGBA → 8-bit sRGB (alpha linear), rounded, clamped.

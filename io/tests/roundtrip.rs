@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use meshcolors::{ColorStorage as _, LinearRgba, MeshColors, Resolution, Rgba16};
-use meshcolors_io::export::{DEFAULT_EXPORT_PADDING, export_atlas, image_size, mip_bleed};
+use meshcolors_io::export::{DEFAULT_EXPORT_PADDING, corner_bleed, export_atlas, image_size, mip_bleed};
 use meshcolors_io::{
     ExportContent, ExportOptions, ImportOptions, Project, ResolutionChoice, export_gltf, import_mesh, read_gltf,
     read_project, write_project,
@@ -249,4 +249,66 @@ fn obj_with_uv_seams_welds_into_one_surface() {
     assert_eq!(colors.mesh().vertex_count(), 4);
     let (_, interior, _) = colors.mesh().edge_kind_counts();
     assert_eq!(interior, 1, "the seam edge is shared");
+}
+
+#[test]
+fn the_bleed_model_matches_real_box_mips_and_bilinear_lookups() {
+    // For a sample of faces: an image that is 1 on the face's padded block and 0 elsewhere,
+    // box-filtered down m times as a viewer does, and sampled bilinearly (clamp to edge) at
+    // the face's corners: 1 minus that is the foreign weight, which the model must give
+    // (exactly away from the image's edge, as an upper bound at it).
+    let colors = painted_torus();
+    let chain = meshcolors::MipChain::new(colors).unwrap();
+    let atlas = export_atlas(&chain, &ExportOptions::default()).unwrap();
+    let layout = atlas.layout();
+    let [w, h] = image_size(layout, 0).map(|x| x as usize);
+    let mut exact = 0;
+    for face in (0..layout.face_count()).step_by(29) {
+        let [bx, by, bs] = layout.block_rect(layout.face(face).block as usize, 0).map(|x| x as usize);
+        let mut img: Vec<f64> = (0..w * h)
+            .map(|i| f64::from(u8::from((bx..bx + bs).contains(&(i % w)) && (by..by + bs).contains(&(i / w)))))
+            .collect();
+        let (mut mw, mut mh) = (w, h);
+        for m in 0..=3u32 {
+            if m > 0 {
+                let (nw, nh) = (mw / 2, mh / 2);
+                img = (0..nw * nh)
+                    .map(|i| {
+                        let (x, y) = (2 * (i % nw), 2 * (i / nw));
+                        (img[y * mw + x] + img[y * mw + x + 1] + img[(y + 1) * mw + x] + img[(y + 1) * mw + x + 1])
+                            / 4.0
+                    })
+                    .collect();
+                (mw, mh) = (nw, nh);
+            }
+            let scale = f64::from(1u32 << m);
+            let mut worst = 0.0f64;
+            let mut near_edge = false;
+            for coord in layout.face_coords(face) {
+                let c = coord.at_level(0);
+                let (px, py) = ((f64::from(c[0]) + 0.5) / scale - 0.5, (f64::from(c[1]) + 0.5) / scale - 0.5);
+                let (x0, y0) = (px.floor(), py.floor());
+                let (fx, fy) = (px - x0, py - y0);
+                near_edge |= x0 < 0.0 || y0 < 0.0 || x0 + 1.0 >= mw as f64 || y0 + 1.0 >= mh as f64;
+                let at = |x: f64, y: f64| {
+                    let xi = (x.max(0.0) as usize).min(mw - 1);
+                    let yi = (y.max(0.0) as usize).min(mh - 1);
+                    img[yi * mw + xi]
+                };
+                let v = at(x0, y0) * (1.0 - fx) * (1.0 - fy)
+                    + at(x0 + 1.0, y0) * fx * (1.0 - fy)
+                    + at(x0, y0 + 1.0) * (1.0 - fx) * fy
+                    + at(x0 + 1.0, y0 + 1.0) * fx * fy;
+                worst = worst.max(1.0 - v);
+            }
+            let model = corner_bleed(layout, 0, face, m);
+            if near_edge {
+                assert!(worst <= model + 1e-12, "face {face} mip {m}: measured {worst} above the bound {model}");
+            } else {
+                assert!((worst - model).abs() < 1e-12, "face {face} mip {m}: measured {worst}, model {model}");
+                exact += 1;
+            }
+        }
+    }
+    assert!(exact >= 50, "{exact} exact comparisons");
 }
