@@ -12,6 +12,8 @@ use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
 use meshcolors::paint::{Brush, Canvas, Ray};
 use meshcolors::{Barycentric, DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 
+use crate::rng::XorShift64;
+
 /// One point of the curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AdaptiveRow {
@@ -36,15 +38,8 @@ fn atlas_texels(colors: &MeshColors<Rgba16>) -> u64 {
 }
 
 fn error(reference: &MeshColors<Rgba16>, other: &MeshColors<Rgba16>) -> (f64, f64) {
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut next = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        #[expect(clippy::cast_precision_loss, reason = "a random fraction")]
-        let x = (seed >> 11) as f64 / (1u64 << 53) as f64;
-        x
-    };
+    let mut rng = XorShift64(0x2545_f491_4f6c_dd1d);
+    let mut next = || rng.fraction();
     let (mut max, mut sum, mut n) = (0.0f64, 0.0f64, 0u64);
     for f in 0..reference.mesh().face_count() {
         for _ in 0..64 {
@@ -87,21 +82,10 @@ pub fn run(mesh: &Arc<Mesh>, bounds: &[f64]) -> Vec<AdaptiveRow> {
     colors.fill_with(|p| LinearRgba::new(0.55 + 0.3 * (2.0 * p.x).sin(), 0.5 + 0.3 * (2.0 * p.y).cos(), 0.45, 1.0));
     let mut canvas = Canvas::new(colors).expect("canvas");
     canvas.settings.adaptive_cap = Some(cap);
-    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-    for p in mesh.positions() {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
+    let (lo, hi) = crate::paint::bbox(mesh);
     let diag = lo.distance(hi);
-    let mut seed = 99u64;
-    let mut next = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        #[expect(clippy::cast_precision_loss, reason = "a random fraction")]
-        let x = (seed >> 11) as f64 / (1u64 << 53) as f64;
-        x
-    };
+    let mut rng = XorShift64(99);
+    let mut next = || rng.fraction();
     let palette = [
         LinearRgba::new(0.8, 0.05, 0.05, 1.0),
         LinearRgba::new(0.05, 0.1, 0.7, 1.0),

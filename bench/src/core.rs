@@ -74,13 +74,8 @@ pub fn measure(name: &str, mesh: &Arc<Mesh>, r: Resolution, import_s: Option<f64
     let t = Instant::now();
     let bvh = Bvh::new(mesh);
     let bvh_s = t.elapsed().as_secs_f64();
-    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed
-    };
+    let mut rng = crate::rng::XorShift64(0x9e37_79b9_7f4a_7c15);
+    let mut next = || rng.next_u64();
     let mut picks = Vec::new();
     for _ in 0..20 {
         let t = Instant::now();

@@ -7,5 +7,6 @@ pub mod machine;
 pub mod paint;
 pub mod plot;
 pub mod render;
+pub mod rng;
 
 pub use machine::machine_description;

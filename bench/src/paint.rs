@@ -41,7 +41,8 @@ impl Rng {
     }
 }
 
-fn bbox(mesh: &Mesh) -> (DVec3, DVec3) {
+/// The mesh's bounding box `(min, max)`.
+pub(crate) fn bbox(mesh: &Mesh) -> (DVec3, DVec3) {
     let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
     for p in mesh.positions() {
         lo = lo.min(*p);

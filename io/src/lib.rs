@@ -15,6 +15,7 @@
 pub mod bake;
 mod error;
 pub mod export;
+pub mod fuzz;
 pub mod glb;
 pub mod gltf_read;
 pub mod import;
@@ -32,4 +33,4 @@ pub use import::{Format, ImportOptions, ImportReport, ResolutionChoice, import_m
 pub use imported::{FaceMaterial, ImportedMesh, Texture, Wrap};
 pub use obj::read_obj;
 pub use ply::read_ply;
-pub use project::{Project, read_project, write_project};
+pub use project::{Project, ProjectRef, read_project, write_project, write_project_ref};

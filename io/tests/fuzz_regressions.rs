@@ -1,20 +1,6 @@
 //! Inputs that once made a reader panic (found by `bench/src/bin/fuzz_io.rs`): each must now
 //! give a result or an error, never a panic. Files are named `TARGET-HASH.bin`.
 
-use meshcolors_io::ImportOptions;
-
-fn run(target: &str, data: &[u8]) {
-    let small = ImportOptions { sample_limit: 1 << 20, ..ImportOptions::default() };
-    let none = |_: &str| None;
-    match target {
-        "ply" => drop(meshcolors_io::import_mesh("f.ply", data, &none, &small)),
-        "obj" => drop(meshcolors_io::import_mesh("f.obj", data, &none, &small)),
-        "gltf" => drop(meshcolors_io::import_mesh("f.glb", data, &none, &small)),
-        "project" => drop(meshcolors_io::read_project(data)),
-        other => panic!("unknown fuzz target {other:?}"),
-    }
-}
-
 #[test]
 fn no_saved_fuzz_input_panics() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-regressions");
@@ -27,7 +13,8 @@ fn no_saved_fuzz_input_panics() {
         let data = std::fs::read(entry.path()).unwrap();
         count += 1;
         let target = target.to_string();
-        if let Err(e) = std::panic::catch_unwind(move || run(&target, &data)) {
+        assert!(meshcolors_io::fuzz::TARGETS.contains(&target.as_str()), "{name}: unknown fuzz target");
+        if let Err(e) = std::panic::catch_unwind(move || meshcolors_io::fuzz::run_target(&target, &data)) {
             let msg =
                 e.downcast_ref::<String>().cloned().or_else(|| e.downcast_ref::<&str>().map(|s| (*s).to_string()));
             failures.push(format!("{name}: {}", msg.unwrap_or_default()));

@@ -16,21 +16,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
-use meshcolors_io::{ExportContent, ExportOptions, ImportOptions, Project};
-
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: usize) -> usize {
-        if n == 0 { 0 } else { usize::try_from(self.next() % n as u64).unwrap_or(0) }
-    }
-}
+use meshcolors_bench::rng::XorShift64;
+use meshcolors_io::{ExportContent, ExportOptions, Project};
 
 fn seeds() -> Vec<(&'static str, Vec<u8>)> {
     let mut out: Vec<(&'static str, Vec<u8>)> = Vec::new();
@@ -60,41 +47,7 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
     out
 }
 
-fn png() -> Vec<u8> {
-    let mut png = Vec::new();
-    let img = image::RgbaImage::from_fn(2, 2, |x, y| image::Rgba([(x * 200) as u8, (y * 200) as u8, 90, 255]));
-    let _ = img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png);
-    png
-}
-
-/// Runs one input through `target`'s reader (the result, error or not, is dropped).
-pub fn run_target(target: &str, data: &[u8]) {
-    let mtl = b"newmtl paint\nKd 0.5 0.5 0.5\nmap_Kd t.png\n".to_vec();
-    let texture = png();
-    let resolve = move |name: &str| match name {
-        "m.mtl" => Some(mtl.clone()),
-        "t.png" => Some(texture.clone()),
-        _ => None,
-    };
-    let small = ImportOptions { sample_limit: 1 << 20, ..ImportOptions::default() };
-    match target {
-        "ply" => {
-            let _ = meshcolors_io::import_mesh("f.ply", data, &resolve, &small);
-        }
-        "obj" => {
-            let _ = meshcolors_io::import_mesh("f.obj", data, &resolve, &small);
-        }
-        "gltf" => {
-            let _ = meshcolors_io::import_mesh("f.glb", data, &resolve, &small);
-        }
-        "project" => {
-            let _ = meshcolors_io::read_project(data);
-        }
-        _ => {}
-    }
-}
-
-fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
+fn mutate(rng: &mut XorShift64, seed: &[u8]) -> Vec<u8> {
     let mut d = seed.to_vec();
     let rounds = 1 + rng.below(4);
     for _ in 0..rounds {
@@ -130,7 +83,7 @@ fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
             _ => {
                 let at = rng.below(len + 1);
                 let n = 1 + rng.below(8);
-                let bytes: Vec<u8> = (0..n).map(|_| rng.next() as u8).collect();
+                let bytes: Vec<u8> = (0..n).map(|_| rng.next_u64() as u8).collect();
                 d.splice(at..at, bytes);
             }
         }
@@ -143,12 +96,12 @@ fn main() {
     let seconds: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(30.0);
     let mut targets: Vec<String> = args.collect();
     if targets.is_empty() {
-        targets = ["ply", "obj", "gltf", "project"].map(String::from).to_vec();
+        targets = meshcolors_io::fuzz::TARGETS.map(String::from).to_vec();
     }
     let out_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../io/tests/fuzz-regressions");
     std::panic::set_hook(Box::new(|_| {}));
     let seeds = seeds();
-    let mut rng = Rng(0x853c_49e6_748f_ea9b ^ u64::from(std::process::id()));
+    let mut rng = XorShift64(0x853c_49e6_748f_ea9b ^ u64::from(std::process::id()));
     let mut crashes = 0;
     println!("| target | seeds | executions | seconds | crashes |\n|---|---|---|---|---|");
     for target in &targets {
@@ -165,7 +118,7 @@ fn main() {
             let input = mutate(&mut rng, pool[pick]);
             let t = target.clone();
             let data = input.clone();
-            let ok = std::panic::catch_unwind(move || run_target(&t, &data)).is_ok();
+            let ok = std::panic::catch_unwind(move || meshcolors_io::fuzz::run_target(&t, &data)).is_ok();
             runs += 1;
             if !ok {
                 found += 1;
