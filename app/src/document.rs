@@ -2,7 +2,7 @@
 //! the browser build and the CLI.
 
 use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
-use meshcolors_io::{ImportOptions, ImportReport, Project};
+use meshcolors_io::{ImportOptions, ImportReport, ProjectRef};
 
 /// An opened document.
 #[derive(Debug, Clone)]
@@ -61,13 +61,13 @@ pub fn open(
 impl Document {
     /// The project file's bytes.
     pub fn project_bytes(&self) -> Result<Vec<u8>, meshcolors_io::IoError> {
-        let project = Project {
-            colors: self.colors.clone(),
-            name: self.name.clone(),
+        let project = ProjectRef {
+            colors: &self.colors,
+            name: &self.name,
             base_color: self.base_color,
             adaptive_cap: self.adaptive_cap,
         };
-        meshcolors_io::write_project(&project, &meshcolors_io::ExportOptions::default())
+        meshcolors_io::write_project_ref(project, &meshcolors_io::ExportOptions::default())
     }
 }
 

@@ -302,20 +302,16 @@ impl Studio {
         Ok(studio)
     }
 
-    /// The document as it is now (for saving).
-    pub fn document(&self) -> crate::document::Document {
-        crate::document::Document {
-            colors: self.canvas.colors().clone(),
-            name: self.name.clone(),
-            base_color: self.canvas.settings.base_color,
-            adaptive_cap: self.canvas.settings.adaptive_cap,
-            import: None,
-        }
-    }
-
     /// The project file of the document as it is now.
     pub fn project_bytes(&self) -> anyhow::Result<Vec<u8>> {
-        self.document().project_bytes().context("writing the project")
+        let project = meshcolors_io::ProjectRef {
+            colors: self.canvas.colors(),
+            name: &self.name,
+            base_color: self.canvas.settings.base_color,
+            adaptive_cap: self.canvas.settings.adaptive_cap,
+        };
+        meshcolors_io::write_project_ref(project, &meshcolors_io::ExportOptions::default())
+            .context("writing the project")
     }
 
     /// A glTF export of the document as it is now.

@@ -87,14 +87,44 @@ fn sample_bytes(colors: &MeshColors<Rgba16>) -> Vec<u8> {
     out
 }
 
+/// A document to write, borrowed (saving needs no copy of the samples).
+#[derive(Debug, Clone, Copy)]
+pub struct ProjectRef<'a> {
+    /// The mesh colors.
+    pub colors: &'a MeshColors<Rgba16>,
+    /// The document's name.
+    pub name: &'a str,
+    /// The canvas's base color.
+    pub base_color: LinearRgba,
+    /// The adaptive-resolution cap, if any.
+    pub adaptive_cap: Option<Resolution>,
+}
+
+impl Project {
+    /// The project, borrowed for writing.
+    pub fn as_ref(&self) -> ProjectRef<'_> {
+        ProjectRef {
+            colors: &self.colors,
+            name: &self.name,
+            base_color: self.base_color,
+            adaptive_cap: self.adaptive_cap,
+        }
+    }
+}
+
 /// Writes a project file (GLB bytes). `export` sets the atlas export's options (its
 /// content is always the atlas, binary).
 pub fn write_project(project: &Project, export: &ExportOptions) -> Result<Vec<u8>, IoError> {
+    write_project_ref(project.as_ref(), export)
+}
+
+/// [`write_project`] of a borrowed document.
+pub fn write_project_ref(project: ProjectRef<'_>, export: &ExportOptions) -> Result<Vec<u8>, IoError> {
     let options =
         ExportOptions { binary: true, content: ExportContent::Atlas { level: 0 }, all_levels: false, ..*export };
-    let colors = &project.colors;
+    let colors = project.colors;
     let mesh = colors.mesh();
-    let mut parts = export_parts(colors, &project.name, &options)?;
+    let mut parts = export_parts(colors, project.name, &options)?;
     let b = &mut parts.builder;
     let f64s = |v: &[DVec3]| -> Vec<u8> { v.iter().flat_map(|p| [p.x, p.y, p.z]).flat_map(f64::to_le_bytes).collect() };
     let positions = b.view(&f64s(mesh.positions()), Target::None);
