@@ -5,10 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
 ensure_rust_targets
-version=$(grep -A1 '^name = "wasm-bindgen"$' Cargo.lock | sed -n 's/^version = "\(.*\)"/\1/p' | head -n1)
-if ! command -v wasm-bindgen >/dev/null || [ "$(wasm-bindgen --version | awk '{print $2}')" != "$version" ]; then
-  cargo install wasm-bindgen-cli --version "$version"
-fi
+ensure_wasm_bindgen
 cargo build --release --locked -p meshcolors-bench-wasm --target wasm32-unknown-unknown
 out=target/bench-wasm && rm -rf "$out" && mkdir -p "$out"
 wasm-bindgen --target nodejs --no-typescript --out-dir "$out" "$CARGO_TARGET_DIR/wasm32-unknown-unknown/release/meshcolors_bench_wasm.wasm"

@@ -5,11 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
 ensure_rust_targets
-version=$(grep -A1 '^name = "wasm-bindgen"$' Cargo.lock | sed -n 's/^version = "\(.*\)"/\1/p' | head -n1)
-if ! command -v wasm-bindgen >/dev/null || [ "$(wasm-bindgen --version | awk '{print $2}')" != "$version" ]; then
-  step "installing wasm-bindgen-cli $version (about 3 minutes)"
-  cargo install wasm-bindgen-cli --version "$version"
-fi
+ensure_wasm_bindgen
 profile="${MESHCOLORS_WEB_PROFILE:-release}"
 step "building the app for wasm32 ($profile)"
 cargo build -p meshcolor-studio --lib --locked --target wasm32-unknown-unknown --profile "$profile"

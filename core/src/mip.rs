@@ -22,7 +22,7 @@ use crate::colors::MeshColors;
 use crate::error::ColorsError;
 use crate::eval::{Barycentric, Filter};
 use crate::lattice::{NEIGHBOUR_OFFSETS, edge_point, for_each_interior};
-use crate::mesh::{EdgeKind, Mesh};
+use crate::mesh::{EdgeKind, EdgeUse, Mesh};
 
 /// The cosine below which the two boundary edges at a vertex count as a straight
 /// continuation: the boundary turns by less than 30 degrees there.
@@ -104,6 +104,29 @@ pub(crate) fn filter_vertex<S: ColorStorage>(src: &MeshColors<S>, v: usize, rule
     }
 }
 
+/// Edge point `i` of the edge (of resolution `re`) that `u` uses, in face `u.face`'s lattice coordinates, and the
+/// face's two lattice points `step` face-lattice steps inside the face from it (the
+/// neighbours across the edge that the hat and the lifting scheme weigh).
+fn edge_point_and_inner_neighbours<S: ColorStorage>(
+    src: &MeshColors<S>,
+    u: &EdgeUse,
+    i: u32,
+    re: u32,
+    step: u32,
+) -> ((u32, u32), [(u32, u32); 2]) {
+    let f = u.face as usize;
+    let rf = src.face_resolution(f).segments();
+    let m = rf / re;
+    let along = if src.mesh().is_forward(f, u.local_edge) { i * m } else { rf - i * m };
+    let (pa, pb) = edge_point(rf, u.local_edge, along);
+    let inner = match u.local_edge {
+        0 => [(pa, step), (pa - step, step)],
+        1 => [(pa - step, pb), (pa, pb - step)],
+        _ => [(step, pb), (step, pb - step)],
+    };
+    ((pa, pb), inner)
+}
+
 /// The filtered value of edge lattice point `i` (`1 ..= R_e - 1`, an even point when
 /// building the next level) of `edge` in `src`.
 pub(crate) fn filter_edge<S: ColorStorage>(src: &MeshColors<S>, edge: usize, i: u32) -> LinearRgba {
@@ -118,15 +141,9 @@ pub(crate) fn filter_edge<S: ColorStorage>(src: &MeshColors<S>, edge: usize, i: 
     let mut faces = LinearRgba::ZERO;
     for u in uses {
         let f = u.face as usize;
-        let rf = src.face_resolution(f).segments();
-        let m = rf / re;
-        let step = if mesh.is_forward(f, u.local_edge) { i * m } else { rf - i * m };
-        let (pa, pb) = edge_point(rf, u.local_edge, step);
-        let (n1, n2) = match u.local_edge {
-            0 => ((pa, m), (pa - m, m)),
-            1 => ((pa - m, pb), (pa, pb - m)),
-            _ => ((m, pb), (m, pb - m)),
-        };
+        // The face's two lattice points one edge-lattice step (m face steps) inside.
+        let m = src.face_resolution(f).segments() / re;
+        let (_, [n1, n2]) = edge_point_and_inner_neighbours(src, u, i, re, m);
         faces += src.lattice_value(f, n1.0, n1.1) + src.lattice_value(f, n2.0, n2.1);
     }
     // Face neighbours carry a total weight of 4 (of 8), shared evenly over 2k points.
@@ -180,18 +197,11 @@ pub(crate) fn lift_edge<S: ColorStorage>(src: &MeshColors<S>, edge: usize, i: u3
     for u in uses {
         let f = u.face as usize;
         let rf = src.face_resolution(f).segments();
-        let m = rf / re;
-        let step = if mesh.is_forward(f, u.local_edge) { i * m } else { rf - i * m };
-        let (pa, pb) = edge_point(rf, u.local_edge, step);
         // One step of the face's own lattice (not of the edge's, as the hat takes): the
         // point beyond is then one step of the face's lattice before a raise, on which a
         // raised field is linear.
-        let (n1, n2) = match u.local_edge {
-            0 => ((pa, 1), (pa - 1, 1)),
-            1 => ((pa - 1, pb), (pa, pb - 1)),
-            _ => ((1, pb), (1, pb - 1)),
-        };
-        for n in [n1, n2] {
+        let ((pa, pb), neighbours) = edge_point_and_inner_neighbours(src, u, i, re, 1);
+        for n in neighbours {
             // The point beyond the neighbour, `2 n - p`, when it lies in the face.
             let fa = i64::from(2 * n.0) - i64::from(pa);
             let fb = i64::from(2 * n.1) - i64::from(pb);

@@ -119,6 +119,13 @@ fn a_million_random_triangles_through_every_stage() {
     );
 }
 
+/// The largest channel difference between two mesh colors of the same resolutions.
+fn max_difference(a: &MeshColors<Rgba16>, b: &MeshColors<Rgba16>) -> f64 {
+    let mut worst = 0.0f64;
+    a.for_each_key(|k| worst = worst.max(a.get(k).unwrap().max_abs_diff(b.get(k).unwrap())));
+    worst
+}
+
 #[test]
 fn a_thousand_refine_coarsen_cycles_do_not_drift() {
     let mesh = Arc::new(meshcolors::procedural::icosphere(2));
@@ -141,8 +148,7 @@ fn a_thousand_refine_coarsen_cycles_do_not_drift() {
         colors.set_resolutions(&all(r8)).unwrap();
         colors.set_resolutions(&all(r4)).unwrap();
     }
-    let mut drift = 0.0f64;
-    original.for_each_key(|k| drift = drift.max(original.get(k).unwrap().max_abs_diff(colors.get(k).unwrap())));
+    let drift = max_difference(&original, &colors);
     eprintln!("1000 refine/coarsen cycles 4 -> 8 -> 4: max drift {drift:.3e}");
     assert_eq!(drift, 0.0);
     // Coarsen to 2 and refine to 4: the first cycle loses detail (by design); after it the
@@ -154,8 +160,7 @@ fn a_thousand_refine_coarsen_cycles_do_not_drift() {
         colors.set_resolutions(&all(r2)).unwrap();
         colors.set_resolutions(&all(r4)).unwrap();
     }
-    let mut drift = 0.0f64;
-    after_one.for_each_key(|k| drift = drift.max(after_one.get(k).unwrap().max_abs_diff(colors.get(k).unwrap())));
+    let drift = max_difference(&after_one, &colors);
     eprintln!("1000 more cycles 4 -> 2 -> 4 after the first: max drift {drift:.3e}");
     assert!(drift <= 1.0 / 65535.0 + 1e-12, "drift {drift}");
     // Also through a mixed state: half the faces refined at a time (edges between R = 4 and
@@ -166,8 +171,7 @@ fn a_thousand_refine_coarsen_cycles_do_not_drift() {
         colors.set_resolutions(&mixed(r8)).unwrap();
         colors.set_resolutions(&mixed(r4)).unwrap();
     }
-    let mut drift = 0.0f64;
-    before.for_each_key(|k| drift = drift.max(before.get(k).unwrap().max_abs_diff(colors.get(k).unwrap())));
+    let drift = max_difference(&before, &colors);
     eprintln!("1000 cycles on every other face 4 -> 8 -> 4: max drift {drift:.3e}");
     assert_eq!(drift, 0.0);
 }

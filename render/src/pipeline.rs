@@ -475,13 +475,9 @@ impl MeshRenderer {
         queue.write_buffer(&scene.uniform, 0, bytemuck::bytes_of(&uniform));
     }
 
-    /// The pipeline for `filter` into `target`, created on first use.
-    pub fn pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
-        self.pipeline_for_levels(device, filter, target, LEVEL_SLOTS_U32)
-    }
-
-    /// The pipeline for an atlas of `levels` levels (lookups of missing levels compiled out).
-    pub fn pipeline_for_levels(
+    /// The pipeline of a filter and target for an atlas of `levels` levels (lookups of missing
+    /// levels compiled out; created once and cached).
+    pub fn pipeline(
         &self,
         device: &wgpu::Device,
         filter: FilterMode,
@@ -572,7 +568,7 @@ impl MeshRenderer {
             }
             _ => &scene.bind_group,
         };
-        pass.set_pipeline(&self.pipeline_for_levels(device, filter, target, scene.level_count));
+        pass.set_pipeline(&self.pipeline(device, filter, target, scene.level_count));
         pass.set_bind_group(0, bind_group, &[]);
         pass.set_vertex_buffer(0, scene.mesh.vertices.slice(..));
         pass.draw(0..scene.mesh.vertex_count, 0..1);

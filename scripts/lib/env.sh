@@ -43,3 +43,13 @@ ensure_lavapipe() {
   export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp/meshcolor-xdg-$(id -u)}"
   mkdir -p "$XDG_RUNTIME_DIR" && chmod 0700 "$XDG_RUNTIME_DIR"
 }
+
+# wasm-bindgen-cli of exactly the wasm-bindgen crate's version (Cargo.lock); idempotent.
+ensure_wasm_bindgen() {
+  local version
+  version=$(grep -A1 '^name = "wasm-bindgen"$' Cargo.lock | sed -n 's/^version = "\(.*\)"/\1/p' | head -n1)
+  if ! command -v wasm-bindgen >/dev/null || [ "$(wasm-bindgen --version | awk '{print $2}')" != "$version" ]; then
+    step "installing wasm-bindgen-cli $version (about 3 minutes)"
+    cargo install wasm-bindgen-cli --version "$version"
+  fi
+}
