@@ -18,8 +18,12 @@ struct Frame {
     view: vec4<u32>,
     // x: face count.
     mesh: vec4<u32>,
-    // Per level: width, height, 1/width, 1/height.
+    // Per level: width, height, 1/width, 1/height of its pages.
     level_size: array<vec4<f32>, MAX_LEVELS>,
+    // Per level: x, y of its origin in the packed atlas texture, z: the layer of its page 0.
+    level_place: array<vec4<u32>, MAX_LEVELS>,
+    // The packed atlas texture: width, height, 1/width, 1/height.
+    atlas_size: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -44,9 +48,9 @@ struct VertexOut {
     @location(2) coord: vec4<f32>,
     @location(3) @interpolate(flat, either) block: vec4<u32>,
     @location(4) @interpolate(flat, either) info: vec2<u32>,
-    // log2 of the sample spacing: interpolating the logarithm makes the level of detail
-    // linear across a face even where its corners' spacings differ by orders of magnitude.
-    @location(5) log_spacing: f32,
+    // Level-of-detail mode 0: the consistent level of detail at this corner (before the
+    // bias, see `corner_level`); mode 1: minus the log2 of the sample spacing. Interpolated.
+    @location(5) corner_lod: f32,
     @location(6) bary: vec3<f32>,
 }
 
@@ -59,7 +63,12 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.coord = vec4<f32>(v.coord);
     out.block = v.block;
     out.info = v.info;
-    out.log_spacing = log2(max(v.spacing, 1e-30));
+    let log_spacing = log2(max(v.spacing, 1e-30));
+    if frame.view.w == 0u {
+        out.corner_lod = corner_level(v.position, v.normal.xyz, log_spacing);
+    } else {
+        out.corner_lod = -log_spacing;
+    }
     let corner = (v.info.y >> 21u) & 3u;
     out.bary = vec3<f32>(f32(corner == 0u), f32(corner == 1u), f32(corner == 2u));
     return out;
@@ -77,24 +86,31 @@ fn face_side(info: vec2<u32>) -> u32 {
     return (info.y >> 20u) & 1u;
 }
 
-// The level of detail. Mode 0 uses only quantities that both faces of an edge share (the
-// interpolated log of the per-vertex sample spacing, the distance to the eye, the
-// interpolated smooth normal), so neighbouring faces pick the same level along their edge.
-fn level_of_detail(world: vec3<f32>, normal: vec3<f32>, log_spacing: f32, dworld: f32) -> f32 {
+// The consistent level of detail at a mesh vertex: log2 of the pixel footprint on the surface
+// (eye distance times radians per pixel, over the cosine of the view angle of the smooth
+// normal, clamped at 1/8) over the sample spacing. It depends only on the vertex (position,
+// smooth normal, spacing), which the faces around it share, so interpolating it along an
+// edge gives both faces the same level there. Interpolated linearly in the logarithm: across
+// a face whose corners' eye distances differ by 2x, the level is off the per-pixel formula by
+// at most log2(1.5) - 0.5 = 0.085.
+fn corner_level(position: vec3<f32>, normal: vec3<f32>, log_spacing: f32) -> f32 {
+    let to_eye = frame.camera.xyz - position;
+    let dist = length(to_eye);
+    let n = normalize(normal);
+    let cos_view = max(abs(dot(n, to_eye)) / max(dist, 1e-30), 0.125);
+    return log2(max(dist * frame.camera.w / cos_view, 1e-30)) - log_spacing;
+}
+
+// The level of detail. Mode 0 (consistent along edges) interpolates the corners' levels;
+// mode 1 takes the footprint from screen derivatives of the world position.
+fn level_of_detail(in: VertexOut, dworld: f32) -> f32 {
     if frame.lod.x >= 0.0 {
         return frame.lod.x;
     }
-    var footprint: f32;
     if frame.view.w == 0u {
-        let to_eye = frame.camera.xyz - world;
-        let dist = length(to_eye);
-        let n = normalize(normal);
-        let cos_view = max(abs(dot(n, to_eye)) / max(dist, 1e-30), 0.125);
-        footprint = dist * frame.camera.w / cos_view;
-    } else {
-        footprint = dworld;
+        return in.corner_lod + frame.lod.y;
     }
-    return log2(max(footprint, 1e-30)) - log_spacing + frame.lod.y;
+    return log2(max(dworld, 1e-30)) + in.corner_lod + frame.lod.y;
 }
 
 struct Filtered {

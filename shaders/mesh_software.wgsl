@@ -110,7 +110,7 @@ fn eval_linear(level: u32, face: u32, bary: vec3<f32>) -> vec4<f32> {
 fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> Filtered {
     let top = frame.lod.w - 1.0;
     var out: Filtered;
-    let lod = clamp(level_of_detail(in.world, in.normal, in.log_spacing, dworld), 0.0, top);
+    let lod = clamp(level_of_detail(in, dworld), 0.0, top);
     out.level = lod;
     let l0 = u32(floor(lod));
     let f = lod - floor(lod);

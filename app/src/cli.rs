@@ -463,10 +463,14 @@ fn bench(args: &[String]) -> anyhow::Result<()> {
         dragon.as_ref().map_or(String::new(), |_| " --dragon $(bash scripts/fetch-dragon.sh)".into())
     );
     let mut progress = |s: &str| eprintln!("bench {which}: {s}");
-    let (md, csv) = match which.as_str() {
+    let report = match which.as_str() {
         "core" => {
             let rows = meshcolors_bench::core::run(dragon.as_deref(), &mut progress).map_err(|e| anyhow!(e))?;
-            (meshcolors_bench::core::markdown(&rows, &command), meshcolors_bench::core::csv(&rows))
+            meshcolors_bench::Report {
+                markdown: meshcolors_bench::core::markdown(&rows, &command),
+                csv: meshcolors_bench::core::csv(&rows),
+                plot: None,
+            }
         }
         "render" => {
             meshcolors_bench::render::run(dragon.as_deref(), &command, &mut progress).map_err(|e| anyhow!(e))?
@@ -480,11 +484,9 @@ fn bench(args: &[String]) -> anyhow::Result<()> {
             )
         }
     };
-    print!("{md}");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let (md_path, csv_path) = (out.join(format!("{which}.md")), out.join(format!("{which}.csv")));
-    meshcolors_io::save::save_atomic(&md_path, md.as_bytes(), &mut |_| {})?;
-    meshcolors_io::save::save_atomic(&csv_path, csv.as_bytes(), &mut |_| {})?;
-    eprintln!("wrote {} and {}", md_path.display(), csv_path.display());
+    print!("{}", report.markdown);
+    let written = report.write(&out, &which).map_err(|e| anyhow!(e))?;
+    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    eprintln!("wrote {}", names.join(", "));
     Ok(())
 }

@@ -130,8 +130,8 @@ pub fn run(mesh: &Arc<Mesh>, bounds: &[f64]) -> Vec<AdaptiveRow> {
     rows
 }
 
-/// Markdown and CSV of the curve.
-pub fn report(rows: &[AdaptiveRow], header: &str) -> (String, String) {
+/// Markdown, CSV and plot of the curve.
+pub fn report(rows: &[AdaptiveRow], header: &str) -> crate::Report {
     let uniform = rows.first().map_or(1, |r| r.bytes.max(1));
     let mut md = format!(
         "{header}\n\n| variant | samples | memory | × uniform | atlas texels | max error | mean error |\n|---|---|---|---|---|---|---|\n"
@@ -153,7 +153,7 @@ pub fn report(rows: &[AdaptiveRow], header: &str) -> (String, String) {
             r.variant, r.samples, r.bytes, r.atlas_texels, r.max_error, r.mean_error
         );
     }
-    (md, csv)
+    crate::Report { markdown: md, csv, plot: Some(plot(rows)) }
 }
 
 /// The plot of memory against max error.

@@ -7,6 +7,8 @@ pub mod machine;
 pub mod paint;
 pub mod plot;
 pub mod render;
+pub mod report;
 pub mod rng;
 
 pub use machine::machine_description;
+pub use report::Report;

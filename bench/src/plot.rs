@@ -93,9 +93,7 @@ pub fn short_mode(mode: &str) -> String {
     if mode.starts_with("software") {
         return "software".into();
     }
-    if mode.starts_with("plain") {
-        return "plain UV".into();
-    }
-    let m = mode.trim_start_matches("atlas ");
+    let m =
+        mode.trim_start_matches("atlas ").replace("plain UV texture trilinear", "plain UV").replace(" (baseline)", "");
     m.replace("rgba32float", "32F").replace("rgba16float", "16F").replace("rgba8unorm", "8")
 }

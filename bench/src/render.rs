@@ -2,7 +2,9 @@
 //! in-shader software mesh color filter and the plain UV-texture baseline, on a low-poly and
 //! a dense mesh at about one megapixel. Frame time: median of frames rendered round-robin over
 //! the modes (so that they are measured side by side), each a render pass into an offscreen
-//! target submitted and waited for. Error: per covered pixel, the captured linear color
+//! target submitted and waited for. Ratios: the median over rounds of the ratio of the two
+//! modes' frames in the same round, which a load that drifts during the run (a shared
+//! machine) moves far less than a ratio of medians. Error: per covered pixel, the captured linear color
 //! against the f64 mesh colors reference (`MipChain::eval_trilinear`, linear filter, at the
 //! level of detail the shader chose), max and mean over pixels and channels.
 
@@ -27,6 +29,11 @@ pub struct RenderRow {
     pub mode: String,
     /// Median frame time, seconds.
     pub frame_s: f64,
+    /// Median over rounds of frame / the same round's plain-texture frame of the same texel
+    /// format (RGBA16F for the software filter).
+    pub to_plain: f64,
+    /// Median over rounds of frame / the same round's RGBA16F atlas trilinear frame.
+    pub to_trilinear: f64,
     /// Max error against the f64 reference.
     pub max_error: f64,
     /// Mean error.
@@ -125,8 +132,8 @@ pub fn measure(
             .map_err(|e| err(&e))?;
         if format == TexelFormat::Rgba16Float {
             renderer.enable_software(&ctx.device, &ctx.queue, &mut scene, &chain).map_err(|e| err(&e))?;
-            renderer.enable_plain_texture(&ctx.device, &ctx.queue, &mut scene, &atlas);
         }
+        renderer.enable_plain_texture(&ctx.device, &ctx.queue, &mut scene, &atlas);
         scenes.push((format, scene));
     }
     let mut modes = Vec::new();
@@ -145,12 +152,18 @@ pub fn measure(
                 scene: i,
                 filter: FilterMode::Software,
             });
-            modes.push(Mode {
-                name: "plain UV texture trilinear (baseline)".into(),
-                scene: i,
-                filter: FilterMode::PlainTexture,
-            });
         }
+        modes.push(Mode {
+            name: format!("plain UV texture trilinear {} (baseline)", format.name()),
+            scene: i,
+            filter: FilterMode::PlainTexture,
+        });
+    }
+    // For investigating one path: MESHCOLOR_RENDER_BENCH_ONLY=sub1,sub2 keeps the modes whose
+    // names contain one of the substrings (ratios to modes left out print as NaN).
+    if let Ok(only) = std::env::var("MESHCOLOR_RENDER_BENCH_ONLY") {
+        let keep: Vec<&str> = only.split(',').filter(|s| !s.is_empty()).collect();
+        modes.retain(|m| keep.iter().any(|k| m.name.contains(k)));
     }
     #[expect(clippy::cast_possible_truncation, reason = "render space")]
     let mut camera = Camera::framing(radius as f32, glam::Vec3::new(0.35, 0.25, 1.0));
@@ -165,6 +178,8 @@ pub fn measure(
         renderer.prepare(&ctx.queue, scene, &camera, &settings(m.filter), size);
         frame(ctx, &renderer, scene, m.filter, &views);
     }
+    // MESHCOLOR_RENDER_BENCH_FRAMES=N: N frames per mode instead of the default.
+    let frames = std::env::var("MESHCOLOR_RENDER_BENCH_FRAMES").ok().and_then(|f| f.parse().ok()).unwrap_or(frames);
     progress(&format!("{name}: timing {} modes x {frames} frames", modes.len()));
     for _ in 0..frames {
         for (k, m) in modes.iter().enumerate() {
@@ -174,6 +189,15 @@ pub fn measure(
         }
     }
     progress(&format!("{name}: errors against the f64 reference"));
+    let position = |prefix: &str| modes.iter().position(|m| m.name.starts_with(prefix));
+    let round_ratio = |k: usize, base: Option<usize>| {
+        base.map_or(f64::NAN, |b| {
+            let mut r: Vec<f64> = times[k].iter().zip(&times[b]).map(|(a, b)| a / b).collect();
+            r.sort_by(f64::total_cmp);
+            r[r.len() / 2]
+        })
+    };
+    let trilinear = position("atlas trilinear rgba16float");
     let mut rows = Vec::new();
     for (k, m) in modes.iter().enumerate() {
         let scene = &scenes[m.scene].1;
@@ -195,6 +219,8 @@ pub fn measure(
         }
         let mut t = times[k].clone();
         t.sort_by(f64::total_cmp);
+        let format = mode_format(&m.name).unwrap_or(TexelFormat::Rgba16Float.name());
+        let plain = position(&format!("plain UV texture trilinear {format}"));
         #[expect(clippy::cast_precision_loss, reason = "pixel counts")]
         let mean = if n > 0 { sum / (3 * n) as f64 } else { f64::NAN };
         rows.push(RenderRow {
@@ -202,6 +228,8 @@ pub fn measure(
             faces: mesh.face_count(),
             mode: m.name.clone(),
             frame_s: t[t.len() / 2],
+            to_plain: round_ratio(k, plain),
+            to_trilinear: round_ratio(k, trilinear),
             max_error: max,
             mean_error: mean,
             pixels: n,
@@ -212,28 +240,30 @@ pub fn measure(
 
 /// CSV of the rows.
 pub fn csv(rows: &[RenderRow]) -> String {
-    let mut s = String::from("mesh,faces,mode,frame_s,max_error,mean_error,pixels\n");
+    let mut s = String::from("mesh,faces,mode,frame_s,to_plain,to_trilinear,max_error,mean_error,pixels\n");
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{}",
-            r.mesh, r.faces, r.mode, r.frame_s, r.max_error, r.mean_error, r.pixels
+            "{},{},{},{},{},{},{},{},{}",
+            r.mesh, r.faces, r.mode, r.frame_s, r.to_plain, r.to_trilinear, r.max_error, r.mean_error, r.pixels
         );
     }
     s
 }
 
-/// Markdown of the rows, with each frame time as a ratio to the plain-texture baseline and to
-/// the trilinear RGBA16F atlas of the same mesh.
+/// The texel format a mode name ends in or names ("... rgba8unorm ..."), if any.
+fn mode_format(mode: &str) -> Option<&'static str> {
+    TexelFormat::ALL.into_iter().map(TexelFormat::name).find(|f| mode.split(' ').any(|w| w == *f))
+}
+
+/// Markdown of the rows, with each frame time as a ratio to the plain-texture baseline of the
+/// same texel format (RGBA16F for the software filter) and to the trilinear RGBA16F atlas of
+/// the same mesh, each the median of per-round ratios.
 pub fn markdown(rows: &[RenderRow], header: &str) -> String {
     let mut s = format!(
-        "{header}\n\n| mesh | mode | frame (median) | × plain texture | × atlas trilinear rgba16f | max error | mean error |\n|---|---|---|---|---|---|---|\n"
+        "{header}\n\n| mesh | mode | frame (median) | × plain texture, same format | × atlas trilinear rgba16f | max error | mean error |\n|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
-        let find =
-            |prefix: &str| rows.iter().find(|x| x.mesh == r.mesh && x.mode.starts_with(prefix)).map(|x| x.frame_s);
-        let plain = find("plain").unwrap_or(f64::NAN);
-        let tri = find("atlas trilinear rgba16float").unwrap_or(f64::NAN);
         let _ = writeln!(
             s,
             "| {} ({} faces) | {} | {:.1} ms | {:.2} | {:.2} | {:.2e} | {:.2e} |",
@@ -241,8 +271,8 @@ pub fn markdown(rows: &[RenderRow], header: &str) -> String {
             r.faces,
             r.mode,
             r.frame_s * 1e3,
-            r.frame_s / plain,
-            r.frame_s / tri,
+            r.to_plain,
+            r.to_trilinear,
             r.max_error,
             r.mean_error
         );
@@ -252,12 +282,12 @@ pub fn markdown(rows: &[RenderRow], header: &str) -> String {
 
 /// Runs the rendering benchmark on the bunny (R = 16) and, given its PLY, the dragon (R = 2),
 /// at 1024 × 1024 on the first adapter wgpu finds (lavapipe on a machine without a GPU).
-/// Returns the Markdown report and the CSV.
+/// Returns the Markdown report, the CSV and the plot.
 pub fn run(
     dragon: Option<&std::path::Path>,
     command: &str,
     progress: &mut dyn FnMut(&str),
-) -> Result<(String, String), String> {
+) -> Result<crate::Report, String> {
     let ctx = pollster::block_on(GpuContext::headless(
         wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12,
         false,
@@ -273,7 +303,7 @@ pub fn run(
         &bunny,
         Resolution::from_segments(16).map_err(|e| e.to_string())?,
         size,
-        15,
+        40,
         progress,
     )?);
     if let Some(path) = dragon {
@@ -288,7 +318,7 @@ pub fn run(
             &mesh,
             Resolution::from_segments(2).map_err(|e| e.to_string())?,
             size,
-            7,
+            15,
             progress,
         )?);
     }
@@ -303,15 +333,30 @@ pub fn run(
         size[0],
         size[1]
     );
-    Ok((markdown(&rows, &header), csv(&rows)))
+    let csv = csv(&rows);
+    let plot = Some(plot_csv(&csv, &ctx.adapter_info.name));
+    Ok(crate::Report { markdown: markdown(&rows, &header), csv, plot })
 }
 
-/// The plot of frame time against mean error, one series per mesh.
-pub fn plot_csv(csv_text: &str) -> Result<Vec<u8>, String> {
+/// The adapter's name in a report's header ("adapter: NAME (backend, ..."), for redrawing the
+/// plot of a stored report.
+pub fn adapter_of_markdown(md: &str) -> Option<&str> {
+    let rest = &md[md.find("adapter: ")? + "adapter: ".len()..];
+    // The name ends where the description's last parenthesised group (backend, type, driver) opens.
+    let end = rest
+        .find(" (Vulkan")
+        .or_else(|| rest.find(" (Metal"))
+        .or_else(|| rest.find(" (Dx12"))
+        .or_else(|| rest.find(" (Gl"))?;
+    Some(&rest[..end])
+}
+
+/// The plot of frame time against mean error, one series per mesh, titled with the adapter.
+pub fn plot_csv(csv_text: &str, adapter: &str) -> Result<Vec<u8>, String> {
     let mut series: Vec<crate::plot::Series> = Vec::new();
     for line in csv_text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let [mesh, _, mode, frame, _, mean, _] = f.as_slice() else { continue };
+        let [mesh, _, mode, frame, _, _, _, mean, _] = f.as_slice() else { continue };
         let (Ok(frame), Ok(mean)) = (frame.parse::<f64>(), mean.parse::<f64>()) else { continue };
         let name = (*mesh).to_string();
         if !series.iter().any(|s| s.name == name) {
@@ -322,7 +367,7 @@ pub fn plot_csv(csv_text: &str) -> Result<Vec<u8>, String> {
         }
     }
     crate::plot::scatter(
-        "Frame time against error (1024x1024, lavapipe)",
+        &format!("Frame time against error (1024x1024, {adapter})"),
         "frame time (ms, median)",
         "mean error vs f64 reference",
         &series,

@@ -1,12 +1,13 @@
-//! The atlas on the GPU: one 2D array texture per mip level (one layer per page), uploaded
-//! whole once and then rectangle by rectangle after edits.
+//! The atlas on the GPU: every mip level packed into one 2D array texture
+//! ([`crate::packing`]), uploaded whole once and then rectangle by rectangle after edits.
 
 use meshcolors::atlas::{Atlas, AtlasUpdate, TexelFormat};
 
 use crate::error::RenderError;
+use crate::packing::{LevelPacking, pack_levels};
 
-/// Number of level slots the shader binds (`MAX_LOG2_RESOLUTION + 1`); unused slots get a
-/// 1×1 placeholder.
+/// Most levels an atlas has (`MAX_LOG2_RESOLUTION + 1`): the size of the shader's per-level
+/// uniform arrays.
 pub const LEVEL_SLOTS: usize = meshcolors::MAX_LOG2_RESOLUTION as usize + 1;
 
 /// Layers to allocate for `pages` pages. wgpu's GL backend makes a one-layer texture a
@@ -24,17 +25,17 @@ pub fn texture_format(format: TexelFormat) -> wgpu::TextureFormat {
     }
 }
 
-/// The atlas's level textures on the GPU.
+/// The atlas's packed level texture on the GPU.
 #[derive(Debug)]
 pub struct AtlasGpu {
-    textures: Vec<wgpu::Texture>,
-    views: Vec<wgpu::TextureView>,
-    level_sizes: Vec<[u32; 2]>,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    packing: LevelPacking,
     format: TexelFormat,
 }
 
 impl AtlasGpu {
-    /// Creates the level textures and uploads every texel.
+    /// Packs the levels into one texture and uploads every texel.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, atlas: &Atlas) -> Result<Self, RenderError> {
         let format = atlas.format();
         if format == TexelFormat::Rgba32Float && !device.features().contains(wgpu::Features::FLOAT32_FILTERABLE) {
@@ -42,7 +43,9 @@ impl AtlasGpu {
         }
         let limits = device.limits();
         let pages = atlas.layout().page_count();
-        let layers = array_layers(device, pages);
+        let sizes: Vec<[u32; 2]> = atlas.levels().iter().map(|l| [l.width, l.height]).collect();
+        let packing = pack_levels(&sizes, pages, limits.max_texture_dimension_2d, limits.max_texture_array_layers)?;
+        let layers = array_layers(device, packing.layers);
         if layers > limits.max_texture_array_layers {
             return Err(RenderError::DeviceLimit {
                 what: "array layers",
@@ -50,33 +53,24 @@ impl AtlasGpu {
                 allowed: limits.max_texture_array_layers,
             });
         }
-        let mut textures = Vec::new();
-        let mut level_sizes = Vec::new();
-        for (l, level) in atlas.levels().iter().enumerate() {
-            let size = level.width.max(level.height);
-            if size > limits.max_texture_dimension_2d {
-                return Err(RenderError::DeviceLimit {
-                    what: "texture size",
-                    needed: size,
-                    allowed: limits.max_texture_dimension_2d,
-                });
-            }
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(&format!("mesh color atlas level {l}")),
-                size: wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: layers },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: texture_format(format),
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            });
-            let bpp = format.bytes_per_texel() as u32;
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("mesh color atlas (all levels)"),
+            size: wgpu::Extent3d { width: packing.size[0], height: packing.size[1], depth_or_array_layers: layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: texture_format(format),
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
+        let bpp = format.bytes_per_texel() as u32;
+        for (level, place) in atlas.levels().iter().zip(&packing.levels) {
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture: &texture,
                     mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
+                    origin: wgpu::Origin3d { x: place.origin[0], y: place.origin[1], z: place.first_layer },
                     aspect: wgpu::TextureAspect::All,
                 },
                 &level.data,
@@ -87,31 +81,12 @@ impl AtlasGpu {
                 },
                 wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: level.layers },
             );
-            level_sizes.push([level.width, level.height]);
-            textures.push(texture);
         }
-        while textures.len() < LEVEL_SLOTS {
-            textures.push(device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("unused atlas level"),
-                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: array_layers(device, 1) },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: texture_format(format),
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            }));
-        }
-        let views = textures
-            .iter()
-            .map(|t| {
-                t.create_view(&wgpu::TextureViewDescriptor {
-                    dimension: Some(wgpu::TextureViewDimension::D2Array),
-                    ..Default::default()
-                })
-            })
-            .collect();
-        Ok(Self { textures, views, level_sizes, format })
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        Ok(Self { texture, view, packing, format })
     }
 
     /// Uploads the rectangles an incremental update rewrote; returns the bytes sent.
@@ -120,17 +95,23 @@ impl AtlasGpu {
         let mut bytes = 0u64;
         for r in &update.rects {
             let level = atlas.level(r.level as usize);
+            let place = &self.packing.levels[r.level as usize];
             let offset = level.offset(r.page, r.x, r.y, bpp) as u64;
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
-                    texture: &self.textures[r.level as usize],
+                    texture: &self.texture,
                     mip_level: 0,
-                    origin: wgpu::Origin3d { x: r.x, y: r.y, z: r.page },
+                    origin: wgpu::Origin3d {
+                        x: place.origin[0] + r.x,
+                        y: place.origin[1] + r.y,
+                        z: place.first_layer + r.page,
+                    },
                     aspect: wgpu::TextureAspect::All,
                 },
                 &level.data,
                 wgpu::TexelCopyBufferLayout {
                     offset,
+                    #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
                     bytes_per_row: Some(level.width * bpp as u32),
                     rows_per_image: Some(level.height),
                 },
@@ -141,14 +122,24 @@ impl AtlasGpu {
         bytes
     }
 
-    /// Views of the level slots (placeholders beyond the atlas's levels).
-    pub fn views(&self) -> &[wgpu::TextureView] {
-        &self.views
+    /// The view of the packed texture (a 2D array).
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
     }
 
-    /// `[width, height]` of each real level.
-    pub fn level_sizes(&self) -> &[[u32; 2]] {
-        &self.level_sizes
+    /// Where each level sits in the packed texture.
+    pub fn packing(&self) -> &LevelPacking {
+        &self.packing
+    }
+
+    /// `[width, height]` of each level's pages.
+    pub fn level_sizes(&self) -> impl Iterator<Item = [u32; 2]> + '_ {
+        self.packing.levels.iter().map(|l| l.size)
+    }
+
+    /// Bytes of the packed texture (all layers).
+    pub fn byte_size(&self) -> u64 {
+        self.packing.texel_count() * self.format.bytes_per_texel() as u64
     }
 
     /// The texel format.

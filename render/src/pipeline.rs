@@ -4,9 +4,6 @@
 use std::collections::HashMap;
 use std::sync::Mutex;
 
-#[expect(clippy::cast_possible_truncation, reason = "11 slots")]
-const LEVEL_SLOTS_U32: u32 = LEVEL_SLOTS as u32;
-
 use bytemuck::{Pod, Zeroable};
 use meshcolors::Mesh;
 use meshcolors::atlas::Atlas;
@@ -24,7 +21,8 @@ pub enum FilterMode {
     Nearest,
     /// One bilinear lookup at level 0.
     Bilinear,
-    /// Level of detail per pixel, two explicit-level bilinear lookups, blended.
+    /// Level of detail interpolated from the corners, two explicit-level bilinear lookups in
+    /// the packed level texture, blended (one lookup where magnified).
     Trilinear,
     /// Taps along the footprint's major axis, each clamped to its face, each trilinear.
     Anisotropic,
@@ -133,6 +131,8 @@ struct FrameUniform {
     view: [u32; 4],
     mesh: [u32; 4],
     level_size: [[f32; 4]; LEVEL_SLOTS],
+    level_place: [[u32; 4]; LEVEL_SLOTS],
+    atlas_size: [f32; 4],
 }
 
 /// The render targets a pipeline draws into.
@@ -243,19 +243,19 @@ pub struct MeshRenderer {
     plain: PathObjects,
     linear: wgpu::Sampler,
     trilinear: wgpu::Sampler,
-    pipelines: Mutex<HashMap<(FilterMode, Target, u32), wgpu::RenderPipeline>>,
+    pipelines: Mutex<HashMap<(FilterMode, Target), wgpu::RenderPipeline>>,
 }
 
 impl MeshRenderer {
     /// Compiles the shaders and creates the shared objects.
     pub fn new(device: &wgpu::Device) -> Self {
         let float = wgpu::TextureSampleType::Float { filterable: true };
-        let mut atlas_entries = vec![uniform_entry(), sampler_entry(1)];
-        for i in 0..LEVEL_SLOTS {
-            #[expect(clippy::cast_possible_truncation, reason = "11 slots")]
-            atlas_entries.push(texture_entry(2 + i as u32, float, wgpu::TextureViewDimension::D2Array));
-        }
-        let atlas = PathObjects::new(device, "mesh_atlas", shaders::MESH_ATLAS, &atlas_entries);
+        let atlas = PathObjects::new(
+            device,
+            "mesh_atlas",
+            shaders::MESH_ATLAS,
+            &[uniform_entry(), sampler_entry(1), texture_entry(2, float, wgpu::TextureViewDimension::D2Array)],
+        );
         let uint = wgpu::TextureSampleType::Uint;
         let software = PathObjects::new(
             device,
@@ -372,21 +372,14 @@ impl MeshRenderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut entries = vec![
-            wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&self.linear) },
-        ];
-        for (i, view) in atlas_gpu.views().iter().enumerate() {
-            #[expect(clippy::cast_possible_truncation, reason = "11 slots")]
-            entries.push(wgpu::BindGroupEntry {
-                binding: 2 + i as u32,
-                resource: wgpu::BindingResource::TextureView(view),
-            });
-        }
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mesh colors atlas"),
             layout: &self.atlas.bind_layout,
-            entries: &entries,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&self.linear) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(atlas_gpu.view()) },
+            ],
         });
         #[expect(clippy::cast_possible_truncation, reason = "at most 11 levels")]
         let level_count = atlas.levels().len() as u32;
@@ -440,11 +433,17 @@ impl MeshRenderer {
     ) {
         #[expect(clippy::cast_precision_loss, reason = "pixel counts")]
         let (w, h) = (size[0].max(1) as f32, size[1].max(1) as f32);
-        let mut level_size = [[1.0f32; 4]; LEVEL_SLOTS];
-        for (i, s) in scene.atlas.level_sizes().iter().enumerate() {
-            #[expect(clippy::cast_precision_loss, reason = "texture sizes are exact in f32")]
+        #[expect(clippy::cast_precision_loss, reason = "texture sizes are exact in f32")]
+        let inverse = |s: [u32; 2]| {
             let (sw, sh) = (s[0] as f32, s[1] as f32);
-            level_size[i] = [sw, sh, 1.0 / sw, 1.0 / sh];
+            [sw, sh, 1.0 / sw, 1.0 / sh]
+        };
+        let packing = scene.atlas.packing();
+        let mut level_size = [[1.0f32; 4]; LEVEL_SLOTS];
+        let mut level_place = [[0u32; 4]; LEVEL_SLOTS];
+        for (i, place) in packing.levels.iter().enumerate().take(LEVEL_SLOTS) {
+            level_size[i] = inverse(place.size);
+            level_place[i] = [place.origin[0], place.origin[1], place.first_layer, 0];
         }
         #[expect(clippy::cast_precision_loss, reason = "small counts")]
         let uniform = FrameUniform {
@@ -471,40 +470,25 @@ impl MeshRenderer {
             ],
             mesh: [scene.face_count, 0, 0, 0],
             level_size,
+            level_place,
+            atlas_size: inverse(packing.size),
         };
         queue.write_buffer(&scene.uniform, 0, bytemuck::bytes_of(&uniform));
     }
 
-    /// The pipeline of a filter and target for an atlas of `levels` levels (lookups of missing
-    /// levels compiled out; created once and cached).
-    pub fn pipeline(
-        &self,
-        device: &wgpu::Device,
-        filter: FilterMode,
-        target: Target,
-        levels: u32,
-    ) -> wgpu::RenderPipeline {
-        let levels = if filter.constant().is_some() { levels.clamp(1, LEVEL_SLOTS_U32) } else { 0 };
+    /// The pipeline of a filter and target (created once and cached).
+    pub fn pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
         let mut cache = self.pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        cache
-            .entry((filter, target, levels))
-            .or_insert_with(|| self.create_pipeline(device, filter, target, levels))
-            .clone()
+        cache.entry((filter, target)).or_insert_with(|| self.create_pipeline(device, filter, target)).clone()
     }
 
-    fn create_pipeline(
-        &self,
-        device: &wgpu::Device,
-        filter: FilterMode,
-        target: Target,
-        levels: u32,
-    ) -> wgpu::RenderPipeline {
+    fn create_pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
         let path = match filter {
             FilterMode::Software => &self.software,
             FilterMode::PlainTexture => &self.plain,
             _ => &self.atlas,
         };
-        let filter_constant = filter.constant().map(|c| [("FILTER", c), ("LEVELS", f64::from(levels))]);
+        let filter_constant = filter.constant().map(|c| [("FILTER", c)]);
         let constants: &[(&str, f64)] = filter_constant.as_ref().map_or(&[], |c| c.as_slice());
         let (entry, targets, depth): (&str, Vec<Option<wgpu::ColorTargetState>>, Option<wgpu::TextureFormat>) =
             match target {
@@ -568,7 +552,7 @@ impl MeshRenderer {
             }
             _ => &scene.bind_group,
         };
-        pass.set_pipeline(&self.pipeline(device, filter, target, scene.level_count));
+        pass.set_pipeline(&self.pipeline(device, filter, target));
         pass.set_bind_group(0, bind_group, &[]);
         pass.set_vertex_buffer(0, scene.mesh.vertices.slice(..));
         pass.draw(0..scene.mesh.vertex_count, 0..1);

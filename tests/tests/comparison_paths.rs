@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
 use meshcolors::{Barycentric, Filter, LinearRgba, MeshColors, MipChain, Resolution, Rgba16, procedural};
-use meshcolors_render::{Camera, FilterMode, MeshRenderer, RenderSettings, bounds};
+use meshcolors_render::{Camera, FilterMode, MeshRenderer, RenderSettings, bounds, measure_subtexel_precision};
 use meshcolors_tests::gpu;
 
 fn bary_of(ids: [u32; 4]) -> Barycentric {
@@ -124,9 +124,44 @@ fn plain_texture_baseline_samples_the_same_level_zero_texels_when_magnified() {
             max = max.max((a.color.pixels[i][c] - b.color.pixels[i][c]).abs());
         }
     }
-    eprintln!("plain baseline vs atlas bilinear when magnified: {pixels} pixels, max {max:.2e}");
+    // The two paths normalise the same texel position by different texture widths (the plain
+    // texture is level 0 alone, the atlas packs every level). Each path rounds the position
+    // in f32 at most three times (the offset, the normalisation, the sampler's u * width),
+    // each by 2^-24 of a coordinate below the texture size S: the positions differ by at most
+    // 6 * 2^-24 * S per axis, moving the result by that times the largest difference g of
+    // neighbouring level-0 texels per axis; and a quantised weight may round the other way in
+    // each path: twice the device's bound.
+    let precision = measure_subtexel_precision(ctx, TexelFormat::Rgba16Float).unwrap();
+    let level0 = atlas.level(0);
+    let texel = |layer: u32, x: u32, y: u32| {
+        let at = level0.offset(layer, x, y, 8);
+        TexelFormat::Rgba16Float.decode(&level0.data[at..at + 8])
+    };
+    let mut g = 0.0f64;
+    for layer in 0..level0.layers {
+        for y in 0..level0.height {
+            for x in 0..level0.width {
+                let c = texel(layer, x, y);
+                for n in [
+                    (x + 1 < level0.width).then(|| texel(layer, x + 1, y)),
+                    (y + 1 < level0.height).then(|| texel(layer, x, y + 1)),
+                ]
+                .into_iter()
+                .flatten()
+                {
+                    g = g.max(n.max_abs_diff(c));
+                }
+            }
+        }
+    }
+    let packed = scene.atlas.packing().size;
+    let extent = f64::from(packed[0].max(packed[1]).max(level0.width).max(level0.height));
+    let bound = 2.0 * 6.0 * 2f64.powi(-24) * extent * g + 2.0 * precision.error_bound(g, g) + 1e-6;
+    eprintln!(
+        "plain baseline vs atlas bilinear when magnified: {pixels} pixels, max {max:.2e} (bound {bound:.2e}, neighbour difference {g:.3})"
+    );
     assert!(pixels > 1000);
-    assert!(max < 1e-5, "magnified, the plain texture is level 0 sampled bilinearly: {max}");
+    assert!(f64::from(max) <= bound, "magnified, the plain texture is level 0 sampled bilinearly: {max} > {bound}");
     // Drawing a comparison path without its data is an error, not a panic.
     let bare = renderer.create_scene(&ctx.device, &ctx.queue, &atlas, &mesh, chain.base().face_resolutions()).unwrap();
     assert!(

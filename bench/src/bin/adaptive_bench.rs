@@ -1,5 +1,5 @@
 //! Adaptive resolution against error: `cargo run --release -p meshcolors-bench --bin adaptive_bench`.
-//! Prints Markdown, writes `docs/bench/adaptive.md` and `adaptive.csv`.
+//! Prints Markdown, writes `docs/bench/adaptive.md`, `adaptive.csv` and `adaptive.png`.
 #![expect(clippy::print_stdout, clippy::print_stderr, reason = "a benchmark prints its report")]
 
 fn main() {
@@ -16,15 +16,10 @@ fn main() {
         meshcolors_bench::machine_description(),
         t.elapsed().as_secs_f64()
     );
-    let (md, csv) = meshcolors_bench::adaptive::report(&rows, &header);
-    print!("{md}");
+    let report = meshcolors_bench::adaptive::report(&rows, &header);
+    print!("{}", report.markdown);
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/bench");
-    if std::fs::create_dir_all(&dir).is_ok() {
-        let _ = std::fs::write(dir.join("adaptive.md"), &md);
-        let _ = std::fs::write(dir.join("adaptive.csv"), csv);
-        match meshcolors_bench::adaptive::plot(&rows) {
-            Ok(png) => drop(std::fs::write(dir.join("adaptive.png"), png)),
-            Err(e) => eprintln!("adaptive bench: no plot: {e}"),
-        }
+    if let Err(e) = report.write(&dir, "adaptive") {
+        eprintln!("adaptive bench: {e}");
     }
 }

@@ -15,11 +15,14 @@ fn main() {
         "cargo run --release -p meshcolors-bench --bin core_bench{}",
         dragon.as_ref().map_or(String::new(), |_| " -- $(bash scripts/fetch-dragon.sh)".into())
     );
-    let md = meshcolors_bench::core::markdown(&rows, &command);
-    print!("{md}");
+    let report = meshcolors_bench::Report {
+        markdown: meshcolors_bench::core::markdown(&rows, &command),
+        csv: meshcolors_bench::core::csv(&rows),
+        plot: None,
+    };
+    print!("{}", report.markdown);
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/bench");
-    if std::fs::create_dir_all(&dir).is_ok() {
-        let _ = std::fs::write(dir.join("core.md"), &md);
-        let _ = std::fs::write(dir.join("core.csv"), meshcolors_bench::core::csv(&rows));
+    if let Err(e) = report.write(&dir, "core") {
+        eprintln!("core bench: {e}");
     }
 }
