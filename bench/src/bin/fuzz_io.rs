@@ -1,7 +1,10 @@
-//! A mutation fuzzer for every importer and the project reader, on stable Rust (cargo-fuzz
-//! needs a nightly toolchain, which this project's machines cannot install).
+//! A mutation fuzzer for every importer and the project reader, on stable Rust with nothing
+//! else installed (the coverage-guided cargo-fuzz targets are `fuzz/`, run by
+//! `scripts/cargo-fuzz.sh`).
 //!
 //! `cargo run --release -p meshcolors-bench --bin fuzz_io -- [SECONDS_PER_TARGET] [TARGET...]`
+//! (`-- --write-seeds DIR` writes the seeds as `DIR/TARGET/seed-N`, the corpora
+//! `scripts/cargo-fuzz.sh` starts libFuzzer from).
 //!
 //! Seeds are valid files made in-process (PLY ASCII and binary, OBJ with MTL and a texture,
 //! glTF with a data-URI buffer, GLB exports, a project file); each run mutates one (bit
@@ -92,6 +95,14 @@ fn mutate(rng: &mut XorShift64, seed: &[u8]) -> Vec<u8> {
 }
 
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("--write-seeds") {
+        let dir = PathBuf::from(std::env::args().nth(2).expect("--write-seeds DIR"));
+        for (i, (target, data)) in seeds().iter().enumerate() {
+            std::fs::create_dir_all(dir.join(target)).expect("corpus folder");
+            std::fs::write(dir.join(target).join(format!("seed-{i}")), data).expect("seed");
+        }
+        return;
+    }
     let mut args = std::env::args().skip(1);
     let seconds: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(30.0);
     let mut targets: Vec<String> = args.collect();
