@@ -23,10 +23,15 @@ pub struct Mirror<'a> {
     pub precision: SubTexelPrecision,
     /// The anisotropic filter's tap limit (as in the render settings).
     pub max_anisotropy: u32,
+    /// Width and height of the texture the GPU sampled (every level packed into one:
+    /// `AtlasGpu::packing`), the magnitude its f32 coordinates round at.
+    pub texture_size: [u32; 2],
 }
 
 /// f32 slack of one lookup: the position a texture unit computes from a normalised f32
-/// coordinate may differ from ours by a few f32 ulps of `x * size`.
+/// coordinate may differ from ours by a few f32 ulps of `x * size`, `size` the sampled
+/// texture's (the shader adds the level's origin there, then normalises, then the unit scales
+/// back: three roundings at that magnitude, plus ours).
 fn position_slack(size: f32) -> f64 {
     4.0 * f64::from(size) * f64::from(f32::EPSILON)
 }
@@ -55,7 +60,9 @@ impl Mirror<'_> {
         let weights: WeightPrecision = self.precision.weight_precision();
         let c = self.atlas.sample_bilinear(l as usize, page, f64::from(x), f64::from(y), weights);
         let (gx, gy) = gradients(self.atlas, l as usize, page, f64::from(x), f64::from(y));
-        let bound = self.precision.error_bound(gx, gy) + (position_slack(w) * gx + position_slack(h) * gy);
+        #[expect(clippy::cast_precision_loss, reason = "texture sizes are exact in f32")]
+        let (tw, th) = (self.texture_size[0].max(t.width) as f32, self.texture_size[1].max(t.height) as f32);
+        let bound = self.precision.error_bound(gx, gy) + (position_slack(tw) * gx + position_slack(th) * gy);
         (c, bound)
     }
 

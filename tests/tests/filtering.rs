@@ -88,7 +88,12 @@ fn gpu_filtering_matches_the_cpu_sampler_within_the_measured_bound() {
                 for filter in FilterMode::ALL {
                     let settings = RenderSettings { filter, lighting: false, ..RenderSettings::default() };
                     let cap = renderer.capture(ctx, &scene, camera, &settings, size).unwrap();
-                    let mirror = Mirror { atlas: &atlas, precision, max_anisotropy: settings.max_anisotropy };
+                    let mirror = Mirror {
+                        atlas: &atlas,
+                        precision,
+                        max_anisotropy: settings.max_anisotropy,
+                        texture_size: scene.atlas.packing().size,
+                    };
                     let expected: Vec<Option<([f32; 4], f64)>> = (0..cap.color.pixels.len())
                         .map(|i| {
                             mirror.pixel(filter, cap.coord.pixels[i], cap.ids.pixels[i], cap.derivatives.pixels[i]).map(

@@ -98,7 +98,12 @@ fn no_seams_across_edges_between_very_different_faces() {
             ..RenderSettings::default()
         };
         let cap = renderer.capture(ctx, &scene, &camera, &settings, size).unwrap();
-        let mirror = Mirror { atlas: &atlas, precision, max_anisotropy: settings.max_anisotropy };
+        let mirror = Mirror {
+            atlas: &atlas,
+            precision,
+            max_anisotropy: settings.max_anisotropy,
+            texture_size: scene.atlas.packing().size,
+        };
         let (w, h) = (size[0] as usize, size[1] as usize);
         let (mut worst_excess, mut cross_pairs) = (0.0f64, 0usize);
         let (mut max_jump_cross, mut max_jump_inside) = (0.0f32, 0.0f32);
