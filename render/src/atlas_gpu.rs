@@ -132,11 +132,6 @@ impl AtlasGpu {
         &self.packing
     }
 
-    /// `[width, height]` of each level's pages.
-    pub fn level_sizes(&self) -> impl Iterator<Item = [u32; 2]> + '_ {
-        self.packing.levels.iter().map(|l| l.size)
-    }
-
     /// Bytes of the packed texture (all layers).
     pub fn byte_size(&self) -> u64 {
         self.packing.texel_count() * self.format.bytes_per_texel() as u64
