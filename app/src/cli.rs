@@ -398,10 +398,7 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     let (az, el) = (az.to_radians(), el.to_radians());
     let dir = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
     #[expect(clippy::cast_possible_truncation, reason = "render space")]
-    let mut camera = Camera::framing(radius as f32, dir);
-    camera.eye *= zoom;
-    camera.near = (camera.eye.length() - radius as f32 * 1.5).max(camera.eye.length() * 1e-3);
-    camera.far = camera.eye.length() + radius as f32 * 1.5;
+    let camera = Camera::framing(radius as f32, dir).dolly(zoom, radius as f32);
     let settings = RenderSettings { filter, lighting: !args.has("--unlit"), ..RenderSettings::default() };
     let background = [0.02, 0.02, 0.025, 1.0];
     let image = renderer.render_image(&ctx, &scene, &camera, &settings, size, background)?;

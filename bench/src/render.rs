@@ -166,9 +166,7 @@ pub fn measure(
         modes.retain(|m| keep.iter().any(|k| m.name.contains(k)));
     }
     #[expect(clippy::cast_possible_truncation, reason = "render space")]
-    let mut camera = Camera::framing(radius as f32, glam::Vec3::new(0.35, 0.25, 1.0));
-    camera.eye *= 0.8;
-    camera.near = (camera.eye.length() - radius as f32 * 1.5).max(camera.eye.length() * 1e-3);
+    let camera = Camera::framing(radius as f32, glam::Vec3::new(0.35, 0.25, 1.0)).dolly(0.8, radius as f32);
     let views = (texture(ctx, IMAGE_FORMAT, size), texture(ctx, DEPTH_FORMAT, size));
     let settings = |filter| RenderSettings { filter, lighting: false, ..RenderSettings::default() };
     // Warm-up (pipelines, caches), then round-robin frames.

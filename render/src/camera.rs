@@ -24,14 +24,26 @@ impl Camera {
     pub fn framing(radius: f32, dir: Vec3) -> Self {
         let fov_y = 40f32.to_radians();
         let dist = radius / (fov_y * 0.5).sin() * 1.05;
-        Self {
-            eye: dir.normalize_or(Vec3::Z) * dist,
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y,
-            near: (dist - radius * 1.5).max(dist * 1e-3),
-            far: dist + radius * 1.5,
-        }
+        let mut camera =
+            Self { eye: dir.normalize_or(Vec3::Z) * dist, target: Vec3::ZERO, up: Vec3::Y, fov_y, near: 0.0, far: 0.0 };
+        camera.fit_planes(radius);
+        camera
+    }
+
+    /// The camera with its eye `factor` times as far from the target (a zoom that keeps the
+    /// view direction), near and far planes refitted to a sphere of `radius` around the origin.
+    #[must_use]
+    pub fn dolly(mut self, factor: f32, radius: f32) -> Self {
+        self.eye = self.target + (self.eye - self.target) * factor;
+        self.fit_planes(radius);
+        self
+    }
+
+    /// Near and far planes that hold a sphere of `radius` around the origin, with margin.
+    fn fit_planes(&mut self, radius: f32) {
+        let dist = self.eye.length();
+        self.near = (dist - radius * 1.5).max(dist * 1e-3);
+        self.far = dist + radius * 1.5;
     }
 
     /// The view-projection matrix for an image of `aspect` (width / height).
