@@ -472,14 +472,7 @@ fn bench(args: &[String]) -> anyhow::Result<()> {
         "render" => {
             meshcolors_bench::render::run(dragon.as_deref(), &command, &mut progress).map_err(|e| anyhow!(e))?
         }
-        _ => {
-            let mesh = std::sync::Arc::new(meshcolors::assets::stanford_bunny());
-            let rows = meshcolors_bench::adaptive::run(&mesh, &[0.002, 0.005, 0.01, 0.02, 0.05, 0.1]);
-            meshcolors_bench::adaptive::report(
-                &rows,
-                &format!("# Adaptive resolution against error\n\nCommand: `{command}`."),
-            )
-        }
+        _ => meshcolors_bench::adaptive::run_bunny(&command),
     };
     print!("{}", report.markdown);
     let written = report.write(&out, &which).map_err(|e| anyhow!(e))?;

@@ -130,6 +130,26 @@ pub fn run(mesh: &Arc<Mesh>, bounds: &[f64]) -> Vec<AdaptiveRow> {
     rows
 }
 
+/// The whole benchmark on the bundled bunny at the standard error bounds, with its header
+/// (machine, run time, `command`, what was measured): what `adaptive_bench` and
+/// `meshcolor-studio bench adaptive` both write.
+pub fn run_bunny(command: &str) -> crate::Report {
+    let mesh = Arc::new(meshcolors::assets::stanford_bunny());
+    let t = std::time::Instant::now();
+    let rows = run(&mesh, &[0.002, 0.005, 0.01, 0.02, 0.05, 0.1]);
+    let header = format!(
+        "# Adaptive resolution against error\n\nMachine: {}; {:.1} s. Command: `{command}`.\n\n\
+         The Stanford bunny (3 674 faces) on a smooth base at R = 2, painted with 12 random strokes \
+         (radius 0.6–2.6 % of the diagonal, hardness 0.8) with adaptive refinement up to R = 32. \
+         Uniform: the same painting raised to R = 32 everywhere (exact). Optimise: `Canvas::optimise(bound)` \
+         (lowering by the lifting scheme, kept where the face's error stays within the bound). Error: \
+         against the painted document, 64 random points per face, linear filter, RGB.",
+        crate::machine_description(),
+        t.elapsed().as_secs_f64()
+    );
+    report(&rows, &header)
+}
+
 /// Markdown, CSV and plot of the curve.
 pub fn report(rows: &[AdaptiveRow], header: &str) -> crate::Report {
     let uniform = rows.first().map_or(1, |r| r.bytes.max(1));
