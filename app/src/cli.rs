@@ -174,7 +174,7 @@ pub fn load(path: &Path, options: &ImportOptions) -> anyhow::Result<Document> {
     if let Some(name) = path.to_str().and_then(|p| p.strip_prefix("builtin:")) {
         let mut doc = document::builtin(name)
             .ok_or_else(|| anyhow!("no built-in document {name:?} (try builtin:bunny or builtin:torus)"))?;
-        let mesh = doc.colors.mesh().clone();
+        let mesh = doc.project.colors.mesh().clone();
         let res = match options.resolution {
             ResolutionChoice::Auto => None,
             ResolutionChoice::Fixed(r) => Some(vec![r; mesh.face_count()]),
@@ -182,7 +182,7 @@ pub fn load(path: &Path, options: &ImportOptions) -> anyhow::Result<Document> {
         };
         if let Some(res) = res {
             let targets: Vec<(usize, Resolution)> = res.into_iter().enumerate().collect();
-            doc.colors.set_resolutions(&targets).context("changing the built-in document's resolutions")?;
+            doc.project.colors.set_resolutions(&targets).context("changing the built-in document's resolutions")?;
         }
         return Ok(doc);
     }
@@ -206,7 +206,7 @@ pub fn load(path: &Path, options: &ImportOptions) -> anyhow::Result<Document> {
             r.samples,
             t.elapsed().as_secs_f64()
         ),
-        None => eprintln!("opened project {:?} in {:.2} s", doc.name, t.elapsed().as_secs_f64()),
+        None => eprintln!("opened project {:?} in {:.2} s", doc.project.name, t.elapsed().as_secs_f64()),
     }
     Ok(doc)
 }
@@ -221,10 +221,10 @@ fn info(args: &[String]) -> anyhow::Result<()> {
     let args = Args::parse(args)?;
     args.check_known(&IMPORT_OPTIONS)?;
     let doc = load(&args.input()?, &import_options(&args)?)?;
-    let colors = &doc.colors;
+    let colors = &doc.project.colors;
     let mesh = colors.mesh();
     let (boundary, manifold, non_manifold) = mesh.edge_kind_counts();
-    println!("name: {}", doc.name);
+    println!("name: {}", doc.project.name);
     println!("vertices: {}  edges: {}  faces: {}", mesh.vertex_count(), mesh.edge_count(), mesh.face_count());
     println!("edges: {boundary} boundary, {manifold} manifold, {non_manifold} non-manifold");
     println!("samples: {} ({:.2} MiB as RGBA16)", colors.sample_count(), mib(colors.sample_bytes()));
@@ -310,10 +310,10 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
     let dir = out.parent().map(Path::to_path_buf).unwrap_or_default();
     let name = document::stem(&out.to_string_lossy());
     let files = if format == "project" {
-        let doc = Document { name: name.clone(), ..doc };
+        let doc = Document { project: meshcolors_io::Project { name: name.clone(), ..doc.project }, ..doc };
         vec![meshcolors_io::ExportedFile { name: format!("{name}.glb"), bytes: doc.project_bytes()? }]
     } else {
-        let export = meshcolors_io::export_gltf(&doc.colors, &name, &options)?;
+        let export = meshcolors_io::export_gltf(&doc.project.colors, &name, &options)?;
         let r = &export.report;
         if matches!(content, ExportContent::Atlas { .. }) {
             eprintln!(
@@ -383,7 +383,7 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     };
     let doc = load(&input, &import_options(&args)?)?;
     let t = Instant::now();
-    let chain = MipChain::new(doc.colors.clone())?;
+    let chain = MipChain::new(doc.project.colors.clone())?;
     let atlas = Atlas::build(&chain, LayoutOptions::default(), crate::studio::ATLAS_FORMAT)?;
     let ctx = pollster::block_on(GpuContext::headless(
         wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12,
@@ -392,8 +392,8 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     .context("no GPU adapter (on Linux without a GPU, install mesa-vulkan-drivers for lavapipe)")?;
     eprintln!("rendering on {}", ctx.describe());
     let renderer = MeshRenderer::new(&ctx.device);
-    let mesh = doc.colors.mesh();
-    let scene = renderer.create_scene(&ctx.device, &ctx.queue, &atlas, mesh, doc.colors.face_resolutions())?;
+    let mesh = doc.project.colors.mesh();
+    let scene = renderer.create_scene(&ctx.device, &ctx.queue, &atlas, mesh, doc.project.colors.face_resolutions())?;
     let (center, radius) = meshcolors_render::bounds(mesh);
     let (az, el) = (az.to_radians(), el.to_radians());
     let dir = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());

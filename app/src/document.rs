@@ -2,19 +2,14 @@
 //! the browser build and the CLI.
 
 use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
-use meshcolors_io::{ImportOptions, ImportReport, ProjectRef};
+use meshcolors_io::{ImportOptions, ImportReport, Project};
 
 /// An opened document.
 #[derive(Debug, Clone)]
 pub struct Document {
-    /// The mesh colors.
-    pub colors: MeshColors<Rgba16>,
-    /// Its name (the file name without folder and extension, or the project's name).
-    pub name: String,
-    /// The canvas's base color.
-    pub base_color: LinearRgba,
-    /// The adaptive-resolution cap.
-    pub adaptive_cap: Option<Resolution>,
+    /// What a project file holds: the mesh colors, the name (the file name without folder and
+    /// extension, or the project's name), the base color and the adaptive-resolution cap.
+    pub project: Project,
     /// How the mesh was imported (`None` for a project file, which is restored exactly).
     pub import: Option<ImportReport>,
 }
@@ -39,35 +34,18 @@ pub fn open(
     options: &ImportOptions,
 ) -> Result<Document, meshcolors_io::IoError> {
     if meshcolors_io::project::is_project(bytes) {
-        let p = meshcolors_io::read_project(bytes)?;
-        return Ok(Document {
-            colors: p.colors,
-            name: p.name,
-            base_color: p.base_color,
-            adaptive_cap: p.adaptive_cap,
-            import: None,
-        });
+        return Ok(Document { project: meshcolors_io::read_project(bytes)?, import: None });
     }
     let (colors, report) = meshcolors_io::import_mesh(file_name, bytes, resolve, options)?;
-    Ok(Document {
-        colors,
-        name: stem(file_name),
-        base_color: options.base_color,
-        adaptive_cap: default_adaptive_cap(),
-        import: Some(report),
-    })
+    let project =
+        Project { colors, name: stem(file_name), base_color: options.base_color, adaptive_cap: default_adaptive_cap() };
+    Ok(Document { project, import: Some(report) })
 }
 
 impl Document {
     /// The project file's bytes.
     pub fn project_bytes(&self) -> Result<Vec<u8>, meshcolors_io::IoError> {
-        let project = ProjectRef {
-            colors: &self.colors,
-            name: &self.name,
-            base_color: self.base_color,
-            adaptive_cap: self.adaptive_cap,
-        };
-        meshcolors_io::write_project_ref(project, &meshcolors_io::ExportOptions::default())
+        meshcolors_io::write_project(&self.project, &meshcolors_io::ExportOptions::default())
     }
 }
 
@@ -133,10 +111,12 @@ pub fn builtin(name: &str) -> Option<Document> {
         _ => return None,
     };
     Some(Document {
-        colors,
-        name: name.to_string(),
-        base_color: LinearRgba::new(0.8, 0.8, 0.8, 1.0),
-        adaptive_cap: default_adaptive_cap(),
+        project: Project {
+            colors,
+            name: name.to_string(),
+            base_color: LinearRgba::new(0.8, 0.8, 0.8, 1.0),
+            adaptive_cap: default_adaptive_cap(),
+        },
         import: None,
     })
 }

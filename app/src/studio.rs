@@ -285,14 +285,15 @@ impl Studio {
 
     /// A studio painting an opened document.
     pub fn from_document(doc: crate::document::Document, limits: AtlasLimits) -> anyhow::Result<Self> {
-        let mut studio = Self::new(doc.colors, &doc.name, limits)?;
-        studio.canvas.settings.base_color = doc.base_color;
-        studio.canvas.settings.adaptive_cap = doc.adaptive_cap;
+        let project = doc.project;
+        let mut studio = Self::new(project.colors, &project.name, limits)?;
+        studio.canvas.settings.base_color = project.base_color;
+        studio.canvas.settings.adaptive_cap = project.adaptive_cap;
         if let Some(r) = doc.import {
             studio.message = format!(
                 "imported {} {}: {} faces ({} welded vertices, {} textured faces baked), {} samples",
                 r.format.name(),
-                doc.name,
+                project.name,
                 r.faces,
                 r.welded,
                 r.bake.textured_faces,
