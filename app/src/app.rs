@@ -40,6 +40,9 @@ pub struct StudioApp {
     viewport_rect: egui::Rect,
     /// A dropped file read but not opened yet (the browser reads files asynchronously).
     pending_open: PendingOpen,
+    /// A file being opened on a worker thread (desktop), so that the window stays responsive.
+    #[cfg(not(target_arch = "wasm32"))]
+    opening: Option<Opening>,
     /// Set when the scene has been drawn once (the web page's readiness signal).
     pub drawn: bool,
     /// Open, save, export, autosave.
@@ -47,6 +50,15 @@ pub struct StudioApp {
 }
 
 type PendingOpen = std::sync::Arc<std::sync::Mutex<Option<(String, Result<Vec<u8>, String>)>>>;
+
+/// A file opening on a worker thread: its name, path, start and the finished studio.
+#[cfg(not(target_arch = "wasm32"))]
+struct Opening {
+    name: String,
+    path: std::path::PathBuf,
+    started: std::time::Instant,
+    done: std::sync::mpsc::Receiver<anyhow::Result<Studio>>,
+}
 
 impl StudioApp {
     /// Creates the app with its default scene on `cc`'s wgpu device.
@@ -89,6 +101,8 @@ impl StudioApp {
             backend: String::new(),
             viewport_rect: egui::Rect::NOTHING,
             pending_open: PendingOpen::default(),
+            #[cfg(not(target_arch = "wasm32"))]
+            opening: None,
             drawn: false,
             files: FileState::default(),
         }
@@ -472,6 +486,8 @@ impl eframe::App for StudioApp {
             return;
         }
         self.open_dropped_files(&ctx);
+        #[cfg(not(target_arch = "wasm32"))]
+        self.poll_opening(&ctx);
         self.shortcuts(&ctx);
         #[cfg(not(target_arch = "wasm32"))]
         self.autosave(&ctx, now);
@@ -546,8 +562,19 @@ impl StudioApp {
         bytes: Result<Vec<u8>, String>,
         resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     ) -> Option<String> {
-        let limits = self.studio.as_ref().map_or(AtlasLimits::WEBGL2, Studio::limits);
+        let limits = self.atlas_limits();
         let opened = bytes.map_err(|e| anyhow::anyhow!(e)).and_then(|b| Studio::open(&b, name, resolve, limits));
+        self.install(name, opened)
+    }
+
+    /// The atlas limits of this device (kept from the open document).
+    fn atlas_limits(&self) -> AtlasLimits {
+        self.studio.as_ref().map_or(AtlasLimits::WEBGL2, Studio::limits)
+    }
+
+    /// Makes an opened studio the document, or reports why opening failed (the current
+    /// document stays open then). Returns the error message, if any.
+    fn install(&mut self, name: &str, opened: anyhow::Result<Studio>) -> Option<String> {
         match opened {
             Ok(studio) => {
                 self.studio = Some(studio);
@@ -567,14 +594,77 @@ impl StudioApp {
 }
 
 impl StudioApp {
-    /// Opens the file at `path` (with the files it refers to beside it).
+    /// Starts opening the file at `path` (with the files it refers to beside it) on a worker
+    /// thread; [`StudioApp::poll_opening`] installs it when it is ready. The current document
+    /// stays open and editable meanwhile; a second open while one runs is refused.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn open_path(&mut self, path: &std::path::Path) {
         let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-        let bytes = std::fs::read(path).map_err(|e| format!("reading {}: {e}", path.display()));
-        let resolve = crate::document::resolver(path);
-        let _ = self.open_bytes(&name, bytes, &resolve);
-        self.files.path = path.display().to_string();
+        if let Some(o) = &self.opening {
+            if let Some(s) = &mut self.studio {
+                s.message = format!("still opening {}; {name} was not opened", o.name);
+            }
+            return;
+        }
+        let (send, done) = std::sync::mpsc::channel();
+        let (limits, owned, thread_name) = (self.atlas_limits(), path.to_path_buf(), name.clone());
+        let spawned = std::thread::Builder::new().name("open".into()).spawn(move || {
+            let opened = std::fs::read(&owned)
+                .map_err(|e| anyhow::anyhow!("reading {}: {e}", owned.display()))
+                .and_then(|bytes| Studio::open(&bytes, &thread_name, &crate::document::resolver(&owned), limits));
+            drop(send.send(opened));
+        });
+        match spawned {
+            Ok(_) => {
+                self.opening =
+                    Some(Opening { name, path: path.to_path_buf(), started: std::time::Instant::now(), done });
+            }
+            Err(e) => drop(self.install(&name, Err(anyhow::anyhow!("could not start a thread to open it: {e}")))),
+        }
+    }
+
+    /// Shows that a file is opening (and asks for a repaint to check again) until the worker
+    /// thread is done, then installs it.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn poll_opening(&mut self, ctx: &egui::Context) {
+        if self.finish_opening().is_some() {
+            return;
+        }
+        let Some(o) = &self.opening else { return };
+        let seconds = o.started.elapsed().as_secs_f32();
+        egui::Window::new("Opening")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
+            .show(ctx, |ui| {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label(format!("Opening {} … {seconds:.0} s", o.name));
+                });
+            });
+        ctx.request_repaint_after(std::time::Duration::from_millis(100));
+    }
+
+    /// When the worker thread has finished opening a file: installs it and returns `Ok`, or
+    /// returns why it failed (the current document stays). `None` while it runs or when no
+    /// file is opening.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn finish_opening(&mut self) -> Option<Result<(), String>> {
+        let result = match self.opening.as_ref()?.done.try_recv() {
+            Ok(result) => result,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return None,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                Err(anyhow::anyhow!("the importer stopped unexpectedly"))
+            }
+        };
+        let o = self.opening.take()?;
+        match self.install(&o.name, result) {
+            None => {
+                self.files.path = o.path.display().to_string();
+                Some(Ok(()))
+            }
+            Some(message) => Some(Err(message)),
+        }
     }
 
     /// The project bytes when the document changed since the last snapshot (the browser's
@@ -754,5 +844,54 @@ impl StudioApp {
             }
             None => {}
         }
+    }
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::*;
+
+    /// Polls until the worker has finished (at most 60 s).
+    fn wait(app: &mut StudioApp) -> Result<(), String> {
+        let start = std::time::Instant::now();
+        loop {
+            if let Some(done) = app.finish_opening() {
+                return done;
+            }
+            assert!(start.elapsed().as_secs() < 60, "opening did not finish");
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
+
+    #[test]
+    fn files_open_on_a_worker_thread_and_failures_keep_the_document() {
+        let limits = AtlasLimits::WEBGL2;
+        let mut app =
+            StudioApp { studio: Some(Studio::default_scene(limits).unwrap()), ..StudioApp::failed(String::new()) };
+        let dir = std::env::temp_dir().join(format!("meshcolor-open-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let torus = crate::document::builtin("torus").unwrap();
+        let path = dir.join("torus.glb");
+        std::fs::write(&path, torus.project_bytes().unwrap()).unwrap();
+
+        app.open_path(&path);
+        assert!(app.opening.is_some(), "the open runs in the background");
+        // A second open while the first runs is refused, not queued.
+        app.open_path(&dir.join("other.glb"));
+        assert_eq!(wait(&mut app), Ok(()));
+        let studio = app.studio.as_ref().unwrap();
+        assert_eq!(studio.name, "torus");
+        assert_eq!(studio.canvas.colors().mesh().face_count(), torus.project.colors.mesh().face_count());
+        assert_eq!(app.files.path, path.display().to_string());
+
+        // A broken file: an error naming it, and the torus stays open.
+        let broken = dir.join("broken.glb");
+        std::fs::write(&broken, b"glTF\x02\x00\x00\x00garbage").unwrap();
+        app.open_path(&broken);
+        let error = wait(&mut app).unwrap_err();
+        assert!(error.contains("broken.glb"), "{error}");
+        assert_eq!(app.studio.as_ref().unwrap().name, "torus");
+        assert!(app.opening.is_none());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
