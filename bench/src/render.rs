@@ -15,7 +15,8 @@ use std::time::Instant;
 use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
 use meshcolors::{Barycentric, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 use meshcolors_render::{
-    Camera, DEPTH_FORMAT, FilterMode, GpuContext, GpuScene, IMAGE_FORMAT, MeshRenderer, RenderSettings, Target, bounds,
+    Camera, DEPTH_FORMAT, FilterMode, GpuContext, GpuScene, IMAGE_FORMAT, MeshRenderer, RenderSettings, bounds,
+    offscreen_target,
 };
 
 /// One measured mode.
@@ -53,51 +54,18 @@ fn frame(
     renderer: &MeshRenderer,
     scene: &GpuScene,
     filter: FilterMode,
-    views: &(wgpu::TextureView, wgpu::TextureView),
+    views: (&wgpu::TextureView, &wgpu::TextureView),
 ) -> f64 {
     let t = Instant::now();
-    let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bench frame") });
-    {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("bench"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &views.0,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &views.1,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        let target = Target::Display { color: IMAGE_FORMAT, depth: Some(DEPTH_FORMAT) };
-        renderer.draw(&ctx.device, &mut pass, scene, filter, target).expect("draw");
-    }
-    ctx.queue.submit([encoder.finish()]);
+    renderer.draw_offscreen(ctx, scene, filter, views, [0.0, 0.0, 0.0, 1.0]).expect("draw");
     let _ = ctx
         .device
         .poll(wgpu::PollType::Wait { submission_index: None, timeout: Some(std::time::Duration::from_secs(120)) });
     t.elapsed().as_secs_f64()
 }
 
-fn texture(ctx: &GpuContext, format: wgpu::TextureFormat, size: [u32; 2]) -> wgpu::TextureView {
-    ctx.device
-        .create_texture(&wgpu::TextureDescriptor {
-            label: Some("bench target"),
-            size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        })
-        .create_view(&wgpu::TextureViewDescriptor::default())
+fn view(ctx: &GpuContext, format: wgpu::TextureFormat, size: [u32; 2]) -> wgpu::TextureView {
+    offscreen_target(ctx, format, size, "bench target").create_view(&wgpu::TextureViewDescriptor::default())
 }
 
 /// Measures every mode on `mesh` with uniform resolution `r`, `frames` frames per mode.
@@ -167,14 +135,15 @@ pub fn measure(
     }
     #[expect(clippy::cast_possible_truncation, reason = "render space")]
     let camera = Camera::framing(radius as f32, glam::Vec3::new(0.35, 0.25, 1.0)).dolly(0.8, radius as f32);
-    let views = (texture(ctx, IMAGE_FORMAT, size), texture(ctx, DEPTH_FORMAT, size));
+    let (color, depth) = (view(ctx, IMAGE_FORMAT, size), view(ctx, DEPTH_FORMAT, size));
+    let views = (&color, &depth);
     let settings = |filter| RenderSettings { filter, lighting: false, ..RenderSettings::default() };
     // Warm-up (pipelines, caches), then round-robin frames.
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); modes.len()];
     for m in &modes {
         let scene = &scenes[m.scene].1;
         renderer.prepare(&ctx.queue, scene, &camera, &settings(m.filter), size);
-        frame(ctx, &renderer, scene, m.filter, &views);
+        frame(ctx, &renderer, scene, m.filter, views);
     }
     // MESHCOLOR_RENDER_BENCH_FRAMES=N: N frames per mode instead of the default.
     let frames = std::env::var("MESHCOLOR_RENDER_BENCH_FRAMES").ok().and_then(|f| f.parse().ok()).unwrap_or(frames);
@@ -183,7 +152,7 @@ pub fn measure(
         for (k, m) in modes.iter().enumerate() {
             let scene = &scenes[m.scene].1;
             renderer.prepare(&ctx.queue, scene, &camera, &settings(m.filter), size);
-            times[k].push(frame(ctx, &renderer, scene, m.filter, &views));
+            times[k].push(frame(ctx, &renderer, scene, m.filter, views));
         }
     }
     progress(&format!("{name}: errors against the f64 reference"));

@@ -3,7 +3,7 @@
 use crate::camera::Camera;
 use crate::context::GpuContext;
 use crate::error::RenderError;
-use crate::pipeline::{DEPTH_FORMAT, GpuScene, MeshRenderer, RenderSettings, Target};
+use crate::pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, MeshRenderer, RenderSettings, Target};
 
 /// Format of offscreen display images: 8-bit sRGB (the shader writes linear values).
 pub const IMAGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -32,7 +32,8 @@ pub struct Capture {
     pub derivatives: Image<[f32; 4]>,
 }
 
-fn target(ctx: &GpuContext, format: wgpu::TextureFormat, size: [u32; 2], label: &str) -> wgpu::Texture {
+/// A 2D render target of `format` and `size` that can also be read back (`COPY_SRC`).
+pub fn offscreen_target(ctx: &GpuContext, format: wgpu::TextureFormat, size: [u32; 2], label: &str) -> wgpu::Texture {
     ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
@@ -109,16 +110,31 @@ impl MeshRenderer {
         background: [f64; 4],
     ) -> Result<Image<[u8; 4]>, RenderError> {
         self.prepare(&ctx.queue, scene, camera, settings, size);
-        let color = target(ctx, IMAGE_FORMAT, size, "offscreen color");
-        let depth = target(ctx, DEPTH_FORMAT, size, "offscreen depth");
+        let color = offscreen_target(ctx, IMAGE_FORMAT, size, "offscreen color");
+        let depth = offscreen_target(ctx, DEPTH_FORMAT, size, "offscreen depth");
         let (cv, dv) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
+        self.draw_offscreen(ctx, scene, settings.filter, (&cv, &dv), background)?;
+        read_back(ctx, &color, 4)
+    }
+
+    /// Records and submits one pass drawing `scene` (after [`MeshRenderer::prepare`]) with
+    /// `filter` into `views`: a color view of [`IMAGE_FORMAT`] and a depth view of
+    /// [`DEPTH_FORMAT`], cleared to `background` (linear). Does not wait for the GPU.
+    pub fn draw_offscreen(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        filter: FilterMode,
+        views: (&wgpu::TextureView, &wgpu::TextureView),
+        background: [f64; 4],
+    ) -> Result<(), RenderError> {
         let mut encoder =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("offscreen") });
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("offscreen"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &cv,
+                    view: views.0,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -132,7 +148,7 @@ impl MeshRenderer {
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &dv,
+                    view: views.1,
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
                     stencil_ops: None,
                 }),
@@ -141,10 +157,10 @@ impl MeshRenderer {
                 multiview_mask: None,
             });
             let t = Target::Display { color: IMAGE_FORMAT, depth: Some(DEPTH_FORMAT) };
-            self.draw(&ctx.device, &mut pass, scene, settings.filter, t)?;
+            self.draw(&ctx.device, &mut pass, scene, filter, t)?;
         }
         ctx.queue.submit([encoder.finish()]);
-        read_back(ctx, &color, 4)
+        Ok(())
     }
 
     /// Renders the test capture of `scene`: raw filtered colors, coordinates and ids.
@@ -157,11 +173,11 @@ impl MeshRenderer {
         size: [u32; 2],
     ) -> Result<Capture, RenderError> {
         self.prepare(&ctx.queue, scene, camera, settings, size);
-        let color = target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture color");
-        let coord = target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture coord");
-        let ids = target(ctx, wgpu::TextureFormat::Rgba32Uint, size, "capture ids");
-        let derivatives = target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture derivatives");
-        let depth = target(ctx, DEPTH_FORMAT, size, "capture depth");
+        let color = offscreen_target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture color");
+        let coord = offscreen_target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture coord");
+        let ids = offscreen_target(ctx, wgpu::TextureFormat::Rgba32Uint, size, "capture ids");
+        let derivatives = offscreen_target(ctx, wgpu::TextureFormat::Rgba32Float, size, "capture derivatives");
+        let depth = offscreen_target(ctx, DEPTH_FORMAT, size, "capture depth");
         let views: Vec<wgpu::TextureView> =
             [&color, &coord, &ids, &derivatives].iter().map(|t| t.create_view(&Default::default())).collect();
         let dv = depth.create_view(&Default::default());
