@@ -142,24 +142,25 @@ fn a_thousand_refine_coarsen_cycles_do_not_drift() {
     }
     let original = colors.clone();
     let all = |r: Resolution| (0..faces).map(|f| (f, r)).collect::<Vec<_>>();
+    // `n` round trips: first to resolutions `there`, then back to `back`.
+    let cycle =
+        |colors: &mut MeshColors<Rgba16>, there: &[(usize, Resolution)], back: &[(usize, Resolution)], n: usize| {
+            for _ in 0..n {
+                colors.set_resolutions(there).unwrap();
+                colors.set_resolutions(back).unwrap();
+            }
+        };
     // Refine to 8 and back to 4, 1000 times: the R = 4 lattice is a subset of R = 8's, so
     // nothing may change at all.
-    for _ in 0..1000 {
-        colors.set_resolutions(&all(r8)).unwrap();
-        colors.set_resolutions(&all(r4)).unwrap();
-    }
+    cycle(&mut colors, &all(r8), &all(r4), 1000);
     let drift = max_difference(&original, &colors);
     eprintln!("1000 refine/coarsen cycles 4 -> 8 -> 4: max drift {drift:.3e}");
     assert_eq!(drift, 0.0);
     // Coarsen to 2 and refine to 4: the first cycle loses detail (by design); after it the
     // cycle is a projection and 1000 more cycles stay within one Rgba16 step of it.
-    colors.set_resolutions(&all(r2)).unwrap();
-    colors.set_resolutions(&all(r4)).unwrap();
+    cycle(&mut colors, &all(r2), &all(r4), 1);
     let after_one = colors.clone();
-    for _ in 0..1000 {
-        colors.set_resolutions(&all(r2)).unwrap();
-        colors.set_resolutions(&all(r4)).unwrap();
-    }
+    cycle(&mut colors, &all(r2), &all(r4), 1000);
     let drift = max_difference(&after_one, &colors);
     eprintln!("1000 more cycles 4 -> 2 -> 4 after the first: max drift {drift:.3e}");
     assert!(drift <= 1.0 / 65535.0 + 1e-12, "drift {drift}");
@@ -167,10 +168,7 @@ fn a_thousand_refine_coarsen_cycles_do_not_drift() {
     // R = 8 faces take the coarser side's samples).
     let mixed = |r: Resolution| (0..faces).filter(|f| f % 2 == 0).map(|f| (f, r)).collect::<Vec<_>>();
     let before = colors.clone();
-    for _ in 0..1000 {
-        colors.set_resolutions(&mixed(r8)).unwrap();
-        colors.set_resolutions(&mixed(r4)).unwrap();
-    }
+    cycle(&mut colors, &mixed(r8), &mixed(r4), 1000);
     let drift = max_difference(&before, &colors);
     eprintln!("1000 cycles on every other face 4 -> 8 -> 4: max drift {drift:.3e}");
     assert_eq!(drift, 0.0);
