@@ -8,7 +8,7 @@ use anyhow::Context as _;
 use glam::{Vec2, Vec3};
 use meshcolors::atlas::{AtlasLimits, LayoutOptions, TexelFormat};
 use meshcolors::paint::{BlendMode, Brush, Canvas, Edit, FillTarget, Ray, Symmetry};
-use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, Resolution, Rgba16, linear_to_srgb, srgb_to_linear};
+use meshcolors::{DVec3, LinearRgba, MeshColors, Resolution, Rgba16, linear_to_srgb, srgb_to_linear};
 use meshcolors_render::{FilterMode, ViewMode};
 
 use crate::camera::OrbitCamera;
@@ -182,15 +182,6 @@ pub struct Studio {
 /// The atlas format the app renders with (signed, so extrapolated texels are exact).
 pub const ATLAS_FORMAT: TexelFormat = TexelFormat::Rgba16Float;
 
-fn bounds(mesh: &Mesh) -> (DVec3, f64) {
-    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-    for p in mesh.positions() {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    ((lo + hi) * 0.5, (hi - lo).length() * 0.5)
-}
-
 /// sRGB bytes to a linear color.
 pub fn srgb8_to_linear(c: [u8; 3]) -> LinearRgba {
     LinearRgba::new(
@@ -211,7 +202,7 @@ pub fn linear_to_srgb8(c: LinearRgba) -> [u8; 3] {
 impl Studio {
     /// A studio painting `colors` (named `name`), with an atlas within `limits`.
     pub fn new(colors: MeshColors<Rgba16>, name: &str, limits: AtlasLimits) -> anyhow::Result<Self> {
-        let (center, radius) = bounds(colors.mesh());
+        let (center, radius) = meshcolors_render::bounds(colors.mesh());
         let mut canvas = Canvas::new(colors).context("preparing the canvas")?;
         canvas.settings.adaptive_cap = Some(Resolution::from_segments(64).unwrap_or(Resolution::MAX));
         canvas

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
-use meshcolors::paint::{Brush, Canvas, Ray};
+use meshcolors::paint::{Brush, Canvas};
 use meshcolors::{Barycentric, DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 
 fn bunny() -> Arc<Mesh> {
@@ -22,22 +22,6 @@ fn painted(mesh: &Arc<Mesh>, r: u64) -> MeshColors<Rgba16> {
         MeshColors::<Rgba16>::new(mesh.clone(), Resolution::from_segments(r).unwrap(), LinearRgba::ZERO).unwrap();
     c.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0));
     c
-}
-
-/// Rays along -Z through a 40 × 25 grid over the mesh's bounding box.
-fn grid_rays(mesh: &Mesh) -> Vec<Ray> {
-    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-    for p in mesh.positions() {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    (0..1000u32)
-        .map(|k| {
-            let (u, v) = (f64::from(k % 40) / 40.0, f64::from(k / 40) / 25.0);
-            let origin = DVec3::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y), hi.z + 1.0);
-            Ray { origin, direction: DVec3::NEG_Z }
-        })
-        .collect()
 }
 
 fn building(c: &mut Criterion) {
@@ -88,7 +72,7 @@ fn evaluating(c: &mut Criterion) {
 
 fn painting(c: &mut Criterion) {
     let mesh = bunny();
-    let rays = grid_rays(&mesh);
+    let rays = meshcolors_bench_wasm::grid_rays(&mesh);
     let mut canvas = Canvas::new(painted(&mesh, 4)).unwrap();
     let mut g = c.benchmark_group("bunny R=4 painting");
     g.throughput(Throughput::Elements(rays.len() as u64));
@@ -109,11 +93,7 @@ fn painting(c: &mut Criterion) {
         .map(|h| (h.position, canvas.surface_normal(h.face, h.bary)))
         .collect();
     let diag = {
-        let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-        for p in mesh.positions() {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
-        }
+        let (lo, hi) = mesh.bounding_box();
         lo.distance(hi)
     };
     let brush = Brush { radius: 0.015 * diag, hardness: 0.6, flow: 0.6, spacing: 0.25, ..Brush::default() };

@@ -82,7 +82,7 @@ pub fn run(mesh: &Arc<Mesh>, bounds: &[f64]) -> Vec<AdaptiveRow> {
     colors.fill_with(|p| LinearRgba::new(0.55 + 0.3 * (2.0 * p.x).sin(), 0.5 + 0.3 * (2.0 * p.y).cos(), 0.45, 1.0));
     let mut canvas = Canvas::new(colors).expect("canvas");
     canvas.settings.adaptive_cap = Some(cap);
-    let (lo, hi) = crate::paint::bbox(mesh);
+    let (lo, hi) = mesh.bounding_box();
     let diag = lo.distance(hi);
     let mut rng = XorShift64(99);
     let mut next = || rng.fraction();

@@ -41,16 +41,6 @@ impl Rng {
     }
 }
 
-/// The mesh's bounding box `(min, max)`.
-pub(crate) fn bbox(mesh: &Mesh) -> (DVec3, DVec3) {
-    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-    for p in mesh.positions() {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    (lo, hi)
-}
-
 /// Paints `strokes` strokes of `stamps` stamps each across the front of `mesh`, with a
 /// brush of `radius_fraction` of the bounding-box diagonal, starting at resolution `start`
 /// with adaptive refinement up to `cap` (or none), an RGBA8 atlas kept up to date.
@@ -70,7 +60,7 @@ pub fn stamp_times(
     canvas.settings.adaptive_cap = cap;
     canvas.enable_atlas(LayoutOptions::for_painting(), TexelFormat::Rgba8Unorm).expect("atlas");
     let mut times = StampTimes { setup: t0.elapsed().as_secs_f64(), ..StampTimes::default() };
-    let (lo, hi) = bbox(mesh);
+    let (lo, hi) = mesh.bounding_box();
     let diag = lo.distance(hi);
     let mut rng = Rng(17);
     let brush = Brush { radius: radius_fraction * diag, hardness: 0.6, flow: 0.6, spacing: 0.25, ..Brush::default() };

@@ -69,11 +69,7 @@ fn stamp_faces(mesh: &Mesh, center: DVec3, radius: f64) -> Vec<u32> {
 }
 
 fn bbox_diagonal(mesh: &Mesh) -> f64 {
-    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-    for p in mesh.positions() {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
+    let (lo, hi) = mesh.bounding_box();
     lo.distance(hi)
 }
 

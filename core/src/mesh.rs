@@ -163,6 +163,13 @@ impl Mesh {
         &self.positions
     }
 
+    /// The axis-aligned bounding box of the vertex positions, `(min, max)`, in world units.
+    pub fn bounding_box(&self) -> (DVec3, DVec3) {
+        self.positions
+            .iter()
+            .fold((DVec3::splat(f64::MAX), DVec3::splat(f64::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+    }
+
     /// Per-vertex normals, if the mesh has them.
     #[inline]
     pub fn normals(&self) -> Option<&[DVec3]> {

@@ -26,15 +26,6 @@ fn state(c: &Canvas) -> (Vec<(SampleKey, Rgba16)>, Vec<Resolution>, Vec<Resoluti
     (out, colors.face_resolutions().to_vec(), colors.edge_resolutions().to_vec())
 }
 
-fn bbox(mesh: &Mesh) -> (DVec3, DVec3) {
-    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-    for p in mesh.positions() {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    (lo, hi)
-}
-
 #[test]
 fn picking_agrees_with_brute_force_and_never_loses_hits_at_edges() {
     let mut rng = Rng::new(1);
@@ -42,7 +33,7 @@ fn picking_agrees_with_brute_force_and_never_loses_hits_at_edges() {
         [support::bunny(), procedural::icosphere(3), support::soup(&mut rng, 30, 80), support::holey_grid(&mut rng, 6)]
     {
         let bvh = Bvh::new(&mesh);
-        let (lo, hi) = bbox(&mesh);
+        let (lo, hi) = mesh.bounding_box();
         let size = (hi - lo).length();
         let normals = mesh.vertex_normals();
         for i in 0..600 {
@@ -100,7 +91,7 @@ fn picking_handles_slivers_and_zero_area_faces() {
 #[test]
 fn a_stamp_changes_only_samples_within_its_radius() {
     let mesh = support::bunny();
-    let (lo, hi) = bbox(&mesh);
+    let (lo, hi) = mesh.bounding_box();
     let mut c = canvas(mesh, 8, LinearRgba::new(1.0, 1.0, 1.0, 1.0));
     c.settings.adaptive_cap = None;
     let before = c.colors().clone();
@@ -338,7 +329,7 @@ fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
     c.settings.adaptive_cap = Some(Resolution::from_segments(32).unwrap());
     let before = c.colors().clone();
     // A zero-flow stamp refines without painting.
-    let (lo, hi) = bbox(before.mesh());
+    let (lo, hi) = before.mesh().bounding_box();
     let mid = (lo + hi) * 0.5;
     let hit = c.pick(&Ray { origin: DVec3::new(mid.x, mid.y, hi.z + 10.0), direction: DVec3::NEG_Z }).unwrap();
     c.begin_stroke(Brush { radius: 0.5, hardness: 0.9, flow: 0.0, normal_cutoff: None, ..Brush::default() }, 0.0)
@@ -389,7 +380,7 @@ fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
 fn undo_and_redo_restore_every_state_bit_for_bit() {
     let mut rng = Rng::new(9);
     let mesh = support::bunny();
-    let (lo, hi) = bbox(&mesh);
+    let (lo, hi) = mesh.bounding_box();
     let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
     c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
     c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba8Unorm)
@@ -517,7 +508,7 @@ fn the_lazy_mouse_holds_the_brush_until_the_string_is_taut() {
 #[test]
 fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
     let mesh = support::bunny();
-    let (lo, hi) = bbox(&mesh);
+    let (lo, hi) = mesh.bounding_box();
     let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
     c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
     c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)

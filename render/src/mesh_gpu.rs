@@ -40,11 +40,7 @@ impl AtlasVertex {
 
 /// The bounding-box centre and radius (half the diagonal) of a mesh, in world units.
 pub fn bounds(mesh: &Mesh) -> (DVec3, f64) {
-    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-    for p in mesh.positions() {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
+    let (lo, hi) = mesh.bounding_box();
     ((lo + hi) * 0.5, (hi - lo).length() * 0.5)
 }
 

@@ -42,22 +42,22 @@ pub fn run_unit(i: u32) -> f64 {
         }
         _ => {
             let canvas = Canvas::new(painted(4)).unwrap_or_else(|_| unreachable!());
-            let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
-            for p in canvas.mesh().positions() {
-                lo = lo.min(*p);
-                hi = hi.max(*p);
-            }
-            let mut hits = 0.0;
-            for k in 0..1000u32 {
-                let (u, v) = (f64::from(k % 40) / 40.0, f64::from(k / 40) / 25.0);
-                let origin = DVec3::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y), hi.z + 1.0);
-                if let Some(hit) = canvas.pick(&Ray { origin, direction: DVec3::NEG_Z }) {
-                    hits += hit.t;
-                }
-            }
-            hits
+            grid_rays(canvas.mesh()).iter().filter_map(|r| canvas.pick(r)).map(|hit| hit.t).sum()
         }
     }
+}
+
+/// 1000 rays along -Z through a 40 × 25 grid over `mesh`'s bounding box (the picking unit's,
+/// also timed by the criterion benchmarks).
+pub fn grid_rays(mesh: &Mesh) -> Vec<Ray> {
+    let (lo, hi) = mesh.bounding_box();
+    (0..1000u32)
+        .map(|k| {
+            let (u, v) = (f64::from(k % 40) / 40.0, f64::from(k / 40) / 25.0);
+            let origin = DVec3::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y), hi.z + 1.0);
+            Ray { origin, direction: DVec3::NEG_Z }
+        })
+        .collect()
 }
 
 /// How many units there are.
