@@ -18,8 +18,8 @@ struct Frame {
     view: vec4<u32>,
     // x: face count.
     mesh: vec4<u32>,
-    // Per level: width, height, 1/width, 1/height of its pages.
-    level_size: array<vec4<f32>, MAX_LEVELS>,
+    // Level 0's pages: width, height, 1/width, 1/height.
+    level0_size: vec4<f32>,
     // Per level: x, y of its origin in the packed atlas texture, z: the layer of its page 0.
     level_place: array<vec4<u32>, MAX_LEVELS>,
     // The packed atlas texture: width, height, 1/width, 1/height.

@@ -59,7 +59,7 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         // The texel whose centre is nearest (what a nearest sampler returns: floor(u * w)).
         // A texel fetch, since GLSL (WebGL2) cannot pair one texture with two samplers.
         let p = level_position(in.coord, 0u, face_class(in.info));
-        let texel = vec2<i32>(floor((p + vec2<f32>(0.5)) * frame.level_size[0].zw * frame.level_size[0].xy));
+        let texel = vec2<i32>(floor((p + vec2<f32>(0.5)) * frame.level0_size.zw * frame.level0_size.xy));
         out.color = textureLoad(atlas, texel, face_page(in.info), 0);
         out.level = 0.0;
         return out;

@@ -8,7 +8,7 @@
 
 fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> Filtered {
     var out: Filtered;
-    let uv = (in.coord.xy + in.coord.zw + vec2<f32>(0.5)) * frame.level_size[0].zw;
+    let uv = (in.coord.xy + in.coord.zw + vec2<f32>(0.5)) * frame.level0_size.zw;
     out.color = textureSample(plain, plain_sampler, uv, face_page(in.info));
     out.level = 0.0;
     return out;

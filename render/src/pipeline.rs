@@ -130,7 +130,7 @@ struct FrameUniform {
     lod: [f32; 4],
     view: [u32; 4],
     mesh: [u32; 4],
-    level_size: [[f32; 4]; LEVEL_SLOTS],
+    level0_size: [f32; 4],
     level_place: [[u32; 4]; LEVEL_SLOTS],
     atlas_size: [f32; 4],
 }
@@ -439,11 +439,9 @@ impl MeshRenderer {
             [sw, sh, 1.0 / sw, 1.0 / sh]
         };
         let packing = scene.atlas.packing();
-        let mut level_size = [[1.0f32; 4]; LEVEL_SLOTS];
         let mut level_place = [[0u32; 4]; LEVEL_SLOTS];
-        for (i, place) in packing.levels.iter().enumerate().take(LEVEL_SLOTS) {
-            level_size[i] = inverse(place.size);
-            level_place[i] = [place.origin[0], place.origin[1], place.first_layer, 0];
+        for (slot, place) in level_place.iter_mut().zip(&packing.levels) {
+            *slot = [place.origin[0], place.origin[1], place.first_layer, 0];
         }
         #[expect(clippy::cast_precision_loss, reason = "small counts")]
         let uniform = FrameUniform {
@@ -469,7 +467,7 @@ impl MeshRenderer {
                 },
             ],
             mesh: [scene.face_count, 0, 0, 0],
-            level_size,
+            level0_size: packing.levels.first().map_or([1.0; 4], |l| inverse(l.size)),
             level_place,
             atlas_size: inverse(packing.size),
         };
