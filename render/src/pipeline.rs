@@ -164,14 +164,15 @@ pub struct GpuScene {
     bind_group: wgpu::BindGroup,
     software: Option<wgpu::BindGroup>,
     plain: Option<wgpu::BindGroup>,
-    level_count: u32,
     face_count: u32,
 }
 
 impl GpuScene {
     /// Number of mip levels of the atlas.
     pub fn level_count(&self) -> u32 {
-        self.level_count
+        #[expect(clippy::cast_possible_truncation, reason = "at most 11 levels")]
+        let count = self.atlas.packing().levels.len() as u32;
+        count
     }
 }
 
@@ -381,19 +382,8 @@ impl MeshRenderer {
                 wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(atlas_gpu.view()) },
             ],
         });
-        #[expect(clippy::cast_possible_truncation, reason = "at most 11 levels")]
-        let level_count = atlas.levels().len() as u32;
         let face_count = u32::try_from(mesh.face_count()).map_err(|_| RenderError::Empty("too many faces"))?;
-        Ok(GpuScene {
-            atlas: atlas_gpu,
-            mesh: mesh_gpu,
-            uniform,
-            bind_group,
-            software: None,
-            plain: None,
-            level_count,
-            face_count,
-        })
+        Ok(GpuScene { atlas: atlas_gpu, mesh: mesh_gpu, uniform, bind_group, software: None, plain: None, face_count })
     }
 
     /// Brings `scene` up to date with a painting edit of `canvas` (whose atlas must be
@@ -451,7 +441,7 @@ impl MeshRenderer {
                 settings.forced_level.unwrap_or(-1.0),
                 settings.lod_bias,
                 settings.max_anisotropy as f32,
-                scene.level_count as f32,
+                scene.level_count() as f32,
             ],
             view: [
                 match settings.view {
