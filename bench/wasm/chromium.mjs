@@ -2,16 +2,11 @@
 // (web target) build of meshcolors-bench-wasm on 127.0.0.1, loads it in a page, times every
 // unit there (median of 15 runs, performance.now) and prints `name,seconds` lines as CSV,
 // then the browser's version on stderr. Usage: node chromium.mjs PKG_DIR
-// (playwright-core comes from tests/browser; CHROMIUM overrides /usr/bin/chromium).
-import { createServer } from "node:http";
-import { readFile } from "node:fs/promises";
-import { createRequire } from "node:module";
-import { extname, join, resolve, dirname, normalize } from "node:path";
-import { fileURLToPath } from "node:url";
+// (Chromium's flags, launch and the server: tests/browser/harness.mjs; CHROMIUM overrides
+// /usr/bin/chromium).
+import { resolve } from "node:path";
+import { FLAGS, launch, serve } from "../../tests/browser/harness.mjs";
 
-const root = resolve(dirname(fileURLToPath(import.meta.url)), "../..");
-const require = createRequire(join(root, "tests/browser/package.json"));
-const { chromium } = require("playwright-core");
 const pkg = resolve(process.argv[2]);
 
 const page_html = `<!doctype html><meta charset="utf-8"><title>wasm units</title><script type="module">
@@ -34,25 +29,8 @@ try {
   window.failure = String(e);
 }
 </script>`;
-const types = { ".js": "text/javascript", ".wasm": "application/wasm" };
-const server = createServer(async (req, res) => {
-  const path = normalize(new URL(req.url, "http://x").pathname).replace(/^(\.\.[/\\])+/, "");
-  if (path === "/" || path === "/index.html") {
-    res.writeHead(200, { "content-type": "text/html" });
-    return res.end(page_html);
-  }
-  try {
-    const body = await readFile(join(pkg, path));
-    res.writeHead(200, { "content-type": types[extname(path)] || "application/octet-stream" });
-    res.end(body);
-  } catch {
-    res.writeHead(404);
-    res.end();
-  }
-});
-await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
-const args = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"];
-const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || "/usr/bin/chromium", headless: true, args });
+const server = await serve(pkg, { "/": page_html, "/index.html": page_html });
+const browser = await launch(FLAGS.webgl2);
 let code = 0;
 try {
   const page = await browser.newPage();

@@ -5,38 +5,18 @@
 // Writes screenshots and a JSON summary to target/test-output/.
 //
 // Usage: node e2e.mjs [webgpu] [webgl2]   (both by default). Needs web/pkg (scripts/build-web.sh).
-import { createServer } from "node:http";
-import { readFile, mkdir, writeFile, stat } from "node:fs/promises";
-import { extname, join, normalize, resolve, dirname } from "node:path";
+import { mkdir, writeFile, stat } from "node:fs/promises";
+import { join, resolve, dirname } from "node:path";
 import { fileURLToPath } from "node:url";
-import { chromium } from "playwright-core";
+import { FLAGS, launch, serve } from "./harness.mjs";
 import { PNG } from "pngjs";
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), "../..");
 const out = join(root, "target/test-output");
 const modes = process.argv.slice(2).length ? process.argv.slice(2) : ["webgpu", "webgl2"];
-const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".css": "text/css", ".png": "image/png" };
-
-const server = createServer(async (req, res) => {
-  const path = normalize(decodeURIComponent(new URL(req.url, "http://x").pathname)).replace(/^(\.\.[/\\])+/, "");
-  const file = join(root, path === "/" ? "index.html" : path);
-  try {
-    const body = await readFile(file);
-    res.writeHead(200, { "content-type": types[extname(file)] || "application/octet-stream", "cache-control": "no-store" });
-    res.end(body);
-  } catch {
-    res.writeHead(404);
-    res.end("not found");
-  }
-});
-await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
+const server = await serve(root);
 const port = server.address().port;
 
-const common = ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"];
-const flags = {
-  webgl2: [...common, "--disable-gpu"],
-  webgpu: [...common, "--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader"],
-};
 const expectedBackend = { webgl2: "Gl", webgpu: "BrowserWebGpu" };
 
 const decode = (buffer) => PNG.sync.read(buffer);
@@ -52,7 +32,7 @@ const summary = {};
 let failed = false;
 for (const mode of modes) {
   const errors = [];
-  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || "/usr/bin/chromium", headless: true, args: flags[mode] });
+  const browser = await launch(FLAGS[mode]);
   try {
     const page = await browser.newPage({ viewport: { width: 1200, height: 760 }, deviceScaleFactor: 1 });
     page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });

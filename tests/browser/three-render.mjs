@@ -22,7 +22,7 @@ import { createServer } from "node:http";
 import { readFile, writeFile, mkdir } from "node:fs/promises";
 import { dirname, extname, join, normalize, resolve, sep, basename } from "node:path";
 import { fileURLToPath } from "node:url";
-import { chromium } from "playwright-core";
+import { CHROMIUM_PATH, FLAGS, launch } from "./harness.mjs";
 import { PNG } from "pngjs";
 
 const TIMEOUT_MS = 120000;
@@ -228,13 +228,11 @@ try {
   await new Promise((ok, fail) => { server.once("error", fail); server.listen(0, "127.0.0.1", ok); });
   const port = server.address().port;
 
-  const flags = ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--disable-gpu"];
-  const executablePath = process.env.CHROMIUM || "/usr/bin/chromium";
   const started = Date.now();
   try {
-    browser = await chromium.launch({ executablePath, headless: true, args: flags, timeout: TIMEOUT_MS });
+    browser = await launch(FLAGS.webgl2, { timeout: TIMEOUT_MS });
   } catch (e) {
-    throw new Error(`cannot launch Chromium at ${executablePath} (set CHROMIUM): ${e.message.split("\n")[0]}`);
+    throw new Error(`cannot launch Chromium at ${CHROMIUM_PATH} (set CHROMIUM): ${e.message.split("\n")[0]}`);
   }
   const page = await browser.newPage({ viewport: { width: camera.width, height: camera.height }, deviceScaleFactor: 1 });
   page.setDefaultTimeout(TIMEOUT_MS);
