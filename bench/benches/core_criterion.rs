@@ -11,17 +11,14 @@ use std::sync::Arc;
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
 use meshcolors::paint::{Brush, Canvas};
-use meshcolors::{Barycentric, DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
+use meshcolors::{Barycentric, DVec3, Filter, Mesh, MeshColors, MipChain, Rgba16};
 
 fn bunny() -> Arc<Mesh> {
     Arc::new(meshcolors::assets::stanford_bunny())
 }
 
 fn painted(mesh: &Arc<Mesh>, r: u64) -> MeshColors<Rgba16> {
-    let mut c =
-        MeshColors::<Rgba16>::new(mesh.clone(), Resolution::from_segments(r).unwrap(), LinearRgba::ZERO).unwrap();
-    c.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0));
-    c
+    meshcolors_bench_wasm::painted_on(mesh.clone(), r)
 }
 
 fn building(c: &mut Criterion) {

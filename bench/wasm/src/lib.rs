@@ -15,8 +15,14 @@ fn bunny() -> Arc<Mesh> {
 }
 
 fn painted(r: u64) -> MeshColors<Rgba16> {
+    painted_on(bunny(), r)
+}
+
+/// Uniform resolution `r` (R = 1 if `r` is not a power of two) on `mesh`, filled with the
+/// units' smooth pattern (also the criterion benchmarks' colors).
+pub fn painted_on(mesh: Arc<Mesh>, r: u64) -> MeshColors<Rgba16> {
     let res = Resolution::from_segments(r).unwrap_or(Resolution::ONE);
-    let mut c = MeshColors::<Rgba16>::new(bunny(), res, LinearRgba::ZERO).unwrap_or_else(|_| unreachable!());
+    let mut c = MeshColors::<Rgba16>::new(mesh, res, LinearRgba::ZERO).unwrap_or_else(|_| unreachable!());
     c.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0));
     c
 }
