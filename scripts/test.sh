@@ -9,6 +9,10 @@ start=$(date +%s)
 ensure_rust_targets
 ensure_lavapipe
 
+# The long painting test paints a real scan the suite never paints otherwise (202 520 faces).
+MESHCOLOR_LARGE_PLY=$(bash scripts/fetch-dragon.sh res2)
+export MESHCOLOR_LARGE_PLY
+
 step "unit, property and integration tests (native)"
 cargo test --workspace --locked
 

@@ -70,15 +70,15 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         return out;
     }
     if FILTER == 2u {
-        // The second lookup is skipped where the pixel is magnified (one lookup is the whole
-        // filter there), which a GPU does for whole coherent groups of pixels. On llvmpipe,
-        // which runs divergent branches under masks, this branch measured as fast as none,
-        // and branches on the blend factor or early returns slower: render/docs/trilinear.md.
+        // One lookup where the blend factor is 0: magnified, clamped at the coarsest level, or
+        // exactly on a level (`lod - floor(lod)` is below 1, never 1); two elsewhere. A GPU
+        // skips the second lookup for whole coherent groups of pixels; the render benchmark
+        // measures what llvmpipe makes of it (render/docs/trilinear.md).
         let l0 = u32(floor(lod));
         let f = lod - floor(lod);
         let c0 = bilinear_at(in.coord, in.info, l0);
         out.color = c0;
-        if lod > 0.0 {
+        if f > 0.0 {
             out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top))), f);
         }
         return out;
@@ -103,7 +103,7 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         let c = in.coord + vec4<f32>(t * major, 0.0, 0.0);
         let p0 = clamp_to_face(level_position(c, l0, k), in.block, in.info, l0);
         var tap = sample_level(l0, p0, page);
-        if f > 0.0 {
+        if f > 0.0 && f < 1.0 {
             let p1 = clamp_to_face(level_position(c, l1, k), in.block, in.info, l1);
             tap = mix(tap, sample_level(l1, p1, page), f);
         }

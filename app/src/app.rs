@@ -45,6 +45,8 @@ pub struct StudioApp {
     opening: Option<Opening>,
     /// Set when the scene has been drawn once (the web page's readiness signal).
     pub drawn: bool,
+    /// Bytes of the atlas texture on the GPU as allocated (for the status bar).
+    pub gpu_atlas_bytes: u64,
     /// Open, save, export, autosave.
     pub files: FileState,
 }
@@ -104,6 +106,7 @@ impl StudioApp {
             #[cfg(not(target_arch = "wasm32"))]
             opening: None,
             drawn: false,
+            gpu_atlas_bytes: 0,
             files: FileState::default(),
         }
     }
@@ -297,6 +300,7 @@ impl StudioApp {
             }
         });
         if let Err(e) = result {
+            log::error!("{e:#}");
             studio.message = format!("{e:#}");
         }
         let s = studio.stats();
@@ -325,15 +329,20 @@ impl StudioApp {
     fn status_bar(&self, ui: &mut egui::Ui) {
         let Some(studio) = &self.studio else { return };
         let s = studio.stats();
+        #[expect(clippy::cast_precision_loss, reason = "sizes in MiB")]
+        let mib = |b: u64| b as f64 / f64::from(1u32 << 20);
         ui.horizontal(|ui| {
             ui.label(format!(
-                "{} · {} faces · {} samples · atlas {}×{}×{} · {:.1} ms/frame · undo {} redo {}",
+                "{} · {} faces · {} samples ({:.2} MiB) · atlas {}×{}×{}, {} levels, {:.1} MiB on the GPU · {:.1} ms/frame · undo {} redo {}",
                 studio.name,
                 s.faces,
                 s.samples,
+                mib(s.sample_bytes),
                 s.atlas_size[0],
                 s.atlas_size[1],
                 s.atlas_size[2],
+                s.levels,
+                mib(self.gpu_atlas_bytes),
                 self.frame_ms,
                 s.undo,
                 s.redo
@@ -406,6 +415,7 @@ impl StudioApp {
             result = result.and(studio.release());
         }
         if let Err(e) = result {
+            log::error!("{e:#}");
             studio.message = format!("{e:#}");
         }
         // Upload what the edits changed, then draw.
@@ -413,10 +423,12 @@ impl StudioApp {
             let work = studio.take_gpu_work();
             if work.rebuild || !work.edits.is_empty() {
                 let mut renderer = rs.renderer.write();
-                if let Some(res) = renderer.callback_resources.get_mut::<ViewportResources>()
-                    && let Err(e) = res.apply(&rs.device, &rs.queue, studio, &work)
-                {
-                    studio.message = format!("{e:#}");
+                if let Some(res) = renderer.callback_resources.get_mut::<ViewportResources>() {
+                    if let Err(e) = res.apply(&rs.device, &rs.queue, studio, &work) {
+                        log::error!("{e:#}");
+                        studio.message = format!("{e:#}");
+                    }
+                    self.gpu_atlas_bytes = res.scene.as_ref().map_or(0, |s| s.atlas.byte_size());
                 }
             }
         }

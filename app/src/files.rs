@@ -182,7 +182,7 @@ mod native {
         pub fn export(&self, studio: &mut Studio, path: &Path) -> anyhow::Result<()> {
             let binary = !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
             let name = crate::document::stem(&path.to_string_lossy());
-            let export = meshcolors_io::export_gltf(studio.canvas.colors(), &name, &self.export_options(binary))?;
+            let export = studio.export_named(&name, &self.export_options(binary))?;
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
             for f in &export.files {
                 write_file(&dir.join(&f.name), &f.bytes)?;

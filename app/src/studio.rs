@@ -137,6 +137,8 @@ pub struct Stats {
     pub atlas_bytes: u64,
     /// Atlas level-0 size and pages.
     pub atlas_size: [u32; 3],
+    /// Mip levels.
+    pub levels: usize,
     /// Undo steps.
     pub undo: usize,
     /// Redo steps.
@@ -298,6 +300,7 @@ impl Studio {
     pub fn project_bytes(&self) -> anyhow::Result<Vec<u8>> {
         let project = meshcolors_io::ProjectRef {
             colors: self.canvas.colors(),
+            chain: Some(self.canvas.chain()),
             name: &self.name,
             base_color: self.canvas.settings.base_color,
             adaptive_cap: self.canvas.settings.adaptive_cap,
@@ -306,9 +309,19 @@ impl Studio {
             .context("writing the project")
     }
 
-    /// A glTF export of the document as it is now.
+    /// A glTF export of the document as it is now (from the canvas's mip chain, which is
+    /// up to date: nothing is filtered again).
     pub fn export(&self, options: &meshcolors_io::ExportOptions) -> anyhow::Result<meshcolors_io::Export> {
-        meshcolors_io::export_gltf(self.canvas.colors(), &self.name, options).context("exporting")
+        self.export_named(&self.name, options)
+    }
+
+    /// [`Studio::export`] with files named after `name`.
+    pub fn export_named(
+        &self,
+        name: &str,
+        options: &meshcolors_io::ExportOptions,
+    ) -> anyhow::Result<meshcolors_io::Export> {
+        meshcolors_io::export::export_gltf_of_chain(self.canvas.chain(), name, options).context("exporting")
     }
 
     /// A counter that changes with every edit, undo and redo (for autosave and "unsaved" marks).
@@ -355,6 +368,10 @@ impl Studio {
     }
 
     fn push(&mut self, edit: Edit) {
+        if let Some(w) = &edit.warning {
+            log::warn!("{w}");
+            self.message.clone_from(w);
+        }
         if !edit.faces.is_empty() || edit.relayout {
             self.work.rebuild |= edit.relayout;
             self.work.edits.push(edit);
@@ -526,11 +543,12 @@ impl Studio {
             faces: colors.mesh().face_count(),
             samples: colors.sample_count(),
             sample_bytes: colors.sample_bytes(),
-            atlas_bytes: atlas.map_or(0, meshcolors::atlas::Atlas::byte_size),
+            atlas_bytes: atlas.map_or(0, meshcolors::atlas::Atlas::allocated_bytes),
             atlas_size: atlas.map_or([0; 3], |a| {
                 let [w, h] = a.layout().level_size(0);
                 [w, h, a.layout().page_count()]
             }),
+            levels: self.canvas.chain().level_count(),
             undo: self.canvas.history().undo_len(),
             redo: self.canvas.history().redo_len(),
         }

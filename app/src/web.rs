@@ -63,8 +63,16 @@ impl WebHandle {
             Some(s) => {
                 let st = s.stats();
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"undo\":{},\"redo\":{},\"message\":{:?}}}",
-                    st.faces, st.undo, st.redo, s.message
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"message\":{:?}}}",
+                    st.faces,
+                    st.samples,
+                    st.sample_bytes,
+                    st.atlas_bytes,
+                    app.gpu_atlas_bytes,
+                    st.levels,
+                    st.undo,
+                    st.redo,
+                    s.message
                 )
             }
             None => format!("{{\"drawn\":false,\"backend\":{backend:?},\"error\":true}}"),

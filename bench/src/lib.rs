@@ -4,6 +4,7 @@
 pub mod adaptive;
 pub mod core;
 pub mod machine;
+pub mod memory;
 pub mod paint;
 pub mod plot;
 pub mod render;

@@ -193,18 +193,25 @@ impl<S: ColorStorage> MeshColors<S> {
         &self.edge_res
     }
 
-    /// Number of stored samples: vertices + edge samples + face samples.
+    /// Number of stored samples: vertices + edge samples + face samples (kept up to date by
+    /// every change, so this costs nothing; `core/tests/resolution.rs` recounts it).
     pub fn sample_count(&self) -> u64 {
-        debug_assert_eq!(
-            self.stored,
-            self.vertex_samples.len() as u64 + arena_samples(&self.mesh, &self.face_res, &self.edge_res)
-        );
         self.stored
     }
 
     /// Bytes of sample storage in use (stored samples times `S::BYTES`, without garbage).
     pub fn sample_bytes(&self) -> u64 {
         self.sample_count() * S::BYTES as u64
+    }
+
+    /// Bytes this value holds on the heap as allocated: samples (with the arena's garbage and
+    /// spare capacity), the per-face and per-edge resolutions and arena offsets. The mesh is
+    /// shared and not counted.
+    pub fn heap_bytes(&self) -> u64 {
+        let samples = (self.vertex_samples.capacity() + self.arena.capacity()) * size_of::<S>();
+        let offsets = (self.edge_start.capacity() + self.face_start.capacity()) * size_of::<u32>();
+        let res = (self.face_res.capacity() + self.edge_res.capacity()) * size_of::<Resolution>();
+        (samples + offsets + res) as u64
     }
 
     /// The vertex samples, indexed by vertex.

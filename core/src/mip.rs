@@ -298,7 +298,15 @@ pub struct MipChain<S: ColorStorage> {
     levels: Vec<MeshColors<S>>,
     rules: Vec<VertexRule>,
     min_levels: usize,
+    /// Faces per resolution class at level 0, as of the last update (so that the number of
+    /// levels follows the finest class without a pass over every face).
+    class_faces: [u32; CLASSES],
+    /// Each face's class at level 0 as of the last update.
+    classes: Vec<u8>,
 }
+
+/// Number of resolution classes.
+const CLASSES: usize = crate::resolution::MAX_LOG2_RESOLUTION as usize + 1;
 
 impl<S: ColorStorage> MipChain<S> {
     /// Builds every level of `base`, down to the level where all faces are vertex colors.
@@ -312,17 +320,34 @@ impl<S: ColorStorage> MipChain<S> {
     pub fn with_min_levels(base: MeshColors<S>, min_levels: usize) -> Result<Self, ColorsError> {
         let mesh = base.mesh().clone();
         let rules = (0..mesh.vertex_count()).map(|v| VertexRule::classify(&mesh, v)).collect();
-        let min_levels = min_levels.clamp(1, crate::resolution::MAX_LOG2_RESOLUTION as usize + 1);
-        let mut chain = Self { levels: vec![base], rules, min_levels };
+        let min_levels = min_levels.clamp(1, CLASSES);
+        let classes: Vec<u8> = base.face_resolutions().iter().map(|r| r.log2()).collect();
+        let mut class_faces = [0u32; CLASSES];
+        for &k in &classes {
+            class_faces[k as usize] += 1;
+        }
+        let mut chain = Self { levels: vec![base], rules, min_levels, class_faces, classes };
         chain.rebuild()?;
         Ok(chain)
     }
 
+    /// The number of levels the base's resolutions need (`1 + ` the finest class, at least
+    /// the minimum asked for).
+    fn wanted_levels(&self) -> usize {
+        let top = self.class_faces.iter().rposition(|&n| n > 0).unwrap_or(0);
+        (top + 1).max(self.min_levels)
+    }
+
     /// Recomputes every level from level 0.
     pub fn rebuild(&mut self) -> Result<(), ColorsError> {
+        self.classes.clear();
+        self.classes.extend(self.levels[0].face_resolutions().iter().map(|r| r.log2()));
+        self.class_faces = [0; CLASSES];
+        for &k in &self.classes {
+            self.class_faces[k as usize] += 1;
+        }
         self.levels.truncate(1);
-        let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0) as usize;
-        for _ in 0..top.max(self.min_levels - 1) {
+        for _ in 1..self.wanted_levels() {
             let next = downsample(self.levels.last().expect("level 0 exists"), &self.rules)?;
             self.levels.push(next);
         }
@@ -346,10 +371,11 @@ impl<S: ColorStorage> MipChain<S> {
         &self.levels
     }
 
-    /// The filter rule of every vertex.
-    #[inline]
-    pub fn vertex_rules(&self) -> &[VertexRule] {
-        &self.rules
+    /// Heap bytes of the coarser levels (1 and up) and the per-vertex filter rules, as
+    /// allocated; level 0 is the document's own samples ([`MeshColors::heap_bytes`]).
+    pub fn coarse_heap_bytes(&self) -> u64 {
+        let levels: u64 = self.levels[1..].iter().map(MeshColors::heap_bytes).sum();
+        levels + ((self.rules.capacity() * size_of::<VertexRule>()) + self.classes.capacity()) as u64
     }
 
     /// The base colors (level 0).
@@ -373,8 +399,10 @@ impl<S: ColorStorage> MipChain<S> {
     /// resolution changed. Level `l+1` recomputes every sample of the level-`l` dirty faces;
     /// its own dirty set is then the faces around their vertices, so the region grows by one
     /// vertex ring per level. Faces whose resolution changed get new blocks at every level
-    /// first (so a resolution change costs in proportion to the faces it touches); only a
-    /// change of the number of levels rebuilds everything (then every face is reported).
+    /// first (so a resolution change costs in proportion to the faces it touches). When the
+    /// finest class changes, levels are added (filtered from the coarsest one: vertex colors
+    /// only, so in proportion to the vertices; every face is reported at a new level) or
+    /// dropped; nothing is rebuilt.
     pub fn update(&mut self, dirty: &[u32]) -> Result<Vec<Vec<u32>>, ColorsError> {
         let mut current: Vec<u32> = dirty.to_vec();
         current.sort_unstable();
@@ -386,13 +414,14 @@ impl<S: ColorStorage> MipChain<S> {
             let r = self.levels[0].face_resolution(f as usize);
             self.levels.iter().enumerate().any(|(l, level)| level.face_resolution(f as usize) != r.at_level(l))
         });
-        let top = self.levels[0].face_resolutions().iter().map(|r| r.log2()).max().unwrap_or(0) as usize;
-        if (top + 1).max(self.min_levels) != self.levels.len() {
-            self.rebuild()?;
-            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-            let all: Vec<u32> = (0..self.levels[0].mesh().face_count() as u32).collect();
-            return Ok(vec![all; self.levels.len()]);
+        for &f in &current {
+            let k = self.levels[0].face_resolution(f as usize).log2();
+            let old = std::mem::replace(&mut self.classes[f as usize], k);
+            self.class_faces[old as usize] -= 1;
+            self.class_faces[k as usize] += 1;
         }
+        let wanted = self.wanted_levels();
+        self.levels.truncate(wanted);
         let mesh = self.levels[0].mesh().clone();
         let mut per_level = vec![current.clone()];
         for l in 1..self.levels.len() {
@@ -428,6 +457,15 @@ impl<S: ColorStorage> MipChain<S> {
             }
             current = faces_seeing(&mesh, &vertices, &edges, &current);
             per_level.push(current.clone());
+        }
+        if self.levels.len() < wanted {
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            let all: Vec<u32> = (0..mesh.face_count() as u32).collect();
+            while self.levels.len() < wanted {
+                let next = downsample(self.levels.last().expect("level 0 exists"), &self.rules)?;
+                self.levels.push(next);
+                per_level.push(all.clone());
+            }
         }
         Ok(per_level)
     }

@@ -16,7 +16,7 @@
 
 use std::collections::HashMap;
 
-use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, TexelFormat};
+use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, LevelTexture, TexelFormat};
 use meshcolors::{ColorStorage as _, LinearRgba, MeshColors, MipChain, Rgba16, linear_to_srgb};
 use serde_json::{Value, json};
 
@@ -108,16 +108,22 @@ pub struct Export {
     pub report: ExportReport,
 }
 
-/// The atlas an export uses: level count of the chain, no reserve, pairing, `padding`.
+/// The atlas an export uses: level count of the chain, no spare blocks, pairing, `padding`.
 pub fn export_atlas(chain: &MipChain<Rgba16>, options: &ExportOptions) -> Result<Atlas, IoError> {
-    let layout = LayoutOptions {
+    Atlas::build(chain, export_layout_options(options), TexelFormat::Rgba32Float)
+        .map_err(|e| IoError::Export(e.to_string()))
+}
+
+/// The layout options of an export.
+fn export_layout_options(options: &ExportOptions) -> LayoutOptions {
+    LayoutOptions {
         limits: AtlasLimits { max_page_size: options.max_page_size, max_pages: 4096, max_bytes: 16 << 30 },
         padding: options.padding,
         pairing: true,
-        reserve_percent: 0,
-        reserve_min_blocks: 0,
-    };
-    Atlas::build(chain, layout, TexelFormat::Rgba32Float).map_err(|e| IoError::Export(e.to_string()))
+        min_page_width: 0,
+        // The PNG is 8-bit: keep extrapolated texels in range where a diagonal choice can.
+        keep_c3_in_range: Some(true),
+    }
 }
 
 /// The image size of `level` rounded up to a multiple of `2^ALIGN_LOG2`.
@@ -190,9 +196,11 @@ fn srgb8(c: LinearRgba) -> [u8; 4] {
 
 /// `level`'s page `page` as an sRGB PNG of [`image_size`] (the rounding-up area transparent black).
 pub fn level_png(atlas: &Atlas, level: usize, page: u32) -> Result<Vec<u8>, IoError> {
-    let tex = atlas.level(level);
-    let [w, h] = image_size(atlas.layout(), level);
-    let format = atlas.format();
+    texture_png(atlas.level(level), image_size(atlas.layout(), level), atlas.format(), page)
+}
+
+/// Page `page` of `tex` (in `format`) as an sRGB PNG of `[w, h]` (beyond the texture: transparent black).
+fn texture_png(tex: &LevelTexture, [w, h]: [u32; 2], format: TexelFormat, page: u32) -> Result<Vec<u8>, IoError> {
     let bpt = format.bytes_per_texel();
     let mut rgba = vec![0u8; w as usize * h as usize * 4];
     for y in 0..tex.height {
@@ -228,14 +236,37 @@ pub struct ExportParts {
     pub images: Vec<ExportedFile>,
     /// Extra level images.
     pub extra: Vec<ExportedFile>,
-    /// The atlas, when one was made.
-    pub atlas: Option<Atlas>,
+    /// The atlas's layout, when there is an atlas.
+    pub atlas: Option<AtlasLayout>,
     /// Figures.
     pub report: ExportReport,
 }
 
-/// Builds the glTF of `colors` named `name` (file names derive from it).
+/// Builds the glTF of `colors` named `name` (file names derive from it); an atlas export
+/// builds the mip chain first.
 pub fn export_parts(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOptions) -> Result<ExportParts, IoError> {
+    match options.content {
+        ExportContent::Atlas { .. } => export_parts_of_chain(&MipChain::new(colors.clone())?, name, options),
+        _ => export_parts_with(colors, None, name, options),
+    }
+}
+
+/// [`export_parts`] of mesh colors whose mip chain is at hand (a painting canvas keeps one up
+/// to date): nothing is copied or filtered again, and the bytes are those of [`export_parts`].
+pub fn export_parts_of_chain(
+    chain: &MipChain<Rgba16>,
+    name: &str,
+    options: &ExportOptions,
+) -> Result<ExportParts, IoError> {
+    export_parts_with(chain.base(), Some(chain), name, options)
+}
+
+fn export_parts_with(
+    colors: &MeshColors<Rgba16>,
+    chain: Option<&MipChain<Rgba16>>,
+    name: &str,
+    options: &ExportOptions,
+) -> Result<ExportParts, IoError> {
     let mesh = colors.mesh();
     let normals: Vec<[f32; 3]> = mesh
         .normals()
@@ -292,15 +323,20 @@ pub fn export_parts(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOpt
             report.vertices = positions.len();
         }
         ExportContent::Atlas { level } => {
-            let chain = MipChain::new(colors.clone())?;
+            let chain = chain.ok_or_else(|| IoError::Export("an atlas export needs the mip chain".into()))?;
             if level >= chain.level_count() {
                 return Err(IoError::Export(format!(
                     "level {level} does not exist (the mesh colors have levels 0 ..= {})",
                     chain.level_count() - 1
                 )));
             }
-            let atlas = export_atlas(&chain, options)?;
-            let layout = atlas.layout();
+            let export_error = |e: meshcolors::AtlasError| IoError::Export(e.to_string());
+            let layout = Atlas::plan_layout(chain, export_layout_options(options), TexelFormat::Rgba32Float)
+                .map_err(export_error)?;
+            // Only the levels written are filled.
+            let texture =
+                Atlas::level_texture(chain, &layout, TexelFormat::Rgba32Float, level).map_err(export_error)?;
+            let layout = &layout;
             report.pages = layout.page_count();
             report.image_size = image_size(layout, level);
             report.bleed = mip_bleed(layout, level, ALIGN_LOG2);
@@ -312,7 +348,7 @@ pub fn export_parts(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOpt
             }
             for (page, faces) in per_page.iter().enumerate() {
                 let page_u32 = u32::try_from(page).unwrap_or(u32::MAX);
-                let png = level_png(&atlas, level, page_u32)?;
+                let png = texture_png(&texture, report.image_size, TexelFormat::Rgba32Float, page_u32)?;
                 let image_name = format!("{name}_page{page}.png");
                 if options.binary {
                     let view = b.view(&png, crate::glb::Target::None);
@@ -351,16 +387,26 @@ pub fn export_parts(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOpt
                 }));
             }
             if options.all_levels {
-                for l in 0..atlas.levels().len() {
+                for l in 0..layout.level_count() {
+                    let tex = if l == level {
+                        None
+                    } else {
+                        Some(Atlas::level_texture(chain, layout, TexelFormat::Rgba32Float, l).map_err(export_error)?)
+                    };
                     for page in 0..layout.page_count() {
                         extra.push(ExportedFile {
                             name: format!("{name}_level{l}_page{page}.png"),
-                            bytes: level_png(&atlas, l, page)?,
+                            bytes: texture_png(
+                                tex.as_ref().unwrap_or(&texture),
+                                image_size(layout, l),
+                                TexelFormat::Rgba32Float,
+                                page,
+                            )?,
                         });
                     }
                 }
             }
-            atlas_out = Some(atlas);
+            atlas_out = Some(layout.clone());
         }
     }
     let mut root = json!({
@@ -403,5 +449,11 @@ pub fn pack(mut parts: ExportParts, name: &str, binary: bool) -> Result<Export, 
 /// Exports `colors` as glTF for standard viewers. `name` is the base of the file names.
 pub fn export_gltf(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOptions) -> Result<Export, IoError> {
     let parts = export_parts(colors, name, options)?;
+    pack(parts, name, options.binary)
+}
+
+/// [`export_gltf`] from a mip chain at hand (see [`export_parts_of_chain`]).
+pub fn export_gltf_of_chain(chain: &MipChain<Rgba16>, name: &str, options: &ExportOptions) -> Result<Export, IoError> {
+    let parts = export_parts_of_chain(chain, name, options)?;
     pack(parts, name, options.binary)
 }

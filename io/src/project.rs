@@ -25,11 +25,11 @@
 
 use std::sync::Arc;
 
-use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, Resolution, Rgba16};
+use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 use serde_json::{Value, json};
 
 use crate::error::IoError;
-use crate::export::{ExportContent, ExportOptions, export_parts};
+use crate::export::{ExportContent, ExportOptions, export_parts, export_parts_of_chain};
 use crate::glb::{Target, read_glb, write_glb};
 
 /// The extension's name.
@@ -92,6 +92,9 @@ fn sample_bytes(colors: &MeshColors<Rgba16>) -> Vec<u8> {
 pub struct ProjectRef<'a> {
     /// The mesh colors.
     pub colors: &'a MeshColors<Rgba16>,
+    /// Their mip chain when one is at hand (a painting canvas keeps it up to date), so that
+    /// the export inside the project does not build it again; the bytes are the same.
+    pub chain: Option<&'a MipChain<Rgba16>>,
     /// The document's name.
     pub name: &'a str,
     /// The canvas's base color.
@@ -105,6 +108,7 @@ impl Project {
     pub fn as_ref(&self) -> ProjectRef<'_> {
         ProjectRef {
             colors: &self.colors,
+            chain: None,
             name: &self.name,
             base_color: self.base_color,
             adaptive_cap: self.adaptive_cap,
@@ -124,7 +128,10 @@ pub fn write_project_ref(project: ProjectRef<'_>, export: &ExportOptions) -> Res
         ExportOptions { binary: true, content: ExportContent::Atlas { level: 0 }, all_levels: false, ..*export };
     let colors = project.colors;
     let mesh = colors.mesh();
-    let mut parts = export_parts(colors, project.name, &options)?;
+    let mut parts = match project.chain {
+        Some(chain) if std::ptr::eq(chain.base(), colors) => export_parts_of_chain(chain, project.name, &options)?,
+        _ => export_parts(colors, project.name, &options)?,
+    };
     let b = &mut parts.builder;
     let f64s = |v: &[DVec3]| -> Vec<u8> { v.iter().flat_map(|p| [p.x, p.y, p.z]).flat_map(f64::to_le_bytes).collect() };
     let positions = b.view(&f64s(mesh.positions()), Target::None);
@@ -136,8 +143,7 @@ pub fn write_project_ref(project: ProjectRef<'_>, export: &ExportOptions) -> Res
     let samples = sample_bytes(colors);
     let hash = fnv1a64(&samples);
     let samples = b.view(&samples, Target::None);
-    let atlas = parts.atlas.as_ref().ok_or_else(|| IoError::Export("the project export made no atlas".into()))?;
-    let layout = atlas.layout();
+    let layout = parts.atlas.as_ref().ok_or_else(|| IoError::Export("the project export made no atlas".into()))?;
     let mut coords = Vec::with_capacity(mesh.face_count() * 3 * 5 * 4);
     for f in 0..mesh.face_count() {
         let page = layout.blocks()[layout.face(f).block as usize].page;

@@ -25,6 +25,29 @@ pub fn texture_format(format: TexelFormat) -> wgpu::TextureFormat {
     }
 }
 
+/// The packing of `atlas`'s levels that [`AtlasGpu::new`] allocates on a device whose 2D
+/// textures are at most `max_dimension` texels a side with `max_layers` layers. Pure, so that
+/// benchmarks size the GPU texture without a device.
+pub fn plan_packing(atlas: &Atlas, max_dimension: u32, max_layers: u32) -> Result<LevelPacking, RenderError> {
+    let pages = atlas.layout().page_count();
+    pack_levels(&allocated_sizes(atlas), pages, max_dimension, max_layers)
+}
+
+/// Each level's page size as the core allocated it (`stride` by `rows`): the packed texture
+/// gives every level that much room, so that the atlas grows within it without a new texture.
+fn allocated_sizes(atlas: &Atlas) -> Vec<[u32; 2]> {
+    atlas.levels().iter().map(|l| [l.stride, l.rows]).collect()
+}
+
+/// Bytes of a packed texture of `format` as allocated with at least `min_layers` layers
+/// (wgpu's GL backend needs 2 for an array texture: [`array_layers`]).
+pub fn packed_bytes(packing: &LevelPacking, format: TexelFormat, min_layers: u32) -> u64 {
+    u64::from(packing.size[0])
+        * u64::from(packing.size[1])
+        * u64::from(packing.layers.max(min_layers))
+        * format.bytes_per_texel() as u64
+}
+
 /// The atlas's packed level texture on the GPU.
 #[derive(Debug)]
 pub struct AtlasGpu {
@@ -32,6 +55,8 @@ pub struct AtlasGpu {
     view: wgpu::TextureView,
     packing: LevelPacking,
     format: TexelFormat,
+    layers: u32,
+    pages: u32,
 }
 
 impl AtlasGpu {
@@ -42,9 +67,7 @@ impl AtlasGpu {
             return Err(RenderError::MissingFeature("filtering of rgba32float textures (FLOAT32_FILTERABLE)"));
         }
         let limits = device.limits();
-        let pages = atlas.layout().page_count();
-        let sizes: Vec<[u32; 2]> = atlas.levels().iter().map(|l| [l.width, l.height]).collect();
-        let packing = pack_levels(&sizes, pages, limits.max_texture_dimension_2d, limits.max_texture_array_layers)?;
+        let packing = plan_packing(atlas, limits.max_texture_dimension_2d, limits.max_texture_array_layers)?;
         let layers = array_layers(device, packing.layers);
         if layers > limits.max_texture_array_layers {
             return Err(RenderError::DeviceLimit {
@@ -76,8 +99,8 @@ impl AtlasGpu {
                 &level.data,
                 wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(level.width * bpp),
-                    rows_per_image: Some(level.height),
+                    bytes_per_row: Some(level.stride * bpp),
+                    rows_per_image: Some(level.rows),
                 },
                 wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: level.layers },
             );
@@ -86,7 +109,8 @@ impl AtlasGpu {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        Ok(Self { texture, view, packing, format })
+        let pages = atlas.layout().page_count();
+        Ok(Self { texture, view, packing, format, layers, pages })
     }
 
     /// Uploads the rectangles an incremental update rewrote; returns the bytes sent.
@@ -112,14 +136,24 @@ impl AtlasGpu {
                 wgpu::TexelCopyBufferLayout {
                     offset,
                     #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
-                    bytes_per_row: Some(level.width * bpp as u32),
-                    rows_per_image: Some(level.height),
+                    bytes_per_row: Some(level.stride * bpp as u32),
+                    rows_per_image: Some(level.rows),
                 },
                 wgpu::Extent3d { width: r.width, height: r.height, depth_or_array_layers: 1 },
             );
             bytes += u64::from(r.width) * u64::from(r.height) * bpp as u64;
         }
         bytes
+    }
+
+    /// True when `atlas` still fits this texture as packed: the same levels, pages and
+    /// allocation sizes (then edits upload only their rectangles).
+    pub fn fits(&self, atlas: &Atlas) -> bool {
+        let sizes = allocated_sizes(atlas);
+        sizes.len() == self.packing.levels.len()
+            && atlas.layout().page_count() == self.pages
+            && atlas.format() == self.format
+            && sizes.iter().zip(&self.packing.levels).all(|(s, p)| *s == p.size)
     }
 
     /// The view of the packed texture (a 2D array).
@@ -132,9 +166,9 @@ impl AtlasGpu {
         &self.packing
     }
 
-    /// Bytes of the packed texture (all layers).
+    /// Bytes of the packed texture as allocated (all layers).
     pub fn byte_size(&self) -> u64 {
-        self.packing.texel_count() * self.format.bytes_per_texel() as u64
+        packed_bytes(&self.packing, self.format, self.layers)
     }
 
     /// The texel format.

@@ -32,7 +32,7 @@ mod probe;
 pub mod shaders;
 mod software;
 
-pub use atlas_gpu::{AtlasGpu, LEVEL_SLOTS, array_layers, texture_format};
+pub use atlas_gpu::{AtlasGpu, LEVEL_SLOTS, array_layers, packed_bytes, plan_packing, texture_format};
 pub use camera::Camera;
 pub use context::{GpuContext, wanted_features};
 pub use error::RenderError;

@@ -69,7 +69,7 @@ pub fn atlas_vertices(mesh: &Mesh, layout: &AtlasLayout, res: &[Resolution]) -> 
     let normals = mesh.vertex_normals();
     let spacing = vertex_spacing(mesh, res);
     let faces: Vec<usize> = (0..mesh.face_count()).collect();
-    face_vertices(mesh, layout, &normals, &spacing, center, &faces)
+    face_vertices(mesh, layout, &normals, |v| spacing[v as usize], center, &faces)
 }
 
 /// The three vertices of each face of `faces`, in that order.
@@ -77,7 +77,7 @@ fn face_vertices(
     mesh: &Mesh,
     layout: &AtlasLayout,
     normals: &[DVec3],
-    spacing: &[f32],
+    spacing: impl Fn(u32) -> f32,
     center: DVec3,
     faces: &[usize],
 ) -> Result<Vec<AtlasVertex>, RenderError> {
@@ -112,7 +112,7 @@ fn face_vertices(
                         | (u32::from(place.side) << 20)
                         | ((corner as u32) << 21),
                 ],
-                spacing: spacing[v as usize],
+                spacing: spacing(v),
             });
         }
     }
@@ -190,12 +190,13 @@ impl MeshGpu {
         }
         faces.sort_unstable();
         faces.dedup();
-        // Spacing of the vertices those faces use.
-        let mut spacing = vec![f32::MIN_POSITIVE; mesh.vertex_count()];
+        // Spacing of the vertices those faces use (sorted, looked up by binary search: nothing
+        // here costs in proportion to the mesh).
         let mut needed: Vec<u32> = faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
         needed.sort_unstable();
         needed.dedup();
-        for &v in &needed {
+        let mut spacing = vec![f32::MIN_POSITIVE; needed.len()];
+        for (i, &v) in needed.iter().enumerate() {
             let mut s = f64::MAX;
             for &e in mesh.vertex_edges(v as usize) {
                 for u in mesh.edge_uses(e as usize) {
@@ -206,10 +207,11 @@ impl MeshGpu {
             }
             #[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
             {
-                spacing[v as usize] = if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE };
+                spacing[i] = if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE };
             }
         }
-        let data = face_vertices(mesh, layout, &self.data.normals, &spacing, self.data.center, &faces)?;
+        let lookup = |v: u32| needed.binary_search(&v).map_or(f32::MIN_POSITIVE, |i| spacing[i]);
+        let data = face_vertices(mesh, layout, &self.data.normals, lookup, self.data.center, &faces)?;
         // Contiguous runs of faces go in one write each.
         let stride = 3 * size_of::<AtlasVertex>() as u64;
         let mut written = 0u64;

@@ -373,22 +373,28 @@ impl MeshRenderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let bind_group = self.atlas_bind_group(device, &uniform, &atlas_gpu);
+        let face_count = u32::try_from(mesh.face_count()).map_err(|_| RenderError::Empty("too many faces"))?;
+        Ok(GpuScene { atlas: atlas_gpu, mesh: mesh_gpu, uniform, bind_group, software: None, plain: None, face_count })
+    }
+
+    fn atlas_bind_group(&self, device: &wgpu::Device, uniform: &wgpu::Buffer, atlas: &AtlasGpu) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mesh colors atlas"),
             layout: &self.atlas.bind_layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&self.linear) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(atlas_gpu.view()) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(atlas.view()) },
             ],
-        });
-        let face_count = u32::try_from(mesh.face_count()).map_err(|_| RenderError::Empty("too many faces"))?;
-        Ok(GpuScene { atlas: atlas_gpu, mesh: mesh_gpu, uniform, bind_group, software: None, plain: None, face_count })
+        })
     }
 
     /// Brings `scene` up to date with a painting edit of `canvas` (whose atlas must be
-    /// enabled): uploads the dirty rectangles and rewrites moved faces' vertices, or, after a
-    /// new layout, rebuilds the scene's atlas textures and vertices. Returns the bytes sent.
+    /// enabled): uploads the dirty rectangles and rewrites moved faces' vertices. When the
+    /// atlas outgrew the texture (more levels or pages, larger allocations) the texture is
+    /// allocated and uploaded again; after a new layout the vertices are rebuilt too.
+    /// Returns the bytes sent.
     pub fn apply_edit(
         &self,
         device: &wgpu::Device,
@@ -405,7 +411,13 @@ impl MeshRenderer {
             *scene = fresh;
             return Ok(bytes);
         }
-        let mut bytes = edit.atlas.as_ref().map_or(0, |u| scene.atlas.update(queue, atlas, u));
+        let mut bytes = if scene.atlas.fits(atlas) {
+            edit.atlas.as_ref().map_or(0, |u| scene.atlas.update(queue, atlas, u))
+        } else {
+            scene.atlas = AtlasGpu::new(device, queue, atlas)?;
+            scene.bind_group = self.atlas_bind_group(device, &scene.uniform, &scene.atlas);
+            atlas.byte_size()
+        };
         if !edit.moved.is_empty() {
             bytes += scene.mesh.update_faces(queue, canvas.mesh(), atlas.layout(), res, &edit.moved)?;
         }

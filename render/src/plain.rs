@@ -10,7 +10,7 @@ pub fn plain_mips(atlas: &Atlas) -> Vec<(u32, u32, Vec<u8>)> {
     let format: TexelFormat = atlas.format();
     let bpp = format.bytes_per_texel();
     let base = atlas.level(0);
-    let mut levels = vec![(base.width, base.height, base.data.clone())];
+    let mut levels = vec![(base.width, base.height, base.compact(bpp))];
     let layers = base.layers as usize;
     loop {
         let (w, h, ref data) = *levels.last().expect("level 0");

@@ -3,6 +3,7 @@
 #![expect(clippy::print_stderr, reason = "tests log the adapter and where they wrote images")]
 
 pub mod mirror;
+pub mod painting_checks;
 
 use std::path::PathBuf;
 use std::sync::OnceLock;

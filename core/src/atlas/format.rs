@@ -29,6 +29,12 @@ impl TexelFormat {
         }
     }
 
+    /// True when values outside [0, 1] are clamped (the unsigned normalised format).
+    #[inline]
+    pub const fn clamps(self) -> bool {
+        matches!(self, Self::Rgba8Unorm)
+    }
+
     /// A short name, as wgpu spells the format.
     pub const fn name(self) -> &'static str {
         match self {

@@ -22,8 +22,8 @@ mod texels;
 
 pub use format::TexelFormat;
 pub use layout::{
-    AtlasBlock, AtlasLayout, AtlasLimits, CLASSES, Coord4, FacePlacement, LayoutOptions, LayoutPlan, NO_FACE,
-    Reassignment,
+    AtlasBlock, AtlasLayout, AtlasLimits, CLASSES, Coord4, FacePlacement, GrowthMark, LayoutOptions, NO_FACE,
+    PreparedMove, Reassignment, fresh_texels, levels_needed,
 };
 pub use sampler::WeightPrecision;
 pub use texels::LevelTexture;
@@ -67,6 +67,11 @@ pub struct StructureUpdate {
     pub moved: Vec<u32>,
     /// True when the atlas was laid out again.
     pub relayout: bool,
+    /// Blocks the layout grew by (no face moved for it).
+    pub grown: u32,
+    /// True when a level texture moved into a larger allocation (a renderer that mirrors the
+    /// allocation sizes allocates again).
+    pub reallocated: bool,
 }
 
 /// The atlas: layout plus texel data of every level.
@@ -78,29 +83,63 @@ pub struct Atlas {
 }
 
 impl Atlas {
-    /// Lays out and fills the atlas of `chain` in `format`. Unpaired faces get the diagonal
-    /// that keeps their extrapolated texels closest to [0, 1] (which matters for RGBA8).
+    /// Lays out and fills the atlas of `chain` in `format`. For an unsigned format, unpaired
+    /// faces get the diagonal that keeps their extrapolated texels closest to [0, 1]; float
+    /// formats store them exactly, so there the first corner is kept.
     pub fn build<S: ColorStorage>(
         chain: &MipChain<S>,
         options: LayoutOptions,
         format: TexelFormat,
     ) -> Result<Self, AtlasError> {
-        let base = chain.base();
-        let plan = LayoutPlan::new(base.face_resolutions(), chain.level_count(), &options);
-        Self::build_with_plan(chain, options, format, plan)
+        let layout = Self::plan_layout(chain, options, format)?;
+        Self::from_layout(chain, layout, format)
     }
 
-    fn build_with_plan<S: ColorStorage>(
+    /// The layout [`Atlas::build`] makes for `chain` (with the diagonal of every unpaired
+    /// face chosen for `format` and `options`), without texels.
+    pub fn plan_layout<S: ColorStorage>(
         chain: &MipChain<S>,
         options: LayoutOptions,
         format: TexelFormat,
-        plan: LayoutPlan,
-    ) -> Result<Self, AtlasError> {
+    ) -> Result<AtlasLayout, AtlasError> {
         let base = chain.base();
-        let mut layout = AtlasLayout::with_plan(base.mesh(), base.face_resolutions(), options, plan)?;
+        let mut layout = AtlasLayout::new(base.mesh(), base.face_resolutions(), options)?;
+        if layout.level_count() < chain.level_count() {
+            layout.set_level_count(chain.level_count(), base.face_resolutions())?;
+        }
         let all: Vec<usize> = (0..layout.face_count()).collect();
-        choose_unpaired_corners(&mut layout, chain, &all);
-        Self::from_layout(chain, layout, format)
+        choose_unpaired_corners(&mut layout, chain, &all, format);
+        Ok(layout)
+    }
+
+    /// Level `level`'s texture of `chain` laid out by `layout`, in `format`: the same texels
+    /// as that level of [`Atlas::from_layout`], without the other levels (an export that
+    /// writes one level needs no more).
+    pub fn level_texture<S: ColorStorage>(
+        chain: &MipChain<S>,
+        layout: &AtlasLayout,
+        format: TexelFormat,
+        level: usize,
+    ) -> Result<LevelTexture, AtlasError> {
+        if layout.level_count() != chain.level_count() || level >= layout.level_count() {
+            return Err(AtlasError::Mismatch {
+                detail: format!("level {level} of a {}-level layout", layout.level_count()),
+            });
+        }
+        let [w, h] = layout.level_size(level);
+        let bpp = format.bytes_per_texel();
+        let bytes = u64::from(w) * u64::from(h) * u64::from(layout.page_count()) * bpp as u64;
+        let max_bytes = layout.options().limits.max_bytes;
+        if bytes > max_bytes {
+            return Err(AtlasError::TooLarge { bytes, max_bytes });
+        }
+        let mut tex = LevelTexture::zeroed(w, h, layout.page_count(), bpp)?;
+        let colors = chain.level(level)?;
+        let mut grid = Vec::new();
+        for b in 0..layout.blocks().len() {
+            texels::write_block(layout, b, level, colors, format, &mut tex, &mut grid)?;
+        }
+        Ok(tex)
     }
 
     /// Fills an atlas of `chain` in `format` with a given layout.
@@ -122,11 +161,7 @@ impl Atlas {
         let mut levels = Vec::with_capacity(layout.level_count());
         for l in 0..layout.level_count() {
             let [width, height] = layout.level_size(l);
-            let len = width as usize * height as usize * layout.page_count() as usize * format.bytes_per_texel();
-            let mut data = Vec::new();
-            data.try_reserve_exact(len).map_err(|_| AtlasError::OutOfMemory { bytes: len as u64 })?;
-            data.resize(len, 0);
-            levels.push(LevelTexture { width, height, layers: layout.page_count(), data });
+            levels.push(LevelTexture::zeroed(width, height, layout.page_count(), format.bytes_per_texel())?);
         }
         let mut atlas = Self { layout, format, levels };
         atlas.rebuild_texels(chain)?;
@@ -140,12 +175,18 @@ impl Atlas {
                 detail: "the mip chain's levels differ from the atlas layout's; rebuild".into(),
             });
         }
-        let mut grid = Vec::new();
         for l in 0..self.levels.len() {
-            let colors = chain.level(l)?;
-            for b in 0..self.layout.blocks().len() {
-                texels::write_block(&self.layout, b, l, colors, self.format, &mut self.levels[l], &mut grid)?;
-            }
+            self.write_level(chain, l)?;
+        }
+        Ok(())
+    }
+
+    /// Writes every block of level `l`.
+    fn write_level<S: ColorStorage>(&mut self, chain: &MipChain<S>, l: usize) -> Result<(), AtlasError> {
+        let mut grid = Vec::new();
+        let colors = chain.level(l)?;
+        for b in 0..self.layout.blocks().len() {
+            texels::write_block(&self.layout, b, l, colors, self.format, &mut self.levels[l], &mut grid)?;
         }
         Ok(())
     }
@@ -196,11 +237,59 @@ impl Atlas {
         Ok(update)
     }
 
+    /// Resizes the level textures to the layout's sizes (adding or dropping levels), with an
+    /// eighth of spare rows where a texture moves into a larger allocation, unless that would
+    /// exceed the byte budget. Returns whether any texture moved. New levels are left empty.
+    fn sync_textures(&mut self) -> Result<bool, AtlasError> {
+        let bpp = self.format.bytes_per_texel();
+        let pages = self.layout.page_count();
+        let max_bytes = self.layout.options().limits.max_bytes;
+        let sizes: Vec<[u32; 2]> = (0..self.layout.level_count()).map(|l| self.layout.level_size(l)).collect();
+        let plan = |headroom: bool| -> Vec<[u32; 2]> {
+            sizes
+                .iter()
+                .enumerate()
+                .map(|(l, &[w, h])| match self.levels.get(l) {
+                    Some(tex) => {
+                        let (stride, rows) = tex.allocation_for(w, h, headroom);
+                        [stride, rows]
+                    }
+                    None if headroom => [w, h + h / 8],
+                    None => [w, h],
+                })
+                .collect()
+        };
+        let bytes = |alloc: &[[u32; 2]]| -> u64 {
+            alloc.iter().map(|a| u64::from(a[0]) * u64::from(a[1]) * u64::from(pages) * bpp as u64).sum()
+        };
+        let mut alloc = plan(true);
+        if bytes(&alloc) > max_bytes {
+            alloc = plan(false);
+            let needed = bytes(&alloc);
+            if needed > max_bytes {
+                return Err(AtlasError::TooLarge { bytes: needed, max_bytes });
+            }
+        }
+        let mut moved = self.levels.len() != sizes.len();
+        self.levels.truncate(sizes.len());
+        for (l, (&[w, h], &a)) in sizes.iter().zip(&alloc).enumerate() {
+            if let Some(tex) = self.levels.get_mut(l) {
+                moved |= tex.resize([w, h, pages], a, bpp)?;
+            } else {
+                let mut tex = LevelTexture::zeroed(w, h, pages, bpp)?;
+                tex.resize([w, h, pages], a, bpp)?;
+                self.levels.push(tex);
+            }
+        }
+        Ok(moved)
+    }
+
     /// After resolutions changed on `changed` faces (and the mip chain was updated, giving
-    /// `dirty_per_level`): moves the faces into free blocks of their new classes and rewrites
-    /// what changed, or, when a class has no room left (or the chain's level count changed),
-    /// lays the atlas out again with twice the reserve. Returns the update, the faces whose
-    /// coordinates changed, and whether a new layout was made (then upload everything).
+    /// `dirty_per_level`): follows the chain's number of levels, moves the faces into free
+    /// blocks of their new classes (growing a class that lacks them: nothing else moves) and
+    /// rewrites what changed. Only when the texture limits allow no more blocks is the atlas
+    /// laid out again (then upload everything). On an error the atlas is unchanged or
+    /// consistent with its own layout, never half updated.
     pub fn update_structure<S: ColorStorage>(
         &mut self,
         chain: &MipChain<S>,
@@ -208,35 +297,80 @@ impl Atlas {
         dirty_per_level: &[Vec<u32>],
     ) -> Result<StructureUpdate, AtlasError> {
         let base = chain.base();
-        let mut reassigned = None;
-        if chain.level_count() == self.layout.level_count() {
-            // `reassign` checks for room before it changes anything.
-            match self.layout.reassign(base.mesh(), base.face_resolutions(), changed) {
-                Ok(r) => reassigned = Some(r),
-                Err(AtlasError::NoRoom { .. }) => {}
-                Err(e) => return Err(e),
+        let (mesh, res) = (base.mesh(), base.face_resolutions());
+        let levels_before = self.layout.level_count();
+        let levels = chain.level_count();
+        let mark = self.layout.growth_mark();
+        if levels != levels_before {
+            self.layout.set_level_count(levels, res)?;
+        }
+        let prepared = match self.layout.prepare_reassign(mesh, res, changed) {
+            Ok(p) => p,
+            Err(AtlasError::NoRoom { .. }) => {
+                self.layout.undo_growth(mark);
+                let options = *self.layout.options();
+                *self = Self::build(chain, options, self.format)?;
+                #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+                let all = (0..self.layout.face_count() as u32).collect();
+                return Ok(StructureUpdate {
+                    moved: all,
+                    relayout: true,
+                    reallocated: true,
+                    ..StructureUpdate::default()
+                });
+            }
+            Err(e) => {
+                self.layout.undo_growth(mark);
+                return Err(e);
+            }
+        };
+        // Room for the grown layout's texels before any face moves; else take it all back.
+        let reallocated = match self.sync_textures() {
+            Ok(moved) => moved,
+            Err(e) => {
+                self.layout.undo_growth(mark);
+                self.sync_textures()?;
+                return Err(e);
+            }
+        };
+        let r = self.layout.commit_reassign(mesh, res, prepared);
+        let placed: Vec<usize> = r.moved.iter().map(|&f| f as usize).collect();
+        choose_unpaired_corners(&mut self.layout, chain, &placed, self.format);
+        let mut per_level: Vec<Vec<u32>> = dirty_per_level.to_vec();
+        per_level.resize(levels, Vec::new());
+        if levels > levels_before {
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            let all: Vec<u32> = (0..self.layout.face_count() as u32).collect();
+            for level in &mut per_level[levels_before..] {
+                level.clone_from(&all);
             }
         }
-        let Some(r) = reassigned else {
-            let options = *self.layout.options();
-            let mut plan = LayoutPlan::new(base.face_resolutions(), chain.level_count(), &options);
-            for (k, slot) in plan.reserve.iter_mut().enumerate() {
-                *slot = (*slot).max(self.layout.plan().reserve.get(k).copied().unwrap_or(0).saturating_mul(2));
-            }
-            *self = Self::build_with_plan(chain, options, self.format, plan)?;
-            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-            let all = (0..self.layout.face_count() as u32).collect();
-            return Ok(StructureUpdate { update: AtlasUpdate::default(), moved: all, relayout: true });
-        };
-        let placed: Vec<usize> = r.moved.iter().map(|&f| f as usize).collect();
-        choose_unpaired_corners(&mut self.layout, chain, &placed);
-        let mut per_level: Vec<Vec<u32>> = dirty_per_level.to_vec();
-        per_level.resize(chain.level_count(), Vec::new());
         for level in &mut per_level {
             level.extend(&r.moved);
         }
         let update = self.update(chain, &per_level)?;
-        Ok(StructureUpdate { update, moved: r.moved, relayout: false })
+        Ok(StructureUpdate { update, moved: r.moved, relayout: false, grown: r.grown, reallocated })
+    }
+
+    /// The texels of the level textures (as laid out) over those a fresh layout of the
+    /// same blocks would have: 1 when fresh, more by the blocks that resolution changes left
+    /// free and the space growth leaves between bands.
+    pub fn waste_ratio(&self) -> f64 {
+        #[expect(clippy::cast_precision_loss, reason = "a ratio")]
+        let r = self.layout.texel_count() as f64 / self.layout.fresh_texels().max(1) as f64;
+        r
+    }
+
+    /// Lays the atlas out again from `chain` (the layout a fresh build makes: no free blocks,
+    /// the original pairs) when its textures are more than `max_waste` times what its blocks
+    /// need ([`Atlas::waste_ratio`]). Returns whether it did.
+    pub fn compact<S: ColorStorage>(&mut self, chain: &MipChain<S>, max_waste: f64) -> Result<bool, AtlasError> {
+        if self.waste_ratio() <= max_waste {
+            return Ok(false);
+        }
+        let options = *self.layout.options();
+        *self = Self::build(chain, options, self.format)?;
+        Ok(true)
     }
 
     /// Applies an edit: refreshes the mip chain for the faces that see changed base samples,
@@ -278,11 +412,25 @@ impl Atlas {
     pub fn byte_size(&self) -> u64 {
         self.levels.iter().map(|l| l.data.len() as u64).sum()
     }
+
+    /// Bytes of texel data over all levels as allocated (with spare capacity).
+    pub fn allocated_bytes(&self) -> u64 {
+        self.levels.iter().map(|l| l.data.capacity() as u64).sum()
+    }
 }
 
 /// Gives each unpaired face among `faces` the frame corner whose extrapolated texels leave
-/// [0, 1] least, summed over all levels (ties keep the lowest corner).
-fn choose_unpaired_corners<S: ColorStorage>(layout: &mut AtlasLayout, chain: &MipChain<S>, faces: &[usize]) {
+/// [0, 1] least, summed over all levels (ties keep the lowest corner). Float formats store
+/// the extrapolated texels exactly: there every face keeps corner 0, and nothing is searched.
+fn choose_unpaired_corners<S: ColorStorage>(
+    layout: &mut AtlasLayout,
+    chain: &MipChain<S>,
+    faces: &[usize],
+    format: TexelFormat,
+) {
+    if !layout.options().keep_c3_in_range.unwrap_or(format.clamps()) {
+        return;
+    }
     for &f in faces {
         if layout.face(f).frame.partner.is_some() {
             continue;

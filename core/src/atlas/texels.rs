@@ -9,7 +9,9 @@ use crate::error::AtlasError;
 use super::format::TexelFormat;
 use super::layout::{AtlasLayout, NO_FACE};
 
-/// One level's texture: `layers` pages of `width` by `height` texels, rows top to bottom.
+/// One level's texture: `layers` pages of `width` by `height` texels, rows top to bottom,
+/// in an allocation of `stride` texels per row and `rows` rows per page (at least `width`
+/// and `height`), so that a layout that grows does not move the texels every time.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LevelTexture {
     /// Width in texels.
@@ -18,15 +20,115 @@ pub struct LevelTexture {
     pub height: u32,
     /// Pages (array layers).
     pub layers: u32,
-    /// Texel bytes, layer after layer, row after row.
+    /// Texels per row as allocated (`>= width`).
+    pub stride: u32,
+    /// Rows per page as allocated (`>= height`).
+    pub rows: u32,
+    /// Texel bytes, layer after layer, row after row: `layers * rows * stride` texels.
     pub data: Vec<u8>,
 }
 
 impl LevelTexture {
+    /// An all-zero texture of exactly `width` by `height` by `layers`.
+    pub(crate) fn zeroed(width: u32, height: u32, layers: u32, bpp: usize) -> Result<Self, AtlasError> {
+        let len = width as usize * height as usize * layers as usize * bpp;
+        let mut data = Vec::new();
+        data.try_reserve_exact(len).map_err(|_| AtlasError::OutOfMemory { bytes: len as u64 })?;
+        data.resize(len, 0);
+        Ok(Self { width, height, layers, stride: width, rows: height, data })
+    }
+
     /// Byte offset of texel `(x, y)` of page `page`.
     #[inline]
     pub fn offset(&self, page: u32, x: u32, y: u32, bytes_per_texel: usize) -> usize {
-        ((page as usize * self.height as usize + y as usize) * self.width as usize + x as usize) * bytes_per_texel
+        ((page as usize * self.rows as usize + y as usize) * self.stride as usize + x as usize) * bytes_per_texel
+    }
+
+    /// The texels of `width` by `height` by `layers`, without the allocation's spare rows and
+    /// columns (what a texture of exactly that size holds).
+    pub fn compact(&self, bytes_per_texel: usize) -> Vec<u8> {
+        let row = self.width as usize * bytes_per_texel;
+        let mut out = Vec::with_capacity(row * self.height as usize * self.layers as usize);
+        for page in 0..self.layers {
+            for y in 0..self.height {
+                let at = self.offset(page, 0, y, bytes_per_texel);
+                out.extend_from_slice(&self.data[at..at + row]);
+            }
+        }
+        out
+    }
+
+    /// The allocation (`stride`, `rows`) a texture of `width` by `height` needs: the current
+    /// one when it is large enough, else one with an eighth more rows than asked for when
+    /// `headroom` (growth is amortised), or exactly the size.
+    pub(crate) fn allocation_for(&self, width: u32, height: u32, headroom: bool) -> (u32, u32) {
+        if width <= self.stride && height <= self.rows {
+            return (self.stride, self.rows);
+        }
+        let stride = width.max(self.stride);
+        let rows = if height <= self.rows {
+            self.rows
+        } else if headroom {
+            height + height / 8
+        } else {
+            height
+        };
+        (stride, rows)
+    }
+
+    /// Makes the texture `width` by `height` by `layers` in an allocation of `stride` by
+    /// `rows` ([`LevelTexture::allocation_for`]). When the allocation stays, only the sizes
+    /// change; else the texels move into a new allocation. Texels outside the old size are
+    /// zero. Returns whether the texels moved.
+    pub(crate) fn resize(
+        &mut self,
+        [width, height, layers]: [u32; 3],
+        [stride, rows]: [u32; 2],
+        bpp: usize,
+    ) -> Result<bool, AtlasError> {
+        if stride == self.stride && rows == self.rows {
+            if layers != self.layers {
+                let len = self.rows as usize * self.stride as usize * layers as usize * bpp;
+                if len > self.data.len() {
+                    self.data
+                        .try_reserve_exact(len - self.data.len())
+                        .map_err(|_| AtlasError::OutOfMemory { bytes: len as u64 })?;
+                }
+                self.data.resize(len, 0);
+            }
+            self.clear_outside(width, height, layers.min(self.layers), bpp);
+            (self.width, self.height, self.layers) = (width, height, layers);
+            return Ok(false);
+        }
+        let len = rows as usize * stride as usize * layers as usize * bpp;
+        let mut data = Vec::new();
+        data.try_reserve_exact(len).map_err(|_| AtlasError::OutOfMemory { bytes: len as u64 })?;
+        data.resize(len, 0);
+        let (keep_w, keep_h) = (self.width.min(width) as usize * bpp, self.height.min(height));
+        for page in 0..self.layers.min(layers) {
+            for y in 0..keep_h {
+                let from = self.offset(page, 0, y, bpp);
+                let to = ((page as usize * rows as usize + y as usize) * stride as usize) * bpp;
+                data[to..to + keep_w].copy_from_slice(&self.data[from..from + keep_w]);
+            }
+        }
+        *self = Self { width, height, layers, stride, rows, data };
+        Ok(true)
+    }
+
+    /// Zeroes the texels of the first `layers` pages outside `width` by `height` that the
+    /// current size covers (so that shrinking and growing again exposes no stale texels).
+    fn clear_outside(&mut self, width: u32, height: u32, layers: u32, bpp: usize) {
+        if width >= self.width && height >= self.height {
+            return;
+        }
+        for page in 0..layers {
+            for y in 0..self.height {
+                let from = if y < height { width.min(self.width) } else { 0 };
+                let (a, b) = (self.offset(page, from, y, bpp), self.offset(page, self.width, y, bpp));
+                self.data[a..b].fill(0);
+            }
+        }
     }
 }
 

@@ -72,6 +72,17 @@ pub enum FillTarget {
     Mesh,
 }
 
+/// One stamp as it was applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StampRecord {
+    /// Centre (world units).
+    pub center: DVec3,
+    /// The surface normal the brush compared sample normals with.
+    pub normal: DVec3,
+    /// Radius (world units), after pen pressure.
+    pub radius: f64,
+}
+
 /// What an operation changed, for the renderer.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Edit {
@@ -86,10 +97,19 @@ pub struct Edit {
     pub moved: Vec<u32>,
     /// The resolution changes made, if any.
     pub resolution: Option<ResolutionReport>,
+    /// The stamps applied (every mirror image), in order.
+    pub stamps: Vec<StampRecord>,
+    /// Something the painter should know, such as a refinement the atlas had no room for
+    /// (the stamp then painted at the resolution the faces had).
+    pub warning: Option<String>,
 }
 
 impl Edit {
     fn merge(&mut self, other: Self) {
+        self.stamps.extend(other.stamps);
+        if other.warning.is_some() {
+            self.warning = other.warning;
+        }
         self.faces.extend(other.faces);
         self.faces.sort_unstable();
         self.faces.dedup();
@@ -111,6 +131,26 @@ impl Edit {
     }
 }
 
+/// Bytes a canvas holds, by part, as allocated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CanvasMemory {
+    /// Level 0: the document's samples, resolutions and offsets.
+    pub samples: u64,
+    /// Levels 1 and up of the mip chain.
+    pub mip_chain: u64,
+    /// The CPU atlas's texel data (all levels).
+    pub atlas: u64,
+    /// Undo and redo steps.
+    pub history: u64,
+}
+
+impl CanvasMemory {
+    /// The sum of the parts.
+    pub fn total(&self) -> u64 {
+        self.samples + self.mip_chain + self.atlas + self.history
+    }
+}
+
 /// Options of a canvas.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CanvasSettings {
@@ -121,6 +161,10 @@ pub struct CanvasSettings {
     pub adaptive_cap: Option<Resolution>,
     /// Mirror painting.
     pub symmetry: Symmetry,
+    /// How many times more texels than its blocks need the atlas may hold before it is laid
+    /// out again between steps (resolution changes leave blocks free; the memory benchmark
+    /// shows the effect).
+    pub max_atlas_waste: f64,
 }
 
 impl Default for CanvasSettings {
@@ -129,6 +173,7 @@ impl Default for CanvasSettings {
             base_color: LinearRgba::new(1.0, 1.0, 1.0, 1.0),
             adaptive_cap: Some(Resolution::from_log2(6).unwrap_or(Resolution::MAX)),
             symmetry: Symmetry::default(),
+            max_atlas_waste: 1.35,
         }
     }
 }
@@ -157,6 +202,17 @@ struct Under {
     strength: f64,
 }
 
+/// What one refining stamp changed, to take it back when the atlas has no room for it.
+#[derive(Debug, Default)]
+struct StampUndo {
+    /// The base's elements before the stamp.
+    before: Snapshot,
+    /// The stroke's per-sample state before the stamp, in the order it was changed.
+    touched: Vec<(SampleKey, Option<(Rgba16, f64)>)>,
+    /// The faces the stamp refined.
+    refined: Vec<u32>,
+}
+
 /// The painting engine.
 #[derive(Debug)]
 pub struct Canvas {
@@ -177,9 +233,8 @@ impl Canvas {
         let bvh = Bvh::new(&mesh);
         let normals = mesh.vertex_normals();
         let settings = CanvasSettings::default();
-        let levels = settings.adaptive_cap.map_or(1, |r| r.log2() as usize + 1);
         Ok(Self {
-            chain: MipChain::with_min_levels(colors, levels)?,
+            chain: MipChain::new(colors)?,
             bvh,
             normals,
             atlas: None,
@@ -214,6 +269,16 @@ impl Canvas {
     /// The mesh.
     pub fn mesh(&self) -> &std::sync::Arc<Mesh> {
         self.chain.base().mesh()
+    }
+
+    /// What the canvas holds in memory, by part.
+    pub fn memory(&self) -> CanvasMemory {
+        CanvasMemory {
+            samples: self.chain.base().heap_bytes(),
+            mip_chain: self.chain.coarse_heap_bytes(),
+            atlas: self.atlas.as_ref().map_or(0, |(a, _, _)| a.allocated_bytes()),
+            history: self.history.bytes(),
+        }
     }
 
     /// The history.
@@ -321,8 +386,35 @@ impl Canvas {
     pub fn end_stroke(&mut self) -> Result<Edit, PaintError> {
         if let Some(st) = self.stroke.take() {
             self.history.push("stroke", st.before);
+            return Ok(self.compact_atlas());
         }
         Ok(Edit::default())
+    }
+
+    /// Lays the atlas out again when resolution changes left it more than
+    /// [`CanvasSettings::max_atlas_waste`] times larger than its blocks need (a relayout:
+    /// every face moves). Called between steps, never within a stroke.
+    fn compact_atlas(&mut self) -> Edit {
+        let max_waste = self.settings.max_atlas_waste;
+        let Some((atlas, _, _)) = &mut self.atlas else { return Edit::default() };
+        match atlas.compact(&self.chain, max_waste) {
+            Ok(true) => {
+                #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+                let all: Vec<u32> = (0..self.chain.base().mesh().face_count() as u32).collect();
+                Edit { faces: all.clone(), relayout: true, moved: all, ..Edit::default() }
+            }
+            Ok(false) => Edit::default(),
+            Err(e) => Edit { warning: Some(format!("the atlas could not be compacted ({e})")), ..Edit::default() },
+        }
+    }
+
+    /// `edit` and, when the atlas was compacted after it, the relayout.
+    fn with_compaction(&mut self, mut edit: Edit) -> Edit {
+        let compaction = self.compact_atlas();
+        if compaction.relayout || compaction.warning.is_some() {
+            edit.merge(compaction);
+        }
+        edit
     }
 
     /// One stamp at `center` within the current stroke (also how a click paints).
@@ -375,6 +467,11 @@ impl Canvas {
         out
     }
 
+    /// The faces with a point within `radius` of `center`, sorted.
+    pub fn faces_within(&self, center: DVec3, radius: f64) -> Vec<u32> {
+        self.faces_near(center, radius)
+    }
+
     fn faces_near(&self, center: DVec3, radius: f64) -> Vec<u32> {
         let mut faces = Vec::new();
         self.bvh.faces_near(self.mesh(), center, radius, |f| faces.push(f));
@@ -388,6 +485,7 @@ impl Canvas {
         st: &mut StrokeState,
         faces: &[u32],
         radius: f64,
+        mut undo: Option<&mut StampUndo>,
     ) -> Result<Option<(ResolutionReport, Vec<u32>)>, PaintError> {
         let Some(cap) = self.settings.adaptive_cap else { return Ok(None) };
         let needed = st.brush.needed_spacing(radius);
@@ -407,6 +505,10 @@ impl Canvas {
         for &(f, _) in &targets {
             #[expect(clippy::cast_possible_truncation, reason = "face index")]
             st.before.record_face_with_boundary(self.chain.base(), f as u32);
+            if let Some(u) = undo.as_deref_mut() {
+                #[expect(clippy::cast_possible_truncation, reason = "face index")]
+                u.before.record_face_with_boundary(self.chain.base(), f as u32);
+            }
         }
         let report = self.chain.base_mut().set_resolutions(&targets)?;
         #[expect(clippy::cast_possible_truncation, reason = "face index")]
@@ -414,12 +516,53 @@ impl Canvas {
         Ok(Some((report, changed)))
     }
 
+    /// One stamp. A stamp that refines faces records what it changes: when the atlas has no
+    /// room for the refined faces (its texture limits), the stamp is taken back and painted
+    /// again at the resolution the faces had, with a warning, so that painting goes on and
+    /// the atlas always matches the samples.
     fn apply_stamp(
         &mut self,
         st: &mut StrokeState,
         center: DVec3,
         normal: DVec3,
         pressure: f64,
+    ) -> Result<Edit, PaintError> {
+        let refining = self.settings.adaptive_cap.is_some();
+        let mut undo = refining.then(StampUndo::default);
+        let smudge_before = st.smudge;
+        match self.paint_stamp(st, center, normal, pressure, refining, undo.as_mut()) {
+            Err(PaintError::Atlas(e)) if undo.as_ref().is_some_and(|u| !u.refined.is_empty()) => {
+                let undo = undo.expect("checked");
+                for (key, entry) in undo.touched.into_iter().rev() {
+                    match entry {
+                        Some(e) => st.touched.insert(key, e),
+                        None => st.touched.remove(&key),
+                    };
+                }
+                st.smudge = smudge_before;
+                let (_, mut faces) = undo.before.restore(self.chain.base_mut())?;
+                faces.extend(&undo.refined);
+                faces.sort_unstable();
+                faces.dedup();
+                self.refresh(faces, Some(ResolutionReport::default()), &undo.refined)?;
+                let mut edit = self.paint_stamp(st, center, normal, pressure, false, None)?;
+                edit.warning =
+                    Some(format!("no room in the atlas to refine here ({e}): painted at the current resolution"));
+                st.edit.merge(edit.clone());
+                Ok(edit)
+            }
+            result => result,
+        }
+    }
+
+    fn paint_stamp(
+        &mut self,
+        st: &mut StrokeState,
+        center: DVec3,
+        normal: DVec3,
+        pressure: f64,
+        refining: bool,
+        mut undo: Option<&mut StampUndo>,
     ) -> Result<Edit, PaintError> {
         let brush = st.brush;
         let radius = brush.radius * if brush.pressure_size { pressure.max(1e-3) } else { 1.0 };
@@ -429,7 +572,7 @@ impl Canvas {
         let mut refined: Vec<u32> = Vec::new();
         for (c, n) in self.settings.symmetry.images(center, normal) {
             let faces = self.faces_near(c, radius);
-            if let Some((report, faces)) = self.refine_for(st, &faces, radius)? {
+            if refining && let Some((report, faces)) = self.refine_for(st, &faces, radius, undo.as_deref_mut())? {
                 structure = Some(match structure {
                     None => report,
                     Some(mut total) => {
@@ -442,101 +585,145 @@ impl Canvas {
                 refined.extend(faces);
             }
             let under = self.samples_under(&faces, c, n, radius, &brush);
-            match brush.mode {
+            let updates = match brush.mode {
                 BlendMode::Normal | BlendMode::Multiply | BlendMode::Erase => {
-                    for u in &under {
-                        let a = brush.flow * u.strength * alpha;
-                        if a <= 0.0 {
-                            continue;
-                        }
-                        let current = self.chain.base().get(u.key)?;
-                        st.before.record_key(self.chain.base(), u.key);
-                        let entry = st.touched.entry(u.key).or_insert((Rgba16::from_linear(current), 0.0));
-                        entry.1 += (1.0 - entry.1) * a;
-                        let (orig, coverage) = (entry.0.to_linear(), entry.1);
-                        let k = brush.opacity * coverage;
-                        let value = match brush.mode {
-                            BlendMode::Normal => orig.lerp(brush.color, k),
-                            BlendMode::Multiply => {
-                                let m = LinearRgba::new(1.0, 1.0, 1.0, 1.0).lerp(brush.color, k);
-                                LinearRgba([
-                                    orig.0[0] * m.0[0],
-                                    orig.0[1] * m.0[1],
-                                    orig.0[2] * m.0[2],
-                                    orig.0[3] * m.0[3],
-                                ])
-                            }
-                            _ => orig.lerp(self.settings.base_color, k),
-                        };
-                        self.chain.base_mut().set(u.key, value)?;
-                        changed.push(u.key);
-                    }
+                    self.blend_updates(st, &under, alpha, undo.as_deref_mut())?
                 }
-                BlendMode::Blur => {
-                    let wide = self.samples_under(
-                        &self.faces_near(c, radius * 1.25),
-                        c,
-                        n,
-                        radius * 1.25,
-                        &Brush { normal_cutoff: brush.normal_cutoff, ..brush },
-                    );
-                    let reach = radius / 4.0;
-                    let grid = SpatialHash::new(&wide, reach);
-                    let colors = self.chain.base();
-                    let mut updates = Vec::with_capacity(under.len());
-                    for u in &under {
-                        let a = brush.flow * u.strength * alpha;
-                        if a <= 0.0 {
-                            continue;
-                        }
-                        let (mut sum, mut count) = (LinearRgba::ZERO, 0.0);
-                        grid.for_each_near(u.position, reach, |i| {
-                            sum += colors.get(wide[i].key).unwrap_or(LinearRgba::ZERO);
-                            count += 1.0;
-                        });
-                        if count > 1.0 {
-                            let current = colors.get(u.key)?;
-                            updates.push((u.key, current.lerp(sum * (1.0 / count), a)));
-                        }
-                    }
-                    for (key, value) in updates {
-                        st.before.record_key(self.chain.base(), key);
-                        self.chain.base_mut().set(key, value)?;
-                        changed.push(key);
-                    }
+                BlendMode::Blur => self.blur_updates(&brush, &under, c, n, radius, alpha)?,
+                BlendMode::Smudge => self.smudge_updates(st, &under, alpha)?,
+            };
+            for (key, value) in updates {
+                st.before.record_key(self.chain.base(), key);
+                if let Some(u) = undo.as_deref_mut() {
+                    u.before.record_key(self.chain.base(), key);
                 }
-                BlendMode::Smudge => {
-                    let colors = self.chain.base();
-                    let (mut sum, mut weight) = (LinearRgba::ZERO, 0.0);
-                    for u in &under {
-                        sum += colors.get(u.key)? * u.strength;
-                        weight += u.strength;
-                    }
-                    let average = if weight > 0.0 { Some(sum * (1.0 / weight)) } else { None };
-                    if let Some(carried) = st.smudge {
-                        for u in &under {
-                            let a = brush.flow * u.strength * alpha;
-                            if a <= 0.0 {
-                                continue;
-                            }
-                            let current = self.chain.base().get(u.key)?;
-                            st.before.record_key(self.chain.base(), u.key);
-                            self.chain.base_mut().set(u.key, current.lerp(carried, a))?;
-                            changed.push(u.key);
-                        }
-                    }
-                    // The brush picks up 30 % of what is under it at every stamp.
-                    st.smudge = match (st.smudge, average) {
-                        (Some(carried), Some(avg)) => Some(carried.lerp(avg, 0.3)),
-                        (None, avg) => avg,
-                        (carried, None) => carried,
-                    };
+                self.chain.base_mut().set(key, value)?;
+                changed.push(key);
+            }
+        }
+        if let Some(u) = undo {
+            u.refined.clone_from(&refined);
+        }
+        let mut edit = self.finish(&changed, structure, &refined)?;
+        edit.stamps = self
+            .settings
+            .symmetry
+            .images(center, normal)
+            .into_iter()
+            .map(|(center, normal)| StampRecord { center, normal, radius })
+            .collect();
+        st.edit.merge(edit.clone());
+        Ok(edit)
+    }
+
+    /// New values of the samples `under` a normal, multiply or erase stamp: each keeps its
+    /// value from before the stroke and a coverage that the stamp raises by its flow.
+    fn blend_updates(
+        &self,
+        st: &mut StrokeState,
+        under: &[Under],
+        alpha: f64,
+        mut undo: Option<&mut StampUndo>,
+    ) -> Result<Vec<(SampleKey, LinearRgba)>, PaintError> {
+        let brush = st.brush;
+        let mut out = Vec::with_capacity(under.len());
+        for u in under {
+            let a = brush.flow * u.strength * alpha;
+            if a <= 0.0 {
+                continue;
+            }
+            if let Some(undo) = undo.as_deref_mut() {
+                undo.touched.push((u.key, st.touched.get(&u.key).copied()));
+            }
+            let current = self.chain.base().get(u.key)?;
+            let entry = st.touched.entry(u.key).or_insert((Rgba16::from_linear(current), 0.0));
+            entry.1 += (1.0 - entry.1) * a;
+            let (orig, coverage) = (entry.0.to_linear(), entry.1);
+            let k = brush.opacity * coverage;
+            let value = match brush.mode {
+                BlendMode::Normal => orig.lerp(brush.color, k),
+                BlendMode::Multiply => {
+                    let m = LinearRgba::new(1.0, 1.0, 1.0, 1.0).lerp(brush.color, k);
+                    LinearRgba([orig.0[0] * m.0[0], orig.0[1] * m.0[1], orig.0[2] * m.0[2], orig.0[3] * m.0[3]])
+                }
+                _ => orig.lerp(self.settings.base_color, k),
+            };
+            out.push((u.key, value));
+        }
+        Ok(out)
+    }
+
+    /// New values of the samples `under` a blur stamp at `c`: each moves towards the mean of
+    /// the samples within a quarter of the radius.
+    fn blur_updates(
+        &self,
+        brush: &Brush,
+        under: &[Under],
+        c: DVec3,
+        n: DVec3,
+        radius: f64,
+        alpha: f64,
+    ) -> Result<Vec<(SampleKey, LinearRgba)>, PaintError> {
+        let wide = self.samples_under(
+            &self.faces_near(c, radius * 1.25),
+            c,
+            n,
+            radius * 1.25,
+            &Brush { normal_cutoff: brush.normal_cutoff, ..*brush },
+        );
+        let reach = radius / 4.0;
+        let grid = SpatialHash::new(&wide, reach);
+        let colors = self.chain.base();
+        let mut updates = Vec::with_capacity(under.len());
+        for u in under {
+            let a = brush.flow * u.strength * alpha;
+            if a <= 0.0 {
+                continue;
+            }
+            let (mut sum, mut count) = (LinearRgba::ZERO, 0.0);
+            grid.for_each_near(u.position, reach, |i| {
+                sum += colors.get(wide[i].key).unwrap_or(LinearRgba::ZERO);
+                count += 1.0;
+            });
+            if count > 1.0 {
+                let current = colors.get(u.key)?;
+                updates.push((u.key, current.lerp(sum * (1.0 / count), a)));
+            }
+        }
+        Ok(updates)
+    }
+
+    /// New values of the samples `under` a smudge stamp: they move towards the color the
+    /// brush carries, which then picks up 30 % of what is under it.
+    fn smudge_updates(
+        &self,
+        st: &mut StrokeState,
+        under: &[Under],
+        alpha: f64,
+    ) -> Result<Vec<(SampleKey, LinearRgba)>, PaintError> {
+        let brush = st.brush;
+        let colors = self.chain.base();
+        let (mut sum, mut weight) = (LinearRgba::ZERO, 0.0);
+        for u in under {
+            sum += colors.get(u.key)? * u.strength;
+            weight += u.strength;
+        }
+        let average = if weight > 0.0 { Some(sum * (1.0 / weight)) } else { None };
+        let mut updates = Vec::new();
+        if let Some(carried) = st.smudge {
+            for u in under {
+                let a = brush.flow * u.strength * alpha;
+                if a > 0.0 {
+                    updates.push((u.key, colors.get(u.key)?.lerp(carried, a)));
                 }
             }
         }
-        let edit = self.finish(&changed, structure, &refined)?;
-        st.edit.merge(edit.clone());
-        Ok(edit)
+        st.smudge = match (st.smudge, average) {
+            (Some(carried), Some(avg)) => Some(carried.lerp(avg, 0.3)),
+            (None, avg) => avg,
+            (carried, None) => carried,
+        };
+        Ok(updates)
     }
 
     /// Refreshes the mip chain and the atlas after base samples `changed` (and possibly the
@@ -583,7 +770,7 @@ impl Canvas {
         }
         let levels_before = self.chain.level_count();
         let per_level = self.chain.update(&faces)?;
-        let mut edit = Edit { faces, atlas: None, relayout: false, moved: Vec::new(), resolution };
+        let mut edit = Edit { faces, resolution, ..Edit::default() };
         if let Some((atlas, _, _)) = &mut self.atlas {
             if resolution.is_some() || levels_before != self.chain.level_count() {
                 let s = atlas.update_structure(&self.chain, changed, &per_level)?;
@@ -674,16 +861,39 @@ impl Canvas {
             before.record_face_with_boundary(self.chain.base(), f as u32);
         }
         let report = self.chain.base_mut().set_resolutions(targets)?;
-        self.history.push("resolution", before);
-        #[expect(clippy::cast_possible_truncation, reason = "face index")]
-        let faces: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
-        let mesh = self.mesh().clone();
-        let edges: Vec<u32> = faces.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
-        let seeing = faces_seeing(&mesh, &[], &edges, &faces);
         if report.faces_changed == 0 {
             return Ok(Edit::default());
         }
-        self.refresh(seeing, Some(report), &faces)
+        #[expect(clippy::cast_possible_truncation, reason = "face index")]
+        let faces: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+        let edit = self.refresh_structure(&faces, report, &before)?;
+        self.history.push("resolution", before);
+        Ok(self.with_compaction(edit))
+    }
+
+    /// Brings the chain and the atlas up to date after the resolutions of `faces` changed;
+    /// when the atlas cannot take the change, restores `before` (the state before it), brings
+    /// them back to it and returns the error: the document is then as it was.
+    fn refresh_structure(
+        &mut self,
+        faces: &[u32],
+        report: ResolutionReport,
+        before: &Snapshot,
+    ) -> Result<Edit, PaintError> {
+        let mesh = self.mesh().clone();
+        let edges: Vec<u32> = faces.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
+        let seeing = faces_seeing(&mesh, &[], &edges, faces);
+        match self.refresh(seeing, Some(report), faces) {
+            Err(PaintError::Atlas(e)) => {
+                let (_, mut back) = before.restore(self.chain.base_mut())?;
+                back.extend(faces);
+                back.sort_unstable();
+                back.dedup();
+                self.refresh(back, Some(ResolutionReport::default()), faces)?;
+                Err(PaintError::Atlas(e))
+            }
+            result => result,
+        }
     }
 
     /// Coarsens every face whose colors a lower resolution reproduces within `max_error`
@@ -698,7 +908,7 @@ impl Canvas {
         let mesh = self.mesh().clone();
         let samples_before = original.sample_count();
         let mut before = Snapshot::default();
-        let mut changed = 0usize;
+        let mut changed_faces: Vec<u32> = Vec::new();
         loop {
             let mut progress = false;
             let mut order: Vec<usize> =
@@ -717,7 +927,7 @@ impl Canvas {
                         before.record_edge(&original, e);
                     }
                     before.record_face(&original, face);
-                    changed += 1;
+                    changed_faces.push(face);
                     progress = true;
                 } else {
                     trial.restore(self.chain.base_mut())?;
@@ -727,36 +937,47 @@ impl Canvas {
                 break;
             }
         }
-        self.history.push("optimise", before);
-        if changed == 0 {
+        if changed_faces.is_empty() {
             return Ok(Edit::default());
         }
+        changed_faces.sort_unstable();
+        changed_faces.dedup();
         let report = ResolutionReport {
-            faces_changed: changed,
+            faces_changed: changed_faces.len(),
             edges_changed: 0,
             samples_before,
             samples_after: self.chain.base().sample_count(),
         };
-        #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-        let all: Vec<u32> = (0..mesh.face_count() as u32).collect();
-        self.refresh(all.clone(), Some(report), &all)
+        let edit = self.refresh_structure(&changed_faces, report, &before)?;
+        self.history.push("optimise", before);
+        Ok(self.with_compaction(edit))
     }
 
-    /// Undoes the last step (ending a stroke in progress first).
+    /// Undoes the last step (ending a stroke in progress first). When the atlas has no room
+    /// for the state it goes back to, the step stays done and the error is returned.
     pub fn undo(&mut self) -> Result<Option<Edit>, PaintError> {
-        let _ = self.end_stroke()?;
-        match self.history.undo(self.chain.base_mut())? {
-            None => Ok(None),
-            Some((res, faces)) => Ok(Some(self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces)?)),
-        }
+        self.step_history(true)
     }
 
-    /// Redoes the last undone step.
+    /// Redoes the last undone step (as [`Canvas::undo`] when the atlas has no room).
     pub fn redo(&mut self) -> Result<Option<Edit>, PaintError> {
+        self.step_history(false)
+    }
+
+    fn step_history(&mut self, undo: bool) -> Result<Option<Edit>, PaintError> {
         let _ = self.end_stroke()?;
-        match self.history.redo(self.chain.base_mut())? {
-            None => Ok(None),
-            Some((res, faces)) => Ok(Some(self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces)?)),
+        let step = |h: &mut History, colors: &mut MeshColors<Rgba16>, back: bool| {
+            if back { h.undo(colors) } else { h.redo(colors) }
+        };
+        let Some((res, faces)) = step(&mut self.history, self.chain.base_mut(), undo)? else { return Ok(None) };
+        match self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces) {
+            Err(PaintError::Atlas(e)) => {
+                if let Some((res, back)) = step(&mut self.history, self.chain.base_mut(), !undo)? {
+                    self.refresh(back.clone(), res.then(ResolutionReport::default), &back)?;
+                }
+                Err(PaintError::Atlas(e))
+            }
+            result => result.map(|edit| Some(self.with_compaction(edit))),
         }
     }
 }

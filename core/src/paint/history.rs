@@ -110,6 +110,15 @@ impl Snapshot {
 struct Entry {
     label: &'static str,
     before: Snapshot,
+    /// `before.bytes()`, kept so that the cap costs nothing per step.
+    bytes: u64,
+}
+
+impl Entry {
+    fn new(label: &'static str, before: Snapshot) -> Self {
+        let bytes = before.bytes();
+        Self { label, before, bytes }
+    }
 }
 
 /// The undo and redo stacks.
@@ -119,6 +128,8 @@ pub struct History {
     redo: Vec<Entry>,
     cap_bytes: u64,
     dropped: usize,
+    /// Bytes of every entry in `undo` and `redo`.
+    bytes: u64,
 }
 
 impl Default for History {
@@ -130,12 +141,12 @@ impl Default for History {
 impl History {
     /// An empty history holding at most `cap_bytes`.
     pub fn new(cap_bytes: u64) -> Self {
-        Self { undo: VecDeque::new(), redo: Vec::new(), cap_bytes, dropped: 0 }
+        Self { undo: VecDeque::new(), redo: Vec::new(), cap_bytes, dropped: 0, bytes: 0 }
     }
 
     /// Bytes held by undo and redo entries.
     pub fn bytes(&self) -> u64 {
-        self.undo.iter().chain(self.redo.iter()).map(|e| e.before.bytes()).sum()
+        self.bytes
     }
 
     /// The memory cap.
@@ -168,10 +179,14 @@ impl History {
         if before.is_empty() {
             return;
         }
-        self.redo.clear();
-        self.undo.push_back(Entry { label, before });
-        while self.bytes() > self.cap_bytes && self.undo.len() > 1 {
-            self.undo.pop_front();
+        self.bytes -= self.redo.drain(..).map(|e| e.bytes).sum::<u64>();
+        let entry = Entry::new(label, before);
+        self.bytes += entry.bytes;
+        self.undo.push_back(entry);
+        while self.bytes > self.cap_bytes && self.undo.len() > 1 {
+            if let Some(e) = self.undo.pop_front() {
+                self.bytes -= e.bytes;
+            }
             self.dropped += 1;
         }
     }
@@ -179,18 +194,20 @@ impl History {
     /// Reverts the last step on `colors`; returns (resolutions changed, faces changed).
     pub fn undo(&mut self, colors: &mut MeshColors<Rgba16>) -> Result<Option<(bool, Vec<u32>)>, ColorsError> {
         let Some(entry) = self.undo.pop_back() else { return Ok(None) };
-        let after = entry.before.capture_same(colors);
+        let after = Entry::new(entry.label, entry.before.capture_same(colors));
         let result = entry.before.restore(colors)?;
-        self.redo.push(Entry { label: entry.label, before: after });
+        self.bytes = self.bytes - entry.bytes + after.bytes;
+        self.redo.push(after);
         Ok(Some(result))
     }
 
     /// Re-applies the last undone step.
     pub fn redo(&mut self, colors: &mut MeshColors<Rgba16>) -> Result<Option<(bool, Vec<u32>)>, ColorsError> {
         let Some(entry) = self.redo.pop() else { return Ok(None) };
-        let before = entry.before.capture_same(colors);
+        let before = Entry::new(entry.label, entry.before.capture_same(colors));
         let result = entry.before.restore(colors)?;
-        self.undo.push_back(Entry { label: entry.label, before });
+        self.bytes = self.bytes - entry.bytes + before.bytes;
+        self.undo.push_back(before);
         Ok(Some(result))
     }
 }

@@ -20,8 +20,9 @@ mod brush;
 mod bvh;
 mod canvas;
 mod history;
+pub mod script;
 
 pub use brush::{BlendMode, Brush};
 pub use bvh::{Bvh, Hit, Ray, closest_point_on_triangle};
-pub use canvas::{Canvas, CanvasSettings, Edit, FillTarget, Symmetry};
+pub use canvas::{Canvas, CanvasMemory, CanvasSettings, Edit, FillTarget, StampRecord, Symmetry};
 pub use history::{DEFAULT_HISTORY_BYTES, History, Snapshot};
