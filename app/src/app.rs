@@ -679,12 +679,12 @@ impl StudioApp {
         }
     }
 
-    /// The project bytes when the document changed since the last snapshot (the browser's
-    /// recovery snapshots call this after strokes and on `pagehide`).
-    pub fn snapshot(&mut self) -> Option<Vec<u8>> {
-        let studio = self.studio.as_ref()?;
-        match self.files.snapshot(studio) {
-            Ok(b) => b,
+    /// The next record of the recovery journal, if any (the browser's page stores them in
+    /// `IndexedDB` after strokes and on `pagehide`, one record per task).
+    pub fn snapshot_record(&mut self) -> Option<meshcolors_io::snapshot::SnapshotRecord> {
+        let studio = self.studio.as_mut()?;
+        match studio.snapshot_record() {
+            Ok(r) => r,
             Err(e) => {
                 log::error!("recovery snapshot failed: {e:#}");
                 None

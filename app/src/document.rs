@@ -36,6 +36,9 @@ pub fn open(
     if meshcolors_io::project::is_project(bytes) {
         return Ok(Document { project: meshcolors_io::read_project(bytes)?, import: None });
     }
+    if meshcolors_io::snapshot::is_journal(bytes) {
+        return Ok(Document { project: meshcolors_io::snapshot::read_journal(bytes)?, import: None });
+    }
     let (colors, report) = meshcolors_io::import_mesh(file_name, bytes, resolve, options)?;
     let project =
         Project { colors, name: stem(file_name), base_color: options.base_color, adaptive_cap: default_adaptive_cap() };

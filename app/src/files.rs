@@ -1,10 +1,12 @@
 //! Files in the app: open, save the project, export glTF, autosave and recovery.
 //!
-//! Natively every write goes through [`meshcolors_io::save::save_atomic`] (temporary file,
-//! flush, rename), and autosave writes a recovery project every N minutes while there are
-//! unsaved changes; the next start offers it. In the browser, saving and exporting are
-//! downloads, and recovery snapshots live in `IndexedDB` (written by `index.html` from
-//! [`crate::StudioApp::snapshot`] after strokes and on `pagehide`).
+//! Natively every save goes through [`meshcolors_io::save::save_atomic`] (temporary file,
+//! flush, rename), and autosave keeps a recovery journal ([`meshcolors_io::snapshot`]) every N
+//! minutes while there are unsaved changes: a base written atomically, then the faces changed
+//! since appended; the next start offers it. In the browser, saving and exporting are
+//! downloads, and the same journal's records live in `IndexedDB` (written by `index.html`
+//! from [`crate::StudioApp::snapshot_record`], one short record at a time, after strokes and
+//! on `pagehide`).
 
 use meshcolors_io::{ExportContent, ExportOptions};
 
@@ -50,8 +52,6 @@ pub struct FileState {
     pub autosave_minutes: f32,
     /// The studio revision last saved (by the user).
     pub saved_revision: u64,
-    /// The studio revision last written to the recovery file or snapshot.
-    pub snapshot_revision: u64,
     /// When the last autosave happened (egui time, seconds).
     pub last_autosave: f64,
     /// A recovery file found at start, offered to the user.
@@ -69,7 +69,6 @@ impl Default for FileState {
             export_all_levels: false,
             autosave_minutes: 2.0,
             saved_revision: 0,
-            snapshot_revision: 0,
             last_autosave: 0.0,
             recovery_offer: None,
             recovery_file: None,
@@ -81,7 +80,6 @@ impl FileState {
     /// Forgets the revisions of the previous document (after opening another).
     pub fn opened(&mut self) {
         self.saved_revision = 0;
-        self.snapshot_revision = 0;
     }
 
     /// Whether `studio` has changes that were not saved.
@@ -103,17 +101,6 @@ impl FileState {
             ..ExportOptions::default()
         }
     }
-
-    /// The project bytes of `studio` if it changed since the last snapshot (and marks it
-    /// snapshotted).
-    pub fn snapshot(&mut self, studio: &Studio) -> anyhow::Result<Option<Vec<u8>>> {
-        if studio.revision() == self.snapshot_revision {
-            return Ok(None);
-        }
-        let bytes = studio.project_bytes()?;
-        self.snapshot_revision = studio.revision();
-        Ok(Some(bytes))
-    }
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -130,7 +117,7 @@ mod native {
     use crate::studio::Studio;
 
     /// Where autosave writes: `$MESHCOLOR_RECOVERY_DIR`, else `$XDG_DATA_HOME/meshcolor-studio`,
-    /// else `~/.local/share/meshcolor-studio`; the file is `recovery.glb`.
+    /// else `~/.local/share/meshcolor-studio`; the file is `recovery.mcsnap` (a journal).
     pub fn recovery_path() -> PathBuf {
         let dir = std::env::var_os("MESHCOLOR_RECOVERY_DIR").map(PathBuf::from).unwrap_or_else(|| {
             std::env::var_os("XDG_DATA_HOME")
@@ -139,7 +126,7 @@ mod native {
                 .unwrap_or_else(std::env::temp_dir)
                 .join("meshcolor-studio")
         });
-        dir.join("recovery.glb")
+        dir.join("recovery.mcsnap")
     }
 
     /// Writes `bytes` to `path` atomically, creating its folder.
@@ -174,6 +161,7 @@ mod native {
             write_file(path, &bytes)?;
             self.saved_revision = studio.revision();
             let _ = std::fs::remove_file(self.recovery());
+            studio.restart_snapshots();
             studio.message = format!("saved {} ({} bytes)", path.display(), bytes.len());
             Ok(())
         }
@@ -200,11 +188,36 @@ mod native {
             if !self.unsaved(studio) {
                 return Ok(());
             }
-            if let Some(bytes) = self.snapshot(studio)? {
-                let path = self.recovery();
-                write_file(&path, &bytes)?;
-                studio.message = format!("autosaved to {}", path.display());
+            let path = self.recovery();
+            if !path.is_file() {
+                studio.restart_snapshots();
             }
+            // A new base replaces the file atomically; later records are appended to it.
+            let (mut base, mut appended) = (Vec::new(), Vec::new());
+            while let Some(r) = studio.snapshot_record()? {
+                if r.index == 0 {
+                    appended.clear();
+                    base.clone_from(&r.bytes);
+                } else if base.is_empty() {
+                    appended.extend_from_slice(&r.bytes);
+                } else {
+                    base.extend_from_slice(&r.bytes);
+                }
+            }
+            if !base.is_empty() {
+                write_file(&path, &base)?;
+            }
+            if !appended.is_empty() {
+                use std::io::Write as _;
+                let mut file = std::fs::OpenOptions::new()
+                    .append(true)
+                    .open(&path)
+                    .with_context(|| format!("appending to {}", path.display()))?;
+                file.write_all(&appended)
+                    .and_then(|()| file.sync_all())
+                    .with_context(|| format!("appending to {}", path.display()))?;
+            }
+            studio.message = format!("autosaved to {}", path.display());
             Ok(())
         }
     }

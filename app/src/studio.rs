@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 use glam::{Vec2, Vec3};
-use meshcolors::atlas::{AtlasLimits, LayoutOptions, TexelFormat};
+use meshcolors::atlas::{AtlasLimits, LayoutOptions, TexelFormat, TexelStore};
 use meshcolors::paint::{BlendMode, Brush, Canvas, Edit, FillTarget, Ray, Symmetry};
 use meshcolors::{DVec3, LinearRgba, MeshColors, Resolution, Rgba16, linear_to_srgb, srgb_to_linear};
 use meshcolors_render::{FilterMode, ViewMode};
@@ -179,6 +179,8 @@ pub struct Studio {
     stroking: bool,
     limits: AtlasLimits,
     revision: u64,
+    /// The recovery journal: what the next snapshot records.
+    journal: meshcolors_io::snapshot::JournalWriter,
 }
 
 /// The atlas format the app renders with (signed, so extrapolated texels are exact).
@@ -208,7 +210,11 @@ impl Studio {
         let mut canvas = Canvas::new(colors).context("preparing the canvas")?;
         canvas.settings.adaptive_cap = Some(Resolution::from_segments(64).unwrap_or(Resolution::MAX));
         canvas
-            .enable_atlas(LayoutOptions { limits, ..LayoutOptions::for_painting() }, ATLAS_FORMAT)
+            .enable_atlas_with(
+                LayoutOptions { limits, ..LayoutOptions::for_painting() },
+                ATLAS_FORMAT,
+                TexelStore::Streamed,
+            )
             .context("building the atlas")?;
         #[expect(clippy::cast_possible_truncation, reason = "render space")]
         let camera = OrbitCamera::framing(radius as f32);
@@ -227,6 +233,7 @@ impl Studio {
             stroking: false,
             limits,
             revision: 0,
+            journal: meshcolors_io::snapshot::JournalWriter::new(),
         })
     }
 
@@ -309,6 +316,30 @@ impl Studio {
             .context("writing the project")
     }
 
+    /// The next record of the recovery journal (a base of the whole document first, then the
+    /// faces changed since the record before; each record bounded in size, so writing one
+    /// takes a few milliseconds even on a large mesh), or `None` when all is recorded.
+    pub fn snapshot_record(&mut self) -> anyhow::Result<Option<meshcolors_io::snapshot::SnapshotRecord>> {
+        let project = meshcolors_io::ProjectRef {
+            colors: self.canvas.colors(),
+            chain: None,
+            name: &self.name,
+            base_color: self.canvas.settings.base_color,
+            adaptive_cap: self.canvas.settings.adaptive_cap,
+        };
+        self.journal.next_record(project).context("writing a recovery snapshot")
+    }
+
+    /// True when the recovery journal has records to write.
+    pub fn snapshot_pending(&self) -> bool {
+        self.journal.pending()
+    }
+
+    /// Makes the next recovery record start a new base (after the recovery file was removed).
+    pub fn restart_snapshots(&mut self) {
+        self.journal.restart();
+    }
+
     /// A glTF export of the document as it is now (from the canvas's mip chain, which is
     /// up to date: nothing is filtered again).
     pub fn export(&self, options: &meshcolors_io::ExportOptions) -> anyhow::Result<meshcolors_io::Export> {
@@ -372,6 +403,7 @@ impl Studio {
             log::warn!("{w}");
             self.message.clone_from(w);
         }
+        self.journal.mark_dirty(&edit.faces);
         if !edit.faces.is_empty() || edit.relayout {
             self.work.rebuild |= edit.relayout;
             self.work.edits.push(edit);

@@ -41,16 +41,12 @@ impl ViewportResources {
         work: &GpuWork,
     ) -> anyhow::Result<u64> {
         let canvas = &studio.canvas;
-        let atlas = canvas.atlas().ok_or_else(|| anyhow::anyhow!("the canvas has no atlas"))?;
+        canvas.atlas().ok_or_else(|| anyhow::anyhow!("the canvas has no atlas"))?;
         if work.rebuild || self.scene.is_none() {
-            self.scene = Some(self.renderer.create_scene(
-                device,
-                queue,
-                atlas,
-                canvas.mesh(),
-                canvas.colors().face_resolutions(),
-            )?);
-            return Ok(atlas.byte_size());
+            let scene = self.renderer.create_canvas_scene(device, queue, canvas)?;
+            let bytes = scene.atlas.byte_size();
+            self.scene = Some(scene);
+            return Ok(bytes);
         }
         let mut bytes = 0;
         if let Some(scene) = &mut self.scene {

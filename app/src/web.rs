@@ -4,6 +4,42 @@ use eframe::wasm_bindgen::{self, prelude::*};
 
 use crate::StudioApp;
 
+/// One record of the recovery journal, for the page.
+#[wasm_bindgen]
+pub struct SnapshotRecordJs {
+    generation: u32,
+    index: u32,
+    complete: bool,
+    bytes: Vec<u8>,
+}
+
+#[wasm_bindgen]
+impl SnapshotRecordJs {
+    /// The generation (a base and what follows it).
+    #[wasm_bindgen(getter)]
+    pub fn generation(&self) -> u32 {
+        self.generation
+    }
+
+    /// The place in the generation, from 0.
+    #[wasm_bindgen(getter)]
+    pub fn index(&self) -> u32 {
+        self.index
+    }
+
+    /// True when the generation restores the document from this record on.
+    #[wasm_bindgen(getter)]
+    pub fn complete(&self) -> bool {
+        self.complete
+    }
+
+    /// The record's bytes.
+    #[wasm_bindgen(getter)]
+    pub fn bytes(&self) -> Vec<u8> {
+        self.bytes.clone()
+    }
+}
+
 /// The app in a page.
 #[wasm_bindgen]
 pub struct WebHandle {
@@ -91,10 +127,13 @@ impl WebHandle {
         }
     }
 
-    /// The project file's bytes when the document changed since the last snapshot, else
-    /// `undefined` (the page stores them in `IndexedDB` for recovery).
-    pub fn snapshot(&self) -> Option<Vec<u8>> {
-        self.runner.app_mut::<StudioApp>()?.snapshot()
+    /// The next record of the recovery journal, or `undefined` when everything is recorded
+    /// (the page stores records in `IndexedDB`, keyed by generation and index, and drops
+    /// older generations once a record says its generation is complete). Each call does a
+    /// bounded amount of work: call it once per task.
+    pub fn snapshot_record(&self) -> Option<SnapshotRecordJs> {
+        let r = self.runner.app_mut::<StudioApp>()?.snapshot_record()?;
+        Some(SnapshotRecordJs { generation: r.generation, index: r.index, complete: r.complete, bytes: r.bytes })
     }
 
     /// The current document's name.

@@ -137,31 +137,54 @@ fn autosave_writes_a_recovery_file_that_the_next_start_offers_and_saving_clears(
     use meshcolor_studio::files::FileState;
     let dir = std::env::temp_dir().join(format!("meshcolor-autosave-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut files =
-        FileState { autosave_minutes: 1.0, recovery_file: Some(dir.join("recovery.glb")), ..FileState::default() };
+    let recovery = dir.join("recovery.mcsnap");
+    let mut files = FileState { autosave_minutes: 1.0, recovery_file: Some(recovery.clone()), ..FileState::default() };
     let mut s = studio();
     // No changes: nothing written, even when the interval has passed.
     files.autosave(&mut s, 120.0).unwrap();
-    assert!(!dir.join("recovery.glb").exists());
+    assert!(!recovery.exists());
     // A stroke, then the interval: the recovery file appears.
     s.tool = Tool::Paint;
     s.press(Vec2::ZERO, 1.5, 600.0, 1.0).unwrap();
     s.release().unwrap();
     assert!(files.unsaved(&s));
     files.autosave(&mut s, 130.0).unwrap();
-    assert!(!dir.join("recovery.glb").exists(), "not before the interval");
+    assert!(!recovery.exists(), "not before the interval");
     files.autosave(&mut s, 181.0).unwrap();
-    assert!(dir.join("recovery.glb").exists());
-    // The next start finds it; it opens as the painted document.
-    let mut next = FileState { recovery_file: Some(dir.join("recovery.glb")), ..FileState::default() };
+    assert!(recovery.exists());
+    let base_len = std::fs::metadata(&recovery).unwrap().len();
+    // The next start finds it; it opens as the painted document, bit for bit.
+    let same = |recovered: &Studio, s: &Studio| {
+        let (a, b) = (recovered.canvas.colors(), s.canvas.colors());
+        assert_eq!(a.face_resolutions(), b.face_resolutions());
+        assert_eq!(a.vertex_samples(), b.vertex_samples());
+        for f in 0..b.mesh().face_count() {
+            assert_eq!(a.face_samples(f), b.face_samples(f));
+        }
+        for e in 0..b.mesh().edge_count() {
+            assert_eq!(a.edge_samples(e), b.edge_samples(e));
+        }
+    };
+    let mut next = FileState { recovery_file: Some(recovery.clone()), ..FileState::default() };
     next.check_recovery();
     assert!(next.recovery_offer.is_some());
-    let bytes = std::fs::read(dir.join("recovery.glb")).unwrap();
-    let recovered = Studio::open(&bytes, "recovery.glb", &|_| None, AtlasLimits::WEBGL2).unwrap();
-    assert_eq!(recovered.canvas.colors().vertex_samples(), s.canvas.colors().vertex_samples());
+    let recovered = Studio::open(&std::fs::read(&recovery).unwrap(), "recovery.mcsnap", &|_| None, AtlasLimits::WEBGL2);
+    same(&recovered.unwrap(), &s);
+    // Another stroke: the next autosave appends what it changed, not the whole document.
+    s.press(Vec2::new(0.1, 0.1), 1.5, 600.0, 1.0).unwrap();
+    s.release().unwrap();
+    files.autosave(&mut s, 300.0).unwrap();
+    let grown = std::fs::metadata(&recovery).unwrap().len();
+    assert!(
+        grown > base_len && grown - base_len < base_len / 4,
+        "appended {} to a {base_len}-byte base",
+        grown - base_len
+    );
+    let recovered = Studio::open(&std::fs::read(&recovery).unwrap(), "recovery.mcsnap", &|_| None, AtlasLimits::WEBGL2);
+    same(&recovered.unwrap(), &s);
     // Saving the project removes the recovery file.
     let target = dir.join("saved.glb");
     files.save_project(&mut s, &target).unwrap();
-    assert!(target.exists() && !dir.join("recovery.glb").exists());
+    assert!(target.exists() && !recovery.exists());
     assert!(!files.unsaved(&s));
 }

@@ -88,7 +88,16 @@ pub fn measure(name: &str, mesh: &Arc<Mesh>, r: Resolution, import_s: Option<f64
         }
         picks.push(t.elapsed().as_secs_f64() / 500.0);
     }
-    let stamps = crate::paint::stamp_times(mesh, r, None, 0.015, 3, 30);
+    let stamps = crate::paint::stamp_times(
+        mesh,
+        r,
+        None,
+        0.015,
+        3,
+        30,
+        TexelFormat::Rgba8Unorm,
+        meshcolors::atlas::TexelStore::Kept,
+    );
     CoreRow {
         mesh: name.into(),
         faces: mesh.face_count(),

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use meshcolors::atlas::{Atlas, AtlasLimits, LayoutOptions, TexelFormat};
+use meshcolors::atlas::{Atlas, AtlasLimits, LayoutOptions, TexelFormat, TexelStore};
 use meshcolors::paint::script::{ScriptOptions, ScriptStep, painting_script, run_step};
 use meshcolors::paint::{Canvas, CanvasMemory};
 use meshcolors::{Mesh, MeshColors, MipChain, Resolution, Rgba16};
@@ -53,8 +53,11 @@ impl MemoryRow {
     }
 }
 
-fn gpu_bytes(atlas: &Atlas) -> u64 {
-    plan_packing(atlas, GPU_MAX_DIMENSION, GPU_MAX_LAYERS).map_or(0, |p| packed_bytes(&p, atlas.format(), 1))
+/// The packed texture the renderer allocates for `atlas`: the room it needs when fresh,
+/// an eighth more rows per level once it grew (`grown`).
+fn gpu_bytes(atlas: &Atlas, grown: bool) -> u64 {
+    plan_packing(atlas, [GPU_MAX_DIMENSION, GPU_MAX_LAYERS, 1], grown)
+        .map_or(0, |p| packed_bytes(&p, atlas.format(), 1))
 }
 
 /// The row of a canvas as it is now.
@@ -65,7 +68,7 @@ pub fn canvas_row(document: &str, state: &str, canvas: &Canvas, seconds: f64) ->
         faces: canvas.mesh().face_count(),
         state: state.into(),
         memory: canvas.memory(),
-        gpu: atlas.map_or(0, gpu_bytes),
+        gpu: atlas.map_or(0, |a| gpu_bytes(a, state != "fresh")),
         atlas_size: atlas.map_or([0; 3], |a| {
             let [w, h] = a.layout().level_size(0);
             [w, h, a.layout().page_count()]
@@ -92,7 +95,8 @@ pub fn static_row(document: &str, colors: &MeshColors<Rgba16>) -> MemoryRow {
             atlas: atlas.allocated_bytes(),
             history: 0,
         },
-        gpu: gpu_bytes(&atlas),
+        // As `info` counts it: one copy of the texels (here the CPU atlas's), none on a GPU.
+        gpu: 0,
         atlas_size: [w, h, atlas.layout().page_count()],
         levels: chain.level_count(),
         seconds: t.elapsed().as_secs_f64(),
@@ -101,12 +105,17 @@ pub fn static_row(document: &str, colors: &MeshColors<Rgba16>) -> MemoryRow {
 }
 
 /// A canvas as the app makes one: adaptive refinement up to R = 64, the atlas in [`FORMAT`]
-/// with painting options within WebGPU's limits.
+/// with painting options within WebGPU's limits, its texels streamed to the GPU (none kept
+/// on the CPU).
 pub fn app_canvas(colors: MeshColors<Rgba16>) -> Canvas {
     let mut canvas = Canvas::new(colors).expect("canvas");
     canvas.settings.adaptive_cap = Resolution::from_segments(64).ok();
     canvas
-        .enable_atlas(LayoutOptions { limits: AtlasLimits::WEBGPU, ..LayoutOptions::for_painting() }, FORMAT)
+        .enable_atlas_with(
+            LayoutOptions { limits: AtlasLimits::WEBGPU, ..LayoutOptions::for_painting() },
+            FORMAT,
+            TexelStore::Streamed,
+        )
         .expect("atlas");
     canvas
 }
@@ -153,8 +162,10 @@ pub fn report(rows: &[MemoryRow], machine: &str, command: &str) -> Report {
         "Bytes as allocated, in MiB. *samples*: level 0 (samples, resolutions, offsets); *mip chain*: \
          levels 1 and up; *CPU atlas*: every level's texels; *GPU*: the packed texture of all levels as \
          the renderer allocates it (`render::plan_packing`, WebGPU limits, RGBA16F); *undo*: the history. \
-         *static*: the same document laid out as `meshcolor-studio info` does (a fresh mip chain, an atlas \
-         without reserve). *÷ static* compares the total with the static row of the same document. The \
+         *static*: the same document laid out as `meshcolor-studio info` does (a fresh mip chain, a fresh \
+         atlas with its texels on the CPU, no GPU copy: one copy of the texels, as the app holds them on the \
+         GPU only). *÷ static* compares the total with the static row of the same document. The app keeps no \
+         texels on the CPU (a streamed atlas): its CPU atlas column is the layout alone. The \
          painting run is `meshcolors::paint::script` (strokes of varied radius, blend modes, undo, redo, \
          resolution changes, optimise) with adaptive refinement up to R = 64.\n\n",
     );

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use meshcolors::atlas::{LayoutOptions, TexelFormat};
+use meshcolors::atlas::{LayoutOptions, TexelFormat, TexelStore};
 use meshcolors::paint::{Brush, Canvas, Ray};
 use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, Resolution, Rgba16};
 
@@ -15,9 +15,9 @@ use crate::machine::percentile;
 pub struct StampTimes {
     /// Seconds per stamp, every stamp.
     pub all: Vec<f64>,
-    /// Seconds per stamp that refined resolutions (faces moved into reserved blocks).
+    /// Seconds per stamp that refined resolutions (faces moved into free or grown blocks).
     pub refining: Vec<f64>,
-    /// Seconds per stamp that laid the atlas out again (a class ran out of reserved blocks).
+    /// Seconds per stamp that laid the atlas out again (the texture limits allowed no growth).
     pub relayout: Vec<f64>,
     /// Bytes of atlas data each non-refining stamp rewrote.
     pub bytes: Vec<f64>,
@@ -43,7 +43,9 @@ impl Rng {
 
 /// Paints `strokes` strokes of `stamps` stamps each across the front of `mesh`, with a
 /// brush of `radius_fraction` of the bounding-box diagonal, starting at resolution `start`
-/// with adaptive refinement up to `cap` (or none), an RGBA8 atlas kept up to date.
+/// with adaptive refinement up to `cap` (or none), an atlas of `format` kept up to date
+/// (its texels stored as `store` says).
+#[expect(clippy::too_many_arguments, reason = "the benchmark's parameters")]
 pub fn stamp_times(
     mesh: &Arc<Mesh>,
     start: Resolution,
@@ -51,6 +53,8 @@ pub fn stamp_times(
     radius_fraction: f64,
     strokes: u32,
     stamps: u32,
+    format: TexelFormat,
+    store: TexelStore,
 ) -> StampTimes {
     let t0 = Instant::now();
     let mut colors =
@@ -58,7 +62,7 @@ pub fn stamp_times(
     colors.fill_with(|p| LinearRgba::new(0.5 + 0.4 * (3.0 * p.x).sin(), 0.5 + 0.4 * (3.0 * p.y).sin(), 0.6, 1.0));
     let mut canvas = Canvas::new(colors).expect("canvas");
     canvas.settings.adaptive_cap = cap;
-    canvas.enable_atlas(LayoutOptions::for_painting(), TexelFormat::Rgba8Unorm).expect("atlas");
+    canvas.enable_atlas_with(LayoutOptions::for_painting(), format, store).expect("atlas");
     let mut times = StampTimes { setup: t0.elapsed().as_secs_f64(), ..StampTimes::default() };
     let (lo, hi) = mesh.bounding_box();
     let diag = lo.distance(hi);

@@ -499,6 +499,60 @@ impl<S: ColorStorage> MeshColors<S> {
         Ok(())
     }
 
+    /// Replaces the resolutions and samples of the given faces and edges, and the samples of
+    /// the given vertices: what a recovery journal recorded of them. Each block's length
+    /// must match its resolution. Edge resolutions are not compared with their faces' here,
+    /// since a journal restores the faces in several records: [`MeshColors::check_structure`]
+    /// checks once every record is in.
+    pub fn replace_elements(
+        &mut self,
+        faces: Vec<(usize, Resolution, Vec<S>)>,
+        edges: Vec<(usize, Resolution, Vec<S>)>,
+        vertices: &[(usize, S)],
+    ) -> Result<(), ColorsError> {
+        for (f, r, samples) in &faces {
+            self.check_face(*f)?;
+            if samples.len() != interior_count(r.segments()) as usize {
+                return Err(ColorsError::MeshMismatch {
+                    detail: format!("face {f} at R = {} has {} samples", r.segments(), samples.len()),
+                });
+            }
+        }
+        for (e, r, samples) in &edges {
+            if *e >= self.edge_res.len() || samples.len() != (r.segments() - 1) as usize {
+                return Err(ColorsError::EdgeSampleOutOfRange { edge: *e, index: samples.len() });
+            }
+        }
+        for &(v, _) in vertices {
+            if v >= self.vertex_samples.len() {
+                return Err(ColorsError::VertexOutOfRange { vertex: v, vertex_count: self.vertex_samples.len() });
+            }
+        }
+        self.install(faces, edges)?;
+        for &(v, s) in vertices {
+            self.vertex_samples[v] = s;
+        }
+        Ok(())
+    }
+
+    /// Checks that every edge's resolution is the minimum of its faces' (the invariant every
+    /// change keeps; [`MeshColors::replace_elements`] leaves it to the caller).
+    pub fn check_structure(&self) -> Result<(), ColorsError> {
+        for e in 0..self.edge_res.len() {
+            let min = self.mesh.edge_uses(e).iter().map(|u| self.face_res[u.face as usize]).min();
+            if min.is_some_and(|m| m != self.edge_res[e]) {
+                return Err(ColorsError::MeshMismatch {
+                    detail: format!(
+                        "edge {e} has R = {} and its faces' least resolution is {}",
+                        self.edge_res[e].segments(),
+                        min.map_or(0, Resolution::segments)
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Rewrites the arena without garbage.
     fn compact(&mut self) -> Result<(), ColorsError> {
         let live = arena_samples(&self.mesh, &self.face_res, &self.edge_res);

@@ -25,6 +25,7 @@ pub mod ply;
 pub mod project;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod save;
+pub mod snapshot;
 
 pub use error::IoError;
 pub use export::{Export, ExportContent, ExportOptions, ExportReport, ExportedFile, export_gltf};

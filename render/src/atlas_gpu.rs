@@ -1,10 +1,21 @@
 //! The atlas on the GPU: every mip level packed into one 2D array texture
 //! ([`crate::packing`]), uploaded whole once and then rectangle by rectangle after edits.
+//!
+//! Each level gets the room its page needs now (a fresh atlas) or an eighth more rows (after
+//! the atlas grew), so that a layout that grows while painting fits the same texture for a
+//! while; when it outgrows it, a larger texture takes the old texels by a GPU copy (nothing
+//! already placed moves in a growing layout) and only the edit's rectangles are uploaded.
+//! A streamed atlas ([`TexelStore::Streamed`]) keeps no texels on the CPU: its updates carry
+//! their rectangles' texels, and a whole upload makes each level from the mip chain.
 
-use meshcolors::atlas::{Atlas, AtlasUpdate, TexelFormat};
+use meshcolors::atlas::{Atlas, AtlasUpdate, LevelTexture, TexelFormat, TexelStore};
+use meshcolors::{MipChain, Rgba16};
 
 use crate::error::RenderError;
-use crate::packing::{LevelPacking, pack_levels};
+use crate::packing::{LevelPacking, pack_levels_in};
+
+/// Most bytes one whole-level upload writes at once.
+const UPLOAD_BYTES: u32 = 4 << 20;
 
 /// Most levels an atlas has (`MAX_LOG2_RESOLUTION + 1`): the size of the shader's per-level
 /// uniform arrays.
@@ -25,18 +36,33 @@ pub fn texture_format(format: TexelFormat) -> wgpu::TextureFormat {
     }
 }
 
-/// The packing of `atlas`'s levels that [`AtlasGpu::new`] allocates on a device whose 2D
-/// textures are at most `max_dimension` texels a side with `max_layers` layers. Pure, so that
-/// benchmarks size the GPU texture without a device.
-pub fn plan_packing(atlas: &Atlas, max_dimension: u32, max_layers: u32) -> Result<LevelPacking, RenderError> {
-    let pages = atlas.layout().page_count();
-    pack_levels(&allocated_sizes(atlas), pages, max_dimension, max_layers)
+/// The room each level gets: its page size now, or with an eighth more rows (`headroom`,
+/// after growth) up to `max_dimension`.
+fn level_room(atlas: &Atlas, headroom: bool, max_dimension: u32) -> Vec<[u32; 2]> {
+    let layout = atlas.layout();
+    (0..layout.level_count())
+        .map(|l| {
+            let [w, h] = layout.level_size(l);
+            if headroom { [w, (h + h / 8).min(max_dimension.max(h))] } else { [w, h] }
+        })
+        .collect()
 }
 
-/// Each level's page size as the core allocated it (`stride` by `rows`): the packed texture
-/// gives every level that much room, so that the atlas grows within it without a new texture.
-fn allocated_sizes(atlas: &Atlas) -> Vec<[u32; 2]> {
-    atlas.levels().iter().map(|l| [l.stride, l.rows]).collect()
+/// The packing of `atlas`'s levels that [`AtlasGpu::new`] allocates (with `headroom`: the
+/// room it gives after growth) on a device whose 2D textures are at most `max_dimension`
+/// texels a side with `max_layers` layers, and at least `min_layers` ([`array_layers`] of 1).
+/// Pure, so that benchmarks size the GPU texture without a device.
+pub fn plan_packing(
+    atlas: &Atlas,
+    [max_dimension, max_layers, min_layers]: [u32; 3],
+    headroom: bool,
+) -> Result<LevelPacking, RenderError> {
+    let pages = atlas.layout().page_count();
+    let pack = |room: &[[u32; 2]]| pack_levels_in(room, pages, max_dimension, max_layers, min_layers);
+    match pack(&level_room(atlas, headroom, max_dimension)) {
+        Err(_) if headroom => pack(&level_room(atlas, false, max_dimension)),
+        result => result,
+    }
 }
 
 /// Bytes of a packed texture of `format` as allocated with at least `min_layers` layers
@@ -60,14 +86,34 @@ pub struct AtlasGpu {
 }
 
 impl AtlasGpu {
-    /// Packs the levels into one texture and uploads every texel.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, atlas: &Atlas) -> Result<Self, RenderError> {
+    /// Packs the levels into one texture and uploads every texel: from the atlas's own levels,
+    /// or, for a streamed atlas, made from `chain` one level at a time.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        atlas: &Atlas,
+        chain: Option<&MipChain<Rgba16>>,
+    ) -> Result<Self, RenderError> {
+        let gpu = Self::allocate(device, atlas, false)?;
+        for l in 0..atlas.layout().level_count() {
+            gpu.upload_level(queue, atlas, chain, l)?;
+        }
+        Ok(gpu)
+    }
+
+    /// An empty texture for `atlas`, with the room growth asks for when `headroom`.
+    fn allocate(device: &wgpu::Device, atlas: &Atlas, headroom: bool) -> Result<Self, RenderError> {
         let format = atlas.format();
         if format == TexelFormat::Rgba32Float && !device.features().contains(wgpu::Features::FLOAT32_FILTERABLE) {
             return Err(RenderError::MissingFeature("filtering of rgba32float textures (FLOAT32_FILTERABLE)"));
         }
         let limits = device.limits();
-        let packing = plan_packing(atlas, limits.max_texture_dimension_2d, limits.max_texture_array_layers)?;
+        let min_layers = array_layers(device, 1);
+        let packing = plan_packing(
+            atlas,
+            [limits.max_texture_dimension_2d, limits.max_texture_array_layers, min_layers],
+            headroom,
+        )?;
         let layers = array_layers(device, packing.layers);
         if layers > limits.max_texture_array_layers {
             return Err(RenderError::DeviceLimit {
@@ -83,44 +129,155 @@ impl AtlasGpu {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: texture_format(format),
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
-        #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
-        let bpp = format.bytes_per_texel() as u32;
-        for (level, place) in atlas.levels().iter().zip(&packing.levels) {
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x: place.origin[0], y: place.origin[1], z: place.first_layer },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                &level.data,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(level.stride * bpp),
-                    rows_per_image: Some(level.rows),
-                },
-                wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: level.layers },
-            );
-        }
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        let pages = atlas.layout().page_count();
-        Ok(Self { texture, view, packing, format, layers, pages })
+        Ok(Self { texture, view, packing, format, layers, pages: atlas.layout().page_count() })
     }
 
-    /// Uploads the rectangles an incremental update rewrote; returns the bytes sent.
+    /// Uploads level `l` whole.
+    fn upload_level(
+        &self,
+        queue: &wgpu::Queue,
+        atlas: &Atlas,
+        chain: Option<&MipChain<Rgba16>>,
+        l: usize,
+    ) -> Result<(), RenderError> {
+        let made;
+        let level: &LevelTexture = match atlas.store() {
+            TexelStore::Kept => atlas.level(l),
+            TexelStore::Streamed => {
+                let chain = chain.ok_or(RenderError::NotEnabled("the mip chain of a streamed atlas"))?;
+                made = Atlas::level_texture(chain, atlas.layout(), atlas.format(), l)
+                    .map_err(|e| RenderError::Atlas(e.to_string()))?;
+                &made
+            }
+        };
+        #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
+        let bpp = self.format.bytes_per_texel() as u32;
+        let place = &self.packing.levels[l];
+        // Bands of rows of at most UPLOAD_BYTES each: a browser stages every write in memory
+        // it keeps, so one huge write would keep that much.
+        let row_bytes = level.stride * bpp;
+        let band = (UPLOAD_BYTES / row_bytes.max(1)).max(1);
+        for page in 0..level.layers {
+            let mut y = 0;
+            while y < level.height {
+                let rows = band.min(level.height - y);
+                queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &self.texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d {
+                            x: place.origin[0],
+                            y: place.origin[1] + y,
+                            z: place.first_layer + page,
+                        },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    &level.data,
+                    wgpu::TexelCopyBufferLayout {
+                        offset: level.offset(page, 0, y, bpp as usize) as u64,
+                        bytes_per_row: Some(row_bytes),
+                        rows_per_image: Some(level.rows),
+                    },
+                    wgpu::Extent3d { width: level.width, height: rows, depth_or_array_layers: 1 },
+                );
+                y += rows;
+            }
+        }
+        Ok(())
+    }
+
+    /// Uploads the new levels an update lists whole ([`AtlasUpdate::whole_levels`]), then its
+    /// rectangles; returns the bytes sent.
+    pub fn apply(
+        &self,
+        queue: &wgpu::Queue,
+        atlas: &Atlas,
+        chain: Option<&MipChain<Rgba16>>,
+        update: &AtlasUpdate,
+    ) -> Result<u64, RenderError> {
+        let mut bytes = 0;
+        for &l in &update.whole_levels {
+            let l = l as usize;
+            if l < self.packing.levels.len() && l < atlas.layout().level_count() {
+                self.upload_level(queue, atlas, chain, l)?;
+                let [w, h] = atlas.layout().level_size(l);
+                bytes += u64::from(w) * u64::from(h) * u64::from(self.pages) * self.format.bytes_per_texel() as u64;
+            }
+        }
+        Ok(bytes + self.update(queue, atlas, update))
+    }
+
+    /// Frees the texture now (a browser would otherwise keep it until garbage collection).
+    pub fn destroy(&self) {
+        self.texture.destroy();
+    }
+
+    /// A larger texture for `atlas` (which grew out of this one: more rows, pages or levels,
+    /// nothing moved) holding this one's texels, copied on the GPU; the caller then uploads
+    /// the edit's rectangles. Levels the old texture lacked are left empty: a growing
+    /// atlas's update lists them to be uploaded whole.
+    pub fn grown(&self, device: &wgpu::Device, queue: &wgpu::Queue, atlas: &Atlas) -> Result<Self, RenderError> {
+        let fresh = Self::allocate(device, atlas, true)?;
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("atlas growth") });
+        for (old, new) in self.packing.levels.iter().zip(&fresh.packing.levels) {
+            let size = [old.size[0].min(new.size[0]), old.size[1].min(new.size[1])];
+            // One layer per copy: the GL backend copies through a framebuffer layer.
+            for page in 0..self.pages.min(fresh.pages) {
+                encoder.copy_texture_to_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &self.texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d { x: old.origin[0], y: old.origin[1], z: old.first_layer + page },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &fresh.texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d { x: new.origin[0], y: new.origin[1], z: new.first_layer + page },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
+                );
+            }
+        }
+        queue.submit([encoder.finish()]);
+        Ok(fresh)
+    }
+
+    /// Uploads the rectangles an incremental update rewrote (from the update's texels for a
+    /// streamed atlas, else from the atlas's levels); returns the bytes sent.
     pub fn update(&self, queue: &wgpu::Queue, atlas: &Atlas, update: &AtlasUpdate) -> u64 {
         let bpp = self.format.bytes_per_texel();
+        let streamed = atlas.store() == TexelStore::Streamed;
+        let offsets = if streamed { update.offsets(self.format) } else { Vec::new() };
         let mut bytes = 0u64;
-        for r in &update.rects {
-            let level = atlas.level(r.level as usize);
+        for (i, r) in update.rects.iter().enumerate() {
             let place = &self.packing.levels[r.level as usize];
-            let offset = level.offset(r.page, r.x, r.y, bpp) as u64;
+            #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
+            let (data, layout) = if streamed {
+                let layout = wgpu::TexelCopyBufferLayout {
+                    offset: offsets[i] as u64,
+                    bytes_per_row: Some(r.width * bpp as u32),
+                    rows_per_image: Some(r.height),
+                };
+                (&update.data[..], layout)
+            } else {
+                let level = atlas.level(r.level as usize);
+                let layout = wgpu::TexelCopyBufferLayout {
+                    offset: level.offset(r.page, r.x, r.y, bpp) as u64,
+                    bytes_per_row: Some(level.stride * bpp as u32),
+                    rows_per_image: Some(level.rows),
+                };
+                (&level.data[..], layout)
+            };
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture: &self.texture,
@@ -132,13 +289,8 @@ impl AtlasGpu {
                     },
                     aspect: wgpu::TextureAspect::All,
                 },
-                &level.data,
-                wgpu::TexelCopyBufferLayout {
-                    offset,
-                    #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
-                    bytes_per_row: Some(level.stride * bpp as u32),
-                    rows_per_image: Some(level.rows),
-                },
+                data,
+                layout,
                 wgpu::Extent3d { width: r.width, height: r.height, depth_or_array_layers: 1 },
             );
             bytes += u64::from(r.width) * u64::from(r.height) * bpp as u64;
@@ -146,14 +298,26 @@ impl AtlasGpu {
         bytes
     }
 
-    /// True when `atlas` still fits this texture as packed: the same levels, pages and
-    /// allocation sizes (then edits upload only their rectangles).
+    /// True when `atlas` still fits this texture: the same levels, pages and format, and every
+    /// level within the room it was given (then edits upload only their rectangles).
     pub fn fits(&self, atlas: &Atlas) -> bool {
-        let sizes = allocated_sizes(atlas);
-        sizes.len() == self.packing.levels.len()
-            && atlas.layout().page_count() == self.pages
+        let layout = atlas.layout();
+        layout.level_count() == self.packing.levels.len()
+            && layout.page_count() == self.pages
             && atlas.format() == self.format
-            && sizes.iter().zip(&self.packing.levels).all(|(s, p)| *s == p.size)
+            && self.packing.levels.iter().enumerate().all(|(l, p)| {
+                let [w, h] = layout.level_size(l);
+                w <= p.size[0] && h <= p.size[1]
+            })
+    }
+
+    /// True when `atlas` can grow into a larger texture from this one by a copy: its levels
+    /// (at least as many), pages (at least as many) and format.
+    pub fn can_grow_into(&self, atlas: &Atlas) -> bool {
+        let layout = atlas.layout();
+        layout.level_count() >= self.packing.levels.len()
+            && layout.page_count() >= self.pages
+            && atlas.format() == self.format
     }
 
     /// The view of the packed texture (a 2D array).

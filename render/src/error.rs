@@ -36,4 +36,7 @@ pub enum RenderError {
     /// A mesh with nothing to draw.
     #[error("nothing to draw: {0}")]
     Empty(&'static str),
+    /// The atlas's texels could not be made.
+    #[error("the atlas: {0}")]
+    Atlas(String),
 }

@@ -38,7 +38,7 @@ pub use context::{GpuContext, wanted_features};
 pub use error::RenderError;
 pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds, vertex_spacing};
 pub use offscreen::{Capture, IMAGE_FORMAT, Image, offscreen_target, read_texture};
-pub use packing::{LevelPacking, LevelPlacement, pack_levels};
+pub use packing::{LevelPacking, LevelPlacement, pack_levels, pack_levels_in};
 pub use pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, RenderSettings, Target, ViewMode};
 pub use plain::plain_mips;
 pub use present::{Blitter, ViewTarget};

@@ -76,6 +76,19 @@ pub fn pack_levels(
     max_dimension: u32,
     max_layers: u32,
 ) -> Result<LevelPacking, RenderError> {
+    pack_levels_in(level_sizes, pages, max_dimension, max_layers, 1)
+}
+
+/// [`pack_levels`] for a texture that has at least `min_layers` layers whatever it holds
+/// (wgpu's GL backend: 2): layers up to that many cost nothing extra, so the coarse levels
+/// go there when that is smaller than a strip beside level 0.
+pub fn pack_levels_in(
+    level_sizes: &[[u32; 2]],
+    pages: u32,
+    max_dimension: u32,
+    max_layers: u32,
+    min_layers: u32,
+) -> Result<LevelPacking, RenderError> {
     let Some(&[w0, h0]) = level_sizes.first() else {
         return Err(RenderError::Empty("an atlas without levels"));
     };
@@ -133,7 +146,9 @@ pub fn pack_levels(
     }));
     candidates.push(LevelPacking { size: [width, height], layers: pages * (1 + groups), levels });
     candidates.retain(|c| c.layers <= max_layers);
-    candidates.into_iter().min_by_key(LevelPacking::texel_count).ok_or(RenderError::DeviceLimit {
+    let allocated =
+        |c: &LevelPacking| u64::from(c.size[0]) * u64::from(c.size[1]) * u64::from(c.layers.max(min_layers));
+    candidates.into_iter().min_by_key(|c| (allocated(c), c.layers)).ok_or(RenderError::DeviceLimit {
         what: "array layers",
         needed: pages * (1 + groups),
         allowed: max_layers,
@@ -208,6 +223,17 @@ mod tests {
             Err(RenderError::DeviceLimit { what: "texture size", .. })
         ));
         assert!(matches!(pack_levels(&[], 1, 4096, 256), Err(RenderError::Empty(_))));
+    }
+
+    #[test]
+    fn with_two_layers_anyway_the_coarse_levels_take_the_second() {
+        let sizes = grid(4, 40, 40);
+        let p = pack_levels_in(&sizes, 1, 8192, 256, 2).unwrap();
+        check(&p, 1);
+        assert_eq!((p.layers, p.size), (2, sizes[0]), "{p:?}");
+        let one = pack_levels(&sizes, 1, 8192, 256).unwrap();
+        assert_eq!(one.layers, 1);
+        assert!(p.texel_count() <= 2 * one.texel_count());
     }
 
     #[test]

@@ -356,7 +356,7 @@ impl MeshRenderer {
         }));
     }
 
-    /// Puts `atlas` and the vertices of `mesh` on the GPU.
+    /// Puts `atlas` (which keeps its texels) and the vertices of `mesh` on the GPU.
     pub fn create_scene(
         &self,
         device: &wgpu::Device,
@@ -365,7 +365,38 @@ impl MeshRenderer {
         mesh: &Mesh,
         res: &[meshcolors::Resolution],
     ) -> Result<GpuScene, RenderError> {
-        let atlas_gpu = AtlasGpu::new(device, queue, atlas)?;
+        self.create_scene_with(device, queue, atlas, None, mesh, res)
+    }
+
+    /// Puts a painting canvas's atlas (kept or streamed: a streamed atlas's levels are made
+    /// from the canvas's mip chain) and vertices on the GPU.
+    pub fn create_canvas_scene(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        canvas: &meshcolors::paint::Canvas,
+    ) -> Result<GpuScene, RenderError> {
+        let atlas = canvas.atlas().ok_or(RenderError::NotEnabled("the canvas's atlas"))?;
+        self.create_scene_with(
+            device,
+            queue,
+            atlas,
+            Some(canvas.chain()),
+            canvas.mesh(),
+            canvas.colors().face_resolutions(),
+        )
+    }
+
+    fn create_scene_with(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        atlas: &Atlas,
+        chain: Option<&meshcolors::MipChain<meshcolors::Rgba16>>,
+        mesh: &Mesh,
+        res: &[meshcolors::Resolution],
+    ) -> Result<GpuScene, RenderError> {
+        let atlas_gpu = AtlasGpu::new(device, queue, atlas, chain)?;
         let mesh_gpu = MeshGpu::new(device, mesh, atlas.layout(), res)?;
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("mesh colors frame"),
@@ -392,9 +423,10 @@ impl MeshRenderer {
 
     /// Brings `scene` up to date with a painting edit of `canvas` (whose atlas must be
     /// enabled): uploads the dirty rectangles and rewrites moved faces' vertices. When the
-    /// atlas outgrew the texture (more levels or pages, larger allocations) the texture is
-    /// allocated and uploaded again; after a new layout the vertices are rebuilt too.
-    /// Returns the bytes sent.
+    /// atlas outgrew the texture (more rows, pages or levels) a larger one takes its texels by
+    /// a GPU copy first; when it shrank (fewer levels) or was laid out again, everything is
+    /// uploaded again (and, after a new layout, the vertices rebuilt). Returns the bytes sent
+    /// from the CPU.
     pub fn apply_edit(
         &self,
         device: &wgpu::Device,
@@ -406,18 +438,29 @@ impl MeshRenderer {
         let atlas = canvas.atlas().ok_or(RenderError::NotEnabled("the canvas's atlas"))?;
         let res = canvas.colors().face_resolutions();
         if edit.relayout {
-            let fresh = self.create_scene(device, queue, atlas, canvas.mesh(), res)?;
-            let bytes = atlas.byte_size() + u64::from(fresh.mesh.vertex_count) * size_of::<AtlasVertex>() as u64;
+            let fresh = self.create_canvas_scene(device, queue, canvas)?;
+            let bytes = fresh.atlas.byte_size() + u64::from(fresh.mesh.vertex_count) * size_of::<AtlasVertex>() as u64;
+            scene.atlas.destroy();
+            scene.mesh.vertices.destroy();
             *scene = fresh;
             return Ok(bytes);
         }
-        let mut bytes = if scene.atlas.fits(atlas) {
-            edit.atlas.as_ref().map_or(0, |u| scene.atlas.update(queue, atlas, u))
-        } else {
-            scene.atlas = AtlasGpu::new(device, queue, atlas)?;
+        let mut bytes = 0;
+        if !scene.atlas.fits(atlas) {
+            let replacement = if scene.atlas.can_grow_into(atlas) {
+                scene.atlas.grown(device, queue, atlas)?
+            } else {
+                let whole = AtlasGpu::new(device, queue, atlas, Some(canvas.chain()))?;
+                bytes += whole.byte_size();
+                whole
+            };
+            scene.atlas.destroy();
+            scene.atlas = replacement;
             scene.bind_group = self.atlas_bind_group(device, &scene.uniform, &scene.atlas);
-            atlas.byte_size()
-        };
+        }
+        if let Some(u) = &edit.atlas {
+            bytes += scene.atlas.apply(queue, atlas, Some(canvas.chain()), u)?;
+        }
         if !edit.moved.is_empty() {
             bytes += scene.mesh.update_faces(queue, canvas.mesh(), atlas.layout(), res, &edit.moved)?;
         }

@@ -1,9 +1,10 @@
 //! Painting with adaptive refinement keeps the GPU scene exact: after many stamps applied
-//! incrementally (dirty rectangles, moved vertices, occasional new layouts), the scene draws
-//! exactly what a scene built from scratch from the same canvas draws.
+//! incrementally (dirty rectangles, moved vertices, a texture that grows by a GPU copy), the
+//! scene draws exactly what a scene built from scratch from the same canvas draws, with the
+//! atlas's texels kept on the CPU and with them streamed (the app's way).
 #![expect(clippy::print_stderr, reason = "the measured figures are reported")]
 
-use meshcolors::atlas::{LayoutOptions, TexelFormat};
+use meshcolors::atlas::{LayoutOptions, TexelFormat, TexelStore};
 use meshcolors::paint::{Brush, Canvas, Ray};
 use meshcolors::{DVec3, LinearRgba, MeshColors, Resolution, Rgba16};
 use meshcolors_render::{Camera, FilterMode, MeshRenderer, RenderSettings, bounds};
@@ -11,6 +12,12 @@ use meshcolors_tests::gpu;
 
 #[test]
 fn incremental_scene_updates_equal_a_fresh_scene() {
+    for store in [TexelStore::Kept, TexelStore::Streamed] {
+        incremental_updates_equal_a_fresh_scene(store);
+    }
+}
+
+fn incremental_updates_equal_a_fresh_scene(store: TexelStore) {
     let ctx = gpu();
     let mesh = std::sync::Arc::new(meshcolors::assets::stanford_bunny());
     let colors = MeshColors::<Rgba16>::new(
@@ -21,13 +28,11 @@ fn incremental_scene_updates_equal_a_fresh_scene() {
     .unwrap();
     let mut canvas = Canvas::new(colors).unwrap();
     canvas.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
-    canvas.enable_atlas(LayoutOptions::for_painting(), TexelFormat::Rgba16Float).unwrap();
+    canvas.enable_atlas_with(LayoutOptions::for_painting(), TexelFormat::Rgba16Float, store).unwrap();
     let renderer = MeshRenderer::new(&ctx.device);
-    let mut scene = renderer
-        .create_scene(&ctx.device, &ctx.queue, canvas.atlas().unwrap(), &mesh, canvas.colors().face_resolutions())
-        .unwrap();
+    let mut scene = renderer.create_canvas_scene(&ctx.device, &ctx.queue, &canvas).unwrap();
     let (center, radius) = bounds(&mesh);
-    let (mut sent, mut relayouts, mut moved) = (0u64, 0, 0usize);
+    let (mut sent, mut relayouts, mut moved, mut grown) = (0u64, 0, 0usize, 0);
     let brush = Brush {
         radius: 0.15 * radius,
         hardness: 0.7,
@@ -45,23 +50,26 @@ fn incremental_scene_updates_equal_a_fresh_scene() {
             let edit = canvas.stamp(hit.position, normal, 1.0).unwrap();
             relayouts += usize::from(edit.relayout);
             moved += edit.moved.len();
+            let size = scene.atlas.byte_size();
             sent += renderer.apply_edit(&ctx.device, &ctx.queue, &mut scene, &canvas, &edit).unwrap();
+            grown += usize::from(scene.atlas.byte_size() != size);
         }
         canvas.end_stroke().unwrap();
     }
     let undo = canvas.undo().unwrap().unwrap();
     sent += renderer.apply_edit(&ctx.device, &ctx.queue, &mut scene, &canvas, &undo).unwrap();
     assert!(moved > 0, "the strokes refined faces");
+    assert!(grown > 0, "the texture grew while painting");
     #[expect(clippy::cast_possible_truncation, reason = "render space")]
     let camera = Camera::framing(radius as f32, glam::Vec3::new(0.0, 0.0, 1.0));
     let settings = RenderSettings { filter: FilterMode::Trilinear, lighting: false, ..RenderSettings::default() };
     let a = renderer.capture(ctx, &scene, &camera, &settings, [160, 160]).unwrap();
-    let fresh = renderer
-        .create_scene(&ctx.device, &ctx.queue, canvas.atlas().unwrap(), &mesh, canvas.colors().face_resolutions())
-        .unwrap();
+    let fresh = renderer.create_canvas_scene(&ctx.device, &ctx.queue, &canvas).unwrap();
     let b = renderer.capture(ctx, &fresh, &camera, &settings, [160, 160]).unwrap();
     assert!(a.ids.pixels == b.ids.pixels, "incremental vertices differ from fresh ones");
     assert!(a.coord.pixels == b.coord.pixels, "incremental atlas coordinates differ");
     assert!(a.color.pixels == b.color.pixels, "incremental atlas texels differ");
-    eprintln!("painting: {moved} face moves, {relayouts} new layouts, {sent} bytes sent incrementally");
+    eprintln!(
+        "painting ({store:?} texels): {moved} face moves, {grown} texture growths, {relayouts} new layouts, {sent} bytes sent incrementally"
+    );
 }

@@ -3,10 +3,12 @@
 //! reference, one texture array per mip level, kept up to date block by block while painting.
 //!
 //! * [`AtlasLayout`] places every face: pairs sharing a diagonal in one square block
-//!   ([`pairing`]), resolution classes stacked so that one 4D coordinate per corner gives every
-//!   level's coordinate, pages within the texture limits.
-//! * [`Atlas`] holds the texel data of every level in one [`TexelFormat`], builds it from a
-//!   [`MipChain`], rewrites only the blocks of changed faces and reports the dirty rectangles.
+//!   ([`pairing`]), resolution classes in bands so that one 4D coordinate per corner gives
+//!   every level's coordinate, pages within the texture limits; it grows with the painting
+//!   (new rows of blocks, nothing moved) and its levels follow the finest class.
+//! * [`Atlas`] holds the texel data of every level in one [`TexelFormat`] (or none, streaming
+//!   it: [`TexelStore`]), builds it from a [`MipChain`], rewrites only the blocks of changed
+//!   faces and reports the dirty rectangles.
 //! * [`Atlas::sample_bilinear`] and friends are the CPU sampler that does what texture
 //!   hardware does (optionally with quantised weights), the bridge between the f64 reference
 //!   and the GPU.
@@ -56,6 +58,54 @@ pub struct AtlasUpdate {
     pub rects: Vec<DirtyRect>,
     /// Bytes inside those rectangles: what a renderer uploads.
     pub bytes: u64,
+    /// For an atlas that streams its texels ([`TexelStore::Streamed`]): the texels of every
+    /// rectangle, one after the other in `rects` order, rows top to bottom (`width` texels a
+    /// row). Empty for an atlas that keeps its texels (read them from its levels).
+    pub data: Vec<u8>,
+    /// Levels that are new and to be uploaded whole (their blocks are not in `rects`): a
+    /// streamed atlas's renderer makes them with [`Atlas::level_texture`].
+    pub whole_levels: Vec<u32>,
+}
+
+impl AtlasUpdate {
+    /// Byte offset of each rectangle's texels in [`AtlasUpdate::data`].
+    pub fn offsets(&self, format: TexelFormat) -> Vec<usize> {
+        let bpp = format.bytes_per_texel();
+        let mut at = 0;
+        self.rects
+            .iter()
+            .map(|r| {
+                let o = at;
+                at += r.width as usize * r.height as usize * bpp;
+                o
+            })
+            .collect()
+    }
+
+    /// Adds `other`'s rectangles (and texels) after these.
+    pub fn append(&mut self, other: Self) {
+        self.rects.extend(other.rects);
+        self.bytes += other.bytes;
+        self.data.extend(other.data);
+        for l in other.whole_levels {
+            if !self.whole_levels.contains(&l) {
+                self.whole_levels.push(l);
+            }
+        }
+    }
+}
+
+/// Where an atlas's texels live.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TexelStore {
+    /// Every level's texels are kept ([`Atlas::levels`]): what the CPU sampler, tests and
+    /// tools read.
+    #[default]
+    Kept,
+    /// No texels are kept: updates carry the texels of their rectangles
+    /// ([`AtlasUpdate::data`]) and [`Atlas::level_texture`] makes a level when a renderer
+    /// uploads it whole. A painting app keeps the texels only on the GPU this way.
+    Streamed,
 }
 
 /// What [`Atlas::update_structure`] did.
@@ -79,7 +129,9 @@ pub struct StructureUpdate {
 pub struct Atlas {
     layout: AtlasLayout,
     format: TexelFormat,
+    /// Every level's texels ([`TexelStore::Kept`]), or none ([`TexelStore::Streamed`]).
     levels: Vec<LevelTexture>,
+    store: TexelStore,
 }
 
 impl Atlas {
@@ -135,9 +187,9 @@ impl Atlas {
         }
         let mut tex = LevelTexture::zeroed(w, h, layout.page_count(), bpp)?;
         let colors = chain.level(level)?;
-        let mut grid = Vec::new();
+        let mut scratch = texels::BlockScratch::default();
         for b in 0..layout.blocks().len() {
-            texels::write_block(layout, b, level, colors, format, &mut tex, &mut grid)?;
+            texels::write_block(layout, b, level, colors, format, &mut tex, &mut scratch)?;
         }
         Ok(tex)
     }
@@ -163,13 +215,49 @@ impl Atlas {
             let [width, height] = layout.level_size(l);
             levels.push(LevelTexture::zeroed(width, height, layout.page_count(), format.bytes_per_texel())?);
         }
-        let mut atlas = Self { layout, format, levels };
+        let mut atlas = Self { layout, format, levels, store: TexelStore::Kept };
         atlas.rebuild_texels(chain)?;
         Ok(atlas)
     }
 
-    /// Rewrites every block at every level from `chain` (the layout stays).
+    /// Lays out the atlas of `chain` as [`Atlas::build`] does, keeping no texels
+    /// ([`TexelStore::Streamed`]): the byte budget of the limits still applies to the texels
+    /// a renderer will hold.
+    pub fn build_streamed<S: ColorStorage>(
+        chain: &MipChain<S>,
+        options: LayoutOptions,
+        format: TexelFormat,
+    ) -> Result<Self, AtlasError> {
+        let layout = Self::plan_layout(chain, options, format)?;
+        let bytes = layout.texel_count() * format.bytes_per_texel() as u64;
+        let max_bytes = layout.options().limits.max_bytes;
+        if bytes > max_bytes {
+            return Err(AtlasError::TooLarge { bytes, max_bytes });
+        }
+        Ok(Self { layout, format, levels: Vec::new(), store: TexelStore::Streamed })
+    }
+
+    /// Lays the atlas out again from `chain`, keeping how it stores its texels.
+    fn rebuilt<S: ColorStorage>(&self, chain: &MipChain<S>) -> Result<Self, AtlasError> {
+        let options = *self.layout.options();
+        match self.store {
+            TexelStore::Kept => Self::build(chain, options, self.format),
+            TexelStore::Streamed => Self::build_streamed(chain, options, self.format),
+        }
+    }
+
+    /// Where the texels live.
+    #[inline]
+    pub fn store(&self) -> TexelStore {
+        self.store
+    }
+
+    /// Rewrites every block at every level from `chain` (the layout stays); nothing for a
+    /// streamed atlas.
     pub fn rebuild_texels<S: ColorStorage>(&mut self, chain: &MipChain<S>) -> Result<(), AtlasError> {
+        if self.store == TexelStore::Streamed {
+            return Ok(());
+        }
         if chain.level_count() != self.layout.level_count() {
             return Err(AtlasError::Mismatch {
                 detail: "the mip chain's levels differ from the atlas layout's; rebuild".into(),
@@ -183,10 +271,10 @@ impl Atlas {
 
     /// Writes every block of level `l`.
     fn write_level<S: ColorStorage>(&mut self, chain: &MipChain<S>, l: usize) -> Result<(), AtlasError> {
-        let mut grid = Vec::new();
+        let mut scratch = texels::BlockScratch::default();
         let colors = chain.level(l)?;
         for b in 0..self.layout.blocks().len() {
-            texels::write_block(&self.layout, b, l, colors, self.format, &mut self.levels[l], &mut grid)?;
+            texels::write_block(&self.layout, b, l, colors, self.format, &mut self.levels[l], &mut scratch)?;
         }
         Ok(())
     }
@@ -198,13 +286,13 @@ impl Atlas {
         chain: &MipChain<S>,
         dirty_per_level: &[Vec<u32>],
     ) -> Result<AtlasUpdate, AtlasError> {
-        if chain.level_count() != self.layout.level_count() || dirty_per_level.len() > self.levels.len() {
+        if chain.level_count() != self.layout.level_count() || dirty_per_level.len() > self.layout.level_count() {
             return Err(AtlasError::Mismatch {
                 detail: "the mip chain's levels differ from the atlas layout's; rebuild".into(),
             });
         }
         let mut update = AtlasUpdate::default();
-        let mut grid = Vec::new();
+        let mut scratch = texels::BlockScratch::default();
         let bpp = self.format.bytes_per_texel() as u64;
         for (l, faces) in dirty_per_level.iter().enumerate() {
             let mut blocks: Vec<u32> = Vec::with_capacity(faces.len());
@@ -218,8 +306,36 @@ impl Atlas {
             blocks.dedup();
             let colors = chain.level(l)?;
             for b in blocks {
-                texels::write_block(&self.layout, b as usize, l, colors, self.format, &mut self.levels[l], &mut grid)?;
                 let [x, y, s] = self.layout.block_rect(b as usize, l);
+                match self.store {
+                    TexelStore::Kept => texels::write_block(
+                        &self.layout,
+                        b as usize,
+                        l,
+                        colors,
+                        self.format,
+                        &mut self.levels[l],
+                        &mut scratch,
+                    )?,
+                    TexelStore::Streamed => {
+                        let (len, row) = (s as usize * s as usize * bpp as usize, s as usize * bpp as usize);
+                        let at = update.data.len();
+                        update.data.resize(at + len, 0);
+                        let target = (&mut update.data[at..], 0, row);
+                        if !texels::write_block_into(
+                            &self.layout,
+                            b as usize,
+                            l,
+                            colors,
+                            self.format,
+                            &mut scratch,
+                            target,
+                        )? {
+                            update.data.truncate(at);
+                            continue;
+                        }
+                    }
+                }
                 #[expect(clippy::cast_possible_truncation, reason = "few levels")]
                 let level = l as u32;
                 update.rects.push(DirtyRect {
@@ -233,7 +349,9 @@ impl Atlas {
                 update.bytes += u64::from(s) * u64::from(s) * bpp;
             }
         }
-        update.rects.sort_unstable();
+        if self.store == TexelStore::Kept {
+            update.rects.sort_unstable();
+        }
         Ok(update)
     }
 
@@ -244,6 +362,10 @@ impl Atlas {
         let bpp = self.format.bytes_per_texel();
         let pages = self.layout.page_count();
         let max_bytes = self.layout.options().limits.max_bytes;
+        if self.store == TexelStore::Streamed {
+            let bytes = self.layout.texel_count() * bpp as u64;
+            return if bytes > max_bytes { Err(AtlasError::TooLarge { bytes, max_bytes }) } else { Ok(false) };
+        }
         let sizes: Vec<[u32; 2]> = (0..self.layout.level_count()).map(|l| self.layout.level_size(l)).collect();
         let plan = |headroom: bool| -> Vec<[u32; 2]> {
             sizes
@@ -308,8 +430,7 @@ impl Atlas {
             Ok(p) => p,
             Err(AtlasError::NoRoom { .. }) => {
                 self.layout.undo_growth(mark);
-                let options = *self.layout.options();
-                *self = Self::build(chain, options, self.format)?;
+                *self = self.rebuilt(chain)?;
                 #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
                 let all = (0..self.layout.face_count() as u32).collect();
                 return Ok(StructureUpdate {
@@ -336,19 +457,30 @@ impl Atlas {
         let r = self.layout.commit_reassign(mesh, res, prepared);
         let placed: Vec<usize> = r.moved.iter().map(|&f| f as usize).collect();
         choose_unpaired_corners(&mut self.layout, chain, &placed, self.format);
+        // New levels are written whole (not block by block); the others where faces changed.
         let mut per_level: Vec<Vec<u32>> = dirty_per_level.to_vec();
         per_level.resize(levels, Vec::new());
-        if levels > levels_before {
-            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-            let all: Vec<u32> = (0..self.layout.face_count() as u32).collect();
-            for level in &mut per_level[levels_before..] {
-                level.clone_from(&all);
+        let new_levels = levels_before.min(levels)..levels;
+        for (l, level) in per_level.iter_mut().enumerate() {
+            if new_levels.contains(&l) {
+                level.clear();
+            } else {
+                level.extend(&r.moved);
             }
         }
-        for level in &mut per_level {
-            level.extend(&r.moved);
+        let mut update = self.update(chain, &per_level)?;
+        for l in new_levels {
+            if self.store == TexelStore::Kept {
+                self.write_level(chain, l)?;
+            }
+            #[expect(clippy::cast_possible_truncation, reason = "few levels")]
+            update.whole_levels.push(l as u32);
+            let [w, h] = self.layout.level_size(l);
+            update.bytes += u64::from(w)
+                * u64::from(h)
+                * u64::from(self.layout.page_count())
+                * self.format.bytes_per_texel() as u64;
         }
-        let update = self.update(chain, &per_level)?;
         Ok(StructureUpdate { update, moved: r.moved, relayout: false, grown: r.grown, reallocated })
     }
 
@@ -368,8 +500,7 @@ impl Atlas {
         if self.waste_ratio() <= max_waste {
             return Ok(false);
         }
-        let options = *self.layout.options();
-        *self = Self::build(chain, options, self.format)?;
+        *self = self.rebuilt(chain)?;
         Ok(true)
     }
 
@@ -396,13 +527,14 @@ impl Atlas {
         self.format
     }
 
-    /// Level `level`'s texture.
+    /// Level `level`'s texture (an atlas that keeps its texels; a streamed one has none:
+    /// [`Atlas::level_texture`]).
     #[inline]
     pub fn level(&self, level: usize) -> &LevelTexture {
         &self.levels[level]
     }
 
-    /// All levels' textures, finest first.
+    /// All levels' textures, finest first (empty for a streamed atlas).
     #[inline]
     pub fn levels(&self) -> &[LevelTexture] {
         &self.levels
@@ -413,9 +545,10 @@ impl Atlas {
         self.levels.iter().map(|l| l.data.len() as u64).sum()
     }
 
-    /// Bytes of texel data over all levels as allocated (with spare capacity).
+    /// Bytes of texel data over all levels as allocated (with spare capacity), and of the
+    /// layout.
     pub fn allocated_bytes(&self) -> u64 {
-        self.levels.iter().map(|l| l.data.capacity() as u64).sum()
+        self.levels.iter().map(|l| l.data.capacity() as u64).sum::<u64>() + self.layout.heap_bytes()
     }
 }
 

@@ -160,19 +160,29 @@ fn fill_face<S: ColorStorage>(
     }
 }
 
-/// Writes block `block` of `layout` at `level` from `colors` (that level of the mip chain).
-pub(crate) fn write_block<S: ColorStorage>(
+/// Scratch space of block writing, kept between blocks.
+#[derive(Debug, Default)]
+pub(crate) struct BlockScratch {
+    grid: Vec<LinearRgba>,
+    encoded: Vec<u8>,
+}
+
+/// Writes the padded square of block `block` of `layout` at `level` from `colors` (that level
+/// of the mip chain) into `data`: its top-left texel at byte `origin`, rows `row_stride` bytes
+/// apart. A free block writes nothing (returns `false`). Each lattice value is rounded and
+/// encoded once; the gutter and the unused corner copy the encoded bytes.
+pub(crate) fn write_block_into<S: ColorStorage>(
     layout: &AtlasLayout,
     block: usize,
     level: usize,
     colors: &MeshColors<S>,
     format: TexelFormat,
-    texture: &mut LevelTexture,
-    grid: &mut Vec<LinearRgba>,
-) -> Result<(), AtlasError> {
+    scratch: &mut BlockScratch,
+    (data, origin, row_stride): (&mut [u8], usize, usize),
+) -> Result<bool, AtlasError> {
     let b = layout.blocks()[block];
     if b.faces[0] == NO_FACE {
-        return Ok(()); // a free block: nothing reads it
+        return Ok(false); // a free block: nothing reads it
     }
     let a = b.faces[0] as usize;
     let r = colors.face_resolution(a).segments();
@@ -183,6 +193,7 @@ pub(crate) fn write_block<S: ColorStorage>(
         });
     }
     let n = (r + 1) as usize;
+    let grid = &mut scratch.grid;
     grid.clear();
     grid.resize(n * n, LinearRgba::ZERO);
     let place_a = layout.face(a);
@@ -210,18 +221,47 @@ pub(crate) fn write_block<S: ColorStorage>(
             grid[x as usize + y as usize * n] = format.round(c3);
         }
     }
-    let [ox, oy, size] = layout.block_rect(block, level);
-    let pad = i64::from(layout.options().padding);
     let bpp = format.bytes_per_texel();
+    let encoded = &mut scratch.encoded;
+    encoded.clear();
+    encoded.resize(n * n * bpp, 0);
+    for (i, v) in grid.iter().enumerate() {
+        // Only the texels a block uses: the unused corner of an unpaired block is never read.
+        if paired || i % n + i / n <= n {
+            format.encode(*v, &mut encoded[i * bpp..(i + 1) * bpp]);
+        }
+    }
+    let size = layout.block_rect(block, level)[2];
+    let pad = i64::from(layout.options().padding);
     for by in 0..size {
+        let row = origin + by as usize * row_stride;
         for bx in 0..size {
             let (x, y) = valid_texel(i64::from(bx) - pad, i64::from(by) - pad, i64::from(r), paired);
             #[expect(clippy::cast_sign_loss, clippy::cast_possible_truncation, reason = "valid texels are in 0..=r")]
-            let value = grid[x as usize + y as usize * n];
-            let at = texture.offset(b.page, ox + bx, oy + by, bpp);
-            format.encode(value, &mut texture.data[at..at + bpp]);
+            let from = (x as usize + y as usize * n) * bpp;
+            let to = row + bx as usize * bpp;
+            data[to..to + bpp].copy_from_slice(&encoded[from..from + bpp]);
         }
     }
+    Ok(true)
+}
+
+/// Writes block `block` of `layout` at `level` from `colors` into `texture`, where the layout
+/// places it.
+pub(crate) fn write_block<S: ColorStorage>(
+    layout: &AtlasLayout,
+    block: usize,
+    level: usize,
+    colors: &MeshColors<S>,
+    format: TexelFormat,
+    texture: &mut LevelTexture,
+    scratch: &mut BlockScratch,
+) -> Result<(), AtlasError> {
+    let [ox, oy, _] = layout.block_rect(block, level);
+    let bpp = format.bytes_per_texel();
+    let origin = texture.offset(layout.blocks()[block].page, ox, oy, bpp);
+    let row_stride = texture.stride as usize * bpp;
+    write_block_into(layout, block, level, colors, format, scratch, (&mut texture.data, origin, row_stride))?;
     Ok(())
 }
 

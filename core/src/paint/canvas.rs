@@ -6,7 +6,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
-use crate::atlas::{Atlas, AtlasUpdate, LayoutOptions, TexelFormat};
+use crate::atlas::{Atlas, AtlasUpdate, LayoutOptions, TexelFormat, TexelStore};
 use crate::color::{ColorStorage, LinearRgba, Rgba16};
 use crate::colors::{LatticeRef, MeshColors, SampleKey};
 use crate::error::PaintError;
@@ -118,9 +118,7 @@ impl Edit {
         self.moved.sort_unstable();
         self.moved.dedup();
         if let Some(u) = other.atlas {
-            let mine = self.atlas.get_or_insert_with(AtlasUpdate::default);
-            mine.rects.extend(u.rects);
-            mine.bytes += u.bytes;
+            self.atlas.get_or_insert_with(AtlasUpdate::default).append(u);
         }
         if let Some(r) = other.resolution {
             let mine = self.resolution.get_or_insert(ResolutionReport { samples_before: r.samples_before, ..r });
@@ -173,7 +171,7 @@ impl Default for CanvasSettings {
             base_color: LinearRgba::new(1.0, 1.0, 1.0, 1.0),
             adaptive_cap: Some(Resolution::from_log2(6).unwrap_or(Resolution::MAX)),
             symmetry: Symmetry::default(),
-            max_atlas_waste: 1.35,
+            max_atlas_waste: 1.25,
         }
     }
 }
@@ -191,7 +189,6 @@ struct StrokeState {
     smudge: Option<LinearRgba>,
     stabilized: Option<DVec3>,
     stabilizer: f64,
-    edit: Edit,
 }
 
 /// One sample under a stamp.
@@ -244,9 +241,24 @@ impl Canvas {
         })
     }
 
-    /// Builds the atlas, which every later edit keeps up to date.
+    /// Builds the atlas, which every later edit keeps up to date, with its texels kept on the
+    /// CPU ([`TexelStore::Kept`]).
     pub fn enable_atlas(&mut self, options: LayoutOptions, format: TexelFormat) -> Result<&Atlas, PaintError> {
-        let atlas = Atlas::build(&self.chain, options, format)?;
+        self.enable_atlas_with(options, format, TexelStore::Kept)
+    }
+
+    /// Builds the atlas with its texels kept as `store` says: a renderer that holds them on
+    /// the GPU wants [`TexelStore::Streamed`] (each edit then carries the texels it rewrote).
+    pub fn enable_atlas_with(
+        &mut self,
+        options: LayoutOptions,
+        format: TexelFormat,
+        store: TexelStore,
+    ) -> Result<&Atlas, PaintError> {
+        let atlas = match store {
+            TexelStore::Kept => Atlas::build(&self.chain, options, format)?,
+            TexelStore::Streamed => Atlas::build_streamed(&self.chain, options, format)?,
+        };
         self.atlas = Some((atlas, options, format));
         Ok(&self.atlas.as_ref().expect("just set").0)
     }
@@ -330,7 +342,6 @@ impl Canvas {
             smudge: None,
             stabilized: None,
             stabilizer: if stabilizer.is_finite() { stabilizer.max(0.0) } else { 0.0 },
-            edit: Edit::default(),
         });
         Ok(previous)
     }
@@ -401,7 +412,7 @@ impl Canvas {
             Ok(true) => {
                 #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
                 let all: Vec<u32> = (0..self.chain.base().mesh().face_count() as u32).collect();
-                Edit { faces: all.clone(), relayout: true, moved: all, ..Edit::default() }
+                Edit { relayout: true, moved: all, ..Edit::default() }
             }
             Ok(false) => Edit::default(),
             Err(e) => Edit { warning: Some(format!("the atlas could not be compacted ({e})")), ..Edit::default() },
@@ -544,11 +555,12 @@ impl Canvas {
                 faces.extend(&undo.refined);
                 faces.sort_unstable();
                 faces.dedup();
-                self.refresh(faces, Some(ResolutionReport::default()), &undo.refined)?;
-                let mut edit = self.paint_stamp(st, center, normal, pressure, false, None)?;
+                // What went back to the GPU too, then the stamp painted at the resolution it has.
+                let mut edit = self.refresh(faces, Some(ResolutionReport::default()), &undo.refined)?;
+                edit.resolution = None;
+                edit.merge(self.paint_stamp(st, center, normal, pressure, false, None)?);
                 edit.warning =
                     Some(format!("no room in the atlas to refine here ({e}): painted at the current resolution"));
-                st.edit.merge(edit.clone());
                 Ok(edit)
             }
             result => result,
@@ -612,7 +624,6 @@ impl Canvas {
             .into_iter()
             .map(|(center, normal)| StampRecord { center, normal, radius })
             .collect();
-        st.edit.merge(edit.clone());
         Ok(edit)
     }
 

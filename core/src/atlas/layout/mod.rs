@@ -449,6 +449,17 @@ impl AtlasLayout {
         out
     }
 
+    /// Bytes the layout holds on the heap (blocks, placements, partners, free lists, bands).
+    pub fn heap_bytes(&self) -> u64 {
+        let free: usize = self.free.iter().map(|l| l.capacity() * 4).sum();
+        (self.blocks.capacity() * size_of::<AtlasBlock>()
+            + self.faces.capacity() * size_of::<FacePlacement>()
+            + self.preferred.capacity() * 4
+            + free
+            + self.bands.capacity() * size_of::<Band>()
+            + self.level_sizes.capacity() * 8) as u64
+    }
+
     /// Number of bands (runs of rows of one class on one page).
     pub fn band_count(&self) -> usize {
         self.bands.len()

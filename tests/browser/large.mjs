@@ -1,0 +1,169 @@
+// Painting a real-size mesh in the browser build (headless Chromium, WebGPU and WebGL2): the
+// page opens a 202 520-triangle scan of the Stanford dragon (the file is fetched and opened
+// as a dropped file is), then a dozen strokes of varied radius and color are dragged over it
+// with the mouse, with undo and redo between them. After every stroke the status must show
+// no error and one more undo step; at the end the last stroke's color must be on screen, the
+// recovery journal is pumped into IndexedDB, and the figures are recorded: Chromium's resident
+// memory (all its processes), the wasm memory, the atlas on the GPU, and the time each
+// snapshot task spent on the UI thread.
+//
+// Usage: node large.mjs PLY [webgpu] [webgl2] [--report FILE.md]. Writes
+// target/test-output/browser-large.json (and the report when asked). Needs web/pkg.
+import { mkdir, writeFile } from "node:fs/promises";
+import { basename, join, resolve, dirname } from "node:path";
+import { fileURLToPath } from "node:url";
+import { FLAGS, launch, serve, treeMemory } from "./harness.mjs";
+import { PNG } from "pngjs";
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), "../..");
+const out = join(root, "target/test-output");
+const args = process.argv.slice(2);
+const reportAt = args.indexOf("--report");
+const report = reportAt >= 0 ? args.splice(reportAt, 2)[1] : null;
+const [ply, ...rest] = args;
+if (!ply) throw new Error("usage: node large.mjs PLY [webgpu] [webgl2] [--report FILE.md]");
+const modes = rest.length ? rest : ["webgpu", "webgl2"];
+const STROKES = 12;
+const server = await serve(root, {}, { "/large.ply": resolve(ply) });
+const port = server.address().port;
+
+const pixel = (png, x, y) => {
+  const i = (Math.round(y) * png.width + Math.round(x)) * 4;
+  return [png.data[i], png.data[i + 1], png.data[i + 2]];
+};
+const near = (a, b, tol) => a.every((v, i) => Math.abs(v - b[i]) <= tol);
+const mib = (b) => (b / 1048576).toFixed(1);
+
+await mkdir(out, { recursive: true });
+const summary = { mesh: basename(ply) };
+let failed = false;
+for (const mode of modes) {
+  const errors = [];
+  const browser = await launch(FLAGS[mode]);
+  const pid = process.pid; // Chromium's processes are this script's descendants
+  try {
+    const page = await browser.newPage({ viewport: { width: 1200, height: 760 }, deviceScaleFactor: 1 });
+    page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+    page.on("pageerror", (e) => errors.push(String(e)));
+    await page.goto(`http://127.0.0.1:${port}/index.html?backend=${mode}`);
+    await page.waitForFunction(() => window.meshcolorError || (window.meshcolor && JSON.parse(window.meshcolor.status()).drawn === true), null, { timeout: 180000 });
+    const status = async () => JSON.parse(await page.evaluate(() => window.meshcolor.status()));
+    // Open the scan as a dropped file is opened: its bytes and its name.
+    const opened = Date.now();
+    const error = await page.evaluate(async () => {
+      const bytes = new Uint8Array(await (await fetch("/large.ply")).arrayBuffer());
+      return window.meshcolor.open_bytes("dragon.ply", bytes, false);
+    });
+    if (error) throw new Error(`opening the scan: ${error}`);
+    await page.waitForFunction(() => { const s = JSON.parse(window.meshcolor.status()); return s.faces > 200000 && s.drawn; }, null, { timeout: 300000 });
+    const openMs = Date.now() - opened;
+    if (process.env.MESHCOLOR_VERBOSE) console.log(`${mode}: opened in ${openMs} ms`);
+    let s = await status();
+    const faces = s.faces;
+    const [vx, vy, vw, vh] = s.viewport;
+    const settle = async () => { await page.mouse.move(3, 3); await page.waitForTimeout(500); };
+    await settle();
+    const first = PNG.sync.read(await page.screenshot());
+    const background = pixel(first, vx + 4, vy + 4);
+    const onMesh = (png, x, y) => !near(pixel(png, x, y), background, 12);
+    const colors = [[230, 30, 30], [30, 200, 40], [40, 60, 230], [240, 200, 20], [200, 40, 200], [20, 210, 210]];
+    const strokeMs = [];
+    let undo = s.undo, lastLine = [], lastColor = null;
+    for (let i = 0; i < STROKES; i++) {
+      const color = colors[i % colors.length];
+      const radius = [6, 14, 30, 10, 22, 4][i % 6];
+      await page.evaluate(([c, r]) => window.meshcolor.set_brush(c[0], c[1], c[2], r), [color, radius]);
+      const y = vy + vh * (0.25 + 0.5 * (i / (STROKES - 1)));
+      const line = [];
+      for (let k = 0; k <= 60; k++) {
+        const x = vx + vw * (0.2 + 0.6 * k / 60);
+        if (onMesh(first, x, y)) line.push([x, y]);
+      }
+      if (line.length < 4) continue;
+      const t0 = Date.now();
+      await page.mouse.move(line[0][0], line[0][1]);
+      await page.mouse.down();
+      for (const [x, yy] of line.slice(1).filter((_, k) => k % 2 === 0)) {
+        await page.mouse.move(x, yy, { steps: 2 });
+      }
+      await page.mouse.up();
+      await page.waitForFunction((u) => JSON.parse(window.meshcolor.status()).undo > u, undo, { timeout: 120000 });
+      strokeMs.push(Date.now() - t0);
+      if (process.env.MESHCOLOR_VERBOSE) console.log(`${mode}: stroke ${i + 1} (radius ${radius}) took ${Date.now() - t0} ms`, (await status()).message);
+      s = await status();
+      undo = s.undo;
+      if (/error|do not match|failed/i.test(s.message)) throw new Error(`after stroke ${i + 1}: the status says “${s.message}”`);
+      [lastLine, lastColor] = [line, color];
+      if (i === 4 || i === 8) {
+        // Undo and redo between strokes.
+        await page.keyboard.press("Control+z");
+        await page.waitForFunction((u) => JSON.parse(window.meshcolor.status()).undo === u - 1, undo, { timeout: 60000 });
+        await page.keyboard.press("Control+y");
+        await page.waitForFunction((u) => JSON.parse(window.meshcolor.status()).undo === u, undo, { timeout: 60000 });
+      }
+    }
+    if (strokeMs.length < STROKES - 2) throw new Error(`only ${strokeMs.length} strokes found the mesh`);
+    await settle();
+    const painted = PNG.sync.read(await page.screenshot());
+    await writeFile(join(out, `browser-large-${mode}.png`), PNG.sync.write(painted));
+    const close = (c) => lastLine.filter(([x, yy]) => near(pixel(painted, x, yy), c, 90)).length;
+    const shown = close(lastColor);
+    if (shown < 0.4 * lastLine.length) throw new Error(`only ${shown} of ${lastLine.length} points under the last stroke show its color`);
+    // The recovery journal, one record per task.
+    await page.waitForFunction(() => typeof window.meshcolorSnapshotNow === "function", null, { timeout: 30000 });
+    await page.evaluate(() => window.meshcolorSnapshotNow());
+    const snapshotTimes = await page.evaluate(() => window.meshcolorSnapshotTimes.slice());
+    if (!snapshotTimes.length) throw new Error("no recovery records were written");
+    s = await status();
+    const perProcess = {};
+    const memory = await treeMemory(pid, perProcess);
+    if (process.env.MESHCOLOR_VERBOSE) console.log(`${mode}: memory by process type (MiB) ${JSON.stringify(Object.fromEntries(Object.entries(perProcess).map(([k, v]) => [k, `rss ${mib(v.rss)} pss ${mib(v.pss)}`])))}`);
+    const wasm = await page.evaluate(() => window.meshcolorWasmMemory ? window.meshcolorWasmMemory() : 0);
+    if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
+    strokeMs.sort((a, b) => a - b);
+    snapshotTimes.sort((a, b) => a - b);
+    summary[mode] = {
+      faces,
+      open_ms: openMs,
+      strokes: strokeMs.length,
+      stroke_ms_median: strokeMs[strokeMs.length >> 1],
+      last_stroke_points_shown: `${shown}/${lastLine.length}`,
+      chromium_rss_bytes: memory.rss,
+      chromium_pss_bytes: memory.pss,
+      wasm_memory_bytes: wasm,
+      gpu_atlas_bytes: s.gpu_atlas_bytes,
+      cpu_atlas_bytes: s.atlas_bytes,
+      sample_bytes: s.sample_bytes,
+      levels: s.levels,
+      snapshot_records: snapshotTimes.length,
+      snapshot_task_ms_max: snapshotTimes[snapshotTimes.length - 1],
+      snapshot_task_ms_median: snapshotTimes[snapshotTimes.length >> 1],
+    };
+    console.log(`${mode}: ok`, JSON.stringify(summary[mode]));
+  } catch (e) {
+    failed = true;
+    console.error(`${mode}: FAILED: ${e.message}${errors.length ? `\nconsole errors: ${errors.join("\n")}` : ""}`);
+  } finally {
+    await browser.close();
+  }
+}
+server.close();
+await writeFile(join(out, "browser-large.json"), JSON.stringify(summary, null, 2));
+if (report && !failed) {
+  const rows = modes.map((m) => {
+    const r = summary[m];
+    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms |`;
+  });
+  const md = `# Painting a large mesh in the browser
+
+Headless Chromium (software rendering: SwiftShader), 1200×760, on this project's machine kind. Command: \`bash scripts/bench-browser-large.sh\` (\`node tests/browser/large.mjs ${summary.mesh} --report …\`).
+
+The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together at the end (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max.
+
+| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+${rows.join("\n")}
+`;
+  await writeFile(resolve(report), md);
+}
+process.exit(failed ? 1 : 0);
