@@ -303,11 +303,18 @@ impl Studio {
         Ok(studio)
     }
 
-    /// The project file of the document as it is now.
+    /// The project file of the document as it is now, from the canvas's mip chain.
     pub fn project_bytes(&self) -> anyhow::Result<Vec<u8>> {
+        self.project_file(true)
+    }
+
+    /// The project file, from the canvas's mip chain or (`from_chain` false: what every save
+    /// and snapshot did before, kept for benchmarks) from a copy of the samples with a mip
+    /// chain built again. The bytes are the same.
+    pub fn project_file(&self, from_chain: bool) -> anyhow::Result<Vec<u8>> {
         let project = meshcolors_io::ProjectRef {
             colors: self.canvas.colors(),
-            chain: Some(self.canvas.chain()),
+            chain: from_chain.then(|| self.canvas.chain()),
             name: &self.name,
             base_color: self.canvas.settings.base_color,
             adaptive_cap: self.canvas.settings.adaptive_cap,

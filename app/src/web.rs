@@ -136,6 +136,16 @@ impl WebHandle {
         Some(SnapshotRecordJs { generation: r.generation, index: r.index, complete: r.complete, bytes: r.bytes })
     }
 
+    /// Writes the project file of the document and returns its length (a benchmark hook: the
+    /// page times it): from the canvas's mip chain (what saving does), or, with `from_chain`
+    /// false, rebuilt from a copy of the samples (what every snapshot did before the journal).
+    pub fn project_file_len(&self, from_chain: bool) -> usize {
+        self.runner
+            .app_mut::<StudioApp>()
+            .and_then(|a| a.studio().and_then(|s| s.project_file(from_chain).ok()))
+            .map_or(0, |b| b.len())
+    }
+
     /// The current document's name.
     pub fn document_name(&self) -> String {
         self.runner.app_mut::<StudioApp>().and_then(|a| a.studio().map(|s| s.name.clone())).unwrap_or_default()

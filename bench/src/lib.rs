@@ -10,6 +10,7 @@ pub mod plot;
 pub mod render;
 pub mod report;
 pub mod rng;
+pub mod snapshot;
 
 pub use machine::machine_description;
 pub use report::Report;

@@ -321,28 +321,44 @@ fn padding_of_one_texel_removes_leaks_from_neighbouring_blocks() {
 }
 
 #[test]
-fn resolution_changes_move_faces_into_reserved_blocks_without_a_new_layout() {
+fn resolution_changes_grow_the_layout_and_never_move_what_stays() {
     let mut rng = Rng::new(13);
     for kind in [0u32, 2, 4] {
         let colors = random_test_colors::<Rgba16>(&mut rng, kind, 3);
-        let mut chain = MipChain::with_min_levels(colors, 5).unwrap();
+        let mut chain = MipChain::new(colors).unwrap();
         let mut atlas = Atlas::build(&chain, LayoutOptions::for_painting(), TexelFormat::Rgba32Float).unwrap();
-        let (mut incremental, mut relayouts) = (0, 0);
+        let (mut grown, mut level_changes) = (0u32, 0);
         for _ in 0..12 {
             let mesh = chain.base().mesh().clone();
             let n = mesh.face_count() as u64;
+            // Resolutions up to R = 32, so that the finest class (and the level count) changes.
             let targets: Vec<(usize, Resolution)> = (0..1 + n / 40)
-                .map(|_| (rng.below(n) as usize, Resolution::from_log2(rng.below(5) as u8).unwrap()))
+                .map(|_| (rng.below(n) as usize, Resolution::from_log2(rng.below(6) as u8).unwrap()))
+                .collect();
+            let levels_before = chain.level_count();
+            let rects_before: Vec<Vec<[u32; 3]>> = (0..mesh.face_count())
+                .map(|f| {
+                    let b = atlas.layout().face(f).block as usize;
+                    (0..atlas.layout().level_count()).map(|l| atlas.layout().block_rect(b, l)).collect()
+                })
                 .collect();
             chain.base_mut().set_resolutions(&targets).unwrap();
             let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
             let edges: Vec<u32> = changed.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
             let per_level = chain.update(&faces_seeing(&mesh, &[], &edges, &changed)).unwrap();
+            assert_eq!(per_level.len(), chain.level_count(), "mesh {kind}: one dirty list per level");
+            level_changes += usize::from(chain.level_count() != levels_before);
             let s = atlas.update_structure(&chain, &changed, &per_level).unwrap();
-            if s.relayout {
-                relayouts += 1;
-            } else {
-                incremental += 1;
+            assert!(!s.relayout, "mesh {kind}: the layout grows, it is not laid out again");
+            grown += s.grown;
+            // Faces that did not move keep their blocks where they were, at every level.
+            for (f, rects) in rects_before.iter().enumerate() {
+                if s.moved.binary_search(&(f as u32)).is_err() {
+                    let b = atlas.layout().face(f).block as usize;
+                    for (l, rect) in rects.iter().enumerate().take(atlas.layout().level_count()) {
+                        assert_eq!(atlas.layout().block_rect(b, l), *rect, "mesh {kind}: face {f} moved at level {l}");
+                    }
+                }
             }
             // Whatever happened, the atlas is exact and equals a full rewrite of its layout.
             assert_blocks_disjoint(atlas.layout());
@@ -361,6 +377,7 @@ fn resolution_changes_move_faces_into_reserved_blocks_without_a_new_layout() {
                 assert_eq!(b.log2, chain.base().face_resolution(f).log2(), "face {f} in a block of another class");
             }
         }
-        assert!(incremental > relayouts, "mesh {kind}: {incremental} incremental, {relayouts} new layouts");
+        assert!(grown > 0, "mesh {kind}: the changes needed new blocks");
+        assert!(level_changes > 0, "mesh {kind}: the finest class changed");
     }
 }

@@ -249,3 +249,47 @@ fn incremental_update_after_resolution_changes_equals_a_full_rebuild() {
         }
     }
 }
+
+#[test]
+fn levels_are_added_and_dropped_incrementally_and_equal_a_full_rebuild() {
+    let mut rng = Rng::new(77);
+    for kind in 0..5 {
+        let colors: MeshColors<Rgba16> = support::random_test_colors(&mut rng, kind, 1);
+        let mut chain = MipChain::new(colors).unwrap();
+        let mut seen_levels = std::collections::BTreeSet::new();
+        for round in 0..10 {
+            let mesh = chain.base().mesh().clone();
+            let n = mesh.face_count() as u64;
+            // Up and down across classes 0..=5: the finest class rises and falls.
+            let top = if round % 3 == 2 { 0 } else { rng.below(6) as u8 };
+            let targets: Vec<(usize, Resolution)> = if top == 0 {
+                (0..mesh.face_count()).map(|f| (f, Resolution::ONE)).collect()
+            } else {
+                (0..1 + n / 8)
+                    .map(|_| {
+                        (rng.below(n) as usize, Resolution::from_log2(rng.below(u64::from(top) + 1) as u8).unwrap())
+                    })
+                    .collect()
+            };
+            chain.base_mut().set_resolutions(&targets).unwrap();
+            let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+            let edges: Vec<u32> = changed.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
+            let per_level = chain.update(&meshcolors::faces_seeing(&mesh, &[], &edges, &changed)).unwrap();
+            assert_eq!(per_level.len(), chain.level_count());
+            seen_levels.insert(chain.level_count());
+            let fresh = MipChain::new(chain.base().clone()).unwrap();
+            assert_eq!(chain.level_count(), fresh.level_count(), "mesh {kind} round {round}");
+            for (l, (a, b)) in chain.levels().iter().zip(fresh.levels()).enumerate() {
+                assert_eq!(a.face_resolutions(), b.face_resolutions(), "mesh {kind} round {round} level {l}");
+                assert_eq!(a.vertex_samples(), b.vertex_samples(), "mesh {kind} round {round} level {l}");
+                for e in 0..mesh.edge_count() {
+                    assert_eq!(a.edge_samples(e), b.edge_samples(e), "mesh {kind} round {round} level {l} edge {e}");
+                }
+                for f in 0..mesh.face_count() {
+                    assert_eq!(a.face_samples(f), b.face_samples(f), "mesh {kind} round {round} level {l} face {f}");
+                }
+            }
+        }
+        assert!(seen_levels.len() >= 3, "mesh {kind}: levels {seen_levels:?}");
+    }
+}

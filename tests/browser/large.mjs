@@ -7,7 +7,7 @@
 // memory (all its processes), the wasm memory, the atlas on the GPU, and the time each
 // snapshot task spent on the UI thread.
 //
-// Usage: node large.mjs PLY [webgpu] [webgl2] [--report FILE.md]. Writes
+// Usage: node large.mjs PLY [webgpu] [webgl2] [--strokes N] [--report FILE.md]. Writes
 // target/test-output/browser-large.json (and the report when asked). Needs web/pkg.
 import { mkdir, writeFile } from "node:fs/promises";
 import { basename, join, resolve, dirname } from "node:path";
@@ -20,10 +20,11 @@ const out = join(root, "target/test-output");
 const args = process.argv.slice(2);
 const reportAt = args.indexOf("--report");
 const report = reportAt >= 0 ? args.splice(reportAt, 2)[1] : null;
+const strokesAt = args.indexOf("--strokes");
+const STROKES = strokesAt >= 0 ? Number(args.splice(strokesAt, 2)[1]) : 12;
 const [ply, ...rest] = args;
 if (!ply) throw new Error("usage: node large.mjs PLY [webgpu] [webgl2] [--report FILE.md]");
 const modes = rest.length ? rest : ["webgpu", "webgl2"];
-const STROKES = 12;
 const server = await serve(root, {}, { "/large.ply": resolve(ply) });
 const port = server.address().port;
 
@@ -114,6 +115,11 @@ for (const mode of modes) {
     await page.evaluate(() => window.meshcolorSnapshotNow());
     const snapshotTimes = await page.evaluate(() => window.meshcolorSnapshotTimes.slice());
     if (!snapshotTimes.length) throw new Error("no recovery records were written");
+    // The earlier snapshot (the whole project file rebuilt, on the UI thread) and a save.
+    const timed = (fromChain) => page.evaluate((c) => { const t = performance.now(); const n = window.meshcolor.project_file_len(c); return [performance.now() - t, n]; }, fromChain);
+    const [fullMs, fullBytes] = await timed(false);
+    const [saveMs] = await timed(true);
+    if (!fullBytes) throw new Error("the project file could not be written");
     s = await status();
     const perProcess = {};
     const memory = await treeMemory(pid, perProcess);
@@ -138,6 +144,9 @@ for (const mode of modes) {
       snapshot_records: snapshotTimes.length,
       snapshot_task_ms_max: snapshotTimes[snapshotTimes.length - 1],
       snapshot_task_ms_median: snapshotTimes[snapshotTimes.length >> 1],
+      earlier_snapshot_ms: fullMs,
+      save_from_chain_ms: saveMs,
+      project_bytes: fullBytes,
     };
     console.log(`${mode}: ok`, JSON.stringify(summary[mode]));
   } catch (e) {
@@ -152,16 +161,16 @@ await writeFile(join(out, "browser-large.json"), JSON.stringify(summary, null, 2
 if (report && !failed) {
   const rows = modes.map((m) => {
     const r = summary[m];
-    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms |`;
+    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms | ${r.earlier_snapshot_ms.toFixed(0)} ms | ${r.save_from_chain_ms.toFixed(0)} ms |`;
   });
   const md = `# Painting a large mesh in the browser
 
 Headless Chromium (software rendering: SwiftShader), 1200×760, on this project's machine kind. Command: \`bash scripts/bench-browser-large.sh\` (\`node tests/browser/large.mjs ${summary.mesh} --report …\`).
 
-The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together at the end (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max.
+The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together at the end (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max; *earlier snapshot*: the whole project file rebuilt from a copy of the samples, on the UI thread, as every snapshot did before the journal; *save*: the project file from the canvas's mip chain.
 
-| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task | earlier snapshot | save |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${rows.join("\n")}
 `;
   await writeFile(resolve(report), md);

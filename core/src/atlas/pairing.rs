@@ -2,12 +2,10 @@
 //!
 //! Two faces can share one square atlas block along a diagonal when they share a manifold
 //! edge and have the same resolution. The matching is greedy by minimum degree (a face with
-//! few unmatched candidates is matched first, to its candidate with the fewest options),
+//! few unmatched candidates is matched first, to its candidate with the fewest options; the
+//! degrees are 1 to 3, kept in a bucket queue),
 //! then improved by augmenting paths of length three (`u - v = w - x` becomes `u = v - w = x`)
 //! until none is left. On triangle meshes this pairs nearly every face.
-
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 use crate::mesh::{EdgeKind, Mesh};
 use crate::resolution::Resolution;
@@ -21,36 +19,71 @@ pub struct Partner {
     pub local_edge: u8,
 }
 
+/// No candidate across this local edge.
+const NONE: u32 = u32::MAX;
+
+/// Per face and local edge, the face it could pair with across that edge ([`NONE`] if none:
+/// not a manifold edge, or another resolution), found once so that the matching reads three
+/// numbers per face instead of the mesh's edge tables.
+fn candidate_table(mesh: &Mesh, res: &[Resolution]) -> Vec<[u32; 3]> {
+    (0..mesh.face_count())
+        .map(|face| {
+            let r = res[face];
+            std::array::from_fn(|j| {
+                let e = mesh.face_edges(face)[j] as usize;
+                if mesh.edge_kind(e) != EdgeKind::Manifold {
+                    return NONE;
+                }
+                let uses = mesh.edge_uses(e);
+                let other = if uses[0].face as usize == face { uses[1].face } else { uses[0].face };
+                if other as usize != face && res[other as usize] == r { other } else { NONE }
+            })
+        })
+        .collect()
+}
+
 /// The faces `face` could pair with: (neighbour, this face's local edge).
-fn candidates<'a>(mesh: &'a Mesh, res: &'a [Resolution], face: usize) -> impl Iterator<Item = (u32, u8)> + 'a {
-    let r = res[face];
-    (0..3u8).filter_map(move |j| {
-        let e = mesh.face_edges(face)[j as usize] as usize;
-        if mesh.edge_kind(e) != EdgeKind::Manifold {
-            return None;
-        }
-        let uses = mesh.edge_uses(e);
-        let other = if uses[0].face as usize == face { uses[1].face } else { uses[0].face };
-        (other as usize != face && res[other as usize] == r).then_some((other, j))
-    })
+fn candidates(table: &[[u32; 3]], face: usize) -> impl Iterator<Item = (u32, u8)> + '_ {
+    #[expect(clippy::cast_possible_truncation, reason = "j < 3")]
+    table[face].iter().enumerate().filter(|&(_, &g)| g != NONE).map(|(j, &g)| (g, j as u8))
+}
+
+/// Faces waiting to be matched, by their number of unmatched candidates (1 to 3): a bucket
+/// queue, since the degree of a face in a triangle mesh is at most 3. Entries go stale when a
+/// face's degree drops; the pop checks and re-files them.
+struct DegreeQueue {
+    buckets: [Vec<u32>; 4],
+}
+
+impl DegreeQueue {
+    fn push(&mut self, degree: usize, face: u32) {
+        self.buckets[degree.min(3)].push(face);
+    }
+
+    /// A face of the lowest degree filed, with that degree.
+    fn pop(&mut self) -> Option<(usize, u32)> {
+        (1..4).find_map(|d| self.buckets[d].pop().map(|f| (d, f)))
+    }
 }
 
 /// A maximal (near-maximum) matching of faces that can share a diagonal.
 pub fn pair_faces(mesh: &Mesh, res: &[Resolution]) -> Vec<Option<Partner>> {
     let n = mesh.face_count();
+    let table = candidate_table(mesh, res);
     let mut partner: Vec<Option<Partner>> = vec![None; n];
     let degree = |f: usize, partner: &[Option<Partner>]| {
-        candidates(mesh, res, f).filter(|&(g, _)| partner[g as usize].is_none()).count()
+        candidates(&table, f).filter(|&(g, _)| partner[g as usize].is_none()).count()
     };
-    let mut heap: BinaryHeap<Reverse<(usize, u32)>> = BinaryHeap::new();
-    for f in 0..n {
+    let mut queue = DegreeQueue { buckets: Default::default() };
+    // Filed in reverse, so that within a degree the lowest face comes out first.
+    for f in (0..n).rev() {
         let d = degree(f, &partner);
         if d > 0 {
             #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-            heap.push(Reverse((d, f as u32)));
+            queue.push(d, f as u32);
         }
     }
-    while let Some(Reverse((d, f))) = heap.pop() {
+    while let Some((d, f)) = queue.pop() {
         let f = f as usize;
         if partner[f].is_some() {
             continue;
@@ -61,30 +94,30 @@ pub fn pair_faces(mesh: &Mesh, res: &[Resolution]) -> Vec<Option<Partner>> {
         }
         if now != d {
             #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-            heap.push(Reverse((now, f as u32)));
+            queue.push(now, f as u32);
             continue;
         }
-        let best = candidates(mesh, res, f)
+        let best = candidates(&table, f)
             .filter(|&(g, _)| partner[g as usize].is_none())
             .min_by_key(|&(g, _)| (degree(g as usize, &partner), g));
         if let Some((g, j)) = best {
             link(mesh, &mut partner, f, g as usize, j);
-            // Neighbours of both lost a candidate: requeue them with their new degree.
+            // Neighbours of both lost a candidate: file them again with their new degree.
             for h in [f, g as usize] {
-                for (k, _) in candidates(mesh, res, h) {
+                for (k, _) in candidates(&table, h) {
                     let k = k as usize;
                     if partner[k].is_none() {
                         let dk = degree(k, &partner);
                         if dk > 0 {
                             #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-                            heap.push(Reverse((dk, k as u32)));
+                            queue.push(dk, k as u32);
                         }
                     }
                 }
             }
         }
     }
-    augment(mesh, res, &mut partner);
+    augment(mesh, &table, &mut partner);
     partner
 }
 
@@ -101,16 +134,16 @@ fn link(mesh: &Mesh, partner: &mut [Option<Partner>], f: usize, g: usize, j: u8)
 
 /// Augmenting paths of length three: an unmatched `u` next to `v`, matched to `w`, which is
 /// next to an unmatched `x`: re-match as `u - v` and `w - x`, one more pair.
-fn augment(mesh: &Mesh, res: &[Resolution], partner: &mut [Option<Partner>]) {
+fn augment(mesh: &Mesh, table: &[[u32; 3]], partner: &mut [Option<Partner>]) {
     for _pass in 0..8 {
         let mut improved = false;
         for u in 0..partner.len() {
             if partner[u].is_some() {
                 continue;
             }
-            let found = candidates(mesh, res, u).find_map(|(v, j_uv)| {
+            let found = candidates(table, u).find_map(|(v, j_uv)| {
                 let w = partner[v as usize]?.face;
-                candidates(mesh, res, w as usize)
+                candidates(table, w as usize)
                     .find(|&(x, _)| x as usize != u && partner[x as usize].is_none())
                     .map(|(x, j_wx)| (v, j_uv, w, x, j_wx))
             });

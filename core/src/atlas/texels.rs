@@ -143,19 +143,12 @@ fn valid_texel(x: i64, y: i64, r: i64, paired: bool) -> (i64, i64) {
     (x - d, y - d)
 }
 
-/// The face's values in its frame at level resolution `r`, rounded to `format`, for
-/// `x + y <= r`, stored at `x + y * (r + 1)`.
-fn fill_face<S: ColorStorage>(
-    colors: &MeshColors<S>,
-    face: usize,
-    corner: u8,
-    r: u32,
-    format: TexelFormat,
-    grid: &mut [LinearRgba],
-) {
+/// The face's values in its frame at level resolution `r`, for `x + y <= r`, stored at
+/// `x + y * (r + 1)`.
+fn fill_face<S: ColorStorage>(colors: &MeshColors<S>, face: usize, corner: u8, r: u32, grid: &mut [LinearRgba]) {
     for y in 0..=r {
         for x in 0..=r - y {
-            grid[(x + y * (r + 1)) as usize] = format.round(colors.rotated_lattice_value(face, corner, x, y));
+            grid[(x + y * (r + 1)) as usize] = colors.rotated_lattice_value(face, corner, x, y);
         }
     }
 }
@@ -193,11 +186,12 @@ pub(crate) fn write_block_into<S: ColorStorage>(
         });
     }
     let n = (r + 1) as usize;
+    let bpp = format.bytes_per_texel();
     let grid = &mut scratch.grid;
     grid.clear();
     grid.resize(n * n, LinearRgba::ZERO);
     let place_a = layout.face(a);
-    fill_face(colors, a, place_a.frame.corner, r, format, grid);
+    fill_face(colors, a, place_a.frame.corner, r, grid);
     let paired = b.faces[1] != NO_FACE;
     if paired {
         let pb = b.faces[1] as usize;
@@ -210,25 +204,31 @@ pub(crate) fn write_block_into<S: ColorStorage>(
                     2 => r - x,
                     _ => x + y - r,
                 });
-                grid[x as usize + y as usize * n] = format.round(colors.lattice_value(pb, t[1], t[2]));
+                grid[x as usize + y as usize * n] = colors.lattice_value(pb, t[1], t[2]);
             }
         }
-    } else {
-        for y in 1..=r {
-            let x = r + 1 - y;
-            let at = |x: u32, y: u32| grid[x as usize + y as usize * n];
-            let c3 = at(x, y - 1) + at(x - 1, y) - at(x - 1, y - 1);
-            grid[x as usize + y as usize * n] = format.round(c3);
-        }
     }
-    let bpp = format.bytes_per_texel();
+    // Every value is encoded once (encoding rounds); the gutter and the unused corner copy
+    // the encoded bytes.
     let encoded = &mut scratch.encoded;
     encoded.clear();
     encoded.resize(n * n * bpp, 0);
-    for (i, v) in grid.iter().enumerate() {
-        // Only the texels a block uses: the unused corner of an unpaired block is never read.
-        if paired || i % n + i / n <= n {
-            format.encode(*v, &mut encoded[i * bpp..(i + 1) * bpp]);
+    for y in 0..n {
+        let end = if paired { n } else { n - y };
+        for x in 0..end {
+            let i = x + y * n;
+            format.encode(grid[i], &mut encoded[i * bpp..(i + 1) * bpp]);
+        }
+    }
+    if !paired {
+        // Just beyond the diagonal: c3 = c1 + c2 - c0 of the rounded texels, so that the
+        // stored values make bilinear as nearly linear as the format allows.
+        for y in 1..n {
+            let x = n - y;
+            let rounded = |i: usize| format.decode(&encoded[i * bpp..(i + 1) * bpp]);
+            let c3 = rounded(x + (y - 1) * n) + rounded(x - 1 + y * n) - rounded(x - 1 + (y - 1) * n);
+            let i = x + y * n;
+            format.encode(c3, &mut encoded[i * bpp..(i + 1) * bpp]);
         }
     }
     let size = layout.block_rect(block, level)[2];
