@@ -21,7 +21,7 @@ node_version=$(node --version)
 {
   echo "# wasm32 against native"
   echo
-  echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores; the same wasm in Node $node_version (V8) and in headless $chromium_version (V8), native release build, single-threaded; medians of 15 runs each. Each unit starts by parsing the bunny's OBJ: the mip chain unit fills R = 16 mesh colors first, the atlas unit builds the mip chain first, the picks unit builds an R = 4 canvas and its BVH first. Chromium's performance.now() has 0.1 ms steps here (no cross-origin isolation). Command: \`bash scripts/bench-wasm.sh\`."
+  echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores; the same wasm in Node $node_version (V8) and in headless $chromium_version (V8), native release build, single-threaded; medians of 15 runs each. Each unit starts by parsing the bunny's OBJ: the mip chain unit fills R = 16 mesh colors first, the atlas unit builds the mip chain first, the picks unit builds an R = 4 canvas and its BVH first, the stamps unit an R = 4 canvas with a streamed RGBA16F atlas (the app's) and paints one stroke refining up to R = 32. Chromium's performance.now() has 0.1 ms steps here (no cross-origin isolation). Command: \`bash scripts/bench-wasm.sh\`."
   echo
   echo "| unit (bunny) | native | wasm, Node | wasm, Chromium | Node / native | Chromium / native |"
   echo "|---|---|---|---|---|---|"

@@ -4,14 +4,14 @@
 # one is installed, else stable with RUSTC_BOOTSTRAP=1 (cargo-fuzz passes -Z flags). Corpora
 # start from the stable fuzzer's seeds and grow in target/fuzz-corpus/; a crash input is
 # copied to io/tests/fuzz-regressions/TARGET-HASH.bin, which the test suite replays.
-# Usage: bash scripts/cargo-fuzz.sh [SECONDS_PER_TARGET] [TARGET...]   (ply obj gltf project)
+# Usage: bash scripts/cargo-fuzz.sh [SECONDS_PER_TARGET] [TARGET...]   (ply obj gltf project snapshot)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
 seconds=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(ply obj gltf project)
+[ ${#targets[@]} -gt 0 ] || targets=(ply obj gltf project snapshot)
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --version 0.13.2
 if rustup toolchain list | grep -q '^nightly'; then
   fuzz=(cargo +nightly fuzz)

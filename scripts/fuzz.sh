@@ -3,7 +3,7 @@
 # mutation fuzzer (bench/src/bin/fuzz_io.rs) that needs nothing beyond the project's toolchain.
 # The coverage-guided libFuzzer targets are scripts/cargo-fuzz.sh. Inputs that panic are saved
 # to io/tests/fuzz-regressions/, which the test suite replays.
-# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]   (targets: ply obj gltf project)
+# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]   (targets: ply obj gltf project snapshot)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh

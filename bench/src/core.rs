@@ -32,8 +32,11 @@ pub struct CoreRow {
     pub atlas_texels: u64,
     /// Atlas bytes.
     pub atlas_bytes: u64,
-    /// Median seconds to copy the same number of bytes (`Vec::clone`), measured alternately.
+    /// Median seconds to copy the same number of bytes (`Vec::clone`: allocation and first
+    /// touch included), measured alternately.
     pub memcpy_s: f64,
+    /// Median seconds to copy them into buffers already allocated and touched (a warm memcpy).
+    pub warm_memcpy_s: f64,
     /// BVH build seconds.
     pub bvh_s: f64,
     /// Median seconds per pick (a ray at a random face's centroid).
@@ -56,6 +59,7 @@ pub fn measure(name: &str, mesh: &Arc<Mesh>, r: Resolution, import_s: Option<f64
     let mip_s = t.elapsed().as_secs_f64();
     let mut atlas_times = Vec::new();
     let mut copy_times = Vec::new();
+    let mut warm_times = Vec::new();
     let mut atlas = None;
     for _ in 0..reps {
         let t = Instant::now();
@@ -63,8 +67,13 @@ pub fn measure(name: &str, mesh: &Arc<Mesh>, r: Resolution, import_s: Option<f64
         atlas_times.push(t.elapsed().as_secs_f64());
         // The same bytes copied, right after (side by side in the same run).
         let t = Instant::now();
-        let copies: Vec<Vec<u8>> = a.levels().iter().map(|l| l.data.clone()).collect();
+        let mut copies: Vec<Vec<u8>> = a.levels().iter().map(|l| l.data.clone()).collect();
         copy_times.push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        for (c, l) in copies.iter_mut().zip(a.levels()) {
+            c.copy_from_slice(&l.data);
+        }
+        warm_times.push(t.elapsed().as_secs_f64());
         std::hint::black_box(&copies);
         atlas = Some(a);
     }
@@ -108,6 +117,7 @@ pub fn measure(name: &str, mesh: &Arc<Mesh>, r: Resolution, import_s: Option<f64
         atlas_texels,
         atlas_bytes: atlas.byte_size(),
         memcpy_s: median(copy_times),
+        warm_memcpy_s: median(warm_times),
         bvh_s,
         pick_s: median(picks),
         stamp_s: median(stamps.all),
@@ -151,12 +161,13 @@ pub fn run(dragon: Option<&Path>, progress: &mut dyn FnMut(&str)) -> Result<Vec<
 
 /// The rows as CSV (seconds and counts).
 pub fn csv(rows: &[CoreRow]) -> String {
-    let mut s =
-        String::from("mesh,faces,R,import_s,mip_s,atlas_s,atlas_texels,atlas_bytes,memcpy_s,bvh_s,pick_s,stamp_s\n");
+    let mut s = String::from(
+        "mesh,faces,R,import_s,mip_s,atlas_s,atlas_texels,atlas_bytes,memcpy_s,warm_memcpy_s,bvh_s,pick_s,stamp_s\n",
+    );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.mesh,
             r.faces,
             r.resolution,
@@ -166,6 +177,7 @@ pub fn csv(rows: &[CoreRow]) -> String {
             r.atlas_texels,
             r.atlas_bytes,
             r.memcpy_s,
+            r.warm_memcpy_s,
             r.bvh_s,
             r.pick_s,
             r.stamp_s
@@ -181,15 +193,17 @@ pub fn markdown(rows: &[CoreRow], command: &str) -> String {
     let mut s = format!(
         "# Core benchmark\n\nMachine: {}; single-threaded; native release build. Command: `{command}`.\n\n\
          Atlas build: layout and texels of every level, RGBA16F, median of repetitions; memcpy: a copy \
-         of the same bytes measured right after each build.\n\n\
-         | mesh | faces | R | import | mip chain | atlas build | atlas texels | Mtexel/s | × memcpy | BVH build | pick | stamp |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         of the same bytes measured right after each build, into new buffers (`Vec::clone`, allocation and \
+         first touch included) and into buffers already touched (warm). Stamp: samples, mip chain and an \
+         RGBA8 atlas kept on the CPU, no refinement.\n\n\
+         | mesh | faces | R | import | mip chain | atlas build | atlas texels | Mtexel/s | × memcpy | × warm memcpy | BVH build | pick | stamp |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         machine_description()
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.1} ms | {:.1} ms | {} | {:.1} | {:.0}× | {:.1} ms | {:.1} µs | {:.2} ms |",
+            "| {} | {} | {} | {} | {:.1} ms | {:.1} ms | {} | {:.1} | {:.0}× | {:.0}× | {:.1} ms | {:.1} µs | {:.2} ms |",
             r.mesh,
             r.faces,
             r.resolution,
@@ -199,6 +213,7 @@ pub fn markdown(rows: &[CoreRow], command: &str) -> String {
             r.atlas_texels,
             rate(r.atlas_texels, r.atlas_s),
             r.atlas_s / r.memcpy_s.max(1e-9),
+            r.atlas_s / r.warm_memcpy_s.max(1e-9),
             r.bvh_s * 1e3,
             r.pick_s * 1e6,
             r.stamp_s * 1e3

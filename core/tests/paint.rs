@@ -6,7 +6,7 @@ mod support;
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use meshcolors::paint::{BlendMode, Brush, Bvh, Canvas, FillTarget, History, Ray, Symmetry};
+use meshcolors::paint::{BlendMode, Brush, Bvh, Canvas, CanvasSettings, FillTarget, History, Ray, Symmetry};
 use meshcolors::{
     Barycentric, ColorStorage, DVec3, Filter, LinearRgba, Mesh, MeshColors, Resolution, Rgba16, SampleKey, procedural,
 };
@@ -507,32 +507,53 @@ fn the_lazy_mouse_holds_the_brush_until_the_string_is_taut() {
 
 #[test]
 fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
-    let mesh = support::bunny();
-    let (lo, hi) = mesh.bounding_box();
-    let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
-    c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
-    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
-        .unwrap();
-    let frames = |c: &Canvas| {
-        (0..c.colors().mesh().face_count()).map(|f| c.atlas().unwrap().layout().face(f).frame).collect::<Vec<_>>()
-    };
-    let before = frames(&c);
-    let mid = (lo + hi) * 0.5;
-    c.begin_stroke(Brush { radius: 0.3, hardness: 0.8, ..Brush::default() }, 0.0).unwrap();
-    for i in 0..10 {
-        let o = DVec3::new(mid.x - 0.5 + 0.1 * f64::from(i), mid.y, hi.z + 10.0);
-        if let Some(h) = c.pick(&Ray { origin: o, direction: DVec3::NEG_Z }) {
-            c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+    // Compaction thresholds for the stroke and for the undo: the default; 1 (compact after
+    // every step that leaves a block free: the stroke's growth, the undo's freed blocks); and
+    // a compaction after the stroke but none after the undo, so the undo starts from the
+    // compacted layout. A compaction repacks the blocks and keeps every face's partner and
+    // place in its block, so each way the undo restores the original layout's pairs.
+    let default = CanvasSettings::default().max_atlas_waste;
+    for (max_waste, undo_waste) in [(default, default), (1.0, 1.0), (1.0, f64::INFINITY)] {
+        let mesh = support::bunny();
+        let (lo, hi) = mesh.bounding_box();
+        let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
+        c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
+        c.settings.max_atlas_waste = max_waste;
+        c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
+            .unwrap();
+        let frames = |c: &Canvas| {
+            let layout = c.atlas().unwrap().layout();
+            (0..c.colors().mesh().face_count())
+                .map(|f| {
+                    let p = layout.face(f);
+                    (p.frame, p.side, p.corners)
+                })
+                .collect::<Vec<_>>()
+        };
+        let before = frames(&c);
+        let mid = (lo + hi) * 0.5;
+        c.begin_stroke(Brush { radius: 0.3, hardness: 0.8, ..Brush::default() }, 0.0).unwrap();
+        for i in 0..10 {
+            let o = DVec3::new(mid.x - 0.5 + 0.1 * f64::from(i), mid.y, hi.z + 10.0);
+            if let Some(h) = c.pick(&Ray { origin: o, direction: DVec3::NEG_Z }) {
+                c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+            }
         }
+        let ended = c.end_stroke().unwrap();
+        assert_ne!(frames(&c), before, "the stroke refined faces and moved them");
+        if max_waste <= 1.0 {
+            assert!(ended.relayout, "the stroke compacts");
+            assert!((c.atlas().unwrap().waste_ratio() - 1.0).abs() < 1e-12, "a compacted atlas holds no free block");
+        }
+        c.settings.max_atlas_waste = undo_waste;
+        let undone = c.undo().unwrap().unwrap();
+        assert_eq!(undone.relayout, undo_waste <= 1.0, "the undo compacts only with a threshold of 1");
+        let after = frames(&c);
+        let differing: Vec<_> =
+            (0..before.len()).filter(|&f| after[f] != before[f]).map(|f| (f, before[f], after[f])).take(6).collect();
+        assert!(
+            differing.is_empty(),
+            "waste {max_waste}, then {undo_waste}: undo restores every face's partner, side and corners; differing (face, before, after): {differing:?}"
+        );
     }
-    c.end_stroke().unwrap();
-    assert_ne!(frames(&c), before, "the stroke refined faces and moved them");
-    c.undo().unwrap().unwrap();
-    let after = frames(&c);
-    let differing: Vec<(usize, meshcolors::AtlasFrame, meshcolors::AtlasFrame)> =
-        (0..before.len()).filter(|&f| after[f] != before[f]).map(|f| (f, before[f], after[f])).take(6).collect();
-    assert!(
-        differing.is_empty(),
-        "undo restores every face's atlas frame; differing (face, before, after): {differing:?}"
-    );
 }

@@ -5,7 +5,7 @@
 use crate::import::{ImportOptions, import_mesh};
 
 /// The fuzz targets: each reader that takes untrusted bytes.
-pub const TARGETS: [&str; 4] = ["ply", "obj", "gltf", "project"];
+pub const TARGETS: [&str; 5] = ["ply", "obj", "gltf", "project", "snapshot"];
 
 /// A 2 × 2 PNG, the texture the OBJ target's material refers to.
 fn texture_png() -> Vec<u8> {
@@ -34,6 +34,11 @@ pub fn run_target(target: &str, data: &[u8]) -> Result<(), String> {
         "gltf" => "f.glb",
         "project" => {
             drop(crate::read_project(data));
+            return Ok(());
+        }
+        "snapshot" => {
+            // Checksums sealed again, so that mutations reach the payloads' parser.
+            drop(crate::snapshot::read_journal(&crate::snapshot::reseal(data)));
             return Ok(());
         }
         other => return Err(format!("unknown fuzz target {other:?} (targets: {})", TARGETS.join(", "))),

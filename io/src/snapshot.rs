@@ -460,6 +460,21 @@ fn records(bytes: &[u8]) -> Result<Vec<(u8, &[u8])>, IoError> {
     Ok(out.into_iter().take(consistent).map(|(kind, payload, _)| (kind, payload)).collect())
 }
 
+/// `bytes` with every record's checksum computed again where its header and length allow
+/// (for fuzzing the payloads' parser past the checksums).
+pub(crate) fn reseal(bytes: &[u8]) -> Vec<u8> {
+    let mut out = bytes.to_vec();
+    let mut at = 0;
+    while at + HEADER <= out.len() {
+        let len = u32::from_le_bytes([out[at + 12], out[at + 13], out[at + 14], out[at + 15]]) as usize;
+        let Some(end) = (at + HEADER).checked_add(len).filter(|&e| e <= out.len()) else { break };
+        let hash = fnv1a64(&out[at + HEADER..end]);
+        out[at + 16..at + 24].copy_from_slice(&hash.to_le_bytes());
+        at = end;
+    }
+    out
+}
+
 /// Restores the document a journal records (its records concatenated, in order).
 pub fn read_journal(bytes: &[u8]) -> Result<Project, IoError> {
     let records = records(bytes)?;

@@ -46,6 +46,10 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
     }
     let project = Project { colors, name: "p".into(), base_color: LinearRgba::ZERO, adaptive_cap: None };
     out.push(("project", meshcolors_io::write_project(&project, &ExportOptions::default()).expect("project")));
+    let mut journal = meshcolors_io::snapshot::JournalWriter::new();
+    journal.record_bytes = 256;
+    let records = journal.drain(project.as_ref()).expect("a journal");
+    out.push(("snapshot", records.iter().flat_map(|r| r.bytes.iter().copied()).collect()));
     out.push(("gltf", br#"{"asset":{"version":"2.0"},"buffers":[{"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA=","byteLength":44}],"bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"nodes":[{"mesh":0,"matrix":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1]}],"scenes":[{"nodes":[0]}]}"#.to_vec()));
     out
 }

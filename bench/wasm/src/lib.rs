@@ -5,8 +5,8 @@
 
 use std::sync::Arc;
 
-use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
-use meshcolors::paint::{Canvas, Ray};
+use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat, TexelStore};
+use meshcolors::paint::{Brush, Canvas, Ray};
 use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 use wasm_bindgen::prelude::wasm_bindgen;
 
@@ -28,8 +28,14 @@ pub fn painted_on(mesh: Arc<Mesh>, r: u64) -> MeshColors<Rgba16> {
 }
 
 /// The names of the units, in order.
-pub const UNITS: [&str; 5] =
-    ["parse the bunny (OBJ)", "mesh colors R = 16 + fill", "mip chain", "atlas build RGBA16F", "1000 picks"];
+pub const UNITS: [&str; 6] = [
+    "parse the bunny (OBJ)",
+    "mesh colors R = 16 + fill",
+    "mip chain",
+    "atlas build RGBA16F",
+    "1000 picks",
+    "200 stamps (R = 4 to 32; streamed atlas)",
+];
 
 /// Runs unit `i` of [`UNITS`] once; returns a checksum.
 #[wasm_bindgen]
@@ -46,11 +52,45 @@ pub fn run_unit(i: u32) -> f64 {
             Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba16Float)
                 .map_or(0.0, |a| a.byte_size() as f64)
         }
-        _ => {
+        4 => {
             let canvas = Canvas::new(painted(4)).unwrap_or_else(|_| unreachable!());
             grid_rays(canvas.mesh()).iter().filter_map(|r| canvas.pick(r)).map(|hit| hit.t).sum()
         }
+        _ => stamps(200),
     }
+}
+
+/// `n` stamps of a stroke across the bunny as the app paints (an R = 4 canvas refined up to
+/// R = 32, a streamed RGBA16F atlas: the texels of every rewritten block made for the GPU);
+/// returns the bytes those updates carried.
+pub fn stamps(n: u32) -> f64 {
+    let mut canvas = Canvas::new(painted(4)).unwrap_or_else(|_| unreachable!());
+    canvas.settings.adaptive_cap = Resolution::from_segments(32).ok();
+    if canvas.enable_atlas_with(LayoutOptions::for_painting(), TexelFormat::Rgba16Float, TexelStore::Streamed).is_err()
+    {
+        return 0.0;
+    }
+    let (lo, hi) = canvas.mesh().bounding_box();
+    let diag = lo.distance(hi);
+    let brush = Brush { radius: 0.02 * diag, hardness: 0.6, flow: 0.6, spacing: 0.25, ..Brush::default() };
+    if canvas.begin_stroke(brush, 0.0).is_err() {
+        return 0.0;
+    }
+    let mut bytes = 0.0;
+    for i in 0..n {
+        let t = f64::from(i) / f64::from(n.max(2) - 1);
+        // A sweep across the front, seen along -Z.
+        let (u, v) = (0.2 + 0.6 * t, 0.4 + 0.2 * (6.0 * t).sin());
+        let origin = DVec3::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y), hi.z + diag);
+        let Some(hit) = canvas.pick(&Ray { origin, direction: DVec3::NEG_Z }) else { continue };
+        let normal = canvas.surface_normal(hit.face, hit.bary);
+        if let Ok(edit) = canvas.stamp(hit.position, normal, 1.0) {
+            #[expect(clippy::cast_precision_loss, reason = "a checksum")]
+            let b = edit.atlas.map_or(0, |u| u.data.len()) as f64;
+            bytes += b;
+        }
+    }
+    bytes
 }
 
 /// 1000 rays along -Z through a 40 × 25 grid over `mesh`'s bounding box (the picking unit's,

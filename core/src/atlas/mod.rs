@@ -493,14 +493,22 @@ impl Atlas {
         r
     }
 
-    /// Lays the atlas out again from `chain` (the layout a fresh build makes: no free blocks,
-    /// the original pairs) when its textures are more than `max_waste` times what its blocks
-    /// need ([`Atlas::waste_ratio`]). Returns whether it did.
+    /// Stacks the blocks that hold faces again as a fresh layout does (no free blocks) when
+    /// the textures are more than `max_waste` times what those blocks need
+    /// ([`Atlas::waste_ratio`]); every face keeps its partner and its place in its block
+    /// ([`AtlasLayout::repacked`]), so undoing a step after it restores the rendering.
+    /// `chain` must agree with the layout (between steps). Returns whether it did.
     pub fn compact<S: ColorStorage>(&mut self, chain: &MipChain<S>, max_waste: f64) -> Result<bool, AtlasError> {
         if self.waste_ratio() <= max_waste {
             return Ok(false);
         }
-        *self = self.rebuilt(chain)?;
+        let layout = self.layout.repacked()?;
+        *self = match self.store {
+            TexelStore::Kept => Self::from_layout(chain, layout, self.format)?,
+            TexelStore::Streamed => {
+                Self { layout, format: self.format, levels: Vec::new(), store: TexelStore::Streamed }
+            }
+        };
         Ok(true)
     }
 

@@ -159,8 +159,8 @@ pub struct CanvasSettings {
     pub adaptive_cap: Option<Resolution>,
     /// Mirror painting.
     pub symmetry: Symmetry,
-    /// How many times more texels than its blocks need the atlas may hold before it is laid
-    /// out again between steps (resolution changes leave blocks free; the memory benchmark
+    /// How many times more texels than its blocks need the atlas may hold before its blocks
+    /// are repacked between steps (resolution changes leave blocks free; the memory benchmark
     /// shows the effect).
     pub max_atlas_waste: f64,
 }
@@ -402,9 +402,9 @@ impl Canvas {
         Ok(Edit::default())
     }
 
-    /// Lays the atlas out again when resolution changes left it more than
-    /// [`CanvasSettings::max_atlas_waste`] times larger than its blocks need (a relayout:
-    /// every face moves). Called between steps, never within a stroke.
+    /// Repacks the atlas's blocks ([`Atlas::compact`]) when resolution changes left it more
+    /// than [`CanvasSettings::max_atlas_waste`] times larger than they need (a relayout:
+    /// every face moves, keeping its partner). Called between steps, never within a stroke.
     fn compact_atlas(&mut self) -> Edit {
         let max_waste = self.settings.max_atlas_waste;
         let Some((atlas, _, _)) = &mut self.atlas else { return Edit::default() };

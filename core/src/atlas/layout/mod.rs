@@ -262,6 +262,62 @@ impl AtlasLayout {
         Ok(layout)
     }
 
+    /// The same faces in the same blocks, stacked as a fresh layout stacks its blocks (no
+    /// free block left): every face keeps its partner, side, frame and corners, and the
+    /// layout keeps the partners it was first made with. This is what compaction does, so
+    /// that undoing a step after a compaction still re-forms the original pairs and restores
+    /// the rendering (a fresh [`AtlasLayout::new`] pairs the faces anew, and a face paired
+    /// differently is filtered differently near its diagonal).
+    pub fn repacked(&self) -> Result<Self, AtlasError> {
+        let pad = self.options.padding;
+        let mut used: Vec<u32> = (0..u32::try_from(self.blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?)
+            .filter(|&b| self.blocks[b as usize].faces[0] != NO_FACE)
+            .collect();
+        // Finest class first (the order of the bands), then by first face: the order a
+        // fresh layout gives its blocks.
+        used.sort_by_key(|&b| {
+            let block = &self.blocks[b as usize];
+            (std::cmp::Reverse(block.log2), block.faces[0])
+        });
+        let mut counts = [0u64; CLASSES];
+        for &b in &used {
+            counts[usize::from(self.blocks[b as usize].log2)] += 1;
+        }
+        let (bands, page_count, width) = pack_classes(&counts, &self.options)?;
+        let mut blocks: Vec<AtlasBlock> = Vec::with_capacity(used.len());
+        let mut faces = self.faces.clone();
+        let mut next = used.iter();
+        for band in &bands {
+            for t in 0..band.slots {
+                let old = *next.next().expect("the bands hold the used blocks");
+                let mut block = self.blocks[old as usize];
+                debug_assert_eq!(block.log2, band.log2);
+                let (scaled, offset) = band.origin(t, pad);
+                (block.page, block.scaled, block.offset) = (band.page, scaled, offset);
+                let bi = u32::try_from(blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?;
+                for f in block.faces.into_iter().filter(|&f| f != NO_FACE) {
+                    faces[f as usize].block = bi;
+                }
+                blocks.push(block);
+            }
+        }
+        let mut layout = Self {
+            options: self.options,
+            level_count: self.level_count,
+            page_count,
+            page_width: width,
+            level_sizes: Vec::new(),
+            blocks,
+            faces,
+            bands,
+            paired_faces: self.paired_faces,
+            free: vec![Vec::new(); CLASSES],
+            preferred: self.preferred.clone(),
+        };
+        layout.update_level_sizes();
+        Ok(layout)
+    }
+
     fn update_level_sizes(&mut self) {
         let pad = self.options.padding;
         let pages: Vec<[u32; CLASSES]> = (0..self.page_count).map(|p| page_heights(&self.bands, p, pad)).collect();

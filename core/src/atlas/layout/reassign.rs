@@ -298,8 +298,11 @@ impl AtlasLayout {
     fn place(&mut self, mesh: &Mesh, res: &[Resolution], moving: &[u32], plan: &PairingPlan, out: &mut Reassignment) {
         for &(f, fe, g, ge) in &plan.joins {
             let bi = self.faces[g as usize].block;
-            place_pair(mesh, &mut self.faces, bi, g, ge, f, fe);
-            self.blocks[bi as usize].faces = [g, f];
+            // The lower face at the right angle, as a fresh layout places pairs, so that a
+            // pair formed again is the pair it was.
+            let ((a, ae), (b, be)) = if g < f { ((g, ge), (f, fe)) } else { ((f, fe), (g, ge)) };
+            place_pair(mesh, &mut self.faces, bi, a, ae, b, be);
+            self.blocks[bi as usize].faces = [a, b];
             self.paired_faces += 2;
             out.moved.extend([f, g]);
             out.blocks.push(bi);
