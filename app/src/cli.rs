@@ -208,6 +208,9 @@ pub fn load(path: &Path, options: &ImportOptions) -> anyhow::Result<Document> {
         ),
         None => eprintln!("opened project {:?} in {:.2} s", doc.project.name, t.elapsed().as_secs_f64()),
     }
+    for w in doc.import.iter().flat_map(|r| &r.warnings) {
+        eprintln!("warning: {w}");
+    }
     Ok(doc)
 }
 

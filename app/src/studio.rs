@@ -233,7 +233,7 @@ impl Studio {
             stroking: false,
             limits,
             revision: 0,
-            journal: meshcolors_io::snapshot::JournalWriter::new(),
+            journal: new_journal(),
         })
     }
 
@@ -299,6 +299,14 @@ impl Studio {
                 r.bake.textured_faces,
                 r.samples
             );
+            for w in &r.warnings {
+                log::warn!("{}: {w}", project.name);
+            }
+            match r.warnings.as_slice() {
+                [] => {}
+                [only] => studio.message.push_str(&format!("; warning: {only}")),
+                [first, rest @ ..] => studio.message.push_str(&format!("; warning: {first} (and {} more)", rest.len())),
+            }
         }
         Ok(studio)
     }
@@ -611,4 +619,17 @@ impl Studio {
         #[expect(clippy::cast_possible_truncation, reason = "render space")]
         Some((Vec3::new(p.x as f32, p.y as f32, p.z as f32), Vec3::new(n.x as f32, n.y as f32, n.z as f32), radius))
     }
+}
+
+/// The recovery journal's writer. In the browser every record is one task on the UI thread
+/// (the record and its `IndexedDB` request): records of 256 KiB keep each task to a few
+/// milliseconds on the 871k dragon under software rendering, where 1 MiB ones took up to
+/// 21 ms (`tests/browser/large.mjs`). The desktop appends to a file on a worker and keeps
+/// the default.
+fn new_journal() -> meshcolors_io::snapshot::JournalWriter {
+    let mut journal = meshcolors_io::snapshot::JournalWriter::new();
+    if cfg!(target_arch = "wasm32") {
+        journal.record_bytes = 1 << 18;
+    }
+    journal
 }

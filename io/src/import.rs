@@ -96,7 +96,7 @@ impl Default for ImportOptions {
 }
 
 /// What an import did, for the user.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ImportReport {
     /// The file's format.
     pub format: Format,
@@ -112,6 +112,8 @@ pub struct ImportReport {
     pub bake: BakeReport,
     /// Stored samples of the result.
     pub samples: u64,
+    /// What the reader skipped and why (the file still loaded).
+    pub warnings: Vec<String>,
 }
 
 /// Reads a mesh file of any supported format; `resolve` gives the bytes of files it refers
@@ -160,6 +162,7 @@ pub fn import_mesh(
         faces: imported.faces.len(),
         bake: bake_report,
         samples: colors.sample_count(),
+        warnings: std::mem::take(&mut imported.warnings),
     };
     Ok((colors, report))
 }

@@ -22,6 +22,9 @@ pub struct ImportedMesh {
     /// Per face: its material's base color factor (linear) and texture index into
     /// `textures`, when the file has materials.
     pub face_materials: Option<Vec<FaceMaterial>>,
+    /// What the reader skipped and why (a missing material file or texture, an attribute
+    /// the file never defines): the mesh loads, the user is told.
+    pub warnings: Vec<String>,
 }
 
 /// A face's material as far as its base color goes.

@@ -4,6 +4,14 @@
 //! texture coordinates are kept per face corner for baking. With [`read_obj_with`], the
 //! `mtllib` files are read too: each material's `Kd` (taken as linear) and `map_Kd` texture
 //! become the faces' base color for baking (OBJ's `v = 0` is the image's bottom row).
+//!
+//! Files as other tools write them load, with warnings ([`ImportedMesh::warnings`]) for what
+//! was skipped: a missing or unreadable material file (its faces get the default material) or
+//! texture (the material's `Kd` alone); several files on one `mtllib` line; paths with
+//! backslashes; texture paths relative to the MTL file's folder (then, as other readers do, the
+//! file name beside the MTL and beside the OBJ); faces that reference texture coordinates or
+//! normals when the file defines none of that kind (the attribute is dropped). An index beyond
+//! what the file does define stays an error.
 
 use meshcolors::{DVec3, LinearRgba, srgb_to_linear};
 
@@ -45,9 +53,11 @@ struct Material {
     name: String,
     factor: LinearRgba,
     texture: Option<String>,
+    /// The MTL file it came from (texture paths are relative to its folder).
+    file: String,
 }
 
-fn read_mtl(text: &str) -> Result<Vec<Material>, IoError> {
+fn read_mtl(text: &str, file: &str) -> Result<Vec<Material>, IoError> {
     let mut out: Vec<Material> = Vec::new();
     for (n, raw) in text.lines().enumerate() {
         let line = n + 1;
@@ -58,6 +68,7 @@ fn read_mtl(text: &str) -> Result<Vec<Material>, IoError> {
                 name: words.collect::<Vec<_>>().join(" "),
                 factor: LinearRgba::new(1.0, 1.0, 1.0, 1.0),
                 texture: None,
+                file: file.to_string(),
             }),
             Some("Kd") => {
                 let c = [
@@ -78,7 +89,7 @@ fn read_mtl(text: &str) -> Result<Vec<Material>, IoError> {
             Some("map_Kd") => {
                 // Options (`-s 1 1 1`, ...) come first; the file name is the last word.
                 if let (Some(m), Some(file)) = (out.last_mut(), words.last()) {
-                    m.texture = Some(file.replace('\\', "/"));
+                    m.texture = Some(file.to_string());
                 }
             }
             _ => {}
@@ -87,13 +98,86 @@ fn read_mtl(text: &str) -> Result<Vec<Material>, IoError> {
     Ok(out)
 }
 
+/// `path` with `/` separators, `.` segments dropped and `a/..` folded (a leading `..` stays).
+fn normalize_path(path: &str) -> String {
+    let mut parts: Vec<&str> = Vec::new();
+    let unified = path.replace('\\', "/");
+    for part in unified.split('/') {
+        match part {
+            "" | "." => {}
+            ".." if parts.last().is_some_and(|p| *p != "..") => {
+                parts.pop();
+            }
+            _ => parts.push(part),
+        }
+    }
+    let joined = parts.join("/");
+    if unified.starts_with('/') { format!("/{joined}") } else { joined }
+}
+
+/// The folder part of a normalised relative path (`""` for none).
+fn folder(path: &str) -> &str {
+    path.rsplit_once('/').map_or("", |(dir, _)| dir)
+}
+
+/// The last segment of a path.
+fn file_name(path: &str) -> &str {
+    path.rsplit('/').next().unwrap_or(path)
+}
+
+/// Where a texture named `written` in the MTL file `mtl` may be, in the order tried: beside
+/// the MTL (the rule), as written (relative to the OBJ), its file name beside the MTL and
+/// beside the OBJ (for absolute paths from another machine).
+fn texture_candidates(mtl: &str, written: &str) -> Vec<String> {
+    let written = normalize_path(written);
+    let dir = folder(mtl);
+    let beside_mtl =
+        |name: &str| if dir.is_empty() { name.to_string() } else { normalize_path(&format!("{dir}/{name}")) };
+    let absolute = written.starts_with('/') || written.as_bytes().get(1) == Some(&b':');
+    let mut out = Vec::new();
+    if !absolute {
+        out.push(beside_mtl(&written));
+        out.push(written.clone());
+    }
+    out.push(beside_mtl(file_name(&written)));
+    out.push(file_name(&written).to_string());
+    let mut seen = Vec::new();
+    out.retain(|c| {
+        let fresh = !seen.contains(c);
+        seen.push(c.clone());
+        fresh
+    });
+    out
+}
+
+/// The files a `mtllib` line names: the whole rest of the line when that file exists (a
+/// name with spaces), else each word.
+fn mtllib_files(words: &[&str], resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Vec<(String, Option<Vec<u8>>)> {
+    let whole = normalize_path(&words.join(" "));
+    if words.len() > 1
+        && let Some(bytes) = resolve(&whole)
+    {
+        return vec![(whole, Some(bytes))];
+    }
+    words
+        .iter()
+        .map(|w| {
+            let name = normalize_path(w);
+            let bytes = resolve(&name);
+            (name, bytes)
+        })
+        .collect()
+}
+
 /// Reads an OBJ file from its text, without materials.
 pub fn read_obj(text: &str) -> Result<ImportedMesh, IoError> {
     read_obj_with(text, &|_| None)
 }
 
 /// Reads an OBJ file from its text; `resolve` returns the bytes of the files it refers to
-/// (`mtllib` files and their textures), by relative path.
+/// (`mtllib` files and their textures), by relative path with `/` separators. What cannot be
+/// found or read is skipped with a warning in [`ImportedMesh::warnings`]; a malformed line
+/// or an index beyond what the file defines is an error.
 pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<ImportedMesh, IoError> {
     let mut mesh = ImportedMesh::default();
     let mut materials: Vec<Material> = Vec::new();
@@ -107,6 +191,11 @@ pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> R
     let mut corner_uvs: Vec<[[f64; 2]; 3]> = Vec::new();
     let mut all_faces_have_uvs = true;
     let mut vertex_normals: Vec<Option<DVec3>> = Vec::new();
+    let mut unknown_materials: Vec<String> = Vec::new();
+    // Faces whose texture coordinates / normals were dropped (the file defines none), with
+    // the first line.
+    let mut dropped_uvs: (usize, usize) = (0, 0);
+    let mut dropped_normals: (usize, usize) = (0, 0);
     for (n, raw) in text.lines().enumerate() {
         let line = n + 1;
         let content = raw.split('#').next().unwrap_or("");
@@ -134,15 +223,29 @@ pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> R
                 }
             }
             Some("mtllib") => {
-                let file = words.collect::<Vec<_>>().join(" ");
-                let bytes =
-                    resolve(&file).ok_or_else(|| malformed(line, format!("the material file {file:?} is missing")))?;
-                let text = String::from_utf8_lossy(&bytes);
-                materials.extend(read_mtl(&text)?);
+                let names: Vec<&str> = words.collect();
+                for (file, bytes) in mtllib_files(&names, resolve) {
+                    let Some(bytes) = bytes else {
+                        mesh.warnings.push(format!(
+                            "line {line}: the material file {file:?} is missing; its materials are the default"
+                        ));
+                        continue;
+                    };
+                    match read_mtl(&String::from_utf8_lossy(&bytes), &file) {
+                        Ok(list) => materials.extend(list),
+                        Err(e) => mesh.warnings.push(format!(
+                            "line {line}: the material file {file:?} could not be read ({e}); its materials are the default"
+                        )),
+                    }
+                }
             }
             Some("usemtl") => {
                 let name = words.collect::<Vec<_>>().join(" ");
                 current = materials.iter().position(|m| m.name == name);
+                if current.is_none() && !unknown_materials.contains(&name) {
+                    mesh.warnings.push(format!("line {line}: material {name:?} is not defined; the default is used"));
+                    unknown_materials.push(name);
+                }
             }
             Some("vt") => uvs.push([
                 number(line, words.next(), "u")?,
@@ -155,18 +258,36 @@ pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> R
             )),
             Some("f") => {
                 let mut poly: Vec<(u32, Option<u32>)> = Vec::new();
+                let (mut uv_dropped, mut normal_dropped) = (false, false);
                 for w in words {
                     let mut parts = w.split('/');
                     let v = index(line, parts.next().unwrap_or(""), mesh.positions.len(), "vertex")?;
                     let vt = match parts.next() {
                         Some("") | None => None,
+                        // None defined at all: drop the attribute (a writer's habit), with a warning.
+                        Some(_) if uvs.is_empty() => {
+                            uv_dropped = true;
+                            None
+                        }
                         Some(t) => Some(index(line, t, uvs.len(), "texture coordinate")?),
                     };
                     if let Some(vn) = parts.next().filter(|s| !s.is_empty()) {
-                        let k = index(line, vn, normals.len(), "normal")?;
-                        vertex_normals[v as usize].get_or_insert(normals[k as usize]);
+                        if normals.is_empty() {
+                            normal_dropped = true;
+                        } else {
+                            let k = index(line, vn, normals.len(), "normal")?;
+                            vertex_normals[v as usize].get_or_insert(normals[k as usize]);
+                        }
                     }
                     poly.push((v, vt));
+                }
+                for (dropped, happened) in [(&mut dropped_uvs, uv_dropped), (&mut dropped_normals, normal_dropped)] {
+                    if happened {
+                        if dropped.0 == 0 {
+                            dropped.1 = line;
+                        }
+                        dropped.0 += 1;
+                    }
                 }
                 if poly.len() < 3 {
                     return Err(malformed(line, format!("a face needs three vertices, this one has {}", poly.len())));
@@ -191,6 +312,13 @@ pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> R
     if mesh.positions.is_empty() {
         return Err(IoError::Malformed { format: FORMAT, detail: "no vertices".into() });
     }
+    for ((count, first), what) in [(dropped_uvs, "texture coordinates"), (dropped_normals, "normals")] {
+        if count > 0 {
+            mesh.warnings.push(format!(
+                "{count} faces (the first on line {first}) reference {what}, and the file defines none: dropped"
+            ));
+        }
+    }
     if any_color {
         mesh.colors = Some(colors);
     }
@@ -201,18 +329,35 @@ pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> R
     if !materials.is_empty() {
         let mut texture_ids: Vec<Option<u32>> = Vec::with_capacity(materials.len());
         for m in &materials {
+            let used = |i: usize| face_material.contains(&Some(i));
+            let index_of = texture_ids.len();
             let id = match &m.texture {
-                Some(file)
-                    if face_material.iter().any(|f| f.is_some_and(|i| materials[i].texture.as_ref() == Some(file))) =>
-                {
-                    let bytes = resolve(file).ok_or_else(|| IoError::Malformed {
-                        format: FORMAT,
-                        detail: format!("the texture {file:?} of material {:?} is missing", m.name),
-                    })?;
-                    let texture = decode_texture(&bytes)?;
-                    let id = u32::try_from(mesh.textures.len()).map_err(|_| malformed(0, "too many textures"))?;
-                    mesh.textures.push(texture);
-                    Some(id)
+                Some(written) if used(index_of) => {
+                    let candidates = texture_candidates(&m.file, written);
+                    let found = candidates.iter().find_map(|c| resolve(c).map(|b| (c.clone(), b)));
+                    match found.map(|(c, bytes)| (c, decode_texture(&bytes))) {
+                        Some((_, Ok(texture))) => {
+                            let id =
+                                u32::try_from(mesh.textures.len()).map_err(|_| malformed(0, "too many textures"))?;
+                            mesh.textures.push(texture);
+                            Some(id)
+                        }
+                        Some((c, Err(e))) => {
+                            mesh.warnings.push(format!(
+                                "the texture {c:?} of material {:?} could not be read ({e}); its Kd is used",
+                                m.name
+                            ));
+                            None
+                        }
+                        None => {
+                            mesh.warnings.push(format!(
+                                "the texture {written:?} of material {:?} is missing (looked for {}); its Kd is used",
+                                m.name,
+                                candidates.join(", ")
+                            ));
+                            None
+                        }
+                    }
                 }
                 _ => None,
             };

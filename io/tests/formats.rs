@@ -95,8 +95,9 @@ fn obj_material_texture_is_baked() {
     let (first, last) = (s[0].to_linear(), s[2].to_linear());
     assert!(first.max_abs_diff(LinearRgba::new(1.0, 0.0, 0.0, 1.0)) < 1e-4, "{first:?}");
     assert!(last.max_abs_diff(LinearRgba::new(0.0, 0.0, 1.0, 1.0)) < 1e-4, "{last:?}");
-    // A missing texture is an error, not a silent white mesh.
+    // A missing texture is not a silent white mesh: the material's color, and a warning.
     let missing = |name: &str| (name == "m.mtl").then(|| mtl.as_bytes().to_vec());
-    let e = import_mesh("quad.obj", obj.as_bytes(), &missing, &ImportOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("tex.png"), "{e}");
+    let (_, report) = import_mesh("quad.obj", obj.as_bytes(), &missing, &ImportOptions::default()).unwrap();
+    assert_eq!(report.bake.textured_faces, 0);
+    assert!(report.warnings.iter().any(|w| w.contains("tex.png")), "{:?}", report.warnings);
 }

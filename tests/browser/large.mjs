@@ -115,16 +115,26 @@ for (const mode of modes) {
     await page.evaluate(() => window.meshcolorSnapshotNow());
     const snapshotTimes = await page.evaluate(() => window.meshcolorSnapshotTimes.slice());
     if (!snapshotTimes.length) throw new Error("no recovery records were written");
-    // The earlier snapshot (the whole project file rebuilt, on the UI thread) and a save.
+    // Memory after the painting, then after a save (the project file from the canvas's mip
+    // chain), then the earlier snapshot (the whole project file rebuilt from a copy of the
+    // samples, on the UI thread: what every snapshot did before the journal) is timed last,
+    // since what it allocates stays in the wasm memory.
+    const measure = async (label) => {
+      const perProcess = {};
+      const memory = await treeMemory(pid, perProcess);
+      if (process.env.MESHCOLOR_VERBOSE) console.log(`${mode}: memory ${label} by process type (MiB) ${JSON.stringify(Object.fromEntries(Object.entries(perProcess).map(([k, v]) => [k, `rss ${mib(v.rss)} pss ${mib(v.pss)}`])))}`);
+      const wasm = await page.evaluate(() => window.meshcolorWasmMemory ? window.meshcolorWasmMemory() : 0);
+      return { ...memory, wasm };
+    };
+    const memory = await measure("after painting");
     const timed = (fromChain) => page.evaluate((c) => { const t = performance.now(); const n = window.meshcolor.project_file_len(c); return [performance.now() - t, n]; }, fromChain);
+    const [saveMs, saveBytes] = await timed(true);
+    if (!saveBytes) throw new Error("the project file could not be written");
+    const saved = await measure("after a save");
     const [fullMs, fullBytes] = await timed(false);
-    const [saveMs] = await timed(true);
-    if (!fullBytes) throw new Error("the project file could not be written");
+    if (fullBytes !== saveBytes) throw new Error(`the project file from the chain has ${saveBytes} bytes, rebuilt ${fullBytes}`);
     s = await status();
-    const perProcess = {};
-    const memory = await treeMemory(pid, perProcess);
-    if (process.env.MESHCOLOR_VERBOSE) console.log(`${mode}: memory by process type (MiB) ${JSON.stringify(Object.fromEntries(Object.entries(perProcess).map(([k, v]) => [k, `rss ${mib(v.rss)} pss ${mib(v.pss)}`])))}`);
-    const wasm = await page.evaluate(() => window.meshcolorWasmMemory ? window.meshcolorWasmMemory() : 0);
+    const wasm = memory.wasm;
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     strokeMs.sort((a, b) => a - b);
     snapshotTimes.sort((a, b) => a - b);
@@ -137,6 +147,8 @@ for (const mode of modes) {
       chromium_rss_bytes: memory.rss,
       chromium_pss_bytes: memory.pss,
       wasm_memory_bytes: wasm,
+      chromium_pss_after_save_bytes: saved.pss,
+      wasm_memory_after_save_bytes: saved.wasm,
       gpu_atlas_bytes: s.gpu_atlas_bytes,
       cpu_atlas_bytes: s.atlas_bytes,
       sample_bytes: s.sample_bytes,
@@ -161,16 +173,16 @@ await writeFile(join(out, "browser-large.json"), JSON.stringify(summary, null, 2
 if (report && !failed) {
   const rows = modes.map((m) => {
     const r = summary[m];
-    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms | ${r.earlier_snapshot_ms.toFixed(0)} ms | ${r.save_from_chain_ms.toFixed(0)} ms |`;
+    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.chromium_pss_after_save_bytes)} / ${mib(r.wasm_memory_after_save_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms | ${r.earlier_snapshot_ms.toFixed(0)} ms | ${r.save_from_chain_ms.toFixed(0)} ms |`;
   });
   const md = `# Painting a large mesh in the browser
 
 Headless Chromium (software rendering: SwiftShader), 1200×760, on this project's machine kind. Command: \`bash scripts/bench-browser-large.sh\` (\`node tests/browser/large.mjs ${summary.mesh} --report …\`).
 
-The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together at the end (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max; *earlier snapshot*: the whole project file rebuilt from a copy of the samples, on the UI thread, as every snapshot did before the journal; *save*: the project file from the canvas's mip chain.
+The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together after the strokes and the journal (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory (it never shrinks: its peak so far); *after a save*: Chromium PSS / wasm once the project file has been written; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max; *earlier snapshot*: the whole project file rebuilt from a copy of the samples, on the UI thread, as every snapshot did before the journal; *save*: the project file from the canvas's mip chain.
 
-| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task | earlier snapshot | save |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | after a save: PSS / wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task | earlier snapshot | save |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${rows.join("\n")}
 `;
   await writeFile(resolve(report), md);
