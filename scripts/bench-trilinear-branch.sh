@@ -19,7 +19,7 @@ run() {
   touch "$shader"
   cargo build --release --locked -p meshcolors-bench --bin render_bench >&2
   MESHCOLOR_RENDER_BENCH_ONLY="trilinear rgba16float,plain texture rgba16float" MESHCOLOR_RENDER_BENCH_FRAMES=40 \
-    "$CARGO_TARGET_DIR/release/render_bench" "$dragon" 2>/dev/null | grep 'atlas trilinear' | awk -F'|' '{ gsub(/ /, "", $5); printf "%s ", $5 }'
+    "$CARGO_TARGET_DIR/release/render_bench" "$dragon" 2>/dev/null | grep 'atlas trilinear' | awk -F'|' '{ gsub(/ /, "", $5); if ($5 ~ /^[0-9.]+$/) printf "%s ", $5 }'
 }
 rows=()
 for round in 1 2; do
