@@ -141,13 +141,13 @@ fn texture_candidates(mtl: &str, written: &str) -> Vec<String> {
     }
     out.push(beside_mtl(file_name(&written)));
     out.push(file_name(&written).to_string());
-    let mut seen = Vec::new();
-    out.retain(|c| {
-        let fresh = !seen.contains(c);
-        seen.push(c.clone());
-        fresh
-    });
-    out
+    let mut unique: Vec<String> = Vec::with_capacity(out.len());
+    for c in out {
+        if !unique.contains(&c) {
+            unique.push(c);
+        }
+    }
+    unique
 }
 
 /// The files a `mtllib` line names: the whole rest of the line when that file exists (a

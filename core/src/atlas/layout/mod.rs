@@ -196,7 +196,6 @@ impl AtlasLayout {
         if l.max_page_size == 0 || l.max_pages == 0 {
             return Err(AtlasError::InvalidLimits { detail: "page size and page count must be positive" });
         }
-        let pad = options.padding;
         let partners: Vec<Option<Partner>> =
             if options.pairing { pair_faces(mesh, res) } else { vec![None; mesh.face_count()] };
 
@@ -227,13 +226,27 @@ impl AtlasLayout {
             blocks.push(AtlasBlock { page: 0, log2: class, scaled: [0; 2], offset: [0; 2], faces: [f, pair] });
         }
         let paired_faces = partners.iter().filter(|p| p.is_some()).count();
+        let preferred = partners.iter().map(|p| p.map_or(NO_FACE, |p| p.face)).collect();
+        Self::stacked(options, levels_needed(res), blocks, faces, paired_faces, preferred)
+    }
 
+    /// A layout of `blocks` (in class order, finest first, as the bands are filled) stacked as
+    /// a fresh layout stacks them: every block gets its band slot's page and origin, and no
+    /// block is left free. `faces` already name their blocks by index into `blocks`.
+    fn stacked(
+        options: LayoutOptions,
+        level_count: usize,
+        mut blocks: Vec<AtlasBlock>,
+        faces: Vec<FacePlacement>,
+        paired_faces: usize,
+        preferred: Vec<u32>,
+    ) -> Result<Self, AtlasError> {
+        let pad = options.padding;
         let mut counts = [0u64; CLASSES];
         for b in &blocks {
             counts[usize::from(b.log2)] += 1;
         }
         let (bands, page_count, width) = pack_classes(&counts, &options)?;
-        // Blocks are in class order, finest first, as the bands.
         let mut next = 0usize;
         for band in &bands {
             for t in 0..band.slots {
@@ -244,10 +257,9 @@ impl AtlasLayout {
                 next += 1;
             }
         }
-
         let mut layout = Self {
             options,
-            level_count: levels_needed(res),
+            level_count,
             page_count,
             page_width: width,
             level_sizes: Vec::new(),
@@ -256,7 +268,7 @@ impl AtlasLayout {
             bands,
             paired_faces,
             free: vec![Vec::new(); CLASSES],
-            preferred: partners.iter().map(|p| p.map_or(NO_FACE, |p| p.face)).collect(),
+            preferred,
         };
         layout.update_level_sizes();
         Ok(layout)
@@ -269,7 +281,6 @@ impl AtlasLayout {
     /// the rendering (a fresh [`AtlasLayout::new`] pairs the faces anew, and a face paired
     /// differently is filtered differently near its diagonal).
     pub fn repacked(&self) -> Result<Self, AtlasError> {
-        let pad = self.options.padding;
         let mut used: Vec<u32> = (0..u32::try_from(self.blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?)
             .filter(|&b| self.blocks[b as usize].faces[0] != NO_FACE)
             .collect();
@@ -279,43 +290,16 @@ impl AtlasLayout {
             let block = &self.blocks[b as usize];
             (std::cmp::Reverse(block.log2), block.faces[0])
         });
-        let mut counts = [0u64; CLASSES];
-        for &b in &used {
-            counts[usize::from(self.blocks[b as usize].log2)] += 1;
-        }
-        let (bands, page_count, width) = pack_classes(&counts, &self.options)?;
-        let mut blocks: Vec<AtlasBlock> = Vec::with_capacity(used.len());
         let mut faces = self.faces.clone();
-        let mut next = used.iter();
-        for band in &bands {
-            for t in 0..band.slots {
-                let old = *next.next().expect("the bands hold the used blocks");
-                let mut block = self.blocks[old as usize];
-                debug_assert_eq!(block.log2, band.log2);
-                let (scaled, offset) = band.origin(t, pad);
-                (block.page, block.scaled, block.offset) = (band.page, scaled, offset);
-                let bi = u32::try_from(blocks.len()).map_err(|_| AtlasError::TooManyBlocks)?;
-                for f in block.faces.into_iter().filter(|&f| f != NO_FACE) {
-                    faces[f as usize].block = bi;
-                }
-                blocks.push(block);
+        let mut blocks: Vec<AtlasBlock> = Vec::with_capacity(used.len());
+        for (bi, &old) in (0u32..).zip(&used) {
+            let block = self.blocks[old as usize];
+            for f in block.faces.into_iter().filter(|&f| f != NO_FACE) {
+                faces[f as usize].block = bi;
             }
+            blocks.push(block);
         }
-        let mut layout = Self {
-            options: self.options,
-            level_count: self.level_count,
-            page_count,
-            page_width: width,
-            level_sizes: Vec::new(),
-            blocks,
-            faces,
-            bands,
-            paired_faces: self.paired_faces,
-            free: vec![Vec::new(); CLASSES],
-            preferred: self.preferred.clone(),
-        };
-        layout.update_level_sizes();
-        Ok(layout)
+        Self::stacked(self.options, self.level_count, blocks, faces, self.paired_faces, self.preferred.clone())
     }
 
     fn update_level_sizes(&mut self) {
