@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context as _, anyhow, bail};
+use meshcolors::atlas::viewer::ViewerGutter;
 use meshcolors::atlas::{Atlas, LayoutOptions};
 use meshcolors::{MipChain, Resolution};
-use meshcolors_io::{ExportContent, ExportOptions, ImportOptions, ResolutionChoice};
+use meshcolors_io::{ExportContent, ExportLayout, ExportOptions, ImportOptions, ResolutionChoice};
 
 use crate::document::{self, Document};
 
@@ -37,8 +38,15 @@ convert options:
   -o OUTPUT               .glb (one file) or .gltf (+ .bin + PNGs beside it)
   --format F              atlas (default) | vertex-colors | plain | project
   --level L               export atlas level L (0: finest)
-  --padding P             gutter texels per atlas block (default 4)
-  --all-levels            also write every atlas level as PNG
+  --layout L              viewer (default: aligned blocks, gutters that continue the surface)
+                          | runtime (our renderer's atlas level, gutters copying the edge)
+  --export-density D      viewer layout: samples per world unit along the longest edge of
+                          faces stored at R <= 4 (default: from the mesh)
+  --min-block-texels T    viewer layout: block width at its last protected viewer mip (4)
+  --gutter G              viewer layout: extended (default: each face's field continued past
+                          its edges) | unfolded (the neighbouring faces unfolded)
+  --padding P             runtime layout: gutter texels per atlas block (default 2)
+  --all-levels            also write every runtime atlas level as PNG
   --unlit                 mark the material KHR_materials_unlit
 
 bench options:
@@ -274,7 +282,18 @@ fn info(args: &[String]) -> anyhow::Result<()> {
 fn convert(args: &[String]) -> anyhow::Result<()> {
     let args = Args::parse(args)?;
     let mut known = IMPORT_OPTIONS.to_vec();
-    known.extend(["-o", "--format", "--level", "--padding", "--all-levels", "--unlit"]);
+    known.extend([
+        "-o",
+        "--format",
+        "--level",
+        "--layout",
+        "--export-density",
+        "--min-block-texels",
+        "--gutter",
+        "--padding",
+        "--all-levels",
+        "--unlit",
+    ]);
     args.check_known(&known)?;
     let input = args.input()?;
     let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("convert needs -o OUTPUT"))?);
@@ -299,8 +318,32 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
     if padding > 64 {
         bail!("--padding {padding} is absurd (at most 64)");
     }
+    let texel_density = args.number::<f64>("--export-density")?;
+    if let Some(d) = texel_density
+        && !(d.is_finite() && d > 0.0)
+    {
+        bail!("--export-density must be a positive number, got {d}");
+    }
+    let min_block_texels = args.number::<u32>("--min-block-texels")?.unwrap_or(4);
+    if !min_block_texels.is_power_of_two() || min_block_texels > 64 {
+        bail!("--min-block-texels must be a power of two up to 64, got {min_block_texels}");
+    }
+    let layout = match args.get("--layout").unwrap_or("viewer") {
+        "viewer" => ExportLayout::Viewer {
+            texel_density,
+            min_block_texels,
+            gutter: match args.get("--gutter").unwrap_or("extended") {
+                "extended" => ViewerGutter::Extended,
+                "unfolded" => ViewerGutter::Unfolded,
+                other => bail!("--gutter {other:?}: expected extended or unfolded"),
+            },
+        },
+        "runtime" => ExportLayout::Runtime,
+        other => bail!("--layout {other:?}: expected viewer or runtime"),
+    };
     let options = ExportOptions {
         content,
+        layout,
         padding,
         all_levels: args.has("--all-levels"),
         binary,
@@ -319,10 +362,31 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         let export = meshcolors_io::export_gltf(&doc.project.colors, &name, &options)?;
         let r = &export.report;
         if matches!(content, ExportContent::Atlas { .. }) {
-            eprintln!(
-                "atlas: {} page(s) of {} x {}, {} vertices; viewer mips without bleeding: {} (foreign weight per mip: {:?})",
-                r.pages, r.image_size[0], r.image_size[1], r.vertices, r.protected_levels, r.bleed
-            );
+            if let Some(v) = &r.viewer {
+                eprintln!(
+                    "viewer atlas: {} page(s), {} texels ({:.2}x the runtime layout's {} page(s) of {} x {}), {} vertices; \
+                     small faces at {:.4} samples per unit; {} of {} faces paired; {} extrapolated texels clamped",
+                    r.pages,
+                    v.texels,
+                    v.texels as f64 / r.runtime_texels.max(1) as f64,
+                    r.runtime_texels / (u64::from(r.runtime_image_size[0]) * u64::from(r.runtime_image_size[1])).max(1),
+                    r.runtime_image_size[0],
+                    r.runtime_image_size[1],
+                    r.vertices,
+                    v.texel_density,
+                    v.paired_faces,
+                    doc.project.colors.mesh().face_count(),
+                    v.clamped_texels
+                );
+                for line in v.lines() {
+                    eprintln!("  {line}");
+                }
+            } else {
+                eprintln!(
+                    "atlas: {} page(s) of {} x {}, {} vertices; viewer mips without bleeding: {} (foreign weight per mip: {:?})",
+                    r.pages, r.image_size[0], r.image_size[1], r.vertices, r.protected_levels, r.bleed
+                );
+            }
         }
         export.files
     };

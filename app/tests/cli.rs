@@ -38,7 +38,16 @@ fn convert_info_and_project_round_trip() {
     let (code, stdout, stderr) = run(&["convert", "builtin:torus", "-o", glb.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("wrote"), "{stdout}");
+    assert!(stderr.contains("viewer atlas:") && stderr.contains("protected"), "{stderr}");
+    let runtime = dir.join("torus-runtime.glb");
+    let (code, _, stderr) = run(&["convert", "builtin:torus", "-o", runtime.to_str().unwrap(), "--layout", "runtime"]);
+    assert_eq!(code, 0, "{stderr}");
     assert!(stderr.contains("viewer mips without bleeding"), "{stderr}");
+    for bad in [["--layout", "nope"], ["--export-density", "-1"], ["--min-block-texels", "3"], ["--gutter", "x"]] {
+        let (code, _, stderr) = run(&["convert", "builtin:torus", "-o", runtime.to_str().unwrap(), bad[0], bad[1]]);
+        assert_ne!(code, 0, "{bad:?}");
+        assert!(stderr.contains(bad[0]), "{bad:?}: {stderr}");
+    }
     let project = dir.join("torus-project.glb");
     let (code, _, stderr) = run(&["convert", "builtin:torus", "-o", project.to_str().unwrap(), "--format", "project"]);
     assert_eq!(code, 0, "{stderr}");

@@ -3,6 +3,7 @@
 
 pub mod adaptive;
 pub mod core;
+pub mod export_seams;
 pub mod machine;
 pub mod memory;
 pub mod paint;
@@ -11,6 +12,7 @@ pub mod render;
 pub mod report;
 pub mod rng;
 pub mod snapshot;
+pub mod viewer_seams;
 
 pub use machine::machine_description;
 pub use report::Report;

@@ -16,6 +16,7 @@
 
 use std::collections::HashMap;
 
+use meshcolors::atlas::viewer::{ViewerAtlas, ViewerAtlasOptions, ViewerGutter, ViewerPageClass};
 use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, LevelTexture, TexelFormat};
 use meshcolors::{ColorStorage as _, LinearRgba, MeshColors, MipChain, Rgba16, linear_to_srgb};
 use serde_json::{Value, json};
@@ -44,16 +45,43 @@ pub enum ExportContent {
     PlainMesh,
 }
 
+/// How the exported base-color texture is laid out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ExportLayout {
+    /// For other viewers (the default): aligned blocks, gutters that continue the surface,
+    /// small faces at an export resolution ([`meshcolors::atlas::viewer`]).
+    Viewer {
+        /// Samples per world unit along a small face's longest edge (`None`: from the mesh).
+        texel_density: Option<f64>,
+        /// Width of a block at its last protected viewer mip (a power of two).
+        min_block_texels: u32,
+        /// What the gutters hold.
+        gutter: ViewerGutter,
+    },
+    /// One level of the runtime atlas, as our renderer uses it, with `padding` texels of
+    /// gutter copying the block's edge (the export before the viewer layout).
+    Runtime,
+}
+
+impl ExportLayout {
+    /// The viewer layout with the default density choice and blocks 4 texels wide at their
+    /// last protected mip.
+    pub const VIEWER: Self = Self::Viewer { texel_density: None, min_block_texels: 4, gutter: ViewerGutter::Extended };
+}
+
 /// Options of [`export_gltf`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExportOptions {
     /// What the mesh carries.
     pub content: ExportContent,
-    /// Gutter texels around every atlas block.
+    /// How the base-color texture is laid out.
+    pub layout: ExportLayout,
+    /// Gutter texels around every block of the runtime atlas (the runtime layout's export, the
+    /// extra level images and the project file's 4D coordinates).
     pub padding: u32,
     /// Largest exported image side.
     pub max_page_size: u32,
-    /// Also write every atlas level as a PNG (`NAME_level{l}_page{p}.png`).
+    /// Also write every runtime atlas level as a PNG (`NAME_level{l}_page{p}.png`).
     pub all_levels: bool,
     /// One `.glb` (true) or `.gltf` + `.bin` + PNG files (false).
     pub binary: bool,
@@ -65,6 +93,7 @@ impl Default for ExportOptions {
     fn default() -> Self {
         Self {
             content: ExportContent::Atlas { level: 0 },
+            layout: ExportLayout::VIEWER,
             padding: DEFAULT_EXPORT_PADDING,
             max_page_size: 8192,
             all_levels: false,
@@ -88,14 +117,63 @@ pub struct ExportedFile {
 pub struct ExportReport {
     /// Atlas pages (one material and primitive each); 0 without an atlas.
     pub pages: u32,
-    /// Exported image size.
+    /// Exported image size (of the first page).
     pub image_size: [u32; 2],
     /// Vertices written (after splitting per atlas coordinate).
     pub vertices: usize,
-    /// Viewer mip levels after level 0 that take no texel from outside a face's block.
+    /// Viewer mip levels after level 0 that take no texel from outside a face's block, for
+    /// every face.
     pub protected_levels: u32,
-    /// Per viewer mip `m = 0 ..= ALIGN_LOG2`: the largest foreign weight at a face corner.
+    /// Runtime layout only: per viewer mip `m = 0 ..= ALIGN_LOG2`, the largest foreign weight
+    /// at a face corner.
     pub bleed: Vec<f64>,
+    /// Viewer layout only: its classes and sizes.
+    pub viewer: Option<ViewerReport>,
+    /// The size of the runtime layout's image at the exported level (what the export was
+    /// before the viewer layout, with the same padding), and its texels over all pages.
+    pub runtime_image_size: [u32; 2],
+    /// Texels of the runtime layout's images over all pages.
+    pub runtime_texels: u64,
+}
+
+/// What the viewer layout made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewerReport {
+    /// Per page and class: block geometry, protected viewer mips, counts.
+    pub classes: Vec<ViewerPageClass>,
+    /// Every page's size.
+    pub page_sizes: Vec<[u32; 2]>,
+    /// Texels over all pages.
+    pub texels: u64,
+    /// The density that chose the small faces' export resolution (samples per world unit).
+    pub texel_density: f64,
+    /// Faces sharing a block with a partner.
+    pub paired_faces: usize,
+    /// Extrapolated texels clamped to [0, 1].
+    pub clamped_texels: usize,
+}
+
+impl ViewerReport {
+    /// One line per page and class, for people.
+    pub fn lines(&self) -> Vec<String> {
+        self.classes
+            .iter()
+            .map(|c| {
+                let [w, h] = self.page_sizes[c.page as usize];
+                format!(
+                    "page {} ({w} x {h}): R = {:>2}: {:>7} faces in {:>7} blocks of {:>3}² (gutter {} + {}), viewer mips 1..={} protected",
+                    c.page,
+                    c.class.resolution,
+                    c.faces,
+                    c.blocks,
+                    c.class.side,
+                    c.class.gutter_before,
+                    c.class.gutter_after,
+                    c.class.protected_mips
+                )
+            })
+            .collect()
+    }
 }
 
 /// The export: the main file first, then images and buffers it refers to (empty for GLB),
@@ -288,7 +366,16 @@ fn export_parts_with(
     let mut images = Vec::new();
     let mut image_files = Vec::new();
     let mut extra = Vec::new();
-    let mut report = ExportReport { pages: 0, image_size: [0, 0], vertices: 0, protected_levels: 0, bleed: Vec::new() };
+    let mut report = ExportReport {
+        pages: 0,
+        image_size: [0, 0],
+        vertices: 0,
+        protected_levels: 0,
+        bleed: Vec::new(),
+        viewer: None,
+        runtime_image_size: [0, 0],
+        runtime_texels: 0,
+    };
     let mut atlas_out = None;
     let mut extensions_used: Vec<&str> = Vec::new();
     let material = |base: Value, unlit: bool| {
@@ -331,24 +418,74 @@ fn export_parts_with(
                 )));
             }
             let export_error = |e: meshcolors::AtlasError| IoError::Export(e.to_string());
+            // The runtime layout: the project file's 4D coordinates, the extra level images,
+            // the runtime export, and the size the export had before the viewer layout.
             let layout = Atlas::plan_layout(chain, export_layout_options(options), TexelFormat::Rgba32Float)
                 .map_err(export_error)?;
-            // Only the levels written are filled.
-            let texture =
-                Atlas::level_texture(chain, &layout, TexelFormat::Rgba32Float, level).map_err(export_error)?;
             let layout = &layout;
-            report.pages = layout.page_count();
-            report.image_size = image_size(layout, level);
-            report.bleed = mip_bleed(layout, level, ALIGN_LOG2);
-            report.protected_levels =
-                u32::try_from(report.bleed.iter().skip(1).take_while(|&&w| w == 0.0).count()).unwrap_or(0);
-            let mut per_page: Vec<Vec<usize>> = vec![Vec::new(); layout.page_count() as usize];
-            for f in 0..layout.face_count() {
-                per_page[layout.blocks()[layout.face(f).block as usize].page as usize].push(f);
+            report.runtime_image_size = image_size(layout, level);
+            report.runtime_texels = u64::from(report.runtime_image_size[0])
+                * u64::from(report.runtime_image_size[1])
+                * u64::from(layout.page_count());
+            // Per page: the PNG and every face's corner coordinates.
+            let mut page_pngs: Vec<Vec<u8>> = Vec::new();
+            let mut face_page: Vec<u32> = Vec::with_capacity(mesh.face_count());
+            let mut uvs: Vec<[[f32; 2]; 3]> = Vec::with_capacity(mesh.face_count());
+            let mut texture = None;
+            match options.layout {
+                ExportLayout::Viewer { texel_density, min_block_texels, gutter } => {
+                    let viewer_options = ViewerAtlasOptions {
+                        texel_density,
+                        min_block_texels,
+                        gutter,
+                        max_page_size: options.max_page_size,
+                        ..ViewerAtlasOptions::default()
+                    };
+                    let colors_l = chain.level(level)?;
+                    let atlas = ViewerAtlas::build(colors_l, &viewer_options).map_err(export_error)?;
+                    for (page, [w, h]) in atlas.page_sizes.iter().enumerate() {
+                        page_pngs.push(encode_png(*w, *h, &atlas.pages[page])?);
+                    }
+                    for f in 0..mesh.face_count() {
+                        face_page.push(atlas.face_page[f]);
+                        #[expect(clippy::cast_possible_truncation, reason = "f32 texture coordinates")]
+                        uvs.push(std::array::from_fn(|c| atlas.corner_uv(f, c).map(|x| x as f32)));
+                    }
+                    report.image_size = atlas.page_sizes[0];
+                    report.protected_levels = atlas.classes.iter().map(|c| c.class.protected_mips).min().unwrap_or(0);
+                    report.viewer = Some(ViewerReport {
+                        texels: atlas.texel_count(),
+                        page_sizes: atlas.page_sizes.clone(),
+                        classes: atlas.classes,
+                        texel_density: atlas.texel_density,
+                        paired_faces: atlas.paired_faces,
+                        clamped_texels: atlas.clamped_texels,
+                    });
+                }
+                ExportLayout::Runtime => {
+                    // Only the levels written are filled.
+                    let tex =
+                        Atlas::level_texture(chain, layout, TexelFormat::Rgba32Float, level).map_err(export_error)?;
+                    report.image_size = image_size(layout, level);
+                    report.bleed = mip_bleed(layout, level, ALIGN_LOG2);
+                    report.protected_levels =
+                        u32::try_from(report.bleed.iter().skip(1).take_while(|&&w| w == 0.0).count()).unwrap_or(0);
+                    for page in 0..layout.page_count() {
+                        page_pngs.push(texture_png(&tex, report.image_size, TexelFormat::Rgba32Float, page)?);
+                    }
+                    for f in 0..mesh.face_count() {
+                        face_page.push(layout.blocks()[layout.face(f).block as usize].page);
+                        uvs.push(std::array::from_fn(|c| corner_uv(layout, f, c, level)));
+                    }
+                    texture = Some(tex);
+                }
             }
-            for (page, faces) in per_page.iter().enumerate() {
-                let page_u32 = u32::try_from(page).unwrap_or(u32::MAX);
-                let png = texture_png(&texture, report.image_size, TexelFormat::Rgba32Float, page_u32)?;
+            report.pages = u32::try_from(page_pngs.len()).unwrap_or(u32::MAX);
+            let mut per_page: Vec<Vec<usize>> = vec![Vec::new(); page_pngs.len()];
+            for (f, &page) in face_page.iter().enumerate() {
+                per_page[page as usize].push(f);
+            }
+            for (page, (faces, png)) in per_page.iter().zip(page_pngs).enumerate() {
                 let image_name = format!("{name}_page{page}.png");
                 if options.binary {
                     let view = b.view(&png, crate::glb::Target::None);
@@ -365,7 +502,7 @@ fn export_parts_with(
                 for &f in faces {
                     let face = mesh.faces()[f];
                     for (corner, &v) in face.iter().enumerate() {
-                        let uv = corner_uv(layout, f, corner, level);
+                        let uv = uvs[f][corner];
                         let key = (v, [uv[0].to_bits(), uv[1].to_bits()]);
                         let i = *key_to_vertex.entry(key).or_insert_with(|| {
                             p.push(positions[v as usize]);
@@ -388,16 +525,19 @@ fn export_parts_with(
             }
             if options.all_levels {
                 for l in 0..layout.level_count() {
-                    let tex = if l == level {
-                        None
-                    } else {
-                        Some(Atlas::level_texture(chain, layout, TexelFormat::Rgba32Float, l).map_err(export_error)?)
+                    let tex = match &texture {
+                        Some(_) if l == level => None,
+                        _ => Some(
+                            Atlas::level_texture(chain, layout, TexelFormat::Rgba32Float, l).map_err(export_error)?,
+                        ),
                     };
                     for page in 0..layout.page_count() {
                         extra.push(ExportedFile {
                             name: format!("{name}_level{l}_page{page}.png"),
                             bytes: texture_png(
-                                tex.as_ref().unwrap_or(&texture),
+                                tex.as_ref()
+                                    .or(texture.as_ref())
+                                    .ok_or_else(|| IoError::Export("no level texture".into()))?,
                                 image_size(layout, l),
                                 TexelFormat::Rgba32Float,
                                 page,

@@ -28,7 +28,9 @@ pub mod save;
 pub mod snapshot;
 
 pub use error::IoError;
-pub use export::{Export, ExportContent, ExportOptions, ExportReport, ExportedFile, export_gltf};
+pub use export::{
+    Export, ExportContent, ExportLayout, ExportOptions, ExportReport, ExportedFile, ViewerReport, export_gltf,
+};
 pub use gltf_read::{GltfOptions, read_gltf, read_gltf_with};
 pub use import::{Format, ImportOptions, ImportReport, ResolutionChoice, import_mesh, read_any};
 pub use imported::{FaceMaterial, ImportedMesh, Texture, Wrap};

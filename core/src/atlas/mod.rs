@@ -21,6 +21,7 @@ pub mod measure;
 pub mod pairing;
 mod sampler;
 mod texels;
+pub mod viewer;
 
 pub use format::TexelFormat;
 pub use layout::{

@@ -1,0 +1,705 @@
+//! The atlas for other viewers: one level, as an 8-bit sRGB image, laid out so that what a
+//! viewer that knows nothing of mesh colors does with a texture (bilinear lookups at plain
+//! 2D texture coordinates, its own 2×2 box mipmaps) stays on the surface.
+//!
+//! The runtime atlas ([`super::AtlasLayout`]) is exact for our renderer, which picks every
+//! level's coordinate from the 4D coordinate. A viewer has only level 0 and averages it down
+//! itself, so this atlas differs in four ways (the derivation is in `core/docs/atlas.md`,
+//! "The atlas for other viewers"):
+//!
+//! * **Gutters continue the surface.** A texel outside a face's triangle holds the face's own
+//!   field extended past its edges (the plane of the nearest lattice sub-triangle,
+//!   [`ViewerGutter::Extended`]). A viewer's box mips and bilinear weights are centred on the
+//!   point looked up, so at every protected mip a lookup at an edge point reads one plane on
+//!   each side and both sides return the edge's own color, whatever their texel sizes; only
+//!   the 8-bit clamp of far extrapolations spoils it. [`ViewerGutter::Unfolded`] holds the
+//!   neighbouring faces instead (walked across the edges, unfolded into the face's plane):
+//!   the true surface, but each side's lookup blurs the kink at the edge by its own texel
+//!   size, so the sides differ where texel sizes differ (`docs/bench/export-seams.md`).
+//! * **Aligned blocks, gutters per block size.** A class-`R` block protects viewer mips
+//!   `1 ..= M` with `M = max(1, log2 R - log2 min_block_texels)` (the block is
+//!   `min_block_texels` texels wide at its last protected mip): its origin is a multiple of
+//!   `2^M`, its gutter is `2^(M-1)` texels before the face and about `1.5 · 2^M` after it (a
+//!   lookup at texel centre `c` reads mip-`m` texels up to `c + 1.5 · 2^m`), and its side
+//!   `R + 2^(M+1)` is a multiple of `2^M`. Then no mip-`m` texel, `m <= M`, that a face's
+//!   lookups read covers another block.
+//! * **Export resolution.** Faces of `R <= 4` (vertex colors and the like) are exported at a
+//!   resolution from a texel density (samples per world unit along the longest edge) instead
+//!   of their stored one, so that they keep room for the viewer's mips and neighbours have
+//!   about the same texel size (a viewer picks its mip per pixel from the texel size). Their
+//!   field is the stored one, sampled finer: the export resolution adds texels, not detail.
+//! * **Extrapolated texels.** Faces are paired across shared edges at their export
+//!   resolution (a paired diagonal has none); an unpaired face takes, of its three frames, the
+//!   one whose `c3 = c1 + c2 - c0` texels leave [0, 1] least, so the 8-bit clamp is rare.
+//!
+//! Image conventions: rows top to bottom, texel `(x, y)`'s centre at `((x + 0.5) / W,
+//! (y + 0.5) / H)` in glTF texture coordinates; RGB as sRGB bytes, alpha linear.
+
+use glam::{DVec2, DVec3};
+
+use crate::color::{ColorStorage, LinearRgba, linear_to_srgb, srgb_to_linear};
+use crate::colors::MeshColors;
+use crate::error::AtlasError;
+use crate::eval::{Barycentric, locate};
+use crate::mesh::{EdgeKind, Mesh};
+use crate::resolution::Resolution;
+
+use super::pairing::pair_faces;
+
+/// Page sizes are multiples of `2^VIEWER_ALIGN_LOG2`, so that every box mip up to that level
+/// keeps the blocks' alignment.
+pub const VIEWER_ALIGN_LOG2: u32 = 6;
+
+/// Faces stored at this resolution or below are exported at a resolution from the texel
+/// density.
+pub const SMALL_RESOLUTION: u32 = 4;
+
+/// The largest export resolution a small face is raised to.
+pub const MAX_EXPORT_RESOLUTION: u32 = 64;
+
+/// What a gutter texel (and an unpaired block's unused corner) holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ViewerGutter {
+    /// The face's own field extended past its edges: the plane of its nearest lattice
+    /// sub-triangle. A viewer's lookup at an edge point at any protected mip then reads one
+    /// plane on each side (its box and bilinear weights are centred on the point), so both
+    /// sides return the edge's own color whatever their texel sizes (up to the 8-bit clamp).
+    Extended,
+    /// The neighbouring faces across the edges, unfolded into the face's plane: the true
+    /// surface, but a lookup blurs the kink at the edge by its own texel size, which differs
+    /// between the two sides.
+    Unfolded,
+}
+
+/// Options of [`ViewerAtlas::build`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewerAtlasOptions {
+    /// Samples per world unit along a small face's longest edge; `None`: chosen from the mesh
+    /// ([`export_resolutions`]).
+    pub texel_density: Option<f64>,
+    /// Width in texels of a block at its last protected viewer mip (a power of two).
+    pub min_block_texels: u32,
+    /// Without a density: the samples a small face with the median longest edge gets.
+    pub small_face_samples: u32,
+    /// What the gutters hold.
+    pub gutter: ViewerGutter,
+    /// Largest page side.
+    pub max_page_size: u32,
+    /// Most pages.
+    pub max_pages: u32,
+    /// Texels the automatic density may spend (all pages); an explicit density may exceed it
+    /// up to `max_pages` pages.
+    pub max_auto_texels: u64,
+}
+
+impl Default for ViewerAtlasOptions {
+    fn default() -> Self {
+        Self {
+            texel_density: None,
+            min_block_texels: 4,
+            small_face_samples: 16,
+            gutter: ViewerGutter::Extended,
+            max_page_size: 8192,
+            max_pages: 64,
+            max_auto_texels: 1 << 26,
+        }
+    }
+}
+
+/// The block geometry of one resolution class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ViewerClass {
+    /// Export resolution `R` of the class's faces.
+    pub resolution: u32,
+    /// Viewer mips `1 ..= protected_mips` that no other block reaches into (designed, and
+    /// checked by [`lookup_stays_in_block`]).
+    pub protected_mips: u32,
+    /// Gutter texels before the face's first texel (left and top).
+    pub gutter_before: u32,
+    /// Gutter texels after its last texel (right and bottom).
+    pub gutter_after: u32,
+    /// Block side in texels: `gutter_before + R + 1 + gutter_after`.
+    pub side: u32,
+}
+
+impl ViewerClass {
+    /// The class of export resolution `r` (a power of two) for `min_block_texels`.
+    pub fn new(r: u32, min_block_texels: u32) -> Self {
+        let k = r.max(1).ilog2();
+        let t = min_block_texels.max(1).ilog2();
+        let m = k.saturating_sub(t).clamp(1, VIEWER_ALIGN_LOG2);
+        let align = 1u32 << m;
+        let before = align / 2;
+        // After the face: 1.5 · 2^M - 1 texels, rounded up so that the side is aligned.
+        let side = (before + r + 1 + 3 * align / 2 - 1).div_ceil(align) * align;
+        let after = side - before - r - 1;
+        let mut class = Self { resolution: r, protected_mips: 0, gutter_before: before, gutter_after: after, side };
+        class.protected_mips = (1..=m).take_while(|&mm| lookup_stays_in_block(&class, mm)).count() as u32;
+        class
+    }
+}
+
+/// Whether bilinear lookups at viewer mip `m` at a class block's corner texels (the extreme
+/// lookups of its faces) read only mip texels that lie inside the block, for a block whose
+/// origin is a multiple of `2^m`.
+pub fn lookup_stays_in_block(class: &ViewerClass, m: u32) -> bool {
+    let cell = f64::from(1u32 << m);
+    [class.gutter_before, class.gutter_before + class.resolution].iter().all(|&c| {
+        let pos = (f64::from(c) + 0.5) / cell - 0.5;
+        let i0 = pos.floor();
+        let frac = pos - i0;
+        let mut ok = true;
+        for (i, w) in [(i0, 1.0 - frac), (i0 + 1.0, frac)] {
+            if w > 0.0 {
+                ok &= i * cell >= 0.0 && (i + 1.0) * cell <= f64::from(class.side);
+            }
+        }
+        ok
+    })
+}
+
+/// One class's blocks on one page.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ViewerPageClass {
+    /// The page.
+    pub page: u32,
+    /// The class.
+    pub class: ViewerClass,
+    /// Faces of the class on the page.
+    pub faces: u32,
+    /// Blocks (a paired block holds two faces).
+    pub blocks: u32,
+}
+
+/// The viewer atlas: pages of sRGB RGBA8 texels and where every face corner is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewerAtlas {
+    /// Each page's size (multiples of `2^VIEWER_ALIGN_LOG2`).
+    pub page_sizes: Vec<[u32; 2]>,
+    /// Each page's texels: rows top to bottom, 4 bytes per texel (sRGB RGB, linear alpha).
+    pub pages: Vec<Vec<u8>>,
+    /// The page of every face.
+    pub face_page: Vec<u32>,
+    /// Every face's corners (in the mesh's corner order) as texel indices on its page.
+    pub corner_texels: Vec<[[u32; 2]; 3]>,
+    /// Every face's block: page, left, top, side.
+    pub face_blocks: Vec<[u32; 4]>,
+    /// Every face's export resolution.
+    pub export_resolutions: Vec<Resolution>,
+    /// The density that chose the small faces' export resolution (samples per world unit).
+    pub texel_density: f64,
+    /// Per page and class: the block geometry and counts.
+    pub classes: Vec<ViewerPageClass>,
+    /// Faces that share their block with a partner.
+    pub paired_faces: usize,
+    /// Extrapolated texels that left [0, 1] and were clamped.
+    pub clamped_texels: usize,
+}
+
+impl ViewerAtlas {
+    /// Texels over all pages.
+    pub fn texel_count(&self) -> u64 {
+        self.page_sizes.iter().map(|[w, h]| u64::from(*w) * u64::from(*h)).sum()
+    }
+
+    /// Face `face`'s corner `corner` as a glTF texture coordinate (its texel's centre).
+    pub fn corner_uv(&self, face: usize, corner: usize) -> [f64; 2] {
+        let [w, h] = self.page_sizes[self.face_page[face] as usize];
+        let [x, y] = self.corner_texels[face][corner];
+        [(f64::from(x) + 0.5) / f64::from(w), (f64::from(y) + 0.5) / f64::from(h)]
+    }
+
+    /// Builds the viewer atlas of `colors` (its level 0; pass a mip chain's level for a
+    /// coarser export).
+    pub fn build<S: ColorStorage>(colors: &MeshColors<S>, options: &ViewerAtlasOptions) -> Result<Self, AtlasError> {
+        let mesh = colors.mesh();
+        if !options.min_block_texels.is_power_of_two() {
+            return Err(AtlasError::InvalidLimits { detail: "min_block_texels must be a power of two" });
+        }
+        if options.max_page_size < 64 || options.max_pages == 0 {
+            return Err(AtlasError::InvalidLimits {
+                detail: "a viewer atlas page needs at least 64 texels and one page",
+            });
+        }
+        let (res, density) = export_resolutions(colors, options)?;
+        let partners = pair_faces(mesh, &res);
+        // Blocks: (class resolution, face A, face B or NONE, A's frame corner).
+        let mut blocks: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(mesh.face_count());
+        let mut paired_faces = 0;
+        for f in 0..mesh.face_count() {
+            let r = res[f].segments();
+            match partners[f] {
+                Some(p) if (p.face as usize) > f => {
+                    paired_faces += 2;
+                    blocks.push((r, f as u32, p.face, (p.local_edge + 2) % 3));
+                }
+                Some(_) => {}
+                None => blocks.push((r, f as u32, NONE, best_unpaired_corner(colors, f, r))),
+            }
+        }
+        // Finest class first: coarser blocks start at multiples of the finer ones' alignment.
+        blocks.sort_by_key(|b| (std::cmp::Reverse(b.0), b.1));
+        let geometry = |r: u32| ViewerClass::new(r, options.min_block_texels);
+        let area: u64 = blocks.iter().map(|b| u64::from(geometry(b.0).side).pow(2)).sum();
+        let widest = blocks.iter().map(|b| geometry(b.0).side).max().unwrap_or(1);
+        let align = 1u32 << VIEWER_ALIGN_LOG2;
+        if widest > options.max_page_size {
+            return Err(AtlasError::BlockTooLarge { block_size: widest, max_page_size: options.max_page_size });
+        }
+        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a page side < 2^32")]
+        let width = ((area as f64).sqrt().ceil() as u32)
+            .max(widest)
+            .div_ceil(align)
+            .saturating_mul(align)
+            .min(options.max_page_size / align * align);
+        // Placement: shelves of one class, page after page.
+        let mut origin = Vec::with_capacity(blocks.len()); // (page, x, y)
+        let mut page_heights = vec![0u32];
+        let (mut x, mut y, mut page) = (0u32, 0u32, 0u32);
+        let mut row_class = u32::MAX;
+        for b in &blocks {
+            let g = geometry(b.0);
+            if b.0 != row_class || x + g.side > width {
+                if row_class != u32::MAX {
+                    y += geometry(row_class).side;
+                }
+                x = 0;
+                row_class = b.0;
+                if y + g.side > options.max_page_size {
+                    page += 1;
+                    if page >= options.max_pages {
+                        return Err(AtlasError::TooManyPages { max_pages: options.max_pages });
+                    }
+                    page_heights.push(0);
+                    y = 0;
+                }
+            }
+            origin.push((page, x, y));
+            page_heights[page as usize] = page_heights[page as usize].max(y + g.side);
+            x += g.side;
+        }
+        let page_sizes: Vec<[u32; 2]> =
+            page_heights.iter().map(|&h| [width, h.max(1).div_ceil(align) * align]).collect();
+        let mut pages = Vec::with_capacity(page_sizes.len());
+        for [w, h] in &page_sizes {
+            let len = *w as usize * *h as usize * 4;
+            let mut data = Vec::new();
+            data.try_reserve_exact(len).map_err(|_| AtlasError::OutOfMemory { bytes: len as u64 })?;
+            data.resize(len, 0);
+            pages.push(data);
+        }
+        let mut out = Self {
+            page_sizes,
+            pages,
+            face_page: vec![0; mesh.face_count()],
+            corner_texels: vec![[[0; 2]; 3]; mesh.face_count()],
+            face_blocks: vec![[0; 4]; mesh.face_count()],
+            export_resolutions: res,
+            texel_density: density,
+            classes: Vec::new(),
+            paired_faces,
+            clamped_texels: 0,
+        };
+        let mut scratch = Vec::new();
+        for (b, &(page, ox, oy)) in blocks.iter().zip(&origin) {
+            let g = geometry(b.0);
+            match out.classes.last_mut() {
+                Some(c) if c.page == page && c.class == g => {
+                    c.blocks += 1;
+                    c.faces += 1 + u32::from(b.2 != NONE);
+                }
+                _ => out.classes.push(ViewerPageClass { page, class: g, faces: 1 + u32::from(b.2 != NONE), blocks: 1 }),
+            }
+            let block = BlockFaces::new(mesh, b.0, b.1 as usize, b.2, b.3);
+            let base = [ox + g.gutter_before, oy + g.gutter_before];
+            for (face, t) in block.faces() {
+                out.face_page[face] = page;
+                #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0 or R")]
+                let corners = t.map(|p| [base[0] + p.x as u32, base[1] + p.y as u32]);
+                out.corner_texels[face] = corners;
+                out.face_blocks[face] = [page, ox, oy, g.side];
+            }
+            let width = out.page_sizes[page as usize][0] as usize;
+            out.clamped_texels += write_block(
+                colors,
+                &block,
+                g,
+                options.gutter,
+                &mut scratch,
+                (&mut out.pages[page as usize], width, [ox, oy]),
+            );
+        }
+        Ok(out)
+    }
+}
+
+/// No partner.
+const NONE: u32 = u32::MAX;
+
+/// Every face's export resolution and the density that chose it. Faces above
+/// [`SMALL_RESOLUTION`] keep theirs; smaller ones take `2^ceil(log2(longest edge · density))`,
+/// at least their own and at most [`MAX_EXPORT_RESOLUTION`]. Without a density in `options`,
+/// the density is the larger of the painted faces' median (`R / longest edge`) and 8 samples
+/// along the median longest edge, halved until the blocks fit `max_auto_texels`.
+pub fn export_resolutions<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    options: &ViewerAtlasOptions,
+) -> Result<(Vec<Resolution>, f64), AtlasError> {
+    let mesh = colors.mesh();
+    let stored = colors.face_resolutions();
+    let cap = Resolution::from_segments(u64::from(MAX_EXPORT_RESOLUTION)).unwrap_or(Resolution::MAX);
+    // Small faces: the power of two nearest to (in log2) `longest edge · d`, so that a face
+    // and its neighbours of about its size land on the same resolution.
+    let with_density = |d: f64| -> Vec<Resolution> {
+        stored
+            .iter()
+            .enumerate()
+            .map(|(f, &s)| {
+                if s.segments() > SMALL_RESOLUTION {
+                    return s;
+                }
+                let want = mesh.longest_edge(f) * d;
+                let r = if want.is_finite() && want > 1.0 {
+                    let k = want.log2().round().clamp(0.0, f64::from(cap.log2()));
+                    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0 ..= cap")]
+                    let k = k as u8;
+                    Resolution::from_segments(1u64 << k).unwrap_or(cap)
+                } else {
+                    Resolution::ONE
+                };
+                s.max(r)
+            })
+            .collect()
+    };
+    if let Some(d) = options.texel_density {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(AtlasError::InvalidLimits { detail: "the export texel density must be a positive number" });
+        }
+        return Ok((with_density(d), d));
+    }
+    let mut longest: Vec<f64> =
+        (0..mesh.face_count()).map(|f| mesh.longest_edge(f)).filter(|l| *l > 0.0 && l.is_finite()).collect();
+    if longest.is_empty() {
+        return Ok((stored.to_vec(), 1.0));
+    }
+    let median = |v: &mut Vec<f64>| {
+        let mid = v.len() / 2;
+        *v.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    let mut painted: Vec<f64> = (0..mesh.face_count())
+        .filter(|&f| stored[f].segments() > SMALL_RESOLUTION && mesh.longest_edge(f) > 0.0)
+        .map(|f| f64::from(stored[f].segments()) / mesh.longest_edge(f))
+        .filter(|d| d.is_finite())
+        .collect();
+    let mut density = f64::from(options.small_face_samples) / median(&mut longest);
+    if !painted.is_empty() {
+        density = density.max(median(&mut painted));
+    }
+    loop {
+        let res = with_density(density);
+        let texels: u64 = res
+            .iter()
+            .map(|r| u64::from(ViewerClass::new(r.segments(), options.min_block_texels).side).pow(2) / 2)
+            .sum();
+        let at_stored = res.iter().zip(stored).all(|(a, b)| a == b);
+        if texels <= options.max_auto_texels || at_stored || density < 1e-300 {
+            return Ok((res, density));
+        }
+        density /= 2.0;
+    }
+}
+
+/// The faces of one block and their corners' positions in the block's frame (texel units
+/// from the face's first texel, `y` down): face A with its frame corner at `(0, 0)` and
+/// the next corners at `(R, 0)` and `(0, R)`; a partner B with its far corner at `(R, R)`.
+struct BlockFaces {
+    r: u32,
+    a: usize,
+    b: Option<usize>,
+    /// Corner positions per face, in that face's corner order.
+    t: [[DVec2; 3]; 2],
+}
+
+impl BlockFaces {
+    fn new(mesh: &Mesh, r: u32, a: usize, b: u32, corner: u8) -> Self {
+        let rf = f64::from(r);
+        let c = corner as usize;
+        let mut ta = [DVec2::ZERO; 3];
+        ta[(c + 1) % 3] = DVec2::new(rf, 0.0);
+        ta[(c + 2) % 3] = DVec2::new(0.0, rf);
+        let mut tb = [DVec2::splat(rf); 3];
+        let b = (b != NONE).then_some(b as usize);
+        if let Some(b) = b {
+            let fa = mesh.faces()[a];
+            for (i, v) in mesh.faces()[b].iter().enumerate() {
+                if *v == fa[(c + 1) % 3] {
+                    tb[i] = DVec2::new(rf, 0.0);
+                } else if *v == fa[(c + 2) % 3] {
+                    tb[i] = DVec2::new(0.0, rf);
+                }
+            }
+        }
+        Self { r, a, b, t: [ta, tb] }
+    }
+
+    fn faces(&self) -> impl Iterator<Item = (usize, [DVec2; 3])> + '_ {
+        std::iter::once((self.a, self.t[0])).chain(self.b.map(|b| (b, self.t[1])))
+    }
+}
+
+/// Barycentric coordinates of `p` in the triangle `t` (`None` when it is degenerate).
+fn barycentric_2d(t: &[DVec2; 3], p: DVec2) -> Option<[f64; 3]> {
+    let (e1, e2, d) = (t[1] - t[0], t[2] - t[0], p - t[0]);
+    let det = e1.perp_dot(e2);
+    if det.abs() < 1e-12 * e1.length_squared().max(e2.length_squared()).max(1e-300) {
+        return None;
+    }
+    let w1 = d.perp_dot(e2) / det;
+    let w2 = e1.perp_dot(d) / det;
+    Some([1.0 - w1 - w2, w1, w2])
+}
+
+/// `face`'s field at barycentric weights `w`, which may lie outside it: the plane of the
+/// lattice sub-triangle nearest to the point, extended (inside the face: the linear filter).
+fn extended<S: ColorStorage>(colors: &MeshColors<S>, face: usize, w: [f64; 3]) -> LinearRgba {
+    let Ok(inside) = Barycentric::new(w[0], w[1], w[2]) else {
+        return LinearRgba::ZERO;
+    };
+    let r = colors.face_resolution(face).segments();
+    let c = locate(r, inside);
+    let rf = f64::from(r);
+    let (x, y) = (w[1] * rf - f64::from(c.a), w[2] * rf - f64::from(c.b));
+    let at = |a, b| colors.lattice_value(face, a, b);
+    if c.upper {
+        let (f11, f10, f01) = (at(c.a + 1, c.b + 1), at(c.a + 1, c.b), at(c.a, c.b + 1));
+        f11 + (f11 - f01) * (x - 1.0) + (f11 - f10) * (y - 1.0)
+    } else {
+        let (f00, f10, f01) = (at(c.a, c.b), at(c.a + 1, c.b), at(c.a, c.b + 1));
+        f00 + (f10 - f00) * x + (f01 - f00) * y
+    }
+}
+
+/// Faces a gutter texel's walk over the surface crosses at most, away from its own face.
+const MAX_UNFOLDED_FACES: usize = 6;
+
+/// The surface color at block-frame position `p` of `face` (corner positions `t`): its own
+/// field inside it, else found by walking over the surface: across the edge the point is
+/// furthest beyond into the neighbour, unfolded into the plane of the face before it and
+/// mapped by the same texel map, and on while the point lies beyond that face too (around a
+/// vertex, through its fan). At a boundary, a non-manifold edge or a degenerate triangle, and
+/// after [`MAX_UNFOLDED_FACES`], the last face's field is clamped into it.
+fn surface_at<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    gutter: ViewerGutter,
+    face: usize,
+    t: &[DVec2; 3],
+    p: DVec2,
+) -> LinearRgba {
+    let eval = |f: usize, w: [f64; 3]| {
+        Barycentric::new(w[0], w[1], w[2]).map_or(LinearRgba::ZERO, |b| colors.eval_linear(f, b))
+    };
+    let (mut f, mut tf) = (face, *t);
+    let Some(mut w) = barycentric_2d(&tf, p) else {
+        return eval(face, [1.0, 0.0, 0.0]);
+    };
+    if gutter == ViewerGutter::Extended {
+        return extended(colors, face, w);
+    }
+    for _ in 0..MAX_UNFOLDED_FACES {
+        let j = (0..3).min_by(|&x, &y| w[x].total_cmp(&w[y])).unwrap_or(0);
+        if w[j] >= -1e-9 {
+            break;
+        }
+        let Some((g, tg)) = unfold_across(colors.mesh(), f, &tf, j) else { break };
+        let Some(wg) = barycentric_2d(&tg, p) else { break };
+        (f, tf, w) = (g, tg, wg);
+    }
+    eval(f, w)
+}
+
+/// The neighbour of `face` across the edge opposite its corner `j`, and its corners'
+/// positions in the frame where `face`'s corners are at `t`: the neighbour rotated about
+/// the shared edge into `face`'s plane (on the other side) and mapped by `face`'s affine map.
+/// `None` at a boundary, a non-manifold edge or a degenerate triangle.
+fn unfold_across(mesh: &Mesh, face: usize, t: &[DVec2; 3], j: usize) -> Option<(usize, [DVec2; 3])> {
+    let (i1, i2) = ((j + 1) % 3, (j + 2) % 3);
+    let edge = mesh.face_edges(face)[i1] as usize;
+    if mesh.edge_kind(edge) != EdgeKind::Manifold {
+        return None;
+    }
+    let uses = mesh.edge_uses(edge);
+    let g = if uses[0].face as usize == face { uses[1].face } else { uses[0].face } as usize;
+    if g == face {
+        return None;
+    }
+    let fv = mesh.faces()[face];
+    let gv = mesh.faces()[g];
+    let far = (0..3).find(|&i| gv[i] != fv[i1] && gv[i] != fv[i2])?;
+    let pos = mesh.positions();
+    let (p0, p1, p2, w) = (pos[fv[j] as usize], pos[fv[i1] as usize], pos[fv[i2] as usize], pos[gv[far] as usize]);
+    let along = p2 - p1;
+    let len = along.length();
+    if !(len > 0.0 && len.is_finite()) {
+        return None;
+    }
+    let e = along / len;
+    let perp0: DVec3 = (p0 - p1) - e * (p0 - p1).dot(e);
+    let h0 = perp0.length();
+    if h0.is_nan() || h0 <= 1e-12 * len {
+        return None;
+    }
+    let (t0, tw) = ((p0 - p1).dot(e), (w - p1).dot(e));
+    let hw = ((w - p1) - e * tw).length();
+    // Barycentric coordinates of the unfolded far vertex (tw, -hw) in (p0, p1, p2).
+    let l0 = -hw / h0;
+    let l2 = (tw - l0 * t0) / len;
+    let l1 = 1.0 - l0 - l2;
+    let mut tg = [DVec2::ZERO; 3];
+    for (i, v) in gv.iter().enumerate() {
+        tg[i] = if *v == fv[i1] {
+            t[i1]
+        } else if *v == fv[i2] {
+            t[i2]
+        } else {
+            t[j] * l0 + t[i1] * l1 + t[i2] * l2
+        };
+    }
+    barycentric_2d(&tg, tg[0]).map(|_| (g, tg))
+}
+
+/// Of an unpaired face's three frames, the one whose extrapolated texels leave [0, 1] least
+/// (ties: the lowest corner).
+fn best_unpaired_corner<S: ColorStorage>(colors: &MeshColors<S>, face: usize, r: u32) -> u8 {
+    let overflow = |corner: u8| {
+        let c = corner as usize;
+        let rf = f64::from(r);
+        let at = |x: u32, y: u32| {
+            let (a, b) = (f64::from(x) / rf, f64::from(y) / rf);
+            let mut w = [0.0; 3];
+            w[c] = 1.0 - a - b;
+            w[(c + 1) % 3] = a;
+            w[(c + 2) % 3] = b;
+            Barycentric::new(w[0], w[1], w[2]).map_or(LinearRgba::ZERO, |bc| colors.eval_linear(face, bc))
+        };
+        let mut total = 0.0;
+        for y in 1..=r {
+            let x = r + 1 - y;
+            let c3 = at(x, y - 1) + at(x - 1, y) - at(x - 1, y - 1);
+            total += c3.0.iter().take(3).map(|&v| (v - 1.0).max(0.0) + (-v).max(0.0)).sum::<f64>();
+        }
+        total
+    };
+    let scores = [0u8, 1, 2].map(|c| (overflow(c), c));
+    scores.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map_or(0, |s| s.1)
+}
+
+/// 8-bit sRGB (alpha linear), rounded and clamped.
+fn encode(c: LinearRgba) -> [u8; 4] {
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
+    let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    [q(linear_to_srgb(c.0[0])), q(linear_to_srgb(c.0[1])), q(linear_to_srgb(c.0[2])), q(c.0[3])]
+}
+
+/// What an 8-bit sRGB texel means in linear light.
+fn decode(b: [u8; 4]) -> LinearRgba {
+    let f = |x: u8| f64::from(x) / 255.0;
+    LinearRgba([srgb_to_linear(f(b[0])), srgb_to_linear(f(b[1])), srgb_to_linear(f(b[2])), f(b[3])])
+}
+
+/// Writes one block at `[ox, oy]` of `page`, `width` texels wide; returns how many
+/// extrapolated texels were clamped.
+fn write_block<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    block: &BlockFaces,
+    class: ViewerClass,
+    gutter: ViewerGutter,
+    scratch: &mut Vec<[u8; 4]>,
+    (page, width, [ox, oy]): (&mut [u8], usize, [u32; 2]),
+) -> usize {
+    let r = block.r;
+    let n = (r + 1) as usize;
+    let side = class.side as usize;
+    let before = i64::from(class.gutter_before);
+    let ri = i64::from(r);
+    scratch.clear();
+    scratch.resize(side * side, [0; 4]);
+    let owner = |x: i64, y: i64| -> (usize, &[DVec2; 3]) {
+        match block.b {
+            Some(b) if x + y > ri => (b, &block.t[1]),
+            _ => (block.a, &block.t[0]),
+        }
+    };
+    #[expect(clippy::cast_precision_loss, reason = "block coordinates < 2^24")]
+    let value = |x: i64, y: i64| {
+        let (face, t) = owner(x, y);
+        surface_at(colors, gutter, face, t, DVec2::new(x as f64, y as f64))
+    };
+    let index = |x: i64, y: i64| -> usize {
+        #[expect(clippy::cast_sign_loss, clippy::cast_possible_truncation, reason = "inside the block")]
+        let i = (x + before) as usize + (y + before) as usize * side;
+        i
+    };
+    let unpaired = block.b.is_none();
+    let is_c3 = |x: i64, y: i64| unpaired && x >= 1 && y >= 1 && x + y == ri + 1;
+    // The faces' own texels first, then the extrapolated ones from them, then the rest.
+    for y in 0..n as i64 {
+        let end = if unpaired { n as i64 - y } else { n as i64 };
+        for x in 0..end {
+            scratch[index(x, y)] = encode(value(x, y));
+        }
+    }
+    let mut clamped = 0;
+    if unpaired {
+        for y in 1..=ri {
+            let x = ri + 1 - y;
+            let d = |x, y| decode(scratch[index(x, y)]);
+            let c3 = d(x, y - 1) + d(x - 1, y) - d(x - 1, y - 1);
+            if c3.0.iter().take(3).any(|v| !(-1e-9..=1.0 + 1e-9).contains(v)) {
+                clamped += 1;
+            }
+            scratch[index(x, y)] = encode(c3);
+        }
+    }
+    for by in 0..side as i64 {
+        for bx in 0..side as i64 {
+            let (x, y) = (bx - before, by - before);
+            let inside = (0..=ri).contains(&x) && (0..=ri).contains(&y) && (!unpaired || x + y <= ri);
+            if !inside && !is_c3(x, y) {
+                scratch[index(x, y)] = encode(value(x, y));
+            }
+        }
+    }
+    for by in 0..side {
+        let row = ((oy as usize + by) * width + ox as usize) * 4;
+        for bx in 0..side {
+            page[row + bx * 4..row + bx * 4 + 4].copy_from_slice(&scratch[bx + by * side]);
+        }
+    }
+    clamped
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn classes_protect_the_designed_mips_at_aligned_sides() {
+        for k in 0..=7 {
+            let r = 1u32 << k;
+            for t in [1, 2, 4, 8] {
+                let c = ViewerClass::new(r, t);
+                let m = (k as u32).saturating_sub(t.ilog2()).clamp(1, VIEWER_ALIGN_LOG2);
+                assert_eq!(c.protected_mips, m, "R = {r}, min block texels {t}: {c:?}");
+                assert_eq!(c.side % (1 << m), 0, "{c:?}");
+                assert_eq!(c.side, c.gutter_before + r + 1 + c.gutter_after);
+                // Where the side needs no rounding up, one texel less after the face loses the
+                // last mip.
+                if !r.is_multiple_of(1 << m) {
+                    continue;
+                }
+                let tight = ViewerClass { gutter_after: c.gutter_after - 1, side: c.side - 1, ..c };
+                assert!(!lookup_stays_in_block(&tight, m), "{c:?}");
+            }
+        }
+    }
+}

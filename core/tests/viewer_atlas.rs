@@ -1,0 +1,213 @@
+//! The atlas for other viewers: every face's lattice points hold its colors at the texels its
+//! corner coordinates name, plain bilinear lookups reproduce the linear filter, blocks keep
+//! apart through the protected box mips, and small faces take their resolution from the
+//! density.
+
+mod support;
+
+use std::sync::Arc;
+
+use glam::DVec2;
+use meshcolors::atlas::viewer::{ViewerAtlas, ViewerAtlasOptions, ViewerGutter};
+use meshcolors::{Barycentric, ColorStorage as _, LinearRgba, MeshColors, Resolution, Rgba16, srgb_to_linear};
+use support::{Rng, random_test_colors, test_mesh};
+
+/// Half an 8-bit sRGB step in linear light, at the steepest slope of the sRGB decode on
+/// [0, 1] (2.4 / 1.055 < 2.3).
+const HALF_STEP: f64 = 0.5 / 255.0 * 2.3;
+
+fn texel(atlas: &ViewerAtlas, page: u32, x: u32, y: u32) -> LinearRgba {
+    let w = atlas.page_sizes[page as usize][0];
+    let at = ((y * w + x) * 4) as usize;
+    let b = &atlas.pages[page as usize][at..at + 4];
+    let f = |v: u8| f64::from(v) / 255.0;
+    LinearRgba([srgb_to_linear(f(b[0])), srgb_to_linear(f(b[1])), srgb_to_linear(f(b[2])), f(b[3])])
+}
+
+/// Bilinear lookup at texel-index position `p` (texel centres at integers).
+fn bilinear(atlas: &ViewerAtlas, page: u32, p: DVec2) -> LinearRgba {
+    let (x0, y0) = (p.x.floor(), p.y.floor());
+    let (fx, fy) = (p.x - x0, p.y - y0);
+    let t = |dx: f64, dy: f64| texel(atlas, page, (x0 + dx) as u32, (y0 + dy) as u32);
+    (t(0.0, 0.0) * (1.0 - fx) + t(1.0, 0.0) * fx) * (1.0 - fy) + (t(0.0, 1.0) * (1.0 - fx) + t(1.0, 1.0) * fx) * fy
+}
+
+fn corner_positions(atlas: &ViewerAtlas, face: usize) -> [DVec2; 3] {
+    atlas.corner_texels[face].map(|[x, y]| DVec2::new(f64::from(x), f64::from(y)))
+}
+
+/// Colors squeezed into [0.34, 0.66]: then every extrapolated texel `c1 + c2 - c0` is in
+/// [0, 1] and nothing is clamped, so the bounds below are the quantisation's alone.
+fn squeezed(mut colors: MeshColors<Rgba16>) -> MeshColors<Rgba16> {
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    for k in keys {
+        let c = colors.get(k).unwrap();
+        colors.set(k, LinearRgba(c.0.map(|x| 0.34 + 0.32 * x))).unwrap();
+    }
+    colors
+}
+
+fn vertex_colored(mesh: meshcolors::Mesh, rng: &mut Rng) -> MeshColors<Rgba16> {
+    let mut c = MeshColors::<Rgba16>::new(Arc::new(mesh), Resolution::ONE, LinearRgba::ZERO).unwrap();
+    for s in c.vertex_samples_mut() {
+        *s = Rgba16::from_linear(rng.color());
+    }
+    c
+}
+
+#[test]
+fn every_lattice_point_is_at_its_texel() {
+    let mut rng = Rng::new(41);
+    for kind in 0..5 {
+        for gutter in [ViewerGutter::Extended, ViewerGutter::Unfolded] {
+            let colors = squeezed(random_test_colors::<Rgba16>(&mut rng, kind, 4));
+            let options = ViewerAtlasOptions { gutter, ..ViewerAtlasOptions::default() };
+            let atlas = ViewerAtlas::build(&colors, &options).unwrap();
+            assert_eq!(atlas.clamped_texels, 0, "kind {kind}");
+            let mut worst = 0.0f64;
+            for f in 0..colors.mesh().face_count() {
+                let r = atlas.export_resolutions[f].segments();
+                assert!(r >= colors.face_resolution(f).segments());
+                let t = corner_positions(&atlas, f);
+                let [page, bx, by, side] = atlas.face_blocks[f];
+                for b in 0..=r {
+                    for a in 0..=r - b {
+                        let bary = Barycentric::from_lattice(r, a, b);
+                        let w = bary.weights();
+                        let p = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
+                        assert_eq!(p, p.round(), "face {f}: lattice ({a}, {b}) off the texel centres");
+                        assert!((bx..bx + side).contains(&(p.x as u32)) && (by..by + side).contains(&(p.y as u32)));
+                        let got = texel(&atlas, page, p.x as u32, p.y as u32);
+                        worst = worst.max(got.max_abs_diff(colors.eval_linear(f, bary)));
+                    }
+                }
+            }
+            assert!(worst <= HALF_STEP, "kind {kind} {gutter:?}: {worst}");
+        }
+    }
+}
+
+#[test]
+fn bilinear_lookups_reproduce_the_linear_filter_of_vertex_colors() {
+    // Vertex colors are one plane per face; the export samples it at the export resolution,
+    // so a plain bilinear lookup anywhere in an unpaired face, and outside the diagonal
+    // cells of a paired one (whose fourth texel is the partner's), is the linear filter up to
+    // the quantisation: the three texel values of the lower triangle (HALF_STEP) and the
+    // rounding of an extrapolated fourth texel, which has weight at most 1/4.
+    let mut rng = Rng::new(5);
+    let bound = 1.25 * HALF_STEP + 1e-9;
+    for mesh in [support::bunny(), test_mesh(0, &mut rng), test_mesh(3, &mut rng)] {
+        let colors = squeezed(vertex_colored(mesh, &mut rng));
+        let atlas = ViewerAtlas::build(&colors, &ViewerAtlasOptions::default()).unwrap();
+        let paired = |f: usize| {
+            let fb = atlas.face_blocks[f];
+            (0..colors.mesh().face_count()).any(|g| g != f && atlas.face_blocks[g] == fb)
+        };
+        let mut worst = 0.0f64;
+        let mut checked = 0;
+        let n = colors.mesh().face_count();
+        for f in (0..n).step_by((n / 300).max(1)) {
+            let r = f64::from(atlas.export_resolutions[f].segments());
+            let is_paired = paired(f);
+            let t = corner_positions(&atlas, f);
+            for _ in 0..16 {
+                let bary = rng.bary();
+                let w = bary.weights();
+                // The right-angle corner is the one whose legs are axis-aligned: its weight
+                // measures the distance to the diagonal in lattice steps.
+                let right = (0..3)
+                    .find(|&c| {
+                        let (a, b) = (t[(c + 1) % 3] - t[c], t[(c + 2) % 3] - t[c]);
+                        a.dot(b).abs() < 1e-9
+                    })
+                    .unwrap();
+                if is_paired && w[right] * r < 1.0 {
+                    continue;
+                }
+                let p = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
+                let got = bilinear(&atlas, atlas.face_page[f], p);
+                worst = worst.max(got.max_abs_diff(colors.eval_linear(f, bary)));
+                checked += 1;
+            }
+        }
+        assert!(checked >= 8 * n.min(300) / 2, "{checked}");
+        assert!(worst <= bound, "{worst} > {bound}");
+    }
+}
+
+#[test]
+fn no_other_block_reaches_into_the_protected_box_mips() {
+    // A mask that is 1 on one face's block and 0 elsewhere, box-filtered down as a viewer
+    // does and looked up bilinearly at the face's corners: at every protected mip the lookup
+    // must weigh only the block.
+    let mut rng = Rng::new(9);
+    let colors = vertex_colored(support::bunny(), &mut rng);
+    let atlas = ViewerAtlas::build(&colors, &ViewerAtlasOptions::default()).unwrap();
+    // The design: a block protects the mips down to where it is 4 texels wide, at least one.
+    let protected = |f: usize| {
+        let r = atlas.export_resolutions[f].segments();
+        let m = r.ilog2().saturating_sub(2).max(1);
+        assert_eq!(atlas.classes.iter().find(|c| c.class.resolution == r).unwrap().class.protected_mips, m);
+        m
+    };
+    for f in (0..colors.mesh().face_count()).step_by(97) {
+        let [page, bx, by, side] = atlas.face_blocks[f].map(|v| v as usize);
+        let [w, h] = atlas.page_sizes[page].map(|v| v as usize);
+        let mut img: Vec<f64> = (0..w * h)
+            .map(|i| f64::from(u8::from((bx..bx + side).contains(&(i % w)) && (by..by + side).contains(&(i / w)))))
+            .collect();
+        let (mut mw, mut mh) = (w, h);
+        for m in 0..=protected(f) {
+            if m > 0 {
+                let (nw, nh) = (mw / 2, mh / 2);
+                img = (0..nw * nh)
+                    .map(|i| {
+                        let (x, y) = (2 * (i % nw), 2 * (i / nw));
+                        (img[y * mw + x] + img[y * mw + x + 1] + img[(y + 1) * mw + x] + img[(y + 1) * mw + x + 1])
+                            / 4.0
+                    })
+                    .collect();
+                (mw, mh) = (nw, nh);
+            }
+            let scale = f64::from(1u32 << m);
+            for [cx, cy] in atlas.corner_texels[f] {
+                let (px, py) = ((f64::from(cx) + 0.5) / scale - 0.5, (f64::from(cy) + 0.5) / scale - 0.5);
+                let (x0, y0) = (px.floor(), py.floor());
+                let (fx, fy) = (px - x0, py - y0);
+                let at = |x: f64, y: f64| {
+                    img[(y.clamp(0.0, mh as f64 - 1.0) as usize) * mw + x.clamp(0.0, mw as f64 - 1.0) as usize]
+                };
+                let v = (at(x0, y0) * (1.0 - fx) + at(x0 + 1.0, y0) * fx) * (1.0 - fy)
+                    + (at(x0, y0 + 1.0) * (1.0 - fx) + at(x0 + 1.0, y0 + 1.0) * fx) * fy;
+                assert!((v - 1.0).abs() < 1e-12, "face {f} at mip {m}: own weight {v}");
+            }
+        }
+    }
+}
+
+#[test]
+fn small_faces_take_their_resolution_from_the_density() {
+    let mut rng = Rng::new(3);
+    let colors = vertex_colored(support::bunny(), &mut rng);
+    let mesh = colors.mesh().clone();
+    for density in [5.0, 20.0, 80.0] {
+        let options = ViewerAtlasOptions { texel_density: Some(density), ..ViewerAtlasOptions::default() };
+        let atlas = ViewerAtlas::build(&colors, &options).unwrap();
+        for f in 0..mesh.face_count() {
+            let want = mesh.longest_edge(f) * density;
+            let r = f64::from(atlas.export_resolutions[f].segments());
+            // The nearest power of two in log2, within 1 ..= 64.
+            assert!(r == 64.0 || r == 1.0 || (r / want).log2().abs() <= 0.5 + 1e-9, "face {f}: {r} for {want}");
+        }
+    }
+    // Painted faces (R > 4) keep theirs.
+    let painted = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(16).unwrap(), LinearRgba::ZERO).unwrap();
+    let atlas = ViewerAtlas::build(&painted, &ViewerAtlasOptions::default()).unwrap();
+    assert!(atlas.export_resolutions.iter().all(|r| r.segments() == 16));
+    // Bad densities are errors.
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let options = ViewerAtlasOptions { texel_density: Some(bad), ..ViewerAtlasOptions::default() };
+        assert!(ViewerAtlas::build(&painted, &options).is_err(), "{bad}");
+    }
+}
