@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
 # The export checks: the CLI converts several meshes with several options, the Khronos
-# glTF-Validator must report 0 errors on every file, and three.js's GLTFLoader in headless
-# Chromium must draw exported GLBs like our own renderer (lavapipe) does.
-# Writes everything to target/test-output/export/.
+# glTF-Validator must report 0 errors and 0 warnings on every file, and three.js's GLTFLoader
+# in headless Chromium (WebGL2) must draw exported GLBs, with the plain fallback texture and
+# with the MESHCOLOR_filtered_atlas plugin (web/three/), like our own renderer (lavapipe) at
+# three distances; a baked UV-textured mesh must look like its original.
+# Writes everything to target/test-output/export/; with --report FILE also the table of
+# figures (scripts/bench-export.sh writes docs/bench/export-three.md that way).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
+report=""
+if [ "${1:-}" = "--report" ]; then report="$2"; fi
 ensure_lavapipe
 ensure_apt_packages chromium
 (cd tests/browser && npm ci --no-audit --no-fund --silent)
@@ -14,31 +19,72 @@ bin="$CARGO_TARGET_DIR/debug/meshcolor-studio"
 out=target/test-output/export
 rm -rf "$out" && mkdir -p "$out"
 
+step "input files written as other tools write them"
+node tests/browser/make-test-meshes.mjs "$out/in" assets/meshes/bunny.obj "$(bash scripts/fetch-dragon.sh res4)"
+
 step "export cases"
 "$bin" convert builtin:bunny -o "$out/bunny.glb"
 "$bin" convert builtin:bunny -o "$out/bunny-unlit.glb" --unlit
+"$bin" convert builtin:bunny -o "$out/bunny-plain-fallback.glb" --unlit --no-exact-filtering
 "$bin" convert builtin:bunny -o "$out/bunny-project.glb" --format project
 "$bin" convert builtin:torus -o "$out/torus.gltf" --all-levels
 "$bin" convert builtin:torus -o "$out/torus-unlit.glb" --unlit
 "$bin" convert builtin:torus -o "$out/torus-level2.glb" --level 2
+"$bin" convert builtin:torus -o "$out/torus-runtime.glb" --layout runtime
 "$bin" convert builtin:torus -o "$out/torus-vertex-colors.glb" --format vertex-colors
 "$bin" convert builtin:torus -o "$out/torus-plain.glb" --format plain
-"$bin" convert builtin:bunny -o "$out/bunny-density.glb" --texel-density 40 --padding 4
+"$bin" convert builtin:bunny -o "$out/bunny-density.glb" --texel-density 40 --export-density 20
+"$bin" convert "$out/in/random-bunny.ply" -o "$out/random-unlit.glb" --unlit
+"$bin" convert "$out/in/textured.obj" -o "$out/textured-unlit.glb" --unlit
 # Re-import an export (welds the split vertices, bakes the texture) and export it again.
 "$bin" convert "$out/bunny.glb" -o "$out/bunny-rebaked.glb"
 
 step "glTF-Validator on every exported file"
 GLTF_VALIDATOR_REPORT="$out/gltf-validator.json" node tests/browser/gltf-validate.mjs \
-  "$out"/bunny.glb "$out"/bunny-unlit.glb "$out"/bunny-project.glb "$out"/torus.gltf \
-  "$out"/torus-unlit.glb "$out"/torus-level2.glb "$out"/torus-vertex-colors.glb \
-  "$out"/torus-plain.glb "$out"/bunny-density.glb "$out"/bunny-rebaked.glb
+  "$out"/bunny.glb "$out"/bunny-unlit.glb "$out"/bunny-plain-fallback.glb "$out"/bunny-project.glb \
+  "$out"/torus.gltf "$out"/torus-unlit.glb "$out"/torus-level2.glb "$out"/torus-runtime.glb \
+  "$out"/torus-vertex-colors.glb "$out"/torus-plain.glb "$out"/bunny-density.glb \
+  "$out"/random-unlit.glb "$out"/textured-unlit.glb "$out"/bunny-rebaked.glb
 
-step "three.js GLTFLoader (headless Chromium, WebGL2) against our render (lavapipe)"
-for case in "bunny 30,20,0.8" "torus -20,35,0.9"; do
-  set -- $case
-  "$bin" render "builtin:$1" -o "$out/$1-ours.png" --size 640x480 --unlit --filter trilinear \
-    --camera "$2" --camera-json "$out/$1-camera.json"
-  node tests/browser/three-render.mjs --glb "$out/$1-unlit.glb" --camera "$out/$1-camera.json" \
-    --out "$out/$1-three.png" --reference "$out/$1-ours.png" | tee "$out/$1-three.json"
+step "three.js GLTFLoader (headless Chromium, WebGL2): fallback and plugin against our render (lavapipe)"
+three() { node tests/browser/three-render.mjs "$@" > "$out/$name.log" 2>&1 || { cat "$out/$name.log"; exit 1; }; tail -1 "$out/$name.log" > "$out/$name.json"; { grep "compare with" "$out/$name.log" || true; } | cut -c1-160; }
+# Distances: a close-up, the whole object, the whole object small (orbit distance factors).
+for dist in "close 0.3" "whole 1.0" "small 5.0"; do
+  set -- $dist
+  d=$1 zoom=$2
+  for case in "bunny builtin:bunny bunny-unlit" "random $out/in/random-bunny.ply random-unlit" "textured $out/in/textured.obj textured-unlit"; do
+    set -- $case
+    mesh=$1 src=$2 glb=$3
+    "$bin" render "$src" -o "$out/$mesh-$d-ours.png" --size 640x480 --unlit --filter trilinear \
+      --camera "30,20,$zoom" --camera-json "$out/$mesh-$d-camera.json" > /dev/null 2>&1
+    "$bin" render "$src" -o "$out/$mesh-$d-ours4.png" --size 2560x1920 --unlit --filter trilinear \
+      --camera "30,20,$zoom" --camera-json "$out/$mesh-$d-camera4.json" > /dev/null 2>&1
+    # The fallback (the viewer atlas with the viewer's own mips; measured, no bound: past the
+    # protected mips it blends other blocks) and the plugin (exact filtering), at one sample
+    # per pixel (plugin: mean <= 2; a plugin that always took level 0 measures 6.8 to 17 far
+    # away); the plugin's bound of mean <= 1 on both renders at 4x4 samples per pixel, averaged
+    # down, so that the two rasterisers' sub-pixel positions on faces smaller than a pixel do
+    # not count.
+    name="$mesh-$d-fallback" three --glb "$out/$glb.glb" --camera "$out/$mesh-$d-camera.json" \
+      --out "$out/$mesh-$d-fallback.png" --reference "$out/$mesh-$d-ours.png" --mask both --max-mean 255 --max-bad-fraction 1
+    name="$mesh-$d-plugin-1x" three --glb "$out/$glb.glb" --camera "$out/$mesh-$d-camera.json" --plugin \
+      --out "$out/$mesh-$d-plugin-1x.png" --reference "$out/$mesh-$d-ours.png" --mask both --max-mean 2
+    name="$mesh-$d-plugin" three --glb "$out/$glb.glb" --camera "$out/$mesh-$d-camera4.json" --plugin --downsample 4 \
+      --out "$out/$mesh-$d-plugin.png" --reference "$out/$mesh-$d-ours4.png" --mask both --max-mean 1
+  done
+  # The baked textured mesh against its original, both rendered at 4x4 supersampling (what
+  # each file shows, without the aliasing of thin lines at one sample per pixel).
+  name="textured-$d-original" three --glb "$out/in/textured-original.glb" --camera "$out/textured-$d-camera.json" \
+    --supersample 4 --out "$out/textured-$d-original.png"
+  name="textured-$d-fallback-vs-original" three --glb "$out/textured-unlit.glb" --camera "$out/textured-$d-camera.json" \
+    --supersample 4 --out "$out/textured-$d-fallback-ss.png" --reference "$out/textured-$d-original.png" --mask both --max-mean 4
+  name="textured-$d-plugin-vs-original" three --glb "$out/textured-unlit.glb" --camera "$out/textured-$d-camera.json" \
+    --supersample 4 --plugin --out "$out/textured-$d-plugin-ss.png" --reference "$out/textured-$d-original.png" --mask both --max-mean 4
+  name="textured-$d-original-1x" three --glb "$out/in/textured-original.glb" --camera "$out/textured-$d-camera.json" \
+    --out "$out/textured-$d-original-1x.png" --reference "$out/textured-$d-original.png" --mask both --max-mean 255 --max-bad-fraction 1
 done
+if [ -n "$report" ]; then
+  node tests/browser/export-report.mjs "$out" > "$report"
+  echo "wrote $report"
+fi
 step "export checks passed"

@@ -47,6 +47,8 @@ convert options:
                           its edges) | unfolded (the neighbouring faces unfolded)
   --padding P             runtime layout: gutter texels per atlas block (default 2)
   --all-levels            also write every runtime atlas level as PNG
+  --no-exact-filtering    leave out the MESHCOLOR_filtered_atlas extension (every runtime level
+                          and the 4D coordinates, for the three.js plugin in web/three/)
   --unlit                 mark the material KHR_materials_unlit
 
 bench options:
@@ -98,7 +100,7 @@ struct Args {
 }
 
 /// Switches that take no value.
-const SWITCHES: [&str; 3] = ["--all-levels", "--unlit", "--verbose"];
+const SWITCHES: [&str; 4] = ["--all-levels", "--unlit", "--verbose", "--no-exact-filtering"];
 
 impl Args {
     fn parse(args: &[String]) -> anyhow::Result<Self> {
@@ -292,6 +294,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         "--gutter",
         "--padding",
         "--all-levels",
+        "--no-exact-filtering",
         "--unlit",
     ]);
     args.check_known(&known)?;
@@ -346,6 +349,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         layout,
         padding,
         all_levels: args.has("--all-levels"),
+        exact_filtering: !args.has("--no-exact-filtering"),
         binary,
         unlit: args.has("--unlit"),
         ..ExportOptions::default()
@@ -380,6 +384,13 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
                 );
                 for line in v.lines() {
                     eprintln!("  {line}");
+                }
+                if r.exact_levels > 0 {
+                    eprintln!(
+                        "exact filtering ({}): {} runtime atlas levels and the 4D coordinates",
+                        meshcolors_io::export::EXACT_FILTERING_EXTENSION,
+                        r.exact_levels
+                    );
                 }
             } else {
                 eprintln!(

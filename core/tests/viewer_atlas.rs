@@ -211,3 +211,40 @@ fn small_faces_take_their_resolution_from_the_density() {
         assert!(ViewerAtlas::build(&painted, &options).is_err(), "{bad}");
     }
 }
+
+#[test]
+fn matching_the_runtime_frames_reproduces_what_our_renderer_shows() {
+    // With the runtime atlas's frames, the texels hold each face's atlas-bilinear field, which
+    // is bilinear per runtime cell in the face's frame; the export resolution refines those
+    // cells in the same frame, so a plain bilinear lookup anywhere in a face is that field up
+    // to the quantisation of its four texels (HALF_STEP each, weights summing to one; 1.25 for
+    // margin with an extrapolated texel).
+    use meshcolors::MipChain;
+    use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
+    let mut rng = Rng::new(77);
+    let bound = 1.25 * HALF_STEP + 1e-9;
+    let mut cases: Vec<MeshColors<Rgba16>> = (0..5).map(|k| squeezed(random_test_colors(&mut rng, k, 4))).collect();
+    cases.push(squeezed(vertex_colored(support::bunny(), &mut rng)));
+    for colors in cases {
+        let chain = MipChain::new(colors.clone()).unwrap();
+        let layout = Atlas::plan_layout(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
+        let frames: Vec<_> = (0..colors.mesh().face_count()).map(|f| layout.face(f).frame).collect();
+        let atlas = ViewerAtlas::build_matching(&colors, &ViewerAtlasOptions::default(), &frames).unwrap();
+        let n = colors.mesh().face_count();
+        let mut worst = 0.0f64;
+        for f in (0..n).step_by((n / 300).max(1)) {
+            let t = corner_positions(&atlas, f);
+            for _ in 0..12 {
+                let bary = rng.bary();
+                let w = bary.weights();
+                let p = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
+                let got = bilinear(&atlas, atlas.face_page[f], p);
+                worst = worst.max(got.max_abs_diff(colors.eval_atlas_bilinear(f, bary, frames[f])));
+            }
+        }
+        assert!(worst <= bound, "{worst} > {bound}");
+    }
+    // Frames that do not fit the colors are refused.
+    let colors = vertex_colored(support::bunny(), &mut rng);
+    assert!(ViewerAtlas::build_matching(&colors, &ViewerAtlasOptions::default(), &[]).is_err());
+}

@@ -87,6 +87,9 @@ pub struct ExportOptions {
     pub binary: bool,
     /// Mark the material `KHR_materials_unlit` (the painted color as is, without lighting).
     pub unlit: bool,
+    /// Add [`EXACT_FILTERING_EXTENSION`] (level 0 exports only): every runtime atlas level and
+    /// the 4D coordinates, for a client that filters as our renderer does.
+    pub exact_filtering: bool,
 }
 
 impl Default for ExportOptions {
@@ -99,6 +102,7 @@ impl Default for ExportOptions {
             all_levels: false,
             binary: true,
             unlit: false,
+            exact_filtering: true,
         }
     }
 }
@@ -134,6 +138,8 @@ pub struct ExportReport {
     pub runtime_image_size: [u32; 2],
     /// Texels of the runtime layout's images over all pages.
     pub runtime_texels: u64,
+    /// Runtime atlas levels carried by [`EXACT_FILTERING_EXTENSION`] (0: none).
+    pub exact_levels: u32,
 }
 
 /// What the viewer layout made.
@@ -201,6 +207,37 @@ fn export_layout_options(options: &ExportOptions) -> LayoutOptions {
         min_page_width: 0,
         // The PNG is 8-bit: keep extrapolated texels in range where a diagonal choice can.
         keep_c3_in_range: Some(true),
+    }
+}
+
+/// The vendor extension that carries what exact filtering needs (see `io/docs/export.md`):
+/// on a primitive, `levels` (a texture per runtime atlas level, finest first, sampler without
+/// mips) and `levelSizes`, and the primitive's attributes below.
+pub const EXACT_FILTERING_EXTENSION: &str = "MESHCOLOR_filtered_atlas";
+
+/// Per vertex: the 4D atlas coordinate `(scaled.x, scaled.y, offset.x, offset.y)` in texel-
+/// centre units: at level `l` the texel position is `scaled / 2^min(l, k) + offset`.
+pub const COORD_ATTRIBUTE: &str = "_MESHCOLOR_COORD";
+
+/// Per vertex: the face's class `k` (`R = 2^k`) and the vertex's world-space sample spacing at
+/// level 0 (the consistent level of detail divides the pixel footprint by it).
+pub const LOD_ATTRIBUTE: &str = "_MESHCOLOR_LOD";
+
+/// Adds a PNG as a glTF image: into the buffer (GLB) or as a file beside the `.gltf`.
+fn push_image(
+    b: &mut GltfBuilder,
+    images: &mut Vec<Value>,
+    files: &mut Vec<ExportedFile>,
+    binary: bool,
+    image_name: String,
+    png: Vec<u8>,
+) {
+    if binary {
+        let view = b.view(&png, crate::glb::Target::None);
+        images.push(json!({ "bufferView": view, "mimeType": "image/png", "name": image_name }));
+    } else {
+        images.push(json!({ "uri": image_name, "name": image_name }));
+        files.push(ExportedFile { name: image_name, bytes: png });
     }
 }
 
@@ -375,6 +412,7 @@ fn export_parts_with(
         viewer: None,
         runtime_image_size: [0, 0],
         runtime_texels: 0,
+        exact_levels: 0,
     };
     let mut atlas_out = None;
     let mut extensions_used: Vec<&str> = Vec::new();
@@ -442,7 +480,10 @@ fn export_parts_with(
                         ..ViewerAtlasOptions::default()
                     };
                     let colors_l = chain.level(level)?;
-                    let atlas = ViewerAtlas::build(colors_l, &viewer_options).map_err(export_error)?;
+                    // What our renderer shows: each face's atlas-bilinear field in its runtime frame.
+                    let frames: Vec<_> = (0..mesh.face_count()).map(|f| layout.face(f).frame).collect();
+                    let atlas =
+                        ViewerAtlas::build_matching(colors_l, &viewer_options, &frames).map_err(export_error)?;
                     for (page, [w, h]) in atlas.page_sizes.iter().enumerate() {
                         page_pngs.push(encode_png(*w, *h, &atlas.pages[page])?);
                     }
@@ -481,33 +522,79 @@ fn export_parts_with(
                 }
             }
             report.pages = u32::try_from(page_pngs.len()).unwrap_or(u32::MAX);
-            let mut per_page: Vec<Vec<usize>> = vec![Vec::new(); page_pngs.len()];
-            for (f, &page) in face_page.iter().enumerate() {
-                per_page[page as usize].push(f);
-            }
-            for (page, (faces, png)) in per_page.iter().zip(page_pngs).enumerate() {
+            // The fallback pages' images and textures (sampler 0, with the viewer's mips).
+            for (page, png) in page_pngs.into_iter().enumerate() {
                 let image_name = format!("{name}_page{page}.png");
-                if options.binary {
-                    let view = b.view(&png, crate::glb::Target::None);
-                    images.push(json!({ "bufferView": view, "mimeType": "image/png", "name": image_name }));
-                } else {
-                    images.push(json!({ "uri": image_name, "name": image_name }));
-                    image_files.push(ExportedFile { name: image_name, bytes: png });
-                }
+                push_image(&mut b, &mut images, &mut image_files, options.binary, image_name, png);
                 textures.push(json!({ "source": page, "sampler": 0 }));
+            }
+            // Exact filtering: every runtime level's pages (sampler 1: bilinear, no mips).
+            let runtime_page = |f: usize| layout.blocks()[layout.face(f).block as usize].page;
+            let exact = options.exact_filtering && level == 0;
+            let mut level_textures: Vec<Vec<usize>> = Vec::new(); // per runtime page, per level
+            if exact {
+                level_textures = vec![Vec::new(); layout.page_count() as usize];
+                for l in 0..layout.level_count() {
+                    let tex = match &texture {
+                        Some(_) if l == level => None,
+                        _ => Some(
+                            Atlas::level_texture(chain, layout, TexelFormat::Rgba32Float, l).map_err(export_error)?,
+                        ),
+                    };
+                    let tex =
+                        tex.as_ref().or(texture.as_ref()).ok_or_else(|| IoError::Export("no level texture".into()))?;
+                    for (page, list) in level_textures.iter_mut().enumerate() {
+                        let page_u32 = u32::try_from(page).unwrap_or(u32::MAX);
+                        let png = texture_png(tex, layout.level_size(l), TexelFormat::Rgba32Float, page_u32)?;
+                        let image_name = format!("{name}_exact_level{l}_page{page}.png");
+                        let source = images.len();
+                        push_image(&mut b, &mut images, &mut image_files, options.binary, image_name, png);
+                        list.push(textures.len());
+                        textures.push(json!({ "source": source, "sampler": 1 }));
+                    }
+                }
+                report.exact_levels = layout.level_count() as u32;
+            }
+            // One primitive and material per (fallback page, runtime page) in use.
+            let mut groups: Vec<((u32, u32), Vec<usize>)> = Vec::new();
+            let mut group_of: HashMap<(u32, u32), usize> = HashMap::new();
+            for (f, &page) in face_page.iter().enumerate() {
+                let key = (page, if exact { runtime_page(f) } else { 0 });
+                let g = *group_of.entry(key).or_insert_with(|| {
+                    groups.push((key, Vec::new()));
+                    groups.len() - 1
+                });
+                groups[g].1.push(f);
+            }
+            let spacing = exact.then(|| meshcolors::atlas::vertex_spacing(mesh, chain.base().face_resolutions()));
+            for (material_index, ((page, rpage), faces)) in groups.iter().enumerate() {
                 materials
                     .push(material(json!({ "baseColorTexture": { "index": page, "texCoord": 0 } }), options.unlit));
-                let mut key_to_vertex: HashMap<(u32, [u32; 2]), u32> = HashMap::new();
+                type Key = (u32, [u32; 2], [u32; 4], u8);
+                let mut key_to_vertex: HashMap<Key, u32> = HashMap::new();
                 let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                let (mut c4, mut lod) = (Vec::new(), Vec::new());
                 for &f in faces {
                     let face = mesh.faces()[f];
+                    let class = layout.blocks()[layout.face(f).block as usize].log2;
+                    let coords = layout.face_coords(f);
                     for (corner, &v) in face.iter().enumerate() {
                         let uv = uvs[f][corner];
-                        let key = (v, [uv[0].to_bits(), uv[1].to_bits()]);
+                        let c = coords[corner];
+                        let coord = if exact { [c.scaled[0], c.scaled[1], c.offset[0], c.offset[1]] } else { [0; 4] };
+                        let key = (v, [uv[0].to_bits(), uv[1].to_bits()], coord, if exact { class } else { 0 });
                         let i = *key_to_vertex.entry(key).or_insert_with(|| {
                             p.push(positions[v as usize]);
                             n.push(normals[v as usize]);
                             t.push(uv);
+                            if let Some(spacing) = &spacing {
+                                #[expect(
+                                    clippy::cast_precision_loss,
+                                    reason = "texel coordinates < 2^24, exact in f32"
+                                )]
+                                c4.push(coord.map(|x| x as f32));
+                                lod.push([f32::from(class), spacing[v as usize]]);
+                            }
                             u32::try_from(p.len() - 1).unwrap_or(u32::MAX)
                         });
                         idx.push(i);
@@ -518,10 +605,26 @@ fn export_parts_with(
                 let nor = b.vec_f32(&n, false);
                 let tex = b.vec_f32(&t, false);
                 let ind = b.indices(&idx);
-                primitives.push(json!({
-                    "attributes": { "POSITION": pos, "NORMAL": nor, "TEXCOORD_0": tex },
-                    "indices": ind, "material": page, "mode": 4
-                }));
+                let mut attributes = json!({ "POSITION": pos, "NORMAL": nor, "TEXCOORD_0": tex });
+                if exact {
+                    attributes[COORD_ATTRIBUTE] = json!(b.vec_f32(&c4, false));
+                    attributes[LOD_ATTRIBUTE] = json!(b.vec_f32(&lod, false));
+                }
+                let mut primitive = json!({
+                    "attributes": attributes, "indices": ind, "material": material_index, "mode": 4
+                });
+                if exact {
+                    // On the primitive, beside its attributes (a material extension would sit
+                    // beside KHR_materials_unlit, which glTF-Validator warns about).
+                    let sizes: Vec<[u32; 2]> = (0..layout.level_count()).map(|l| layout.level_size(l)).collect();
+                    primitive["extensions"] = json!({ EXACT_FILTERING_EXTENSION: {
+                        "levels": level_textures[*rpage as usize], "levelSizes": sizes
+                    } });
+                }
+                primitives.push(primitive);
+            }
+            if exact {
+                extensions_used.push(EXACT_FILTERING_EXTENSION);
             }
             if options.all_levels {
                 for l in 0..layout.level_count() {
@@ -560,7 +663,10 @@ fn export_parts_with(
     if !textures.is_empty() {
         root["textures"] = json!(textures);
         root["images"] = json!(images);
-        root["samplers"] = json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071 }]);
+        root["samplers"] = json!([
+            { "magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071 },
+            { "magFilter": 9729, "minFilter": 9729, "wrapS": 33071, "wrapT": 33071 }
+        ]);
     }
     if !extensions_used.is_empty() {
         root["extensionsUsed"] = json!(extensions_used);

@@ -124,8 +124,13 @@ pub fn write_project(project: &Project, export: &ExportOptions) -> Result<Vec<u8
 
 /// [`write_project`] of a borrowed document.
 pub fn write_project_ref(project: ProjectRef<'_>, export: &ExportOptions) -> Result<Vec<u8>, IoError> {
-    let options =
-        ExportOptions { binary: true, content: ExportContent::Atlas { level: 0 }, all_levels: false, ..*export };
+    let options = ExportOptions {
+        binary: true,
+        content: ExportContent::Atlas { level: 0 },
+        all_levels: false,
+        exact_filtering: false,
+        ..*export
+    };
     let colors = project.colors;
     let mesh = colors.mesh();
     let mut parts = match project.chain {

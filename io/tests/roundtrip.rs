@@ -107,11 +107,18 @@ fn export_then_import_gives_the_same_geometry() {
 
 #[test]
 fn baking_the_exported_atlas_gives_back_the_colors() {
-    // Uniform R = 4, so that the re-import at Fixed(4) has the same lattice.
+    // Uniform R = 4, so that the re-import at Fixed(4) has the same lattice, and an export
+    // density too small to raise it: one texel per lattice step, so the bake reads each
+    // lattice point at a texel centre without averaging over a cell.
     let mesh = Arc::new(meshcolors::procedural::icosphere(2));
     let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).unwrap(), LinearRgba::ZERO).unwrap();
     colors.fill_with(|p| LinearRgba::new(0.5 + 0.4 * p.x, 0.5 + 0.4 * (4.0 * p.y).sin(), 0.5 + 0.4 * p.z, 1.0));
-    let export = export_gltf(&colors, "ball", &ExportOptions::default()).unwrap();
+    let layout = meshcolors_io::ExportLayout::Viewer {
+        texel_density: Some(1e-9),
+        min_block_texels: 4,
+        gutter: meshcolors::atlas::viewer::ViewerGutter::Extended,
+    };
+    let export = export_gltf(&colors, "ball", &ExportOptions { layout, ..ExportOptions::default() }).unwrap();
     let options = ImportOptions {
         resolution: ResolutionChoice::Fixed(Resolution::from_segments(4).unwrap()),
         ..ImportOptions::default()
@@ -311,4 +318,43 @@ fn the_bleed_model_matches_real_box_mips_and_bilinear_lookups() {
         }
     }
     assert!(exact >= 50, "{exact} exact comparisons");
+}
+
+#[test]
+fn the_exact_filtering_extension_carries_every_level_and_the_4d_coordinates() {
+    use meshcolors_io::export::{COORD_ATTRIBUTE, EXACT_FILTERING_EXTENSION, LOD_ATTRIBUTE};
+    let colors = painted_torus();
+    let chain = meshcolors::MipChain::new(colors.clone()).unwrap();
+    let export = export_gltf(&colors, "t", &ExportOptions::default()).unwrap();
+    let glb = meshcolors_io::glb::read_glb(&export.files[0].bytes).unwrap();
+    let json = &glb.json;
+    assert!(json["extensionsUsed"].as_array().unwrap().iter().any(|e| e == EXACT_FILTERING_EXTENSION));
+    assert!(json["extensionsRequired"].is_null(), "the fallback works without it");
+    let mut corners = 0;
+    for prim in json["meshes"][0]["primitives"].as_array().unwrap() {
+        let ext = &prim["extensions"][EXACT_FILTERING_EXTENSION];
+        let levels = ext["levels"].as_array().unwrap();
+        assert_eq!(levels.len(), chain.level_count());
+        assert_eq!(ext["levelSizes"].as_array().unwrap().len(), levels.len());
+        for t in levels {
+            // Level textures: bilinear without mips, clamped.
+            let sampler =
+                &json["samplers"][json["textures"][t.as_u64().unwrap() as usize]["sampler"].as_u64().unwrap() as usize];
+            assert_eq!(sampler["minFilter"], 9729);
+        }
+        let vertices = json["accessors"][prim["attributes"]["POSITION"].as_u64().unwrap() as usize]["count"].as_u64();
+        for a in [COORD_ATTRIBUTE, LOD_ATTRIBUTE] {
+            let acc = &json["accessors"][prim["attributes"][a].as_u64().unwrap() as usize];
+            assert_eq!(acc["count"].as_u64(), vertices, "{a}");
+        }
+        corners += json["accessors"][prim["indices"].as_u64().unwrap() as usize]["count"].as_u64().unwrap();
+    }
+    assert_eq!(corners as usize, 3 * colors.mesh().face_count());
+    // Without it: no extension, no attributes, no level images.
+    let plain =
+        export_gltf(&colors, "t", &ExportOptions { exact_filtering: false, ..ExportOptions::default() }).unwrap();
+    let glb = meshcolors_io::glb::read_glb(&plain.files[0].bytes).unwrap();
+    assert!(glb.json["extensionsUsed"].is_null());
+    assert!(glb.json["meshes"][0]["primitives"][0]["attributes"][COORD_ATTRIBUTE].is_null());
+    assert!(plain.files[0].bytes.len() < export.files[0].bytes.len());
 }

@@ -36,7 +36,8 @@ pub use atlas_gpu::{AtlasGpu, LEVEL_SLOTS, array_layers, packed_bytes, plan_pack
 pub use camera::Camera;
 pub use context::{GpuContext, wanted_features};
 pub use error::RenderError;
-pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds, vertex_spacing};
+pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds};
+pub use meshcolors::atlas::vertex_spacing;
 pub use offscreen::{Capture, IMAGE_FORMAT, Image, offscreen_target, read_texture};
 pub use packing::{LevelPacking, LevelPlacement, pack_levels, pack_levels_in};
 pub use pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, RenderSettings, Target, ViewMode};

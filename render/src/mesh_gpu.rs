@@ -3,7 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
-use meshcolors::atlas::AtlasLayout;
+use meshcolors::atlas::{AtlasLayout, vertex_spacing};
 use meshcolors::{Mesh, Resolution};
 use wgpu::util::DeviceExt;
 
@@ -42,21 +42,6 @@ impl AtlasVertex {
 pub fn bounds(mesh: &Mesh) -> (DVec3, f64) {
     let (lo, hi) = mesh.bounding_box();
     ((lo + hi) * 0.5, (hi - lo).length() * 0.5)
-}
-
-/// World-space sample spacing per vertex: the smallest mean edge length / R of its faces.
-pub fn vertex_spacing(mesh: &Mesh, res: &[Resolution]) -> Vec<f32> {
-    let mut spacing = vec![f64::MAX; mesh.vertex_count()];
-    for (f, face) in mesh.faces().iter().enumerate() {
-        let [a, b, c] = mesh.face_positions(f);
-        let mean = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
-        let s = mean / f64::from(res[f].segments());
-        for &v in face {
-            spacing[v as usize] = spacing[v as usize].min(s);
-        }
-    }
-    #[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
-    spacing.into_iter().map(|s| if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE }).collect()
 }
 
 fn to_u16(x: u32) -> Result<u16, RenderError> {

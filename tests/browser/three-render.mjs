@@ -3,8 +3,15 @@
 // with a reference PNG (e.g. the exporter's own render of the same view).
 //
 // Usage:
-//   node three-render.mjs --glb FILE.glb --camera CAMERA.json --out OUT.png
+//   node three-render.mjs --glb FILE.glb --camera CAMERA.json --out OUT.png [--plugin]
 //        [--reference REF.png] [--max-mean 4] [--max-bad-fraction 0.02] [--bad-threshold 24]
+//
+// --plugin registers web/three/MeshcolorFilteredAtlas.js with the GLTFLoader (exact mesh-color
+// filtering from the MESHCOLOR_filtered_atlas extension); the run fails if it patched nothing.
+// --supersample N renders at N times the camera's size and box-averages (linear light) down to
+// it. --downsample N averages both the picture and the reference down by N after rendering at
+// the camera's size (a reference rendered at that size too). --mask both compares only the
+// pixels both images cover (default either: the union, silhouettes included).
 //
 // CAMERA.json: { "width": W, "height": H, "eye": [x,y,z], "target": [x,y,z], "up": [x,y,z],
 //                "fovYDegrees": f, "near": n, "far": f, "background": [r,g,b] }
@@ -37,11 +44,12 @@ function usage(message) {
 }
 
 function parseArgs(argv) {
-  const opts = { maxMean: 4, maxBadFraction: 0.02, badThreshold: 24 };
-  const names = { "--glb": "glb", "--camera": "camera", "--out": "out", "--reference": "reference", "--max-mean": "maxMean", "--max-bad-fraction": "maxBadFraction", "--bad-threshold": "badThreshold" };
+  const opts = { maxMean: 4, maxBadFraction: 0.02, badThreshold: 24, plugin: false, supersample: 1, mask: "either", downsample: 1 };
+  const names = { "--glb": "glb", "--camera": "camera", "--out": "out", "--reference": "reference", "--max-mean": "maxMean", "--max-bad-fraction": "maxBadFraction", "--bad-threshold": "badThreshold", "--supersample": "supersample", "--mask": "mask", "--downsample": "downsample" };
   for (let i = 0; i < argv.length; i++) {
     let arg = argv[i], value;
     if (arg === "-h" || arg === "--help") usage();
+    if (arg === "--plugin") { opts.plugin = true; continue; }
     const eq = arg.indexOf("=");
     if (arg.startsWith("--") && eq > 0) { value = arg.slice(eq + 1); arg = arg.slice(0, eq); }
     const key = names[arg];
@@ -50,7 +58,14 @@ function parseArgs(argv) {
       if (i + 1 >= argv.length) usage(`${arg} needs a value`);
       value = argv[++i];
     }
-    if (["maxMean", "maxBadFraction", "badThreshold"].includes(key)) {
+    if (key === "supersample" || key === "downsample") {
+      const n = Number(value);
+      if (!Number.isInteger(n) || n < 1 || n > 8) usage(`--${key} needs an integer in 1..8, got ${value}`);
+      opts[key] = n;
+    } else if (key === "mask") {
+      if (!["either", "both"].includes(value)) usage(`--mask needs either or both, got ${value}`);
+      opts.mask = value;
+    } else if (["maxMean", "maxBadFraction", "badThreshold"].includes(key)) {
       const n = Number(value);
       if (!Number.isFinite(n) || n < 0) usage(`${arg} needs a non-negative number, got ${value}`);
       opts[key] = n;
@@ -80,7 +95,7 @@ function parseCamera(text, file) {
 
 // The page: an import map for three and its addons, and a module that loads /model.glb,
 // renders one frame and leaves the result (or an error) on window.
-function pageHtml(camera) {
+function pageHtml(camera, plugin, supersample) {
   return `<!doctype html>
 <html><head><meta charset="utf-8"><link rel="icon" href="data:,">
 <style>html,body{margin:0;padding:0;overflow:hidden;background:#000}canvas{display:block}</style>
@@ -92,11 +107,18 @@ try {
   const THREE = await import("three");
   const { GLTFLoader } = await import("three/addons/loaders/GLTFLoader.js");
   const started = performance.now();
-  const gltf = await new GLTFLoader().loadAsync("/model.glb");
+  const loader = new GLTFLoader();
+  if (${plugin}) {
+    const { MeshcolorFilteredAtlas } = await import("/plugin/MeshcolorFilteredAtlas.js");
+    loader.register((parser) => new MeshcolorFilteredAtlas(parser));
+  }
+  const gltf = await loader.loadAsync("/model.glb");
+  const pluginMaterials = gltf.userData.meshcolorFilteredAtlas ? gltf.userData.meshcolorFilteredAtlas.materials : 0;
+  if (${plugin} && !pluginMaterials) throw new Error("the plugin patched no material (no MESHCOLOR_filtered_atlas in the file?)");
   const loadMs = performance.now() - started;
   const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
   renderer.setPixelRatio(1);
-  renderer.setSize(camera.width, camera.height);
+  renderer.setSize(camera.width * ${supersample}, camera.height * ${supersample}, false);
   renderer.outputColorSpace = THREE.SRGBColorSpace;
   renderer.toneMapping = THREE.NoToneMapping;
   const [r, g, b] = camera.background;
@@ -132,12 +154,32 @@ try {
     webgl2: renderer.capabilities.isWebGL2 !== false && typeof WebGL2RenderingContext !== "undefined" && gl instanceof WebGL2RenderingContext,
     glRenderer: (() => { const e = gl.getExtension("WEBGL_debug_renderer_info"); return e ? gl.getParameter(e.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); })(),
     threeRevision: THREE.REVISION,
-    loadMs, firstFrameMs: firstMs, renderMs, meshes, unlitMaterials: unlit, triangles,
+    loadMs, firstFrameMs: firstMs, renderMs, meshes, unlitMaterials: unlit, triangles, pluginMaterials,
   };
 } catch (e) {
   window.renderError = (e && (e.stack || e.message)) || String(e);
 }
 </script></body></html>`;
+}
+
+// N×N box average in linear light (sRGB decoded, averaged, encoded): the supersampled image
+// at the camera's size.
+function downsample(big, n) {
+  const width = big.width / n, height = big.height / n;
+  const out = new PNG({ width, height });
+  const toLinear = (c) => { const x = c / 255; return x <= 0.04045 ? x / 12.92 : ((x + 0.055) / 1.055) ** 2.4; };
+  const toSrgb = (x) => Math.round(255 * (x <= 0.0031308 ? 12.92 * x : 1.055 * x ** (1 / 2.4) - 0.055));
+  for (let y = 0; y < height; y++) {
+    for (let x = 0; x < width; x++) {
+      for (let c = 0; c < 3; c++) {
+        let sum = 0;
+        for (let dy = 0; dy < n; dy++) for (let dx = 0; dx < n; dx++) sum += toLinear(big.data[((y * n + dy) * big.width + x * n + dx) * 4 + c]);
+        out.data[(y * width + x) * 4 + c] = toSrgb(sum / (n * n));
+      }
+      out.data[(y * width + x) * 4 + 3] = 255;
+    }
+  }
+  return out;
 }
 
 function compare(image, reference, background, opts) {
@@ -165,7 +207,7 @@ function compare(image, reference, background, opts) {
     if (inB) coveredB++;
     if (inA && inB) both++;
     if (inA === inB) agree++;
-    if (inA || inB) {
+    if (opts.mask === "both" ? inA && inB : inA || inB) {
       masked++;
       sum += d;
       if (d > opts.badThreshold) bad++;
@@ -210,13 +252,20 @@ try {
 
   let threeRoot;
   try { threeRoot = resolve(dirname(fileURLToPath(import.meta.resolve("three"))), ".."); } catch { threeRoot = join(here, "node_modules/three"); }
-  const html = pageHtml(camera);
+  const html = pageHtml(camera, opts.plugin, opts.supersample);
+  const pluginRoot = resolve(here, "../../web/three");
   const types = { ".js": "text/javascript", ".mjs": "text/javascript", ".json": "application/json", ".wasm": "application/wasm" };
   server = createServer(async (req, res) => {
     const path = decodeURIComponent(new URL(req.url, "http://x").pathname);
     const send = (status, type, body) => { res.writeHead(status, { "content-type": type, "cache-control": "no-store" }); res.end(body); };
     if (path === "/" || path === "/index.html") return send(200, "text/html", html);
     if (path === "/model.glb") return send(200, "model/gltf-binary", glb);
+    if (path.startsWith("/plugin/")) {
+      const file = normalize(join(pluginRoot, path.slice("/plugin/".length)));
+      if (file.startsWith(pluginRoot + sep)) {
+        try { return send(200, "text/javascript", await readFile(file)); } catch { /* 404 below */ }
+      }
+    }
     if (path.startsWith("/three/")) {
       const file = normalize(join(threeRoot, path.slice("/three/".length)));
       if (file.startsWith(threeRoot + sep)) {
@@ -251,14 +300,24 @@ try {
   if (pageError) throw new Error(`rendering failed in the page: ${pageError}`);
   const result = await page.evaluate(() => window.renderResult);
   const wallMs = Date.now() - started;
-  const png = PNG.sync.read(Buffer.from(result.dataUrl.replace(/^data:image\/png;base64,/, ""), "base64"));
-  if (png.width !== camera.width || png.height !== camera.height) throw new Error(`the canvas is ${png.width}x${png.height}, expected ${camera.width}x${camera.height}`);
+  let png = PNG.sync.read(Buffer.from(result.dataUrl.replace(/^data:image\/png;base64,/, ""), "base64"));
+  const ss = opts.supersample;
+  if (png.width !== camera.width * ss || png.height !== camera.height * ss) throw new Error(`the canvas is ${png.width}x${png.height}, expected ${camera.width * ss}x${camera.height * ss}`);
+  if (ss > 1) png = downsample(png, ss);
+  // --downsample: the picture and the reference (rendered at the camera's size) both averaged
+  // down, to compare what two rasterisers show without their sub-pixel sample positions.
+  if (opts.downsample > 1) {
+    if (png.width % opts.downsample || png.height % opts.downsample) throw new Error(`--downsample ${opts.downsample} does not divide ${png.width}x${png.height}`);
+    png = downsample(png, opts.downsample);
+    if (reference) reference = downsample(reference, opts.downsample);
+  }
   for (let i = 3; i < png.data.length; i += 4) png.data[i] = 255; // the canvas is opaque
   await mkdir(dirname(outPath), { recursive: true });
   await writeFile(outPath, PNG.sync.write(png));
   Object.assign(summary, {
     width: png.width, height: png.height, three: result.threeRevision, webgl2: result.webgl2, gl_renderer: result.glRenderer,
     meshes: result.meshes, unlit_materials: result.unlitMaterials, triangles: result.triangles,
+    plugin: opts.plugin, plugin_materials: result.pluginMaterials,
     load_ms: Math.round(result.loadMs), first_frame_ms: Math.round(result.firstFrameMs), render_ms: +result.renderMs.toFixed(2), wall_ms: wallMs,
   });
   console.log(`rendered ${opts.glb} -> ${opts.out}: ${png.width}x${png.height}, ${result.meshes} meshes (${result.unlitMaterials} unlit materials), ${result.triangles} triangles; load ${summary.load_ms} ms, first frame ${summary.first_frame_ms} ms, render ${summary.render_ms} ms, wall ${wallMs} ms (${result.glRenderer}, three r${result.threeRevision})`);
@@ -269,6 +328,7 @@ try {
   if (reference) {
     const c = compare(png, reference, camera.background, opts);
     summary.reference = opts.reference;
+    summary.mask = opts.mask;
     summary.thresholds = { max_mean: opts.maxMean, max_bad_fraction: opts.maxBadFraction, bad_threshold: opts.badThreshold, min_coverage_agreement: MIN_COVERAGE_AGREEMENT };
     if (c.diff) { await writeFile(diffPath, PNG.sync.write(c.diff)); summary.diff = diffPath; }
     if (c.stats) {

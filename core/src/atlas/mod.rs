@@ -35,6 +35,24 @@ use crate::color::ColorStorage;
 use crate::error::AtlasError;
 use crate::mip::MipChain;
 
+/// World-space sample spacing per vertex at level 0: the smallest mean edge length / R of its
+/// faces (`f32::MIN_POSITIVE` where there is none). A renderer's consistent level of detail
+/// divides the pixel footprint by it (`shaders/common.wgsl`, `corner_level`; the three.js
+/// plugin does the same from the exported attribute).
+pub fn vertex_spacing(mesh: &crate::mesh::Mesh, res: &[crate::resolution::Resolution]) -> Vec<f32> {
+    let mut spacing = vec![f64::MAX; mesh.vertex_count()];
+    for (f, face) in mesh.faces().iter().enumerate() {
+        let [a, b, c] = mesh.face_positions(f);
+        let mean = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
+        let s = mean / f64::from(res[f].segments());
+        for &v in face {
+            spacing[v as usize] = spacing[v as usize].min(s);
+        }
+    }
+    #[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
+    spacing.into_iter().map(|s| if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE }).collect()
+}
+
 /// A rectangle of one level and page whose texels changed, for a partial upload.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct DirtyRect {

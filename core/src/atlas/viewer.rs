@@ -40,7 +40,7 @@ use glam::{DVec2, DVec3};
 use crate::color::{ColorStorage, LinearRgba, linear_to_srgb, srgb_to_linear};
 use crate::colors::MeshColors;
 use crate::error::AtlasError;
-use crate::eval::{Barycentric, locate};
+use crate::eval::{AtlasFrame, Barycentric, locate};
 use crate::mesh::{EdgeKind, Mesh};
 use crate::resolution::Resolution;
 
@@ -210,8 +210,37 @@ impl ViewerAtlas {
     }
 
     /// Builds the viewer atlas of `colors` (its level 0; pass a mip chain's level for a
-    /// coarser export).
+    /// coarser export), reproducing the mesh colors' linear filter.
     pub fn build<S: ColorStorage>(colors: &MeshColors<S>, options: &ViewerAtlasOptions) -> Result<Self, AtlasError> {
+        Self::build_inner(colors, options, Field::Linear)
+    }
+
+    /// Builds the viewer atlas of what the runtime atlas shows: every face's atlas-bilinear
+    /// field in its runtime frame (`frames[f]`, from [`super::AtlasLayout::face`]), so that the
+    /// export looks as the document does in our renderer (at `R = 1` a paired face is one
+    /// bilinear cell with its partner, visibly unlike the linear filter). Faces keep their
+    /// runtime partners where both have the same export resolution, and their frame corner.
+    pub fn build_matching<S: ColorStorage>(
+        colors: &MeshColors<S>,
+        options: &ViewerAtlasOptions,
+        frames: &[AtlasFrame],
+    ) -> Result<Self, AtlasError> {
+        if frames.len() != colors.mesh().face_count() {
+            return Err(AtlasError::Mismatch {
+                detail: format!("{} frames for {} faces", frames.len(), colors.mesh().face_count()),
+            });
+        }
+        for (f, frame) in frames.iter().enumerate() {
+            colors.check_frame(f, *frame).map_err(|e| AtlasError::Mismatch { detail: e.to_string() })?;
+        }
+        Self::build_inner(colors, options, Field::Atlas(frames))
+    }
+
+    fn build_inner<S: ColorStorage>(
+        colors: &MeshColors<S>,
+        options: &ViewerAtlasOptions,
+        field: Field<'_>,
+    ) -> Result<Self, AtlasError> {
         let mesh = colors.mesh();
         if !options.min_block_texels.is_power_of_two() {
             return Err(AtlasError::InvalidLimits { detail: "min_block_texels must be a power of two" });
@@ -222,19 +251,37 @@ impl ViewerAtlas {
             });
         }
         let (res, density) = export_resolutions(colors, options)?;
-        let partners = pair_faces(mesh, &res);
         // Blocks: (class resolution, face A, face B or NONE, A's frame corner).
         let mut blocks: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(mesh.face_count());
         let mut paired_faces = 0;
-        for f in 0..mesh.face_count() {
-            let r = res[f].segments();
-            match partners[f] {
-                Some(p) if (p.face as usize) > f => {
-                    paired_faces += 2;
-                    blocks.push((r, f as u32, p.face, (p.local_edge + 2) % 3));
+        match field {
+            Field::Linear => {
+                let partners = pair_faces(mesh, &res);
+                for f in 0..mesh.face_count() {
+                    let r = res[f].segments();
+                    match partners[f] {
+                        Some(p) if (p.face as usize) > f => {
+                            paired_faces += 2;
+                            blocks.push((r, f as u32, p.face, (p.local_edge + 2) % 3));
+                        }
+                        Some(_) => {}
+                        None => blocks.push((r, f as u32, NONE, best_unpaired_corner(colors, f, r))),
+                    }
                 }
-                Some(_) => {}
-                None => blocks.push((r, f as u32, NONE, best_unpaired_corner(colors, f, r))),
+            }
+            Field::Atlas(frames) => {
+                for (f, frame) in frames.iter().enumerate() {
+                    let r = res[f].segments();
+                    match frame.partner {
+                        Some(p) if res[p as usize] == res[f] => {
+                            if p as usize > f {
+                                paired_faces += 2;
+                                blocks.push((r, f as u32, p, frame.corner));
+                            }
+                        }
+                        _ => blocks.push((r, f as u32, NONE, frame.corner)),
+                    }
+                }
             }
         }
         // Finest class first: coarser blocks start at multiples of the finer ones' alignment.
@@ -322,6 +369,7 @@ impl ViewerAtlas {
             let width = out.page_sizes[page as usize][0] as usize;
             out.clamped_texels += write_block(
                 colors,
+                field,
                 &block,
                 g,
                 options.gutter,
@@ -459,6 +507,28 @@ fn barycentric_2d(t: &[DVec2; 3], p: DVec2) -> Option<[f64; 3]> {
     Some([1.0 - w1 - w2, w1, w2])
 }
 
+/// Which field of the mesh colors the texels hold.
+#[derive(Debug, Clone, Copy)]
+enum Field<'a> {
+    /// The linear filter.
+    Linear,
+    /// The atlas-bilinear filter in each face's runtime frame.
+    Atlas(&'a [AtlasFrame]),
+}
+
+/// `face`'s atlas-bilinear field in `frame` at weights `w`, which may lie outside it: the
+/// bilinear function of the nearest atlas cell, extended.
+fn extended_atlas<S: ColorStorage>(colors: &MeshColors<S>, face: usize, w: [f64; 3], frame: AtlasFrame) -> LinearRgba {
+    let Ok(inside) = Barycentric::new(w[0], w[1], w[2]) else {
+        return LinearRgba::ZERO;
+    };
+    let (cell, [c00, c10, c01, c11]) = colors.atlas_cell(face, inside, frame);
+    let rf = f64::from(colors.face_resolution(face).segments());
+    let c = frame.corner as usize;
+    let (x, y) = (w[(c + 1) % 3] * rf - f64::from(cell.a), w[(c + 2) % 3] * rf - f64::from(cell.b));
+    c00 * ((1.0 - x) * (1.0 - y)) + c10 * (x * (1.0 - y)) + c01 * ((1.0 - x) * y) + c11 * (x * y)
+}
+
 /// `face`'s field at barycentric weights `w`, which may lie outside it: the plane of the
 /// lattice sub-triangle nearest to the point, extended (inside the face: the linear filter).
 fn extended<S: ColorStorage>(colors: &MeshColors<S>, face: usize, w: [f64; 3]) -> LinearRgba {
@@ -490,20 +560,27 @@ const MAX_UNFOLDED_FACES: usize = 6;
 /// after [`MAX_UNFOLDED_FACES`], the last face's field is clamped into it.
 fn surface_at<S: ColorStorage>(
     colors: &MeshColors<S>,
+    field: Field<'_>,
     gutter: ViewerGutter,
     face: usize,
     t: &[DVec2; 3],
     p: DVec2,
 ) -> LinearRgba {
     let eval = |f: usize, w: [f64; 3]| {
-        Barycentric::new(w[0], w[1], w[2]).map_or(LinearRgba::ZERO, |b| colors.eval_linear(f, b))
+        Barycentric::new(w[0], w[1], w[2]).map_or(LinearRgba::ZERO, |b| match field {
+            Field::Linear => colors.eval_linear(f, b),
+            Field::Atlas(frames) => colors.eval_atlas_bilinear(f, b, frames[f]),
+        })
     };
     let (mut f, mut tf) = (face, *t);
     let Some(mut w) = barycentric_2d(&tf, p) else {
         return eval(face, [1.0, 0.0, 0.0]);
     };
     if gutter == ViewerGutter::Extended {
-        return extended(colors, face, w);
+        return match field {
+            Field::Linear => extended(colors, face, w),
+            Field::Atlas(frames) => extended_atlas(colors, face, w, frames[face]),
+        };
     }
     for _ in 0..MAX_UNFOLDED_FACES {
         let j = (0..3).min_by(|&x, &y| w[x].total_cmp(&w[y])).unwrap_or(0);
@@ -610,6 +687,7 @@ fn decode(b: [u8; 4]) -> LinearRgba {
 /// extrapolated texels were clamped.
 fn write_block<S: ColorStorage>(
     colors: &MeshColors<S>,
+    field: Field<'_>,
     block: &BlockFaces,
     class: ViewerClass,
     gutter: ViewerGutter,
@@ -632,7 +710,7 @@ fn write_block<S: ColorStorage>(
     #[expect(clippy::cast_precision_loss, reason = "block coordinates < 2^24")]
     let value = |x: i64, y: i64| {
         let (face, t) = owner(x, y);
-        surface_at(colors, gutter, face, t, DVec2::new(x as f64, y as f64))
+        surface_at(colors, field, gutter, face, t, DVec2::new(x as f64, y as f64))
     };
     let index = |x: i64, y: i64| -> usize {
         #[expect(clippy::cast_sign_loss, clippy::cast_possible_truncation, reason = "inside the block")]
@@ -653,7 +731,17 @@ fn write_block<S: ColorStorage>(
         for y in 1..=ri {
             let x = ri + 1 - y;
             let d = |x, y| decode(scratch[index(x, y)]);
-            let c3 = d(x, y - 1) + d(x - 1, y) - d(x - 1, y - 1);
+            // The linear filter's c3, from the rounded texels; the atlas field's own extension
+            // (its c3, or the runtime partner's sample where that partner has another
+            // export resolution).
+            let c3 = match field {
+                Field::Linear => d(x, y - 1) + d(x - 1, y) - d(x - 1, y - 1),
+                Field::Atlas(frames) => {
+                    #[expect(clippy::cast_precision_loss, reason = "block coordinates < 2^24")]
+                    let w = barycentric_2d(&block.t[0], DVec2::new(x as f64, y as f64)).unwrap_or([1.0, 0.0, 0.0]);
+                    extended_atlas(colors, block.a, w, frames[block.a])
+                }
+            };
             if c3.0.iter().take(3).any(|v| !(-1e-9..=1.0 + 1e-9).contains(v)) {
                 clamped += 1;
             }

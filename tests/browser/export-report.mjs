@@ -1,0 +1,49 @@
+// The export checks' figures as Markdown (scripts/bench-export.sh writes them to
+// docs/bench/export-three.md): reads the JSON summaries that scripts/test-export.sh left in DIR.
+import { readFile } from "node:fs/promises";
+import { join } from "node:path";
+import { execSync } from "node:child_process";
+
+const dir = process.argv[2];
+const read = async (name) => JSON.parse(await readFile(join(dir, `${name}.json`), "utf8"));
+const cell = (r) => `${r.mean_abs_diff.toFixed(2)} (${(100 * r.bad_fraction).toFixed(2)} %)`;
+const dists = [["close", "close-up (0.3)"], ["whole", "whole object (1.0)"], ["small", "whole object small (5.0)"]];
+let gl = "";
+const lines = [];
+lines.push("# Exports in three.js");
+lines.push("");
+let machine = "";
+try { machine = execSync("uname -srm", { encoding: "utf8" }).trim(); } catch { machine = "unknown"; }
+lines.push(`Machine: ${machine}. Command: \`bash scripts/bench-export.sh\` (runs \`scripts/test-export.sh --report\`).`);
+lines.push("");
+lines.push("three.js r187 GLTFLoader in headless Chromium (WebGL2 on SwiftShader) draws each export (unlit) from the camera of our own render");
+lines.push("(`meshcolor-studio render --filter trilinear --unlit`, lavapipe) at three orbit distances: with the plain fallback");
+lines.push("(the viewer atlas as base-color texture, the viewer's own mips) and with the plugin `web/three/MeshcolorFilteredAtlas.js`");
+lines.push("(exact trilinear mesh-color filtering from `MESHCOLOR_filtered_atlas`). Figures: mean |difference| in 8-bit sRGB steps");
+lines.push("(largest channel per pixel) and, in brackets, the pixels over 24, over the pixels both images cover. The last column");
+lines.push("renders both at 2560×1920 and averages 4×4 pixels in linear light (the bound of the test, mean <= 1, applies there):");
+lines.push("where faces are smaller than a pixel, one sample per pixel shows the two rasterisers' sub-pixel positions, not the filtering.");
+lines.push("");
+lines.push("| mesh | distance | fallback vs ours | plugin vs ours | plugin vs ours, 4×4 samples per pixel |");
+lines.push("|---|---|---|---|---|");
+for (const [mesh, label] of [["bunny", "bunny (built-in, R = 4)"], ["random", "bunny, random color per vertex (PLY)"], ["textured", "dragon 11 102 faces, baked 1024² lines texture (OBJ)"]]) {
+  for (const [d, dl] of dists) {
+    const f = await read(`${mesh}-${d}-fallback`), p1 = await read(`${mesh}-${d}-plugin-1x`), p = await read(`${mesh}-${d}-plugin`);
+    gl = f.gl_renderer;
+    lines.push(`| ${label} | ${dl} | ${cell(f)} | ${cell(p1)} | ${cell(p)} |`);
+  }
+}
+lines.push("");
+lines.push("The baked textured mesh against its original (the same mesh with its UVs and texture as a plain glTF), each");
+lines.push("rendered by three.js at 4×4 supersampling and box-averaged in linear light (what each file shows, without the");
+lines.push("aliasing of one-texel lines at one sample per pixel); beside it, the original at one sample per pixel against the same:");
+lines.push("");
+lines.push("| distance | fallback vs original | plugin vs original | original at 1 sample per pixel vs original |");
+lines.push("|---|---|---|---|");
+for (const [d, dl] of dists) {
+  const f = await read(`textured-${d}-fallback-vs-original`), p = await read(`textured-${d}-plugin-vs-original`), o = await read(`textured-${d}-original-1x`);
+  lines.push(`| ${dl} | ${cell(f)} | ${cell(p)} | ${cell(o)} |`);
+}
+lines.push("");
+lines.push(`WebGL renderer: ${gl}.`);
+console.log(lines.join("\n"));
