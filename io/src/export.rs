@@ -528,32 +528,44 @@ fn export_parts_with(
                 push_image(&mut b, &mut images, &mut image_files, options.binary, image_name, png);
                 textures.push(json!({ "source": page, "sampler": 0 }));
             }
-            // Exact filtering: every runtime level's pages (sampler 1: bilinear, no mips).
+            // Every runtime level's pages, filled once for both uses: the exact-filtering
+            // textures (sampler 1: bilinear, no mips) and the extra level images.
             let runtime_page = |f: usize| layout.blocks()[layout.face(f).block as usize].page;
             let exact = options.exact_filtering && level == 0;
             let mut level_textures: Vec<Vec<usize>> = Vec::new(); // per runtime page, per level
             if exact {
                 level_textures = vec![Vec::new(); layout.page_count() as usize];
+                report.exact_levels = layout.level_count() as u32;
+            }
+            if exact || options.all_levels {
                 for l in 0..layout.level_count() {
-                    let tex = match &texture {
+                    let filled = match &texture {
                         Some(_) if l == level => None,
                         _ => Some(
                             Atlas::level_texture(chain, layout, TexelFormat::Rgba32Float, l).map_err(export_error)?,
                         ),
                     };
-                    let tex =
-                        tex.as_ref().or(texture.as_ref()).ok_or_else(|| IoError::Export("no level texture".into()))?;
-                    for (page, list) in level_textures.iter_mut().enumerate() {
-                        let page_u32 = u32::try_from(page).unwrap_or(u32::MAX);
-                        let png = texture_png(tex, layout.level_size(l), TexelFormat::Rgba32Float, page_u32)?;
-                        let image_name = format!("{name}_exact_level{l}_page{page}.png");
-                        let source = images.len();
-                        push_image(&mut b, &mut images, &mut image_files, options.binary, image_name, png);
-                        list.push(textures.len());
-                        textures.push(json!({ "source": source, "sampler": 1 }));
+                    let tex = filled
+                        .as_ref()
+                        .or(texture.as_ref())
+                        .ok_or_else(|| IoError::Export("no level texture".into()))?;
+                    for page in 0..layout.page_count() {
+                        if exact {
+                            let png = texture_png(tex, layout.level_size(l), TexelFormat::Rgba32Float, page)?;
+                            let image_name = format!("{name}_exact_level{l}_page{page}.png");
+                            let source = images.len();
+                            push_image(&mut b, &mut images, &mut image_files, options.binary, image_name, png);
+                            level_textures[page as usize].push(textures.len());
+                            textures.push(json!({ "source": source, "sampler": 1 }));
+                        }
+                        if options.all_levels {
+                            extra.push(ExportedFile {
+                                name: format!("{name}_level{l}_page{page}.png"),
+                                bytes: texture_png(tex, image_size(layout, l), TexelFormat::Rgba32Float, page)?,
+                            });
+                        }
                     }
                 }
-                report.exact_levels = layout.level_count() as u32;
             }
             // One primitive and material per (fallback page, runtime page) in use.
             let mut groups: Vec<((u32, u32), Vec<usize>)> = Vec::new();
@@ -625,29 +637,6 @@ fn export_parts_with(
             }
             if exact {
                 extensions_used.push(EXACT_FILTERING_EXTENSION);
-            }
-            if options.all_levels {
-                for l in 0..layout.level_count() {
-                    let tex = match &texture {
-                        Some(_) if l == level => None,
-                        _ => Some(
-                            Atlas::level_texture(chain, layout, TexelFormat::Rgba32Float, l).map_err(export_error)?,
-                        ),
-                    };
-                    for page in 0..layout.page_count() {
-                        extra.push(ExportedFile {
-                            name: format!("{name}_level{l}_page{page}.png"),
-                            bytes: texture_png(
-                                tex.as_ref()
-                                    .or(texture.as_ref())
-                                    .ok_or_else(|| IoError::Export("no level texture".into()))?,
-                                image_size(layout, l),
-                                TexelFormat::Rgba32Float,
-                                page,
-                            )?,
-                        });
-                    }
-                }
             }
             atlas_out = Some(layout.clone());
         }
