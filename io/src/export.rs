@@ -16,9 +16,9 @@
 
 use std::collections::HashMap;
 
-use meshcolors::atlas::viewer::{ViewerAtlas, ViewerAtlasOptions, ViewerGutter, ViewerPageClass};
+use meshcolors::atlas::viewer::{ViewerAtlas, ViewerAtlasOptions, ViewerGutter, ViewerPageClass, encode_srgb8};
 use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, LevelTexture, TexelFormat};
-use meshcolors::{ColorStorage as _, LinearRgba, MeshColors, MipChain, Rgba16, linear_to_srgb};
+use meshcolors::{ColorStorage as _, MeshColors, MipChain, Rgba16};
 use serde_json::{Value, json};
 
 use crate::error::IoError;
@@ -302,13 +302,6 @@ pub fn corner_bleed(layout: &AtlasLayout, level: usize, face: usize, m: u32) -> 
         .fold(0.0, f64::max)
 }
 
-/// Linear RGBA → 8-bit sRGB (alpha linear), rounded, clamped.
-fn srgb8(c: LinearRgba) -> [u8; 4] {
-    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
-    let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-    [q(linear_to_srgb(c.0[0])), q(linear_to_srgb(c.0[1])), q(linear_to_srgb(c.0[2])), q(c.0[3])]
-}
-
 /// `level`'s page `page` as an sRGB PNG of [`image_size`] (the rounding-up area transparent black).
 pub fn level_png(atlas: &Atlas, level: usize, page: u32) -> Result<Vec<u8>, IoError> {
     texture_png(atlas.level(level), image_size(atlas.layout(), level), atlas.format(), page)
@@ -323,7 +316,7 @@ fn texture_png(tex: &LevelTexture, [w, h]: [u32; 2], format: TexelFormat, page: 
             let at = tex.offset(page, x, y, bpt);
             let c = format.decode(&tex.data[at..at + bpt]);
             let o = (y as usize * w as usize + x as usize) * 4;
-            rgba[o..o + 4].copy_from_slice(&srgb8(c));
+            rgba[o..o + 4].copy_from_slice(&encode_srgb8(c));
         }
     }
     encode_png(w, h, &rgba)

@@ -670,15 +670,16 @@ fn best_unpaired_corner<S: ColorStorage>(colors: &MeshColors<S>, face: usize, r:
     scores.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map_or(0, |s| s.1)
 }
 
-/// 8-bit sRGB (alpha linear), rounded and clamped.
-fn encode(c: LinearRgba) -> [u8; 4] {
+/// Linear RGBA as 8-bit sRGB (alpha linear), rounded and clamped: the texels of the viewer
+/// atlas and of every PNG the export writes.
+pub fn encode_srgb8(c: LinearRgba) -> [u8; 4] {
     #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
     let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
     [q(linear_to_srgb(c.0[0])), q(linear_to_srgb(c.0[1])), q(linear_to_srgb(c.0[2])), q(c.0[3])]
 }
 
 /// What an 8-bit sRGB texel means in linear light.
-fn decode(b: [u8; 4]) -> LinearRgba {
+pub fn decode_srgb8(b: [u8; 4]) -> LinearRgba {
     let f = |x: u8| f64::from(x) / 255.0;
     LinearRgba([srgb_to_linear(f(b[0])), srgb_to_linear(f(b[1])), srgb_to_linear(f(b[2])), f(b[3])])
 }
@@ -723,14 +724,14 @@ fn write_block<S: ColorStorage>(
     for y in 0..n as i64 {
         let end = if unpaired { n as i64 - y } else { n as i64 };
         for x in 0..end {
-            scratch[index(x, y)] = encode(value(x, y));
+            scratch[index(x, y)] = encode_srgb8(value(x, y));
         }
     }
     let mut clamped = 0;
     if unpaired {
         for y in 1..=ri {
             let x = ri + 1 - y;
-            let d = |x, y| decode(scratch[index(x, y)]);
+            let d = |x, y| decode_srgb8(scratch[index(x, y)]);
             // The linear filter's c3, from the rounded texels; the atlas field's own extension
             // (its c3, or the runtime partner's sample where that partner has another
             // export resolution).
@@ -745,7 +746,7 @@ fn write_block<S: ColorStorage>(
             if c3.0.iter().take(3).any(|v| !(-1e-9..=1.0 + 1e-9).contains(v)) {
                 clamped += 1;
             }
-            scratch[index(x, y)] = encode(c3);
+            scratch[index(x, y)] = encode_srgb8(c3);
         }
     }
     for by in 0..side as i64 {
@@ -753,7 +754,7 @@ fn write_block<S: ColorStorage>(
             let (x, y) = (bx - before, by - before);
             let inside = (0..=ri).contains(&x) && (0..=ri).contains(&y) && (!unpaired || x + y <= ri);
             if !inside && !is_c3(x, y) {
-                scratch[index(x, y)] = encode(value(x, y));
+                scratch[index(x, y)] = encode_srgb8(value(x, y));
             }
         }
     }
