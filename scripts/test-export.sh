@@ -3,7 +3,10 @@
 # glTF-Validator must report 0 errors and 0 warnings on every file, and three.js's GLTFLoader
 # in headless Chromium (WebGL2) must draw exported GLBs, with the plain fallback texture and
 # with the MESHCOLOR_filtered_atlas plugin (web/three/), like our own renderer (lavapipe) at
-# three distances; a baked UV-textured mesh must look like its original.
+# three distances; a baked UV-textured mesh must look like its original. Every view is also
+# measured against two f64 ground truths computed on the CPU (`meshcolor-studio ground-truth`,
+# 8x8 rays per pixel): the mesh colors linear filter (the surface) and the atlas-bilinear
+# field (what the atlas shows when magnified).
 # Writes everything to target/test-output/export/; with --report FILE also the table of
 # figures (scripts/bench-export.sh writes docs/bench/export-three.md that way).
 set -euo pipefail
@@ -47,6 +50,8 @@ GLTF_VALIDATOR_REPORT="$out/gltf-validator.json" node tests/browser/gltf-validat
   "$out"/random-unlit.glb "$out"/textured-unlit.glb "$out"/bunny-rebaked.glb
 
 step "three.js GLTFLoader (headless Chromium, WebGL2): fallback and plugin against our render (lavapipe)"
+# compare NAME ARGS...: node tests/browser/compare-png.mjs ARGS, its summary kept as NAME.json.
+compare() { local name=$1; shift; node tests/browser/compare-png.mjs "$@" > "$out/$name.log" 2>&1 || { cat "$out/$name.log"; exit 1; }; tail -1 "$out/$name.log" > "$out/$name.json"; }
 three() { node tests/browser/three-render.mjs "$@" > "$out/$name.log" 2>&1 || { cat "$out/$name.log"; exit 1; }; tail -1 "$out/$name.log" > "$out/$name.json"; { grep "compare with" "$out/$name.log" || true; } | cut -c1-160; }
 # Distances: a close-up, the whole object, the whole object small (orbit distance factors).
 for dist in "close 0.3" "whole 1.0" "small 5.0"; do
@@ -71,6 +76,26 @@ for dist in "close 0.3" "whole 1.0" "small 5.0"; do
       --out "$out/$mesh-$d-plugin-1x.png" --reference "$out/$mesh-$d-ours.png" --mask both --max-mean 2
     name="$mesh-$d-plugin" three --glb "$out/$glb.glb" --camera "$out/$mesh-$d-camera4.json" --plugin --downsample 4 \
       --out "$out/$mesh-$d-plugin.png" --reference "$out/$mesh-$d-ours4.png" --mask both --max-mean 1
+    # The f64 ground truths of the view (CPU ray casting, 8x8 rays per pixel, the finest
+    # level): every render measured against both. The plugin at 4x4 samples per pixel must
+    # stay within a mean of 2 (4 for the whole object small, where a pixel averages several
+    # faces' blocks and trilinear's mip blur differs from the pixel's box) of the
+    # atlas-bilinear truth: measured 0.2 to 1.6 (3.4); a wrong coordinate, level or field
+    # costs more.
+    for filter in linear atlas-bilinear; do
+      "$bin" ground-truth "$src" --camera-json "$out/$mesh-$d-camera.json" -o "$out/$mesh-$d-truth-$filter.png" \
+        --rays 8 --filter "$filter" 2>&1 | grep "^wrote"
+      for img in ours fallback plugin-1x; do
+        compare "$mesh-$d-$img-vs-$filter" --image "$out/$mesh-$d-$img.png" --reference "$out/$mesh-$d-truth-$filter.png" \
+          --camera "$out/$mesh-$d-camera.json" --mask both
+      done
+      compare "$mesh-$d-ours4-vs-$filter" --image "$out/$mesh-$d-ours4.png" --downsample 4 \
+        --reference "$out/$mesh-$d-truth-$filter.png" --camera "$out/$mesh-$d-camera.json" --mask both
+      bound=255
+      if [ "$filter" = atlas-bilinear ]; then bound=2; [ "$d" = small ] && bound=4; fi
+      compare "$mesh-$d-plugin-vs-$filter" --image "$out/$mesh-$d-plugin.png" --reference "$out/$mesh-$d-truth-$filter.png" \
+        --camera "$out/$mesh-$d-camera.json" --mask both --max-mean "$bound"
+    done
   done
   # The baked textured mesh against its original, both rendered at 4x4 supersampling (what
   # each file shows, without the aliasing of thin lines at one sample per pixel).

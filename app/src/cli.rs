@@ -22,6 +22,7 @@ usage: meshcolor-studio                      open the painting window
        meshcolor-studio info FILE            faces, samples, resolutions, atlas, memory
        meshcolor-studio convert INPUT -o OUTPUT [options]
        meshcolor-studio render FILE -o IMAGE.png [options]
+       meshcolor-studio ground-truth FILE --camera-json CAMERA.json -o IMAGE.png [options]
        meshcolor-studio bench core|render|adaptive [--dragon PLY] [--out DIR]
        meshcolor-studio help
 
@@ -65,6 +66,15 @@ render options:
   --camera AZ,EL[,ZOOM]   orbit angles in degrees and a distance factor (default 30,20,1)
   --unlit                 raw colors, no headlight
   --camera-json PATH      also write the camera (world space) as JSON
+
+ground-truth options (the view's f64 reference image, computed on the CPU):
+  --camera-json PATH      the camera, as render --camera-json writes it
+  -o IMAGE.png            the image (8-bit sRGB)
+  --rays N                N x N jittered rays per pixel, each evaluated at the finest level and
+                          averaged in linear light (default 4)
+  --filter F              linear (default: the mesh colors linear filter, the surface itself)
+                          | atlas-bilinear (bilinear in the faces' frames of our atlas: what
+                          the atlas shows when magnified)
 ";
 
 /// Runs the command line `args` (without the program name); returns the exit status.
@@ -73,6 +83,7 @@ pub fn run(args: &[String]) -> i32 {
         Some("info") => info(&args[1..]),
         Some("convert") => convert(&args[1..]),
         Some("render") => render(&args[1..]),
+        Some("ground-truth") => ground_truth(&args[1..]),
         Some("bench") => bench(&args[1..]),
         Some("help" | "--help" | "-h") => {
             print!("{USAGE}");
@@ -517,6 +528,134 @@ fn render(args: &[String]) -> anyhow::Result<()> {
         );
         std::fs::write(json_path, json).with_context(|| format!("writing {json_path}"))?;
     }
+    Ok(())
+}
+
+/// Reads a camera written by `render --camera-json`: the camera and the background (sRGB bytes).
+fn read_camera_json(path: &str) -> anyhow::Result<(meshcolors::ground_truth::PinholeCamera, [u8; 3])> {
+    use meshcolors::DVec3;
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
+    let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{path}: not valid JSON"))?;
+    let number = |k: &str| {
+        v.get(k).and_then(serde_json::Value::as_f64).ok_or_else(|| anyhow!("{path}: \"{k}\" must be a number"))
+    };
+    let vector = |k: &str| -> anyhow::Result<DVec3> {
+        match v
+            .get(k)
+            .and_then(serde_json::Value::as_array)
+            .map(|a| a.iter().map(serde_json::Value::as_f64).collect::<Option<Vec<_>>>())
+        {
+            Some(Some(a)) if a.len() == 3 => Ok(DVec3::new(a[0], a[1], a[2])),
+            _ => bail!("{path}: \"{k}\" must be an array of 3 numbers"),
+        }
+    };
+    let size = |k: &str| -> anyhow::Result<u32> {
+        v.get(k)
+            .and_then(serde_json::Value::as_u64)
+            .and_then(|n| u32::try_from(n).ok())
+            .ok_or_else(|| anyhow!("{path}: \"{k}\" must be a positive integer"))
+    };
+    let bg = vector("background")?;
+    let byte = |x: f64| -> anyhow::Result<u8> {
+        if (0.0..=255.0).contains(&x) && x.fract() == 0.0 {
+            #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "checked 0..=255")]
+            let b = x as u8;
+            Ok(b)
+        } else {
+            bail!("{path}: \"background\" must hold integers in 0..=255")
+        }
+    };
+    let camera = meshcolors::ground_truth::PinholeCamera::new(
+        vector("eye")?,
+        vector("target")?,
+        vector("up")?,
+        number("fovYDegrees")?,
+        number("near")?,
+        [size("width")?, size("height")?],
+    )
+    .with_context(|| path.to_owned())?;
+    Ok((camera, [byte(bg.x)?, byte(bg.y)?, byte(bg.z)?]))
+}
+
+fn ground_truth(args: &[String]) -> anyhow::Result<()> {
+    use meshcolors::ground_truth::{GroundTruth, SurfaceFilter};
+    let args = Args::parse(args)?;
+    let mut known = IMPORT_OPTIONS.to_vec();
+    known.extend(["-o", "--camera-json", "--rays", "--filter"]);
+    args.check_known(&known)?;
+    let input = args.input()?;
+    let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("ground-truth needs -o IMAGE.png"))?);
+    let camera_path =
+        args.get("--camera-json").ok_or_else(|| anyhow!("ground-truth needs --camera-json CAMERA.json"))?;
+    let rays = args.number::<u32>("--rays")?.unwrap_or(4);
+    let most = meshcolors::ground_truth::MAX_RAYS_PER_SIDE;
+    if !(1..=most).contains(&rays) {
+        bail!("--rays {rays}: rays per pixel side must be 1..={most}");
+    }
+    let bilinear = match args.get("--filter").unwrap_or("linear") {
+        "linear" => false,
+        "atlas-bilinear" => true,
+        f => bail!("--filter {f:?}: expected linear or atlas-bilinear"),
+    };
+    let (camera, background) = read_camera_json(camera_path)?;
+    let doc = load(&input, &import_options(&args)?)?;
+    let t = Instant::now();
+    let colors = &doc.project.colors;
+    // The frames of the atlas `render` draws (the same layout options and format).
+    let frames: Vec<meshcolors::AtlasFrame> = if bilinear {
+        let chain = MipChain::new(colors.clone())?;
+        let layout = Atlas::plan_layout(&chain, LayoutOptions::default(), crate::studio::ATLAS_FORMAT)?;
+        (0..colors.mesh().face_count()).map(|f| layout.face(f).frame).collect()
+    } else {
+        Vec::new()
+    };
+    let filter = if bilinear { SurfaceFilter::AtlasBilinear(&frames) } else { SurfaceFilter::Linear };
+    let bvh = meshcolors::paint::Bvh::new(colors.mesh());
+    let bg_linear = background.map(|b| meshcolors::srgb_to_linear(f64::from(b) / 255.0));
+    let truth = GroundTruth::new(colors, &bvh, camera, rays, filter, bg_linear)?;
+    let [width, height] = camera.size();
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    // Rows in bands of 8, handed out in turn so that every thread gets near and far parts.
+    let next = std::sync::atomic::AtomicU32::new(0);
+    let mut bands: Vec<(u32, Vec<meshcolors::ground_truth::TruthPixel>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let y = next.fetch_add(8, std::sync::atomic::Ordering::Relaxed);
+                        if y >= height {
+                            break done;
+                        }
+                        done.push((y, truth.rows(y..y + 8)));
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().unwrap_or_default()).collect()
+    });
+    bands.sort_by_key(|(y, _)| *y);
+    let mut rgba = Vec::with_capacity(width as usize * height as usize * 4);
+    let mut covered = 0u64;
+    for p in bands.iter().flat_map(|(_, b)| b) {
+        for c in p.rgb {
+            #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0..=255")]
+            let b = (meshcolors::linear_to_srgb(c) * 255.0).round() as u8;
+            rgba.push(b);
+        }
+        rgba.push(255);
+        covered += u64::from(p.coverage > 0.0);
+    }
+    if rgba.len() != width as usize * height as usize * 4 {
+        bail!("ground truth: a worker thread failed");
+    }
+    let png = meshcolors_io::export::encode_png(width, height, &rgba)?;
+    meshcolors_io::save::save_atomic(&out, &png, &mut |_| {}).with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "wrote {} ({width} x {height}, {rays} x {rays} rays per pixel, {covered} pixels touch the mesh) in {:.2} s on {threads} threads",
+        out.display(),
+        t.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 

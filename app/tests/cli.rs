@@ -78,6 +78,33 @@ fn bad_input_fails_clearly_and_writes_nothing() {
     let nan = dir.join("nan.obj");
     std::fs::write(&nan, "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     let out = dir.join("out.glb");
+    let fov = dir.join("fov.json");
+    std::fs::write(&fov, r#"{"width":4,"height":4,"eye":[0,0,1],"target":[0,0,0],"up":[0,1,0],"fovYDegrees":200,"near":0.1,"far":10,"background":[0,0,0]}"#).unwrap();
+    let not_json = dir.join("not.json");
+    std::fs::write(&not_json, "{").unwrap();
+    let png = dir.join("truth.png");
+    let truth = |camera: &Path, extra: &[&'static str]| -> Vec<String> {
+        let mut v: Vec<String> =
+            ["ground-truth", "builtin:torus", "--camera-json", camera.to_str().unwrap(), "-o", png.to_str().unwrap()]
+                .map(String::from)
+                .to_vec();
+        v.extend(extra.iter().map(|s| (*s).to_string()));
+        v
+    };
+    let truth_cases = [
+        (truth(&fov, &[]), "field of view"),
+        (truth(&not_json, &[]), "not valid json"),
+        (truth(&dir.join("missing.json"), &[]), "missing.json"),
+        (truth(&fov, &["--rays", "0"]), "rays"),
+        (truth(&fov, &["--filter", "cubic"]), "--filter"),
+    ];
+    for (args, want) in truth_cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, _, stderr) = run(&args);
+        assert_eq!(code, 1, "{args:?}: {stderr}");
+        assert!(stderr.to_lowercase().contains(want), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
     for (args, want) in [
         (vec!["convert", broken.to_str().unwrap(), "-o", out.to_str().unwrap()], "truncated"),
         (vec!["convert", nan.to_str().unwrap(), "-o", out.to_str().unwrap()], "invalid"),
@@ -95,7 +122,7 @@ fn bad_input_fails_clearly_and_writes_nothing() {
     }
     let (code, _, _) = run(&["frobnicate"]);
     assert_eq!(code, 2);
-    assert_eq!(entries(&dir), vec!["broken.glb".to_string(), "nan.obj".to_string()]);
+    assert_eq!(entries(&dir), ["broken.glb", "fov.json", "nan.obj", "not.json"].map(String::from).to_vec());
 }
 
 #[test]

@@ -35,6 +35,7 @@ mod color;
 mod colors;
 mod error;
 mod eval;
+pub mod ground_truth;
 pub mod lattice;
 mod mesh;
 mod mip;

@@ -26,7 +26,8 @@ lines.push("where faces are smaller than a pixel, one sample per pixel shows the
 lines.push("");
 lines.push("| mesh | distance | fallback vs ours | plugin vs ours | plugin vs ours, 4×4 samples per pixel |");
 lines.push("|---|---|---|---|---|");
-for (const [mesh, label] of [["bunny", "bunny (built-in, R = 4)"], ["random", "bunny, random color per vertex (PLY)"], ["textured", "dragon 11 102 faces, baked 1024² lines texture (OBJ)"]]) {
+const meshes = [["bunny", "bunny (built-in, R = 4)"], ["random", "bunny, random color per vertex (PLY)"], ["textured", "dragon 11 102 faces, baked 1024² lines texture (OBJ)"]];
+for (const [mesh, label] of meshes) {
   for (const [d, dl] of dists) {
     const f = await read(`${mesh}-${d}-fallback`), p1 = await read(`${mesh}-${d}-plugin-1x`), p = await read(`${mesh}-${d}-plugin`);
     gl = f.gl_renderer;
@@ -43,6 +44,30 @@ lines.push("|---|---|---|---|");
 for (const [d, dl] of dists) {
   const f = await read(`textured-${d}-fallback-vs-original`), p = await read(`textured-${d}-plugin-vs-original`), o = await read(`textured-${d}-original-1x`);
   lines.push(`| ${dl} | ${cell(f)} | ${cell(p)} | ${cell(o)} |`);
+}
+const truthCell = (r) => `${r.mean_abs_diff.toFixed(2)} / ${r.p99_abs_diff} / ${r.max_abs_diff}`;
+for (const [filter, title, about] of [
+  ["linear", "the mesh colors linear filter (the surface itself)",
+    "Where two faces share a block (paired along their diagonal), the atlas shows the bilinear interpolation of the pair's cell, which differs from\n" +
+    "the linear filter by up to |D|/4 (D = C00 + C11 - C10 - C01): small on smooth paint, large on an independent random color per vertex (R = 1)."],
+  ["atlas-bilinear", "the atlas-bilinear field in our atlas's face frames (what the atlas shows when magnified)",
+    "The test's bound: the plugin at 4×4 samples per pixel within a mean of 2 of this truth (4 for the whole object small)."],
+]) {
+  lines.push("");
+  lines.push(`Against the f64 ground truth of ${title}: \`meshcolor-studio ground-truth --filter ${filter} --rays 8\`, each pixel the mean of`);
+  lines.push("8×8 jittered rays cast on the CPU and evaluated at the finest level in f64, averaged in linear light. Figures: mean / p99 / max");
+  lines.push("|difference| (8-bit sRGB, largest channel), over the pixels both images cover. 4×4: rendered at 2560×1920 and averaged down.");
+  lines.push(about);
+  lines.push("");
+  lines.push("| mesh | distance | ours | fallback | plugin | ours, 4×4 | plugin, 4×4 |");
+  lines.push("|---|---|---|---|---|---|---|");
+  for (const [mesh, label] of meshes) {
+    for (const [d, dl] of dists) {
+      const cells = [];
+      for (const img of ["ours", "fallback", "plugin-1x", "ours4", "plugin"]) cells.push(truthCell(await read(`${mesh}-${d}-${img}-vs-${filter}`)));
+      lines.push(`| ${label} | ${dl} | ${cells.join(" | ")} |`);
+    }
+  }
 }
 lines.push("");
 lines.push(`WebGL renderer: ${gl}.`);
