@@ -18,6 +18,8 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("F", "frame the mesh"),
     ("Ctrl + Z", "undo"),
     ("Ctrl + Shift + Z / Ctrl + Y", "redo"),
+    ("Ctrl + S", "save the project (<name>.meshcolor.glb)"),
+    ("Ctrl + Shift + E", "export glTF"),
     ("B E R S G I", "paint, erase, blur, smudge, fill, eyedropper"),
     ("[ and ]", "brush smaller / larger"),
     ("W", "wireframe"),
@@ -33,7 +35,6 @@ pub struct StudioApp {
     density: f64,
     optimise_error: f64,
     frame_ms: f32,
-    last_frame: Option<f64>,
     cursor: Option<(Vec3, Vec3, f32)>,
     backend: String,
     /// The viewport's rectangle in points (for tests driving the page).
@@ -49,6 +50,32 @@ pub struct StudioApp {
     pub gpu_atlas_bytes: u64,
     /// Open, save, export, autosave.
     pub files: FileState,
+    /// Pen samples from the page's pointer events (browser; see [`crate::pen`]).
+    pub pen: crate::pen::PenInput,
+    /// The page's pointer samples pressed the primary button in the viewport (a press that
+    /// began elsewhere, on a panel, never paints).
+    pen_pressing: bool,
+    /// A document opened while the current one had unsaved changes, waiting for the user's
+    /// answer (save first, replace, or cancel).
+    pending_replace: Option<PendingReplace>,
+}
+
+/// An opened document waiting to replace one with unsaved changes.
+struct PendingReplace {
+    name: String,
+    studio: Studio,
+    /// The file it came from (the file bar shows it once it is open).
+    path: Option<String>,
+    /// A recovered journal: it stays marked unsaved once open.
+    recovered: bool,
+}
+
+/// The answers to "the current document has unsaved changes".
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ReplaceChoice {
+    SaveFirst,
+    Discard,
+    Cancel,
 }
 
 type PendingOpen = std::sync::Arc<std::sync::Mutex<Option<(String, Result<Vec<u8>, String>)>>>;
@@ -98,7 +125,9 @@ impl StudioApp {
             density: 40.0,
             optimise_error: 0.004,
             frame_ms: 0.0,
-            last_frame: None,
+            pending_replace: None,
+            pen: crate::pen::PenInput::default(),
+            pen_pressing: false,
             cursor: None,
             backend: String::new(),
             viewport_rect: egui::Rect::NOTHING,
@@ -151,11 +180,13 @@ impl StudioApp {
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
         let Some(studio) = &mut self.studio else { return };
-        let (undo, redo, redo_y) = ctx.input_mut(|i| {
+        // Redo first: egui matches Ctrl + Z logically, ignoring an extra Shift, so the undo
+        // shortcut would also take Ctrl + Shift + Z.
+        let (redo, redo_y, undo) = ctx.input_mut(|i| {
             (
-                i.consume_key(Modifiers::COMMAND, Key::Z),
                 i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z),
                 i.consume_key(Modifiers::COMMAND, Key::Y),
+                i.consume_key(Modifiers::COMMAND, Key::Z),
             )
         });
         if ctx.egui_wants_keyboard_input() {
@@ -217,12 +248,16 @@ impl StudioApp {
         ui.add(egui::Slider::new(&mut b.flow, 0.0..=1.0).text("flow"));
         ui.add(egui::Slider::new(&mut b.spacing, 0.02..=2.0).logarithmic(true).text("spacing"));
         ui.add(egui::Slider::new(&mut b.stabilizer_px, 0.0..=200.0).text("stabiliser (px)"));
-        ui.checkbox(&mut b.pressure_size, "pressure: size");
-        ui.checkbox(&mut b.pressure_opacity, "pressure: opacity");
+        ui.checkbox(&mut b.pressure_size, "pressure: size").on_hover_text("pen pressure scales the brush radius");
+        ui.checkbox(&mut b.pressure_opacity, "pressure: opacity").on_hover_text("pen pressure scales the opacity");
+        ui.add(egui::Slider::new(&mut b.pressure_gamma, 0.25..=4.0).logarithmic(true).text("pressure curve"))
+            .on_hover_text("pressure^curve: below 1 light strokes count more, above 1 less");
         ui.checkbox(&mut b.front_only, "front faces only");
-        if studio.tool == Tool::Fill {
-            ui.add(egui::Slider::new(&mut b.fill_tolerance, 0.0..=1.0).text("fill tolerance"));
-        }
+        // Always there (enabled with Fill), so that choosing a tool never moves the controls.
+        ui.add_enabled(
+            studio.tool == Tool::Fill,
+            egui::Slider::new(&mut b.fill_tolerance, 0.0..=1.0).text("fill tolerance"),
+        );
         ui.separator();
         ui.heading("Color");
         ui.horizontal(|ui| {
@@ -333,7 +368,7 @@ impl StudioApp {
         let mib = |b: u64| b as f64 / f64::from(1u32 << 20);
         ui.horizontal(|ui| {
             ui.label(format!(
-                "{} · {} faces · {} samples ({:.2} MiB) · atlas {}×{}×{}, {} levels, {:.1} MiB on the GPU · {:.1} ms/frame · undo {} redo {}",
+                "{} · {} faces · {} samples ({:.2} MiB) · atlas {}×{}×{}, {} levels, {:.1} MiB on the GPU · {:.1} ms CPU/frame · undo {} redo {}",
                 studio.name,
                 s.faces,
                 s.samples,
@@ -396,13 +431,49 @@ impl StudioApp {
                 studio.camera.pan(Vec2::new(t.translation_delta.x, t.translation_delta.y), height);
             }
         }
+        // The page's pointer samples since the last frame (pressure, coalesced moves).
         // Painting with the primary button (not while navigating with Alt).
         let painting = !modifiers.alt && ui.input(|i| i.multi_touch().is_none_or(|t| t.num_touches < 2));
         let mut result = Ok(());
-        if painting {
+        if self.pen.active() {
+            // In the browser the page forwards every pointer sample (app/src/pen.rs): strokes
+            // follow them exactly, from the press point on, through the coalesced samples of
+            // fast moves, each with its own pressure.
+            let over_viewport = response.contains_pointer();
+            for s in self.pen.drain() {
+                let p = to_ndc(Pos2::new(s.pos[0], s.pos[1]));
+                if s.down && !self.pen_pressing {
+                    if painting && over_viewport {
+                        self.pen_pressing = true;
+                        result = result.and_then(|()| studio.press(p, aspect, height, s.stroke_pressure()));
+                    }
+                } else if s.down {
+                    if studio.is_stroking() {
+                        result = result.and_then(|()| studio.drag(p, aspect, s.stroke_pressure()));
+                    }
+                } else if self.pen_pressing {
+                    self.pen_pressing = false;
+                    result = result.and_then(|()| studio.release());
+                }
+            }
+            // The button went up where the page saw no pointerup (outside the canvas).
+            if self.pen_pressing && !primary_down {
+                self.pen_pressing = false;
+                result = result.and_then(|()| studio.release());
+            }
+        } else if painting {
             if response.drag_started_by(PointerButton::Primary) || response.clicked_by(PointerButton::Primary) {
-                if let Some(p) = response.interact_pointer_pos() {
+                // egui reports a drag once the pointer has moved a few pixels: the stroke
+                // starts where the button went down and continues to where it is now.
+                let origin = ui.input(|i| i.pointer.press_origin());
+                if let Some(p) = origin.or_else(|| response.interact_pointer_pos()) {
                     result = studio.press(to_ndc(p), aspect, height, pressure);
+                }
+                if response.drag_started_by(PointerButton::Primary)
+                    && studio.is_stroking()
+                    && let Some(p) = response.interact_pointer_pos()
+                {
+                    result = result.and_then(|()| studio.drag(to_ndc(p), aspect, pressure));
                 }
             } else if response.dragged_by(PointerButton::Primary)
                 && studio.is_stroking()
@@ -411,7 +482,7 @@ impl StudioApp {
                 result = studio.drag(to_ndc(p), aspect, pressure);
             }
         }
-        if (response.drag_stopped() || response.clicked()) && studio.is_stroking() {
+        if !self.pen.active() && (response.drag_stopped() || response.clicked()) && studio.is_stroking() {
             result = result.and(studio.release());
         }
         if let Err(e) = result {
@@ -483,13 +554,12 @@ impl StudioApp {
 impl eframe::App for StudioApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        let now = ctx.input(|i| i.time);
-        if let Some(last) = self.last_frame {
-            #[expect(clippy::cast_possible_truncation, reason = "milliseconds")]
-            let ms = ((now - last) * 1e3) as f32;
+        // The CPU time of the previous frame (the app's update and its rendering, not the
+        // idle time between frames), smoothed.
+        if let Some(seconds) = frame.info().cpu_usage {
+            let ms = seconds * 1e3;
             self.frame_ms = if self.frame_ms == 0.0 { ms } else { 0.9 * self.frame_ms + 0.1 * ms };
         }
-        self.last_frame = Some(now);
         if let Some(error) = &self.error {
             egui::CentralPanel::default().show(ui, |ui| {
                 ui.heading("Meshcolor Studio could not start");
@@ -502,9 +572,10 @@ impl eframe::App for StudioApp {
         self.poll_opening(&ctx);
         self.shortcuts(&ctx);
         #[cfg(not(target_arch = "wasm32"))]
-        self.autosave(&ctx, now);
+        self.autosave(&ctx, ctx.input(|i| i.time));
         egui::Panel::top("file").show(ui, |ui| self.file_bar(ui));
         self.recovery_window(&ctx);
+        self.replace_window(&ctx);
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("tools").resizable(false).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.tool_panel(ui));
@@ -574,9 +645,26 @@ impl StudioApp {
         bytes: Result<Vec<u8>, String>,
         resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     ) -> Option<String> {
+        self.open_bytes_as(name, bytes, resolve, false)
+    }
+
+    /// [`StudioApp::open_bytes`]; `recovered` marks the document unsaved once it is open (a
+    /// recovery journal, not a file of the user's).
+    pub fn open_bytes_as(
+        &mut self,
+        name: &str,
+        bytes: Result<Vec<u8>, String>,
+        resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+        recovered: bool,
+    ) -> Option<String> {
         let limits = self.atlas_limits();
         let opened = bytes.map_err(|e| anyhow::anyhow!(e)).and_then(|b| Studio::open(&b, name, resolve, limits));
-        self.install(name, opened)
+        self.install(name, opened, None, recovered)
+    }
+
+    /// The name of a document waiting for the user to confirm replacing unsaved work.
+    pub fn pending_replace(&self) -> Option<&str> {
+        self.pending_replace.as_ref().map(|p| p.name.as_str())
     }
 
     /// The atlas limits of this device (kept from the open document).
@@ -586,11 +674,26 @@ impl StudioApp {
 
     /// Makes an opened studio the document, or reports why opening failed (the current
     /// document stays open then). Returns the error message, if any.
-    fn install(&mut self, name: &str, opened: anyhow::Result<Studio>) -> Option<String> {
+    /// With unsaved changes in the current document, the opened one waits for the user's
+    /// answer ([`StudioApp::replace_window`]) instead.
+    fn install(
+        &mut self,
+        name: &str,
+        opened: anyhow::Result<Studio>,
+        path: Option<String>,
+        recovered: bool,
+    ) -> Option<String> {
         match opened {
             Ok(studio) => {
-                self.studio = Some(studio);
-                self.files.opened();
+                let pending = PendingReplace { name: name.to_string(), studio, path, recovered };
+                match &mut self.studio {
+                    Some(current) if self.files.unsaved(current) => {
+                        current.message =
+                            format!("{name} is open and waits: the changes to {} are not saved", current.name);
+                        self.pending_replace = Some(pending);
+                    }
+                    _ => self.replace_document(pending),
+                }
                 None
             }
             Err(e) => {
@@ -606,6 +709,87 @@ impl StudioApp {
 }
 
 impl StudioApp {
+    /// Makes `p` the document. The brush, tool, recent colors, symmetry and view settings stay
+    /// as the painter set them; the camera frames the new mesh.
+    fn replace_document(&mut self, p: PendingReplace) {
+        let mut studio = p.studio;
+        if let Some(old) = &self.studio {
+            studio.brush = old.brush;
+            studio.tool = old.tool;
+            studio.recent_colors.clone_from(&old.recent_colors);
+            studio.symmetry = old.symmetry;
+            studio.view = old.view;
+        }
+        self.studio = Some(studio);
+        self.files.opened();
+        if let Some(path) = p.path {
+            self.files.path = path;
+        }
+        if p.recovered {
+            self.files.saved_revision = u64::MAX;
+            if let Some(s) = &mut self.studio {
+                s.message = format!("recovered unsaved work: {}", s.name);
+            }
+        }
+    }
+
+    /// Asks what to do with unsaved work when another document was opened: save it first
+    /// (Enter), replace it, or keep it and drop the other (Escape).
+    fn replace_window(&mut self, ctx: &egui::Context) {
+        let Some(p) = &self.pending_replace else { return };
+        let current = self.studio.as_ref().map_or_else(String::new, |s| s.name.clone());
+        let (enter, escape) = ctx
+            .input_mut(|i| (i.consume_key(Modifiers::NONE, Key::Enter), i.consume_key(Modifiers::NONE, Key::Escape)));
+        let mut choice = if enter {
+            Some(ReplaceChoice::SaveFirst)
+        } else if escape {
+            Some(ReplaceChoice::Cancel)
+        } else {
+            None
+        };
+        egui::Window::new("Unsaved changes")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
+            .show(ctx, |ui| {
+                ui.label(format!("The changes to {current} are not saved. Open {} instead?", p.name));
+                ui.horizontal(|ui| {
+                    if ui.button("Save, then open").on_hover_text("Enter").clicked() {
+                        choice = Some(ReplaceChoice::SaveFirst);
+                    }
+                    if ui.button("Open without saving").clicked() {
+                        choice = Some(ReplaceChoice::Discard);
+                    }
+                    if ui.button("Cancel").on_hover_text("Escape: keep working on the current document").clicked() {
+                        choice = Some(ReplaceChoice::Cancel);
+                    }
+                });
+            });
+        match choice {
+            Some(ReplaceChoice::SaveFirst) => {
+                self.save();
+                // Open only once the save went through (the file or the download); else the
+                // status bar says why and the question stays.
+                if self.studio.as_ref().is_none_or(|s| !self.files.unsaved(s))
+                    && let Some(p) = self.pending_replace.take()
+                {
+                    self.replace_document(p);
+                }
+            }
+            Some(ReplaceChoice::Discard) => {
+                if let Some(p) = self.pending_replace.take() {
+                    self.replace_document(p);
+                }
+            }
+            Some(ReplaceChoice::Cancel) => {
+                if let (Some(p), Some(s)) = (self.pending_replace.take(), &mut self.studio) {
+                    s.message = format!("{} was not opened", p.name);
+                }
+            }
+            None => {}
+        }
+    }
+
     /// Starts opening the file at `path` (with the files it refers to beside it) on a worker
     /// thread; [`StudioApp::poll_opening`] installs it when it is ready. The current document
     /// stays open and editable meanwhile; a second open while one runs is refused.
@@ -631,7 +815,14 @@ impl StudioApp {
                 self.opening =
                     Some(Opening { name, path: path.to_path_buf(), started: std::time::Instant::now(), done });
             }
-            Err(e) => drop(self.install(&name, Err(anyhow::anyhow!("could not start a thread to open it: {e}")))),
+            Err(e) => {
+                drop(self.install(
+                    &name,
+                    Err(anyhow::anyhow!("could not start a thread to open it: {e}")),
+                    None,
+                    false,
+                ));
+            }
         }
     }
 
@@ -670,11 +861,8 @@ impl StudioApp {
             }
         };
         let o = self.opening.take()?;
-        match self.install(&o.name, result) {
-            None => {
-                self.files.path = o.path.display().to_string();
-                Some(Ok(()))
-            }
+        match self.install(&o.name, result, Some(o.path.display().to_string()), false) {
+            None => Some(Ok(())),
             Some(message) => Some(Err(message)),
         }
     }
@@ -707,12 +895,14 @@ impl StudioApp {
         let Some(studio) = &mut self.studio else { return };
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let mut path = std::path::PathBuf::from(self.files.path.trim());
-            if self.files.path.trim().is_empty() {
-                path = std::path::PathBuf::from(format!("{}.glb", studio.name));
-            } else if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb")) {
-                path.set_extension("glb");
-            }
+            // The project goes beside the file in the file bar as `<stem>.meshcolor.glb` (never
+            // over an imported mesh or an export).
+            let typed = self.files.path.trim();
+            let path = std::path::PathBuf::from(crate::files::project_file_name(if typed.is_empty() {
+                &studio.name
+            } else {
+                typed
+            }));
             let r = self.files.save_project(studio, &path);
             if r.is_ok() {
                 self.files.path = path.display().to_string();
@@ -722,7 +912,7 @@ impl StudioApp {
         #[cfg(target_arch = "wasm32")]
         {
             let r = studio.project_bytes().and_then(|b| {
-                crate::files::download(&format!("{}.glb", studio.name), &b, "model/gltf-binary")
+                crate::files::download(&crate::files::project_file_name(&studio.name), &b, "model/gltf-binary")
                     .map_err(|e| anyhow::anyhow!("download failed: {e}"))
             });
             if r.is_ok() {
@@ -773,6 +963,8 @@ impl StudioApp {
 
     fn file_bar(&mut self, ui: &mut egui::Ui) {
         let save_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND, Key::S));
+        // Ctrl + Shift + E, as Substance 3D Painter's "Export textures".
+        let export_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::E));
         ui.horizontal(|ui| {
             #[cfg(not(target_arch = "wasm32"))]
             {
@@ -787,11 +979,21 @@ impl StudioApp {
                     self.open_path(&path);
                 }
             }
-            if ui.button("Save project").on_hover_text("Ctrl + S").clicked() || save_key {
+            if ui
+                .button("Save project")
+                .on_hover_text("Ctrl + S: the lossless project, <name>.meshcolor.glb (opens again here)")
+                .clicked()
+                || save_key
+            {
                 self.save();
             }
             ui.separator();
-            if ui.button("Export glTF").clicked() {
+            if ui
+                .button("Export glTF")
+                .on_hover_text("Ctrl + Shift + E: a glTF with the texture atlas, for other apps and viewers")
+                .clicked()
+                || export_key
+            {
                 self.export();
             }
             egui::ComboBox::from_id_salt("export format").selected_text(self.files.export_format.name()).show_ui(
@@ -844,9 +1046,8 @@ impl StudioApp {
                     let p = std::path::PathBuf::from(&path);
                     let name = "recovered.glb".to_string();
                     let bytes = std::fs::read(&p).map_err(|e| format!("reading {path}: {e}"));
-                    let _ = self.open_bytes(&name, bytes, &|_| None);
-                    // Still unsaved: the recovered work is not in a file of the user's yet.
-                    self.files.saved_revision = u64::MAX;
+                    // Still unsaved once open: the recovered work is not in a file of the user's yet.
+                    let _ = self.open_bytes_as(&name, bytes, &|_| None, true);
                 }
             }
             Some(false) => {

@@ -19,9 +19,13 @@ pub fn default_adaptive_cap() -> Option<Resolution> {
     Resolution::from_segments(64).ok()
 }
 
-/// `path/to/name.ext` → `name`.
+/// `path/to/name.ext` → `name` (a project, `name.meshcolor.glb` → `name`).
 pub fn stem(file_name: &str) -> String {
     let base = file_name.rsplit(['/', '\\']).next().unwrap_or(file_name);
+    let suffix = crate::files::PROJECT_SUFFIX;
+    if base.len() > suffix.len() && base.to_ascii_lowercase().ends_with(suffix) {
+        return base[..base.len() - suffix.len()].to_string();
+    }
     base.rsplit_once('.').map_or(base, |(s, _)| s).to_string()
 }
 

@@ -12,6 +12,22 @@ use meshcolors_io::{ExportContent, ExportOptions};
 
 use crate::studio::Studio;
 
+/// How a project file's name ends: a project is a GLB (any glTF viewer shows its mesh), named
+/// apart from exports so that the two are never mistaken or overwrite each other.
+pub const PROJECT_SUFFIX: &str = ".meshcolor.glb";
+
+/// The project file name for a document named or opened as `name` (a file name or path):
+/// `name` itself when it already ends in [`PROJECT_SUFFIX`], else `<stem>.meshcolor.glb`
+/// beside it (`bunny.ply` and `bunny.glb` both save to `bunny.meshcolor.glb`).
+pub fn project_file_name(name: &str) -> String {
+    if name.to_ascii_lowercase().ends_with(PROJECT_SUFFIX) {
+        return name.to_string();
+    }
+    let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
+    let dir = &name[..name.len() - base.len()];
+    format!("{dir}{}{PROJECT_SUFFIX}", crate::document::stem(base))
+}
+
 /// What "Export" writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ExportFormat {

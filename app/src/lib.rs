@@ -11,6 +11,7 @@
 //! * [`camera`]: the orbit camera and its navigation;
 //! * [`document`]: opening any supported file, and the project file a save writes;
 //! * [`files`]: save, export, autosave and recovery;
+//! * [`pen`]: pen pressure, tilt and coalesced samples from the page's pointer events;
 //! * `cli` (native): the command line (`info`, `convert`, `render`);
 //! * `web` (wasm32 only): the browser entry point.
 //!
@@ -24,6 +25,7 @@ pub mod camera;
 pub mod cli;
 pub mod document;
 pub mod files;
+pub mod pen;
 pub mod studio;
 pub mod viewport;
 #[cfg(target_arch = "wasm32")]

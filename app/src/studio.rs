@@ -77,6 +77,8 @@ pub struct BrushSettings {
     pub pressure_size: bool,
     /// Pressure scales opacity.
     pub pressure_opacity: bool,
+    /// The pressure curve's exponent ([`crate::pen::pressure_curve`]; 1: linear).
+    pub pressure_gamma: f32,
     /// Lazy-mouse string length in screen pixels (0: off).
     pub stabilizer_px: f32,
     /// Brush color, sRGB.
@@ -97,6 +99,7 @@ impl Default for BrushSettings {
             spacing: 0.2,
             pressure_size: false,
             pressure_opacity: true,
+            pressure_gamma: 1.0,
             stabilizer_px: 0.0,
             color: [210, 40, 40],
             fill_tolerance: 0.05,
@@ -176,7 +179,13 @@ pub struct Studio {
     pub message: String,
     center: DVec3,
     work: GpuWork,
+    /// The primary button is down with a brush tool: a stroke is armed, and begun at the
+    /// first point on the mesh (so a stroke that starts off the mesh paints once it enters).
     stroking: bool,
+    /// The armed stroke has begun on the canvas (its first point hit the mesh).
+    stroke_begun: bool,
+    /// The viewport height of the armed stroke (brush size in pixels is per viewport).
+    stroke_height_px: f32,
     limits: AtlasLimits,
     revision: u64,
     /// The recovery journal: what the next snapshot records.
@@ -231,6 +240,8 @@ impl Studio {
             center,
             work: GpuWork { edits: Vec::new(), rebuild: true },
             stroking: false,
+            stroke_begun: false,
+            stroke_height_px: 1.0,
             limits,
             revision: 0,
             journal: new_journal(),
@@ -426,38 +437,68 @@ impl Studio {
         }
     }
 
-    /// The left button went down at `ndc` (viewport height `height_px`, pen `pressure`).
+    /// The left button went down at `ndc` (viewport height `height_px`, pen `pressure`):
+    /// the eyedropper and fill act on the point hit; a brush tool arms a stroke that paints
+    /// from the first point on the mesh, this one or a later one.
     pub fn press(&mut self, ndc: Vec2, aspect: f32, height_px: f32, pressure: f32) -> anyhow::Result<()> {
         let ray = self.world_ray(ndc, aspect);
-        let Some(hit) = self.canvas.pick(&ray) else { return Ok(()) };
         match self.tool {
             Tool::Eyedropper => {
+                let Some(hit) = self.canvas.pick(&ray) else { return Ok(()) };
                 let c = self.canvas.eyedropper(hit.face, hit.bary)?;
                 self.set_color(linear_to_srgb8(c));
             }
             Tool::Fill => {
-                let target = FillTarget::Region { face: hit.face, tolerance: f64::from(self.brush.fill_tolerance) };
+                let Some(hit) = self.canvas.pick(&ray) else { return Ok(()) };
+                let target = FillTarget::Region {
+                    face: hit.face,
+                    bary: hit.bary,
+                    tolerance: f64::from(self.brush.fill_tolerance),
+                };
                 let edit =
                     self.canvas.fill(target, srgb8_to_linear(self.brush.color), f64::from(self.brush.opacity))?;
                 self.remember_color();
                 self.push(edit);
             }
             _ => {
-                let distance = (hit.position - ray.origin).length() / ray.direction.length();
-                let brush = self.brush_for(distance, height_px);
-                #[expect(clippy::cast_possible_truncation, reason = "screen-space sizes")]
-                let px = f64::from(self.camera.pixel_size_at(distance as f32, height_px));
-                self.canvas.settings.symmetry =
-                    Symmetry { x: self.symmetry[0], y: self.symmetry[1], z: self.symmetry[2], center: self.center };
-                let edit = self.canvas.begin_stroke(brush, f64::from(self.brush.stabilizer_px) * px)?;
-                self.push(edit);
                 self.stroking = true;
-                self.remember_color();
-                let n = self.canvas.surface_normal(hit.face, hit.bary);
-                let edit = self.canvas.stroke_to(hit.position, n, f64::from(pressure))?;
-                self.push(edit);
+                self.stroke_begun = false;
+                self.stroke_height_px = height_px;
+                self.stroke_point(&ray, pressure)?;
             }
         }
+        Ok(())
+    }
+
+    /// The distance of world point `p` from the eye along the view axis (what a pixel's
+    /// world size scales with).
+    fn view_depth(&self, p: DVec3) -> f64 {
+        let c = self.camera.camera();
+        let eye = DVec3::new(f64::from(c.eye.x), f64::from(c.eye.y), f64::from(c.eye.z)) + self.center;
+        let target = DVec3::new(f64::from(c.target.x), f64::from(c.target.y), f64::from(c.target.z)) + self.center;
+        (p - eye).dot((target - eye).normalize_or_zero()).max(0.0)
+    }
+
+    /// Continues the armed stroke to where `ray` meets the mesh (nothing where it misses);
+    /// the first such point begins the stroke with the brush sized at its depth.
+    fn stroke_point(&mut self, ray: &Ray, pressure: f32) -> anyhow::Result<()> {
+        let Some(hit) = self.canvas.pick(ray) else { return Ok(()) };
+        if !self.stroke_begun {
+            let depth = self.view_depth(hit.position);
+            let brush = self.brush_for(depth, self.stroke_height_px);
+            #[expect(clippy::cast_possible_truncation, reason = "screen-space sizes")]
+            let px = f64::from(self.camera.pixel_size_at(depth as f32, self.stroke_height_px));
+            self.canvas.settings.symmetry =
+                Symmetry { x: self.symmetry[0], y: self.symmetry[1], z: self.symmetry[2], center: self.center };
+            let edit = self.canvas.begin_stroke(brush, f64::from(self.brush.stabilizer_px) * px)?;
+            self.push(edit);
+            self.stroke_begun = true;
+            self.remember_color();
+        }
+        let n = self.canvas.surface_normal(hit.face, hit.bary);
+        let pressure = crate::pen::pressure_curve(pressure, self.brush.pressure_gamma);
+        let edit = self.canvas.stroke_to(hit.position, n, f64::from(pressure))?;
+        self.push(edit);
         Ok(())
     }
 
@@ -466,19 +507,18 @@ impl Studio {
         if !self.stroking {
             return Ok(());
         }
-        let Some(hit) = self.canvas.pick(&self.world_ray(ndc, aspect)) else { return Ok(()) };
-        let n = self.canvas.surface_normal(hit.face, hit.bary);
-        let edit = self.canvas.stroke_to(hit.position, n, f64::from(pressure))?;
-        self.push(edit);
-        Ok(())
+        let ray = self.world_ray(ndc, aspect);
+        self.stroke_point(&ray, pressure)
     }
 
     /// The left button went up.
     pub fn release(&mut self) -> anyhow::Result<()> {
         if self.stroking {
             self.stroking = false;
-            let edit = self.canvas.end_stroke()?;
-            self.push(edit);
+            if std::mem::take(&mut self.stroke_begun) {
+                let edit = self.canvas.end_stroke()?;
+                self.push(edit);
+            }
         }
         Ok(())
     }
@@ -491,6 +531,7 @@ impl Studio {
     /// Undoes the last step.
     pub fn undo(&mut self) -> anyhow::Result<bool> {
         self.stroking = false;
+        self.stroke_begun = false;
         match self.canvas.undo()? {
             Some(edit) => {
                 self.push(edit);
@@ -503,6 +544,7 @@ impl Studio {
     /// Redoes the last undone step.
     pub fn redo(&mut self) -> anyhow::Result<bool> {
         self.stroking = false;
+        self.stroke_begun = false;
         match self.canvas.redo()? {
             Some(edit) => {
                 self.push(edit);

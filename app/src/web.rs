@@ -85,7 +85,8 @@ impl WebHandle {
     }
 
     /// A one-line JSON status for tests: whether the scene was drawn, the backend, the
-    /// viewport rectangle (CSS pixels), the frame time and history counts.
+    /// viewport rectangle (CSS pixels), the CPU time per frame, history counts, the brush
+    /// (sRGB color and radius in pixels) and a document waiting to replace unsaved work.
     pub fn status(&self) -> String {
         let Some(app) = self.runner.app_mut::<StudioApp>() else { return "{}".into() };
         let (drawn, backend) = (app.drawn, app.backend().to_string());
@@ -98,8 +99,19 @@ impl WebHandle {
         match app.studio() {
             Some(s) => {
                 let st = s.stats();
+                let b = &s.brush;
+                let pending = app.pending_replace().map_or_else(|| "null".to_string(), |n| format!("{n:?}"));
+                let pen = app.pen.latest().map_or_else(
+                    || "null".to_string(),
+                    |p| {
+                        format!(
+                            "{{\"pressure\":{},\"tilt\":[{},{}],\"kind\":\"{:?}\"}}",
+                            p.pressure, p.tilt[0], p.tilt[1], p.kind
+                        )
+                    },
+                );
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"message\":{:?}}}",
                     st.faces,
                     st.samples,
                     st.sample_bytes,
@@ -108,6 +120,10 @@ impl WebHandle {
                     st.levels,
                     st.undo,
                     st.redo,
+                    b.color[0],
+                    b.color[1],
+                    b.color[2],
+                    b.radius_px,
                     s.message
                 )
             }
@@ -124,6 +140,34 @@ impl WebHandle {
             studio.brush.radius_px = radius_px;
             studio.brush.hardness = 0.9;
             studio.brush.flow = 1.0;
+        }
+    }
+
+    /// One pointer sample from the page's own listener on the canvas (`pointerdown`,
+    /// `pointermove` with `getCoalescedEvents()`, `pointerup`): position in CSS pixels from
+    /// the canvas's top-left corner, pressure, tilt in degrees, `pointerType` and whether the
+    /// primary button or the pen's tip is down. egui's own events carry none of this.
+    #[expect(clippy::too_many_arguments, reason = "one Pointer Events sample, field by field")]
+    pub fn pen_sample(&self, x: f32, y: f32, pressure: f32, tilt_x: f32, tilt_y: f32, pointer_type: &str, down: bool) {
+        if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
+            app.pen.push(crate::pen::PenSample {
+                pos: [x, y],
+                pressure,
+                tilt: [tilt_x, tilt_y],
+                kind: crate::pen::PointerKind::parse(pointer_type),
+                down,
+            });
+        }
+    }
+
+    /// Sets what pen pressure does to the brush and its curve's exponent (a hook for tests).
+    pub fn set_pressure(&self, size: bool, opacity: bool, gamma: f32) {
+        if let Some(mut app) = self.runner.app_mut::<StudioApp>()
+            && let Some(studio) = app.studio_mut()
+        {
+            studio.brush.pressure_size = size;
+            studio.brush.pressure_opacity = opacity;
+            studio.brush.pressure_gamma = gamma;
         }
     }
 
@@ -146,6 +190,12 @@ impl WebHandle {
             .map_or(0, |b| b.len())
     }
 
+    /// True when the document has changes that were not saved (downloaded as a project):
+    /// the page offers its recovery journal on the next load only then.
+    pub fn unsaved(&self) -> bool {
+        self.runner.app_mut::<StudioApp>().is_some_and(|a| a.studio().is_some_and(|s| a.files.unsaved(s)))
+    }
+
     /// The current document's name.
     pub fn document_name(&self) -> String {
         self.runner.app_mut::<StudioApp>().and_then(|a| a.studio().map(|s| s.name.clone())).unwrap_or_default()
@@ -155,15 +205,6 @@ impl WebHandle {
     /// empty string on success, else the error. `recovered` marks the document unsaved.
     pub fn open_bytes(&self, name: &str, bytes: Vec<u8>, recovered: bool) -> String {
         let Some(mut app) = self.runner.app_mut::<StudioApp>() else { return "the app is not running".into() };
-        if let Some(error) = app.open_bytes(name, Ok(bytes), &|_| None) {
-            return error;
-        }
-        if recovered {
-            app.files.saved_revision = u64::MAX;
-            if let Some(s) = app.studio_mut() {
-                s.message = format!("recovered unsaved work: {}", s.name);
-            }
-        }
-        String::new()
+        app.open_bytes_as(name, Ok(bytes), &|_| None, recovered).unwrap_or_default()
     }
 }

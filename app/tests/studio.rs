@@ -188,3 +188,79 @@ fn autosave_writes_a_recovery_file_that_the_next_start_offers_and_saving_clears(
     assert!(target.exists() && !recovery.exists());
     assert!(!files.unsaved(&s));
 }
+
+/// The world positions of `b`'s lattice points whose color differs from `a`'s linear filter
+/// at the same point (painting may raise a face's resolution).
+fn changed_points(a: &meshcolors::MeshColors, b: &meshcolors::MeshColors) -> Vec<meshcolors::DVec3> {
+    let mesh = a.mesh();
+    let mut out = Vec::new();
+    for f in 0..mesh.face_count() {
+        let r = b.face_resolution(f).segments();
+        let [p0, p1, p2] = mesh.face_positions(f);
+        for j in 0..=r {
+            for i in 0..=r - j {
+                let was = a.eval(f, Barycentric::from_lattice(r, i, j), Filter::Linear).unwrap();
+                if was.max_abs_diff(b.lattice_value(f, i, j)) > 1e-4 {
+                    let (u, v) = (f64::from(i) / f64::from(r), f64::from(j) / f64::from(r));
+                    out.push(p0 + (p1 - p0) * u + (p2 - p0) * v);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_brush_radius_is_in_screen_pixels_at_the_hit_point() {
+    // A click of radius 50 px in a 600 px tall view paints the samples within the world
+    // radius that 50 px cover at the hit point's distance from the eye (not from the near
+    // plane, which halved it): the farthest changed lattice point lies within one lattice
+    // spacing of that radius (inside: the last painted sample; outside: a point of a finer
+    // face interpolated from a painted sample of a coarser shared edge).
+    let mut s = studio();
+    s.tool = Tool::Paint;
+    s.brush.color = [250, 0, 250];
+    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 50.0);
+    let before = s.canvas.colors().clone();
+    let ray = s.world_ray(Vec2::ZERO, 1.5);
+    let hit = s.canvas.pick(&ray).unwrap();
+    s.press(Vec2::ZERO, 1.5, 600.0, 1.0).unwrap();
+    s.release().unwrap();
+    let c = s.camera.camera();
+    let eye = meshcolors::DVec3::new(f64::from(c.eye.x), f64::from(c.eye.y), f64::from(c.eye.z)) + s.center();
+    let depth = (hit.position - eye).length(); // on the view axis: the centre ray
+    let px = 2.0 * depth * (f64::from(c.fov_y) / 2.0).tan() / 600.0;
+    let radius = 50.0 * px;
+    let changed = changed_points(&before, s.canvas.colors());
+    let farthest = changed.iter().map(|p| (*p - hit.position).length()).fold(0.0, f64::max);
+    let spacing = (0..s.canvas.mesh().face_count())
+        .map(|f| s.canvas.mesh().longest_edge(f) / f64::from(s.canvas.colors().face_resolution(f).segments()))
+        .fold(0.0, f64::max);
+    assert!(farthest <= radius + spacing, "{farthest} > {radius} + {spacing}");
+    assert!(farthest >= radius - spacing, "{farthest} < {radius} - {spacing}: the brush is smaller than its pixels");
+}
+
+#[test]
+fn a_stroke_that_starts_off_the_mesh_paints_once_it_reaches_it() {
+    let mut s = studio();
+    s.tool = Tool::Paint;
+    s.brush.color = [0, 250, 0];
+    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 10.0);
+    let before = s.canvas.colors().clone();
+    // The top-left corner of the view is background.
+    assert!(s.canvas.pick(&s.world_ray(Vec2::new(-0.95, 0.95), 1.5)).is_none());
+    s.press(Vec2::new(-0.95, 0.95), 1.5, 600.0, 1.0).unwrap();
+    assert!(s.is_stroking(), "the stroke is armed off the mesh");
+    for k in 1..=20 {
+        let t = k as f32 / 20.0;
+        s.drag(Vec2::new(-0.95, 0.95) * (1.0 - t), 1.5, 1.0).unwrap();
+    }
+    s.release().unwrap();
+    assert!(!changed_points(&before, s.canvas.colors()).is_empty(), "nothing was painted");
+    assert_eq!(s.stats().undo, 1);
+    // A stroke that never meets the mesh leaves no undo step.
+    s.press(Vec2::new(-0.95, 0.95), 1.5, 600.0, 1.0).unwrap();
+    s.drag(Vec2::new(-0.9, 0.95), 1.5, 1.0).unwrap();
+    s.release().unwrap();
+    assert_eq!(s.stats().undo, 1);
+}

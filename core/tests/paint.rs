@@ -290,7 +290,12 @@ fn blend_modes_do_what_they_say() {
     // Smudge drags red into blue along the stroke.
     let mut s = canvas(procedural::grid(8, 2, 0.25), 4, LinearRgba::new(0.0, 0.0, 1.0, 1.0));
     s.settings.adaptive_cap = None;
-    s.fill(FillTarget::Region { face: 0, tolerance: 0.0 }, LinearRgba::new(1.0, 0.0, 0.0, 1.0), 1.0).unwrap();
+    s.fill(
+        FillTarget::Region { face: 0, bary: Barycentric::CENTROID, tolerance: 0.0 },
+        LinearRgba::new(1.0, 0.0, 0.0, 1.0),
+        1.0,
+    )
+    .unwrap();
     let red_face_edge = 0.25;
     s.begin_stroke(
         Brush {
@@ -338,6 +343,11 @@ fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
     c.end_stroke().unwrap();
     let report = edit.resolution.expect("the hard brush needs finer samples");
     assert!(report.faces_changed > 0 && report.samples_after > report.samples_before);
+    // The report counts each refined face once.
+    let refined =
+        (0..before.mesh().face_count()).filter(|&f| before.face_resolution(f) != c.colors().face_resolution(f)).count();
+    assert_eq!(report.faces_changed, refined, "{report:?}");
+    assert_eq!(report.samples_after, c.colors().sample_count());
     let mut worst = 0.0f64;
     for f in 0..before.mesh().face_count() {
         for _ in 0..6 {
@@ -358,6 +368,10 @@ fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
     let edit = c.optimise(tol).unwrap();
     let report = edit.resolution.expect("smooth colors coarsen");
     assert!(report.samples_after < report.samples_before / 4, "{report:?}");
+    let coarsened = (0..original.mesh().face_count())
+        .filter(|&f| original.face_resolution(f) != c.colors().face_resolution(f))
+        .count();
+    assert_eq!(report.faces_changed, coarsened, "{report:?}");
     for f in 0..original.mesh().face_count() {
         let r = original.face_resolution(f).segments();
         for b in 0..=r {
@@ -417,8 +431,12 @@ fn undo_and_redo_restore_every_state_bit_for_bit() {
                 c.set_resolutions(&t).unwrap();
             }
             _ => {
-                c.fill(FillTarget::Region { face: rng.below(100) as u32, tolerance: 0.1 }, rng.color(), rng.f64())
-                    .unwrap();
+                c.fill(
+                    FillTarget::Region { face: rng.below(100) as u32, bary: rng.bary(), tolerance: 0.1 },
+                    rng.color(),
+                    rng.f64(),
+                )
+                .unwrap();
             }
         }
         states.push(state(&c));
@@ -556,4 +574,62 @@ fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
             "waste {max_waste}, then {undo_waste}: undo restores every face's partner, side and corners; differing (face, before, after): {differing:?}"
         );
     }
+}
+
+#[test]
+fn fill_floods_the_samples_of_a_region_across_faces_and_stops_at_a_one_sample_line() {
+    // A 12 x 12 grid of squares (288 faces) at R = 8, white, with a red disc painted sample
+    // by sample (its border crosses faces anywhere) and a one-sample-wide black line through
+    // the disc's middle. A fill clicked in the left half of the disc turns exactly the red
+    // samples left of the line green: no sample outside the disc (no leak), none right of
+    // the line, and every red one on the left (none missed), whatever the triangles.
+    let size = 0.25;
+    let mut c = canvas(procedural::grid(12, 12, size), 8, LinearRgba::new(1.0, 1.0, 1.0, 1.0));
+    c.settings.adaptive_cap = None;
+    let centre = DVec3::new(1.5, 1.5, 0.0);
+    let radius = 1.1;
+    let line_x = 1.5;
+    let half_step = size / 8.0 / 2.0;
+    let red = LinearRgba::new(1.0, 0.0, 0.0, 1.0);
+    let black = LinearRgba::new(0.0, 0.0, 0.0, 1.0);
+    let mut keys = Vec::new();
+    c.colors().for_each_key(|k| keys.push(k));
+    let mut colors = c.colors().clone();
+    let mut expected = Vec::new();
+    for &k in &keys {
+        let p = sample_position(&colors, k);
+        if (p.x - line_x).abs() < half_step {
+            colors.set(k, black).unwrap();
+        } else if (p - centre).length() <= radius {
+            colors.set(k, red).unwrap();
+            if p.x < line_x {
+                expected.push(k);
+            }
+        }
+    }
+    let mut c = Canvas::new(colors).unwrap();
+    c.settings.adaptive_cap = None;
+    // Click at a point left of the line, inside the disc.
+    let bvh = Bvh::new(c.mesh());
+    let ray = Ray { origin: DVec3::new(1.0, 1.4, 1.0), direction: DVec3::NEG_Z };
+    let hit = bvh.intersect(c.mesh(), &ray).unwrap();
+    let green = LinearRgba::new(0.0, 1.0, 0.0, 1.0);
+    c.fill(FillTarget::Region { face: hit.face, bary: hit.bary, tolerance: 0.1 }, green, 1.0).unwrap();
+    expected.sort_unstable();
+    let mut got = Vec::new();
+    c.colors().for_each_key(|k| {
+        if c.colors().get(k).unwrap().max_abs_diff(green) < 1e-3 {
+            got.push(k);
+        }
+    });
+    got.sort_unstable();
+    assert!(expected.len() > 300, "{} samples in the left half disc", expected.len());
+    assert_eq!(got.len(), expected.len(), "filled {} samples, the region has {}", got.len(), expected.len());
+    assert_eq!(got, expected);
+    // Bad tolerances are errors, and a fill is one undo step.
+    assert!(
+        c.fill(FillTarget::Region { face: 0, bary: Barycentric::CENTROID, tolerance: f64::NAN }, green, 1.0).is_err()
+    );
+    c.undo().unwrap();
+    assert!(c.colors().get(expected[0]).unwrap().max_abs_diff(red) < 1e-3);
 }

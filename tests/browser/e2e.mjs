@@ -1,7 +1,12 @@
 // End-to-end test of the browser build in real headless Chromium, with WebGPU and with
 // WebGL2: the page loads, the default scene renders (pixels checked), a mouse drag over the
-// mesh paints a stroke in the brush color, Ctrl+Z restores the pixels, a recovery snapshot
-// goes to IndexedDB and a reload offers and restores it, and the console has no errors.
+// mesh paints a stroke in the brush color, Ctrl+Z restores the pixels and Ctrl+Shift+Z
+// redoes; a click's disc is as wide on screen as its radius in pixels says, a stroke that
+// starts off the mesh paints once it enters, and a stroke starts at the press point; pen
+// pressure (synthetic pen input through Chromium's pipeline) sets a stroke's width; a
+// recovery snapshot goes to IndexedDB and a reload offers and restores it; Save project and
+// Export glTF download differently named files, after which a reload offers no recovery; a
+// file dropped on unsaved work asks first and keeps the brush; and the console has no errors.
 // Writes screenshots and a JSON summary to target/test-output/.
 //
 // Usage: node e2e.mjs [webgpu] [webgl2]   (both by default). Needs web/pkg (scripts/build-web.sh).
@@ -19,6 +24,12 @@ const port = server.address().port;
 
 const expectedBackend = { webgl2: "Gl", webgpu: "BrowserWebGpu" };
 
+// A file to drop on the window: an octahedron (8 faces), ASCII PLY.
+const OCTAHEDRON_PLY = ["ply", "format ascii 1.0", "element vertex 6", "property float x", "property float y", "property float z",
+  "element face 8", "property list uchar int vertex_indices", "end_header",
+  "1 0 0", "-1 0 0", "0 1 0", "0 -1 0", "0 0 1", "0 0 -1",
+  "3 0 2 4", "3 2 1 4", "3 1 3 4", "3 3 0 4", "3 2 0 5", "3 1 2 5", "3 3 1 5", "3 0 3 5", ""].join("\n");
+
 const decode = (buffer) => PNG.sync.read(buffer);
 const pixel = (png, x, y) => {
   const i = (Math.round(y) * png.width + Math.round(x)) * 4;
@@ -32,6 +43,7 @@ const summary = {};
 let failed = false;
 for (const mode of modes) {
   const errors = [];
+  let stage = "start";
   const browser = await launch(FLAGS[mode]);
   try {
     const page = await browser.newPage({ viewport: { width: 1200, height: 760 }, deviceScaleFactor: 1 });
@@ -43,11 +55,21 @@ for (const mode of modes) {
     const pageError = await page.evaluate(() => window.meshcolorError || null);
     if (pageError) throw new Error(`the page reports: ${pageError}`);
     const status = async () => JSON.parse(await page.evaluate(() => window.meshcolor.status()));
+    // Waits until the app's status satisfies `pred` (a function of it, run in the page).
+    const until = async (pred, what, timeout = 30000) => {
+      try {
+        await page.waitForFunction(`(${pred})(JSON.parse(window.meshcolor.status()))`, null, { timeout });
+      } catch {
+        throw new Error(`${what}: not within ${timeout / 1000} s; status ${JSON.stringify(await status())}`);
+      }
+    };
     let s = await status();
     const loadMs = Date.now() - started;
     if (s.backend !== expectedBackend[mode]) throw new Error(`expected backend ${expectedBackend[mode]}, got ${s.backend}`);
     const [vx, vy, vw, vh] = s.viewport;
-    const settle = async () => { await page.mouse.move(3, 3); await page.waitForTimeout(700); };
+    // Waits with the pointer parked in the viewport's bottom-right corner (background, no
+    // tooltip, no brush ring).
+    const settle = async () => { await page.mouse.move(vx + vw - 3, vy + vh - 3); await page.waitForTimeout(700); };
     await settle();
     const shot = async (name) => {
       const buffer = await page.screenshot();
@@ -85,6 +107,7 @@ for (const mode of modes) {
     const painted = await shot("painted");
     const green = onMesh.filter(([x, yy]) => isGreen(pixel(painted, x, yy))).length;
     if (green < 0.6 * onMesh.length) throw new Error(`only ${green} of ${onMesh.length} points under the stroke turned green`);
+    stage = "undo";
     // Ctrl+Z restores the pixels.
     await page.keyboard.press("Control+z");
     await page.waitForFunction(() => { const s = JSON.parse(window.meshcolor.status()); return s.undo === 0 && s.redo === 1; }, null, { timeout: 30000 });
@@ -95,10 +118,122 @@ for (const mode of modes) {
       const diffs = onMesh.filter(([x, yy]) => !near(pixel(undone, x, yy), pixel(first, x, yy), 3)).map(([x, yy]) => `${pixel(first, x, yy)} -> ${pixel(undone, x, yy)}`);
       throw new Error(`undo restored ${restored} of ${onMesh.length} points; differing: ${diffs.join("; ")}`);
     }
+    stage = "redo";
+    // Ctrl+Shift+Z redoes (it used to undo: egui's Ctrl+Z matched it first), then Ctrl+Z again.
+    await page.keyboard.press("Control+Shift+z");
+    await until((s) => s.undo === 1 && s.redo === 0, "Ctrl+Shift+Z redoes");
+    await settle();
+    const redone = await shot("redone");
+    const greenAgain = onMesh.filter(([x, yy]) => isGreen(pixel(redone, x, yy))).length;
+    if (greenAgain < 0.6 * onMesh.length) throw new Error(`redo: only ${greenAgain} of ${onMesh.length} points under the stroke are green again`);
+    await page.keyboard.press("Control+z");
+    await until((s) => s.undo === 0, "Ctrl+Z undoes again");
+    await settle();
+    const base = await shot("before-input-checks");
+    // Points where a box of +-half pixels around is all mesh, away from the first stroke's row.
+    const inside = (x, yy, half) => {
+      for (let dy = -half; dy <= half; dy += 4) for (let dx = -half; dx <= half; dx += 4) if (near(pixel(base, x + dx, yy + dy), background, 12)) return false;
+      return true;
+    };
+    const findInside = (half, exclude = []) => {
+      for (let yy = vy + half; yy < vy + vh - half; yy += 6) {
+        for (let x = vx + half; x < vx + vw - half; x += 6) {
+          if (Math.abs(yy - y) < half + 20 || exclude.some(([ex, ey]) => Math.abs(ex - x) < 2 * half + 40 && Math.abs(ey - yy) < 2 * half + 40)) continue;
+          if (inside(x, yy, half)) return [x, yy];
+        }
+      }
+      throw new Error(`no part of the mesh ${2 * half} px wide away from the first stroke`);
+    };
+    const isMagenta = ([r, g, b]) => r > 140 && b > 140 && g < 0.5 * Math.min(r, b);
+    const isBlue = ([r, g, b]) => b > 140 && r < 0.3 * b && g < 0.3 * b;
+    const isYellow = ([r, g, b]) => r > 140 && g > 140 && b < 0.45 * Math.min(r, g);
+    stage = "dab";
+    // "radius (px)" is in screen pixels: a click with radius 40 paints a disc about 80 px
+    // across (its longest chord over 8 directions; shorter chords are the surface's slant).
+    const radius = 40;
+    const [cx, cy] = findInside(radius + 16);
+    await page.evaluate((r) => window.meshcolor.set_brush(230, 0, 230, r), radius);
+    await page.mouse.click(cx, cy);
+    await until((s) => s.undo === 1, `a click at (${cx}, ${cy}) paints a dab`);
+    await settle();
+    const dab = await shot("dab");
+    let chord = 0;
+    for (let k = 0; k < 8; k++) {
+      const [dx, dy] = [Math.cos(k * Math.PI / 8), Math.sin(k * Math.PI / 8)];
+      let run = 0;
+      for (const sign of [1, -1]) for (let t = sign > 0 ? 0 : 1; t < 3 * radius; t++) { if (!isMagenta(pixel(dab, cx + sign * t * dx, cy + sign * t * dy))) break; run++; }
+      chord = Math.max(chord, run);
+    }
+    if (!(chord >= 1.7 * radius && chord <= 2.3 * radius)) throw new Error(`a click with radius ${radius} px painted a disc ${chord} px across (expected about ${2 * radius})`);
+    stage = "entry";
+    // A stroke that starts off the mesh paints once it reaches it: from the background into
+    // the mesh along a row where the mesh begins.
+    let entry = null;
+    for (let yy = vy + vh * 0.3; yy < vy + vh * 0.8 && !entry; yy += 5) {
+      if (Math.abs(yy - y) < 40 || Math.abs(yy - cy) < 2 * radius + 30) continue;
+      for (let x = vx + 70; x < vx + vw - 200; x += 2) {
+        if (!near(pixel(base, x, yy), background, 12)) {
+          const solid = [...Array(50).keys()].every((i) => !near(pixel(base, x + 10 + 2 * i, yy), background, 12));
+          if (solid && [...Array(30).keys()].every((i) => near(pixel(base, x - 2 - 2 * i, yy), background, 12))) entry = [x, yy];
+          break;
+        }
+      }
+    }
+    if (!entry) throw new Error("no row where the mesh begins after 60 px of background");
+    const [ex, ey] = entry;
+    await page.evaluate(() => window.meshcolor.set_brush(0, 0, 230, 10));
+    await page.mouse.move(ex - 60, ey);
+    await page.mouse.down();
+    for (let i = 1; i <= 35; i++) { await page.mouse.move(ex - 60 + 4 * i, ey); await page.waitForTimeout(15); }
+    await page.mouse.up();
+    await until((s) => s.undo === 2, "a stroke from the background onto the mesh paints");
+    stage = "press point";
+    // A stroke starts where the button went down, not where egui decides it is a drag (a
+    // few pixels on): 6 px behind the press point, inside the 10 px radius, is painted.
+    const [sx, sy] = findInside(30, [[cx, cy], [ex + 40, ey]]);
+    await page.evaluate(() => window.meshcolor.set_brush(230, 230, 0, 10));
+    await page.mouse.move(sx, sy);
+    await page.mouse.down();
+    for (let i = 1; i <= 25; i++) { await page.mouse.move(sx + i, sy); await page.waitForTimeout(15); }
+    await page.mouse.up();
+    await until((s) => s.undo === 3, "a stroke on the mesh paints");
+    await settle();
+    const strokes = await shot("entry-and-start");
+    const entered = [...Array(25).keys()].filter((i) => isBlue(pixel(strokes, ex + 10 + 2 * i, ey))).length;
+    if (entered < 20) throw new Error(`a stroke entering the mesh from the background painted ${entered} of 25 points on the mesh`);
+    if (!isYellow(pixel(strokes, sx - 6, sy))) throw new Error(`6 px behind the press point of a stroke is ${pixel(strokes, sx - 6, sy)}, not painted`);
+    stage = "pen";
+    // Pen pressure (the page's own pointer listener; egui keeps none): a pen stroke through
+    // Chromium's input pipeline (CDP, pointerType pen, tilt) with pressure rising from 0.1
+    // to 1 and pressure setting the size is thin where it starts and wide where it ends.
+    const [px, py] = findInside(45, [[cx, cy], [ex + 40, ey], [sx + 12, sy]]);
+    await page.evaluate(() => { window.meshcolor.set_brush(0, 230, 230, 20); window.meshcolor.set_pressure(true, false, 1.0); });
+    const cdp = await page.context().newCDPSession(page);
+    const pen = (type, x, yy, force) => cdp.send("Input.dispatchMouseEvent", { type, x, y: yy, button: "left", buttons: type === "mouseReleased" ? 0 : 1, clickCount: 1, pointerType: "pen", force, tiltX: 20, tiltY: -10 });
+    await pen("mousePressed", px - 40, py, 0.1);
+    for (let i = 1; i <= 40; i++) { await pen("mouseMoved", px - 40 + 2 * i, py, 0.1 + 0.9 * i / 40); await page.waitForTimeout(15); }
+    await pen("mouseReleased", px + 40, py, 0);
+    await until((s) => s.undo === 4, "a pen stroke paints");
+    const penStatus = (await status()).pen;
+    await page.evaluate(() => window.meshcolor.set_pressure(false, true, 1.0));
+    await settle();
+    const penShot = await shot("pen-pressure");
+    const isCyan = ([r, g, b]) => g > 140 && b > 140 && r < 0.45 * Math.min(g, b);
+    const thickness = (x) => { let n = 0; for (let d = -44; d <= 44; d++) if (isCyan(pixel(penShot, x, py + d))) n++; return n; };
+    const thin = thickness(px - 30), wide = thickness(px + 30);
+    if (!penStatus || penStatus.kind !== "Pen" || penStatus.tilt[0] !== 20 || penStatus.tilt[1] !== -10) throw new Error(`the app did not get the pen's samples: ${JSON.stringify(penStatus)}`);
+    if (!(wide >= 25 && wide >= 2.5 * Math.max(thin, 1))) throw new Error(`pressure 0.1 -> 1 painted ${thin} px -> ${wide} px thick (expected thin -> about 40)`);
+    summary[mode] = { dab_chord_px: chord, dab_radius_px: radius, entry_points_blue: `${entered}/25`, pen_stroke_px: `${thin} -> ${wide}` };
+    stage = "recovery";
     // Recovery: the unsaved work goes to IndexedDB, a reload offers it, Recover restores it.
     await page.waitForFunction(() => typeof window.meshcolorSnapshotNow === "function", null, { timeout: 30000 });
-    const wrote = await page.evaluate(() => window.meshcolorSnapshotNow());
-    if (!wrote) throw new Error("no recovery snapshot was written after the edits");
+    // (The page pumps records a few seconds after each stroke; this writes what is left.)
+    await page.evaluate(() => window.meshcolorSnapshotNow());
+    const kept = await page.evaluate(async () => {
+      const d = await new Promise((ok, err) => { const r = indexedDB.open("meshcolor-studio"); r.onsuccess = () => ok(r.result); r.onerror = () => err(r.error); });
+      return new Promise((ok) => { const g = d.transaction("recovery").objectStore("recovery").get("latest"); g.onsuccess = () => ok(g.result || null); g.onerror = () => ok(null); });
+    });
+    if (!kept || kept.saved) throw new Error(`no recovery snapshot of unsaved work after the edits: ${JSON.stringify(kept)}`);
     const facesBefore = (await status()).faces;
     await page.reload();
     await page.waitForFunction(() => window.meshcolor && JSON.parse(window.meshcolor.status()).drawn === true, null, { timeout: 180000 });
@@ -106,14 +241,55 @@ for (const mode of modes) {
     await page.click("#recover");
     await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).message.startsWith("recovered unsaved work"), null, { timeout: 60000 });
     if ((await status()).faces !== facesBefore) throw new Error("the recovered document has another face count");
+    stage = "save and export";
+    // Save and export download clearly named files; after the save, a reload offers no
+    // recovery (nothing is unsaved).
+    const name = await page.evaluate(() => window.meshcolor.document_name());
+    // The keyboard to the canvas again (the Recover button had it): a click on the
+    // viewport's background, which paints nothing.
+    await page.mouse.click(vx + vw - 3, vy + vh - 3);
+    const [saved] = await Promise.all([page.waitForEvent("download", { timeout: 60000 }), page.keyboard.press("Control+s")]);
+    if (saved.suggestedFilename() !== `${name}.meshcolor.glb`) throw new Error(`Save project downloaded ${saved.suggestedFilename()}, expected ${name}.meshcolor.glb`);
+    const [exported] = await Promise.all([page.waitForEvent("download", { timeout: 60000 }), page.keyboard.press("Control+Shift+e")]);
+    if (exported.suggestedFilename() !== `${name}.glb`) throw new Error(`Export glTF downloaded ${exported.suggestedFilename()}, expected ${name}.glb`);
+    if (await page.evaluate(() => window.meshcolor.unsaved())) throw new Error("the document is still unsaved after Save project");
+    await page.evaluate(() => window.meshcolorSnapshotNow());
+    await page.reload();
+    await page.waitForFunction(() => window.meshcolor && JSON.parse(window.meshcolor.status()).drawn === true, null, { timeout: 180000 });
+    await page.waitForTimeout(2000);
+    if (await page.isVisible("#recovery")) throw new Error("recovery is offered right after a save");
+    stage = "drop";
+    // A file dropped on unsaved work asks first: Escape keeps the document, Enter saves it
+    // (a download) and then opens the file; the brush stays as the painter set it.
+    await page.evaluate(() => window.meshcolor.set_brush(10, 120, 250, 33));
+    await page.mouse.click(vx + vw / 2, vy + vh / 2);
+    await until((s) => s.undo === 1, "a click paints");
+    const facesBefore2 = (await status()).faces;
+    const drop = async () => {
+      const dt = await page.evaluateHandle((text) => { const d = new DataTransfer(); d.items.add(new File([text], "octahedron.ply")); return d; }, OCTAHEDRON_PLY);
+      await page.dispatchEvent("#canvas", "drop", { dataTransfer: dt });
+      await until((s) => s.pending_replace === "octahedron.ply", "a dropped file waits for an answer");
+      if ((await status()).faces !== facesBefore2) throw new Error("a dropped file replaced unsaved work without asking");
+    };
+    await drop();
+    await page.keyboard.press("Escape");
+    await until((s) => s.pending_replace === null, "Escape cancels");
+    s = await status();
+    if (s.faces !== facesBefore2 || s.undo !== 1) throw new Error(`Cancel changed the document: ${s.faces} faces, undo ${s.undo}`);
+    await drop();
+    const [savedFirst] = await Promise.all([page.waitForEvent("download", { timeout: 60000 }), page.keyboard.press("Enter")]);
+    if (!savedFirst.suggestedFilename().endsWith(".meshcolor.glb")) throw new Error(`"Save, then open" downloaded ${savedFirst.suggestedFilename()}`);
+    await until((s) => s.faces === 8, "the dropped file opens after the save");
+    s = await status();
+    if (JSON.stringify(s.brush) !== JSON.stringify([10, 120, 250, 33])) throw new Error(`the brush was reset by opening a file: ${JSON.stringify(s.brush)}`);
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();
-    summary[mode] = { backend: s.backend, load_to_first_frame_ms: loadMs, painting_frame_ms_median: frameTimes[frameTimes.length >> 1], stroke_points_green: `${green}/${onMesh.length}` };
+    summary[mode] = { backend: s.backend, load_to_first_frame_ms: loadMs, painting_cpu_ms_per_frame_median: frameTimes[frameTimes.length >> 1], stroke_points_green: `${green}/${onMesh.length}`, ...summary[mode] };
     console.log(`${mode}: ok`, JSON.stringify(summary[mode]));
   } catch (e) {
     failed = true;
-    console.error(`${mode}: FAILED: ${e.message}${errors.length ? `\nconsole errors: ${errors.join("\n")}` : ""}`);
+    console.error(`${mode}: FAILED at ${stage}: ${e.message}${errors.length ? `\nconsole errors: ${errors.join("\n")}` : ""}`);
   } finally {
     await browser.close();
   }

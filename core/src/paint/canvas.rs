@@ -60,11 +60,14 @@ impl Symmetry {
 pub enum FillTarget {
     /// One face (with its edges and vertices).
     Face(u32),
-    /// The faces connected to `face` across edges whose centroid color is within
-    /// `tolerance` (largest channel difference) of `face`'s.
+    /// The samples connected to the point `bary` of `face` whose colors are within
+    /// `tolerance` (largest channel difference, linear) of the color there: a flood over the
+    /// samples across faces ([`super::fill_region`]).
     Region {
         /// The seed face.
         face: u32,
+        /// The seed point in it.
+        bary: Barycentric,
         /// Largest channel difference from the seed's color.
         tolerance: f64,
     },
@@ -121,10 +124,16 @@ impl Edit {
             self.atlas.get_or_insert_with(AtlasUpdate::default).append(u);
         }
         if let Some(r) = other.resolution {
-            let mine = self.resolution.get_or_insert(ResolutionReport { samples_before: r.samples_before, ..r });
-            mine.faces_changed += r.faces_changed;
-            mine.edges_changed += r.edges_changed;
-            mine.samples_after = r.samples_after;
+            // The first report is taken as it is (adding it to a copy of itself counted every
+            // face twice); later ones add their counts and end at their sample count.
+            match &mut self.resolution {
+                None => self.resolution = Some(r),
+                Some(mine) => {
+                    mine.faces_changed += r.faces_changed;
+                    mine.edges_changed += r.edges_changed;
+                    mine.samples_after = r.samples_after;
+                }
+            }
         }
     }
 }
@@ -806,14 +815,22 @@ impl Canvas {
                 self.chain.base().check_face(f as usize)?;
                 vec![f]
             }
-            FillTarget::Region { face, tolerance } => {
+            FillTarget::Region { face, .. } => {
                 self.chain.base().check_face(face as usize)?;
-                self.region(face, tolerance)
+                Vec::new()
             }
             #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
             FillTarget::Mesh => (0..mesh.face_count() as u32).collect(),
         };
-        let mut keys = Vec::new();
+        let mut keys = match target {
+            FillTarget::Region { face, bary, tolerance } => {
+                if !tolerance.is_finite() {
+                    return Err(PaintError::InvalidInput("the fill tolerance must be a finite number"));
+                }
+                super::fill_region(self.chain.base(), face, bary, tolerance)
+            }
+            _ => Vec::new(),
+        };
         for &f in &faces {
             let r = self.chain.base().face_resolution(f as usize).segments();
             for b in 0..=r {
@@ -835,31 +852,6 @@ impl Canvas {
         }
         self.history.push("fill", before);
         self.finish(&keys, None, &[])
-    }
-
-    /// The faces reachable from `seed` across edges whose centroid color is within `tolerance`.
-    fn region(&self, seed: u32, tolerance: f64) -> Vec<u32> {
-        let mesh = self.mesh();
-        let colors = self.chain.base();
-        let center = |f: u32| colors.eval_linear(f as usize, Barycentric::CENTROID);
-        let reference = center(seed);
-        let mut seen = vec![false; mesh.face_count()];
-        let mut stack = vec![seed];
-        seen[seed as usize] = true;
-        let mut out = Vec::new();
-        while let Some(f) = stack.pop() {
-            out.push(f);
-            for e in mesh.face_edges(f as usize) {
-                for u in mesh.edge_uses(e as usize) {
-                    if !seen[u.face as usize] && center(u.face).max_abs_diff(reference) <= tolerance {
-                        seen[u.face as usize] = true;
-                        stack.push(u.face);
-                    }
-                }
-            }
-        }
-        out.sort_unstable();
-        out
     }
 
     /// Sets face resolutions (one undo step).
@@ -1056,5 +1048,29 @@ impl SpatialHash {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merged_edits_count_each_resolution_change_once() {
+        let report = |faces, before, after| ResolutionReport {
+            faces_changed: faces,
+            edges_changed: 1,
+            samples_before: before,
+            samples_after: after,
+        };
+        let mut edit = Edit::default();
+        edit.merge(Edit { resolution: Some(report(3, 10, 20)), ..Edit::default() });
+        assert_eq!(edit.resolution, Some(report(3, 10, 20)));
+        edit.merge(Edit { resolution: Some(report(4, 20, 30)), ..Edit::default() });
+        let total = edit.resolution.expect("merged");
+        assert_eq!((total.faces_changed, total.edges_changed), (7, 2));
+        assert_eq!((total.samples_before, total.samples_after), (10, 30));
+        edit.merge(Edit::default());
+        assert_eq!(edit.resolution, Some(total));
     }
 }
