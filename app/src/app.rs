@@ -52,6 +52,9 @@ pub struct StudioApp {
     pub files: FileState,
     /// Pen samples from the page's pointer events (browser; see [`crate::pen`]).
     pub pen: crate::pen::PenInput,
+    /// The CPU time from reading a stroke's pointer input to submitting its atlas upload,
+    /// per frame that painted (for the status and the browser tests).
+    pub stroke_latency: LatencyStats,
     /// The page's pointer samples pressed the primary button in the viewport (a press that
     /// began elsewhere, on a panel, never paints).
     pen_pressing: bool,
@@ -68,6 +71,35 @@ struct PendingReplace {
     path: Option<String>,
     /// A recovered journal: it stays marked unsaved once open.
     recovered: bool,
+}
+
+/// The latest timings of one kind, in milliseconds (the last 512).
+#[derive(Debug, Clone, Default)]
+pub struct LatencyStats {
+    values: std::collections::VecDeque<f64>,
+}
+
+impl LatencyStats {
+    /// Adds a timing.
+    pub fn record(&mut self, ms: f64) {
+        if self.values.len() == 512 {
+            self.values.pop_front();
+        }
+        self.values.push_back(ms);
+    }
+
+    /// How many timings are kept, their median and their largest (0 when none).
+    pub fn summary(&self) -> (usize, f64, f64) {
+        let mut v: Vec<f64> = self.values.iter().copied().collect();
+        v.sort_by(f64::total_cmp);
+        let median = v.get(v.len() / 2).copied().unwrap_or(0.0);
+        (v.len(), median, v.last().copied().unwrap_or(0.0))
+    }
+
+    /// Forgets every timing.
+    pub fn clear(&mut self) {
+        self.values.clear();
+    }
 }
 
 /// The answers to "the current document has unsaved changes".
@@ -128,6 +160,7 @@ impl StudioApp {
             pending_replace: None,
             pen: crate::pen::PenInput::default(),
             pen_pressing: false,
+            stroke_latency: LatencyStats::default(),
             cursor: None,
             backend: String::new(),
             viewport_rect: egui::Rect::NOTHING,
@@ -432,6 +465,9 @@ impl StudioApp {
             }
         }
         // The page's pointer samples since the last frame (pressure, coalesced moves).
+        // The CPU side of a pointer move: from here (input read) to the atlas upload submitted.
+        let input_started = web_time::Instant::now();
+        let revision_before = studio.revision();
         // Painting with the primary button (not while navigating with Alt).
         let painting = !modifiers.alt && ui.input(|i| i.multi_touch().is_none_or(|t| t.num_touches < 2));
         let mut result = Ok(());
@@ -500,6 +536,9 @@ impl StudioApp {
                         studio.message = format!("{e:#}");
                     }
                     self.gpu_atlas_bytes = res.scene.as_ref().map_or(0, |s| s.atlas.byte_size());
+                }
+                if studio.is_stroking() && studio.revision() != revision_before {
+                    self.stroke_latency.record(input_started.elapsed().as_secs_f64() * 1e3);
                 }
             }
         }

@@ -101,6 +101,8 @@ impl WebHandle {
                 let st = s.stats();
                 let b = &s.brush;
                 let pending = app.pending_replace().map_or_else(|| "null".to_string(), |n| format!("{n:?}"));
+                let (n, median, max) = app.stroke_latency.summary();
+                let latency = format!("{{\"frames\":{n},\"median_ms\":{median},\"max_ms\":{max}}}");
                 let pen = app.pen.latest().map_or_else(
                     || "null".to_string(),
                     |p| {
@@ -111,7 +113,7 @@ impl WebHandle {
                     },
                 );
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
                     st.faces,
                     st.samples,
                     st.sample_bytes,
@@ -157,6 +159,13 @@ impl WebHandle {
                 kind: crate::pen::PointerKind::parse(pointer_type),
                 down,
             });
+        }
+    }
+
+    /// Forgets the stroke latency timings (a hook for benchmarks: time one stroke).
+    pub fn clear_latency(&self) {
+        if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
+            app.stroke_latency.clear();
         }
     }
 

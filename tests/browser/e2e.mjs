@@ -93,6 +93,7 @@ for (const mode of modes) {
     for (let i = 0; i <= 40; i++) line.push([x0 + (x1 - x0) * i / 40, y]);
     const onMesh = line.filter(([x, yy]) => !near(pixel(first, x, yy), background, 12));
     if (onMesh.length < 20) throw new Error("the stroke line misses the mesh");
+    await page.evaluate(() => window.meshcolor.clear_latency());
     await page.mouse.move(x0, y);
     await page.mouse.down();
     const frameTimes = [];
@@ -103,6 +104,7 @@ for (const mode of modes) {
     }
     await page.mouse.up();
     await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).undo === 1, null, { timeout: 30000 });
+    const latency = (await status()).stroke_input_to_upload;
     await settle();
     const painted = await shot("painted");
     const green = onMesh.filter(([x, yy]) => isGreen(pixel(painted, x, yy))).length;
@@ -285,7 +287,7 @@ for (const mode of modes) {
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();
-    summary[mode] = { backend: s.backend, load_to_first_frame_ms: loadMs, painting_cpu_ms_per_frame_median: frameTimes[frameTimes.length >> 1], stroke_points_green: `${green}/${onMesh.length}`, ...summary[mode] };
+    summary[mode] = { backend: s.backend, load_to_first_frame_ms: loadMs, painting_cpu_ms_per_frame_median: frameTimes[frameTimes.length >> 1], input_to_upload_ms_median: latency.median_ms, input_to_upload_ms_max: latency.max_ms, input_to_upload_frames: latency.frames, stroke_points_green: `${green}/${onMesh.length}`, ...summary[mode] };
     console.log(`${mode}: ok`, JSON.stringify(summary[mode]));
   } catch (e) {
     failed = true;

@@ -70,6 +70,7 @@ for (const mode of modes) {
     const colors = [[230, 30, 30], [30, 200, 40], [40, 60, 230], [240, 200, 20], [200, 40, 200], [20, 210, 210]];
     const strokeMs = [];
     let undo = s.undo, lastLine = [], lastColor = null;
+    await page.evaluate(() => window.meshcolor.clear_latency());
     for (let i = 0; i < STROKES; i++) {
       const color = colors[i % colors.length];
       const radius = [6, 14, 30, 10, 22, 4][i % 6];
@@ -104,6 +105,8 @@ for (const mode of modes) {
       }
     }
     if (strokeMs.length < STROKES - 2) throw new Error(`only ${strokeMs.length} strokes found the mesh`);
+    // The CPU side of the pointer moves: input read to atlas upload submitted, per frame.
+    const latency = (await status()).stroke_input_to_upload;
     await settle();
     const painted = PNG.sync.read(await page.screenshot());
     await writeFile(join(out, `browser-large-${mode}.png`), PNG.sync.write(painted));
@@ -144,6 +147,9 @@ for (const mode of modes) {
       strokes: strokeMs.length,
       stroke_ms_median: strokeMs[strokeMs.length >> 1],
       last_stroke_points_shown: `${shown}/${lastLine.length}`,
+      input_to_upload_frames: latency.frames,
+      input_to_upload_ms_median: latency.median_ms,
+      input_to_upload_ms_max: latency.max_ms,
       chromium_rss_bytes: memory.rss,
       chromium_pss_bytes: memory.pss,
       wasm_memory_bytes: wasm,
