@@ -476,7 +476,12 @@ impl StudioApp {
             // follow them exactly, from the press point on, through the coalesced samples of
             // fast moves, each with its own pressure.
             let over_viewport = response.contains_pointer();
-            for s in self.pen.drain() {
+            // Every stroked sample costs an atlas update: after a slow frame (more than 4
+            // samples waiting) only the newest move is stroked, as egui's own pointer would.
+            let samples = self.pen.drain();
+            let busy = samples.len() > 4;
+            let newest_down = samples.iter().rposition(|s| s.down);
+            for (i, s) in samples.into_iter().enumerate() {
                 let p = to_ndc(Pos2::new(s.pos[0], s.pos[1]));
                 if s.down && !self.pen_pressing {
                     if painting && over_viewport {
@@ -484,7 +489,7 @@ impl StudioApp {
                         result = result.and_then(|()| studio.press(p, aspect, height, s.stroke_pressure()));
                     }
                 } else if s.down {
-                    if studio.is_stroking() {
+                    if studio.is_stroking() && (!busy || Some(i) == newest_down) {
                         result = result.and_then(|()| studio.drag(p, aspect, s.stroke_pressure()));
                     }
                 } else if self.pen_pressing {

@@ -62,7 +62,8 @@ for (const mode of modes) {
     let s = await status();
     const faces = s.faces;
     const [vx, vy, vw, vh] = s.viewport;
-    const settle = async () => { await page.mouse.move(3, 3); await page.waitForTimeout(500); };
+    // The pointer parked in the viewport's bottom-right corner: background, no tooltip.
+    const settle = async () => { await page.mouse.move(vx + vw - 3, vy + vh - 3); await page.waitForTimeout(500); };
     await settle();
     const first = PNG.sync.read(await page.screenshot());
     const background = pixel(first, vx + 4, vy + 4);
