@@ -3,6 +3,7 @@
 use egui::{Color32, Key, Modifiers, PointerButton, Pos2, Sense, Stroke, Vec2 as EVec2};
 use glam::{Vec2, Vec3};
 use meshcolors::atlas::AtlasLimits;
+use meshcolors::paint::BlendMode;
 use meshcolors_render::{FilterMode, RenderSettings, ViewMode};
 
 use crate::files::FileState;
@@ -12,6 +13,7 @@ use crate::viewport::{ViewportCallback, ViewportResources};
 /// Keyboard shortcuts, listed in the help window.
 pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Left drag", "paint with the current tool"),
+    ("Shift + click", "a straight line from where the last stroke ended"),
     ("Middle drag / Alt + left drag", "orbit"),
     ("Shift + middle drag / Alt + middle drag", "pan"),
     ("Wheel / Alt + right drag / pinch", "zoom"),
@@ -71,6 +73,17 @@ struct PendingReplace {
     path: Option<String>,
     /// A recovered journal: it stays marked unsaved once open.
     recovered: bool,
+}
+
+/// A blend mode's name in the brush panel.
+fn blend_name(mode: BlendMode) -> &'static str {
+    match mode {
+        BlendMode::Normal => "normal",
+        BlendMode::Multiply => "multiply",
+        BlendMode::Erase => "erase",
+        BlendMode::Blur => "blur",
+        BlendMode::Smudge => "smudge",
+    }
 }
 
 /// The latest timings of one kind, in milliseconds (the last 512).
@@ -134,6 +147,8 @@ impl StudioApp {
             max_bytes: 1 << 30,
         };
         rs.renderer.write().callback_resources.insert(ViewportResources::new(&rs.device, rs.target_format));
+        // Dark by default, as Blender and Substance 3D Painter.
+        cc.egui_ctx.set_theme(egui::ThemePreference::Dark);
         let info = rs.adapter.get_info();
         log::info!("Meshcolor Studio on {} ({:?})", info.name, info.backend);
         let backend = format!("{:?}", info.backend);
@@ -275,17 +290,32 @@ impl StudioApp {
         ui.separator();
         ui.heading("Brush");
         let b = &mut studio.brush;
-        ui.add(egui::Slider::new(&mut b.radius_px, 1.0..=300.0).logarithmic(true).text("radius (px)"));
-        ui.add(egui::Slider::new(&mut b.hardness, 0.0..=1.0).text("hardness"));
-        ui.add(egui::Slider::new(&mut b.opacity, 0.0..=1.0).text("opacity"));
-        ui.add(egui::Slider::new(&mut b.flow, 0.0..=1.0).text("flow"));
-        ui.add(egui::Slider::new(&mut b.spacing, 0.02..=2.0).logarithmic(true).text("spacing"));
-        ui.add(egui::Slider::new(&mut b.stabilizer_px, 0.0..=200.0).text("stabiliser (px)"));
+        egui::ComboBox::from_label("blend")
+            .selected_text(blend_name(b.blend))
+            .show_ui(ui, |ui| {
+                for mode in [BlendMode::Normal, BlendMode::Multiply] {
+                    ui.selectable_value(&mut b.blend, mode, blend_name(mode));
+                }
+            })
+            .response
+            .on_hover_text("how the paint tool's color combines with the surface");
+        ui.add(egui::Slider::new(&mut b.radius_px, 1.0..=300.0).logarithmic(true).text("radius (px)"))
+            .on_hover_text("brush radius in screen pixels where it touches ([ and ])");
+        ui.add(egui::Slider::new(&mut b.hardness, 0.0..=1.0).text("hardness"))
+            .on_hover_text("the share of the radius painted at full strength");
+        ui.add(egui::Slider::new(&mut b.opacity, 0.0..=1.0).text("opacity"))
+            .on_hover_text("the most one stroke changes the surface");
+        ui.add(egui::Slider::new(&mut b.flow, 0.0..=1.0).text("flow"))
+            .on_hover_text("how much of the way to the opacity one stamp goes");
+        ui.add(egui::Slider::new(&mut b.spacing, 0.02..=2.0).logarithmic(true).text("spacing"))
+            .on_hover_text("distance between stamps, in radii");
+        ui.add(egui::Slider::new(&mut b.stabilizer_px, 0.0..=200.0).text("stabiliser (px)"))
+            .on_hover_text("lazy mouse: the brush trails the pointer by this many pixels");
         ui.checkbox(&mut b.pressure_size, "pressure: size").on_hover_text("pen pressure scales the brush radius");
         ui.checkbox(&mut b.pressure_opacity, "pressure: opacity").on_hover_text("pen pressure scales the opacity");
         ui.add(egui::Slider::new(&mut b.pressure_gamma, 0.25..=4.0).logarithmic(true).text("pressure curve"))
             .on_hover_text("pressure^curve: below 1 light strokes count more, above 1 less");
-        ui.checkbox(&mut b.front_only, "front faces only");
+        ui.checkbox(&mut b.front_only, "front faces only").on_hover_text("paint only surfaces facing the view");
         // Always there (enabled with Fill), so that choosing a tool never moves the controls.
         ui.add_enabled(
             studio.tool == Tool::Fill,
@@ -486,7 +516,11 @@ impl StudioApp {
                 if s.down && !self.pen_pressing {
                     if painting && over_viewport {
                         self.pen_pressing = true;
-                        result = result.and_then(|()| studio.press(p, aspect, height, s.stroke_pressure()));
+                        result = if modifiers.shift && studio.can_draw_line() {
+                            result.and_then(|()| studio.line_to(p, aspect, height, s.stroke_pressure()))
+                        } else {
+                            result.and_then(|()| studio.press(p, aspect, height, s.stroke_pressure()))
+                        };
                     }
                 } else if s.down {
                     if studio.is_stroking() && (!busy || Some(i) == newest_down) {
@@ -508,7 +542,11 @@ impl StudioApp {
                 // starts where the button went down and continues to where it is now.
                 let origin = ui.input(|i| i.pointer.press_origin());
                 if let Some(p) = origin.or_else(|| response.interact_pointer_pos()) {
-                    result = studio.press(to_ndc(p), aspect, height, pressure);
+                    result = if modifiers.shift && studio.can_draw_line() {
+                        studio.line_to(to_ndc(p), aspect, height, pressure)
+                    } else {
+                        studio.press(to_ndc(p), aspect, height, pressure)
+                    };
                 }
                 if response.drag_started_by(PointerButton::Primary)
                     && studio.is_stroking()

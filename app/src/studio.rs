@@ -87,6 +87,9 @@ pub struct BrushSettings {
     pub fill_tolerance: f32,
     /// Paint only surfaces facing the stroke.
     pub front_only: bool,
+    /// How the paint tool's color combines with the surface (Normal or Multiply; erase, blur
+    /// and smudge are tools of their own).
+    pub blend: BlendMode,
 }
 
 impl Default for BrushSettings {
@@ -104,6 +107,7 @@ impl Default for BrushSettings {
             color: [210, 40, 40],
             fill_tolerance: 0.05,
             front_only: true,
+            blend: BlendMode::Normal,
         }
     }
 }
@@ -186,6 +190,9 @@ pub struct Studio {
     stroke_begun: bool,
     /// The viewport height of the armed stroke (brush size in pixels is per viewport).
     stroke_height_px: f32,
+    /// Where the last brush stroke ended on screen, and the camera it was seen with (Shift +
+    /// click draws a straight line from there while the view stays).
+    last_stroke_end: Option<(Vec2, OrbitCamera)>,
     limits: AtlasLimits,
     revision: u64,
     /// The recovery journal: what the next snapshot records.
@@ -242,6 +249,7 @@ impl Studio {
             stroking: false,
             stroke_begun: false,
             stroke_height_px: 1.0,
+            last_stroke_end: None,
             limits,
             revision: 0,
             journal: new_journal(),
@@ -408,6 +416,7 @@ impl Studio {
             Tool::Erase => BlendMode::Erase,
             Tool::Blur => BlendMode::Blur,
             Tool::Smudge => BlendMode::Smudge,
+            Tool::Paint => b.blend,
             _ => BlendMode::Normal,
         };
         Brush {
@@ -464,6 +473,7 @@ impl Studio {
                 self.stroking = true;
                 self.stroke_begun = false;
                 self.stroke_height_px = height_px;
+                self.last_stroke_end = Some((ndc, self.camera));
                 self.stroke_point(&ray, pressure)?;
             }
         }
@@ -508,7 +518,33 @@ impl Studio {
             return Ok(());
         }
         let ray = self.world_ray(ndc, aspect);
+        self.last_stroke_end = Some((ndc, self.camera));
         self.stroke_point(&ray, pressure)
+    }
+
+    /// True when Shift + click can draw a straight line: a brush tool, and a stroke ended
+    /// before in the same view.
+    pub fn can_draw_line(&self) -> bool {
+        matches!(self.tool, Tool::Paint | Tool::Erase | Tool::Blur | Tool::Smudge)
+            && self.last_stroke_end.is_some_and(|(_, camera)| camera == self.camera)
+    }
+
+    /// A stroke straight on screen from where the last one ended to `ndc` (Shift + click),
+    /// through points a pixel apart; one undo step.
+    pub fn line_to(&mut self, ndc: Vec2, aspect: f32, height_px: f32, pressure: f32) -> anyhow::Result<()> {
+        let Some((from, _)) = self.last_stroke_end.filter(|_| self.can_draw_line()) else {
+            self.press(ndc, aspect, height_px, pressure)?;
+            return self.release();
+        };
+        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "1..=4096 steps")]
+        let steps = ((ndc - from).length() * height_px / 2.0).ceil().clamp(1.0, 4096.0) as u32;
+        self.press(from, aspect, height_px, pressure)?;
+        for i in 1..=steps {
+            #[expect(clippy::cast_precision_loss, reason = "at most 4096")]
+            let t = i as f32 / steps as f32;
+            self.drag(from.lerp(ndc, t), aspect, pressure)?;
+        }
+        self.release()
     }
 
     /// The left button went up.

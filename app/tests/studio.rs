@@ -264,3 +264,25 @@ fn a_stroke_that_starts_off_the_mesh_paints_once_it_reaches_it() {
     s.release().unwrap();
     assert_eq!(s.stats().undo, 1);
 }
+
+#[test]
+fn shift_click_draws_a_straight_line_from_the_last_stroke() {
+    let mut s = studio();
+    s.tool = Tool::Paint;
+    s.brush.color = [0, 0, 250];
+    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 6.0);
+    assert!(!s.can_draw_line(), "no stroke yet");
+    let before = center_color(&s);
+    s.press(Vec2::new(-0.1, 0.0), 1.5, 600.0, 1.0).unwrap();
+    s.release().unwrap();
+    assert_eq!(center_color(&s), before, "a dab 0.1 to the left leaves the centre");
+    assert!(s.can_draw_line());
+    s.line_to(Vec2::new(0.1, 0.0), 1.5, 600.0, 1.0).unwrap();
+    let blue = meshcolor_studio::studio::srgb8_to_linear([0, 0, 250]);
+    let c = center_color(&s);
+    assert!((0..3).all(|k| (c[k] - blue.0[k]).abs() < 2e-3), "the line crosses the centre: {c:?}");
+    assert_eq!(s.stats().undo, 2, "the line is one undo step");
+    // Once the view moves, the last end means nothing on screen any more.
+    s.camera.orbit(Vec2::new(30.0, 0.0));
+    assert!(!s.can_draw_line());
+}
