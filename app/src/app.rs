@@ -20,7 +20,9 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("F", "frame the mesh"),
     ("Ctrl + Z", "undo"),
     ("Ctrl + Shift + Z / Ctrl + Y", "redo"),
+    ("Ctrl + O", "open a mesh or a project"),
     ("Ctrl + S", "save the project (<name>.meshcolor.glb)"),
+    ("Ctrl + Shift + S", "save the project as (desktop)"),
     ("Ctrl + Shift + E", "export glTF"),
     ("B E R S G I", "paint, erase, blur, smudge, fill, eyedropper"),
     ("[ and ]", "brush smaller / larger"),
@@ -123,7 +125,33 @@ enum ReplaceChoice {
     Cancel,
 }
 
-type PendingOpen = std::sync::Arc<std::sync::Mutex<Option<(String, Result<Vec<u8>, String>)>>>;
+type PendingOpen = std::sync::Arc<std::sync::Mutex<Option<PendingFile>>>;
+
+/// The file name of a dropped file.
+fn dropped_name(file: &dyn egui::DroppedFile) -> String {
+    file.path().file_name().map_or_else(|| "mesh".to_string(), |n| n.to_string_lossy().into_owned())
+}
+
+/// A file dropped or chosen in the browser, read and waiting to be opened, with the files
+/// chosen with it (what a mesh refers to: `.mtl`, textures, `.bin`).
+struct PendingFile {
+    name: String,
+    bytes: Result<Vec<u8>, String>,
+    companions: Vec<(String, Vec<u8>)>,
+}
+
+impl PendingFile {
+    /// The main file of several read together ([`crate::document::main_file`]), the others
+    /// as its companions.
+    fn from_files(mut files: Vec<(String, Vec<u8>)>) -> Option<Self> {
+        if files.is_empty() {
+            return None;
+        }
+        let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+        let (name, bytes) = files.remove(crate::document::main_file(&names));
+        Some(Self { name, bytes: Ok(bytes), companions: files })
+    }
+}
 
 /// A file opening on a worker thread: its name, path, start and the finished studio.
 #[cfg(not(target_arch = "wasm32"))]
@@ -158,6 +186,8 @@ impl StudioApp {
                 let mut app = Self { studio: Some(studio), backend, ..Self::failed(String::new()) }.ok();
                 #[cfg(not(target_arch = "wasm32"))]
                 app.files.check_recovery();
+                #[cfg(not(target_arch = "wasm32"))]
+                app.files.load_recent();
                 app
             }
             Err(e) => Self::failed(format!("could not create the default scene: {e:#}")),
@@ -424,6 +454,51 @@ impl StudioApp {
         }
     }
 
+    /// The undo history: every step kept, the current one marked; a click goes back (or
+    /// forward) to just after that step.
+    fn history_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(studio) = &mut self.studio else { return };
+        let (done, undone) = studio.history_steps();
+        let mut target = None;
+        egui::CollapsingHeader::new(format!("History ({} steps)", done.len() + undone.len())).default_open(true).show(
+            ui,
+            |ui| {
+                egui::ScrollArea::vertical().max_height(180.0).id_salt("history").stick_to_bottom(true).show(
+                    ui,
+                    |ui| {
+                        if ui
+                            .selectable_label(done.is_empty(), "opened")
+                            .on_hover_text("before the first step kept")
+                            .clicked()
+                        {
+                            target = Some(0);
+                        }
+                        for (i, label) in done.iter().enumerate() {
+                            if ui.selectable_label(i + 1 == done.len(), format!("{}. {label}", i + 1)).clicked() {
+                                target = Some(i + 1);
+                            }
+                        }
+                        for (i, label) in undone.iter().enumerate() {
+                            let n = done.len() + i + 1;
+                            let text = egui::RichText::new(format!("{n}. {label}")).weak();
+                            if ui
+                                .selectable_label(false, text)
+                                .on_hover_text("undone: a click redoes up to here")
+                                .clicked()
+                            {
+                                target = Some(n);
+                            }
+                        }
+                    },
+                );
+            },
+        );
+        if let Some(n) = target {
+            let r = studio.go_to_step(n);
+            self.report(r);
+        }
+    }
+
     fn status_bar(&self, ui: &mut egui::Ui) {
         let Some(studio) = &self.studio else { return };
         let s = studio.stats();
@@ -663,7 +738,11 @@ impl eframe::App for StudioApp {
             egui::ScrollArea::vertical().show(ui, |ui| self.tool_panel(ui));
         });
         egui::Panel::right("resolution").resizable(false).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| self.resolution_panel(ui));
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                self.resolution_panel(ui);
+                ui.separator();
+                self.history_panel(ui);
+            });
         });
         egui::CentralPanel::no_frame().show(ui, |ui| self.viewport(ui, frame));
         let mut open = self.show_help;
@@ -688,35 +767,79 @@ impl eframe::App for StudioApp {
 }
 
 impl StudioApp {
-    /// Opens a file dropped on the window (natively at once; in the browser once it is read).
+    /// Opens a file dropped on the window (natively at once; in the browser once it is read,
+    /// with the other files dropped with it as what it refers to).
     fn open_dropped_files(&mut self, ctx: &egui::Context) {
         let dropped = ctx.input(|i| i.raw.dropped_files.clone());
-        if let Some(file) = dropped.into_iter().next() {
-            let name = file.path().file_name().map_or_else(|| "mesh".to_string(), |n| n.to_string_lossy().into_owned());
+        if !dropped.is_empty() {
             #[cfg(not(target_arch = "wasm32"))]
             {
-                let path = file.path().to_path_buf();
-                if path.is_file() {
-                    self.open_path(&path);
+                let paths: Vec<std::path::PathBuf> =
+                    dropped.iter().map(|f| f.path().to_path_buf()).filter(|p| p.is_file()).collect();
+                if !paths.is_empty() {
+                    let names: Vec<String> = paths
+                        .iter()
+                        .map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned())
+                        .collect();
+                    self.open_path(&paths[crate::document::main_file(&names)]);
                     return;
                 }
+                let files: Vec<(String, Vec<u8>)> =
+                    dropped.iter().filter_map(|f| f.bytes().ok().map(|b| (dropped_name(&**f), b))).collect();
                 *self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner) =
-                    Some((name, file.bytes()));
+                    PendingFile::from_files(files);
             }
             #[cfg(target_arch = "wasm32")]
             {
                 let slot = std::sync::Arc::clone(&self.pending_open);
                 let ctx = ctx.clone();
                 wasm_bindgen_futures::spawn_local(async move {
-                    let bytes = file.bytes_async().await;
-                    *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some((name, bytes));
+                    let mut files = Vec::with_capacity(dropped.len());
+                    for file in dropped {
+                        let name = dropped_name(&*file);
+                        match file.bytes_async().await {
+                            Ok(bytes) => files.push((name, bytes)),
+                            Err(e) => log::error!("reading {name}: {e}"),
+                        }
+                    }
+                    *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = PendingFile::from_files(files);
                     ctx.request_repaint();
                 });
             }
         }
         let pending = self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
-        let Some((name, bytes)) = pending else { return };
-        let _ = self.open_bytes(&name, bytes, &|_| None);
+        let Some(PendingFile { name, bytes, companions }) = pending else { return };
+        let resolve = crate::document::companion_resolver(companions);
+        let _ = self.open_bytes(&name, bytes, &resolve);
+    }
+
+    /// Asks for files to open: the system's file dialog on the desktop, the browser's file
+    /// chooser in the browser (Open…, Ctrl + O).
+    fn choose_file_to_open(&mut self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let _ = ctx;
+            let picked = rfd::FileDialog::new()
+                .set_title("Open a mesh or a project")
+                .add_filter("meshes and projects", &["ply", "obj", "gltf", "glb", "mcsnap"])
+                .add_filter("every file", &["*"])
+                .pick_file();
+            if let Some(path) = picked {
+                self.open_path(&path);
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let slot = std::sync::Arc::clone(&self.pending_open);
+            let ctx = ctx.clone();
+            let r = crate::files::pick_files(move |files| {
+                *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = PendingFile::from_files(files);
+                ctx.request_repaint();
+            });
+            if let Err(e) = r {
+                self.report(Err::<(), _>(anyhow::anyhow!("the file chooser did not open: {e}")));
+            }
+        }
     }
 
     /// Opens a file's bytes as the new document (reporting failure in the status bar; the
@@ -944,7 +1067,12 @@ impl StudioApp {
         };
         let o = self.opening.take()?;
         match self.install(&o.name, result, Some(o.path.display().to_string()), false) {
-            None => Some(Ok(())),
+            None => {
+                if let Err(e) = self.files.recent.add(&o.path) {
+                    log::warn!("the recent files were not kept: {e:#}");
+                }
+                Some(Ok(()))
+            }
             Some(message) => Some(Err(message)),
         }
     }
@@ -988,6 +1116,9 @@ impl StudioApp {
             let r = self.files.save_project(studio, &path);
             if r.is_ok() {
                 self.files.path = path.display().to_string();
+                if let Err(e) = self.files.recent.add(&path) {
+                    log::warn!("the recent files were not kept: {e:#}");
+                }
             }
             self.report(r);
         }
@@ -1003,6 +1134,25 @@ impl StudioApp {
             }
             self.report(r);
         }
+    }
+
+    /// Saves the project where the system's save dialog says (desktop).
+    #[cfg(not(target_arch = "wasm32"))]
+    fn save_as(&mut self) {
+        let Some(studio) = &self.studio else { return };
+        let typed = std::path::PathBuf::from(self.files.path.trim());
+        let mut dialog = rfd::FileDialog::new()
+            .set_title("Save the project")
+            .set_file_name(crate::files::project_file_name(&studio.name))
+            .add_filter("Meshcolor project", &["glb"]);
+        if let Some(dir) = typed.parent().filter(|d| d.is_dir()) {
+            dialog = dialog.set_directory(dir);
+        }
+        let Some(mut path) = dialog.save_file() else { return };
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        path.set_file_name(crate::files::project_file_name(&name));
+        self.files.path = path.display().to_string();
+        self.save();
     }
 
     fn export(&mut self) {
@@ -1044,19 +1194,57 @@ impl StudioApp {
     }
 
     fn file_bar(&mut self, ui: &mut egui::Ui) {
-        let save_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND, Key::S));
         // Ctrl + Shift + E, as Substance 3D Painter's "Export textures".
         let export_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::E));
+        let open_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND, Key::O));
+        #[cfg(not(target_arch = "wasm32"))]
+        let save_as_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::S));
+        // After Ctrl + Shift + S (consume_key ignores extra Shift).
+        let save_key = ui.ctx().input_mut(|i| i.consume_key(Modifiers::COMMAND, Key::S));
         ui.horizontal(|ui| {
+            if ui
+                .button("Open…")
+                .on_hover_text("Ctrl + O: a mesh (.ply .obj .gltf .glb) or a project; choose an .obj with its .mtl and textures, a .gltf with its .bin and images")
+                .clicked()
+                || open_key
+            {
+                self.choose_file_to_open(ui.ctx());
+            }
             #[cfg(not(target_arch = "wasm32"))]
             {
+                let mut reopen = None;
+                ui.add_enabled_ui(!self.files.recent.paths.is_empty(), |ui| {
+                    ui.menu_button("Recent", |ui| {
+                        for p in &self.files.recent.paths {
+                            let name = p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
+                            if ui.button(name).on_hover_text(p.display().to_string()).clicked() {
+                                reopen = Some(p.clone());
+                                ui.close();
+                            }
+                        }
+                    })
+                    .response
+                    .on_hover_text("files opened and saved lately");
+                });
+                if let Some(p) = reopen {
+                    if p.is_file() {
+                        self.open_path(&p);
+                    } else {
+                        let r = self.files.recent.remove(&p);
+                        self.report(r.and(Err::<(), _>(anyhow::anyhow!(
+                            "{} is gone (taken off the recent files)",
+                            p.display()
+                        ))));
+                    }
+                }
                 ui.label("File:");
                 ui.add(
                     egui::TextEdit::singleline(&mut self.files.path)
-                        .desired_width(320.0)
+                        .desired_width(260.0)
                         .hint_text("path of a mesh or project"),
-                );
-                if ui.button("Open").on_hover_text(".ply .obj .gltf .glb, or a project").clicked() {
+                )
+                .on_hover_text("where Save project and Export write (beside this file)");
+                if ui.button("Open path").on_hover_text("open the path typed here").clicked() {
                     let path = std::path::PathBuf::from(self.files.path.trim());
                     self.open_path(&path);
                 }
@@ -1068,6 +1256,12 @@ impl StudioApp {
                 || save_key
             {
                 self.save();
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            if ui.button("Save as…").on_hover_text("Ctrl + Shift + S: save the project under another name").clicked()
+                || save_as_key
+            {
+                self.save_as();
             }
             ui.separator();
             if ui

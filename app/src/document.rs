@@ -56,6 +56,30 @@ impl Document {
     }
 }
 
+/// Of files chosen or dropped together (a mesh with its `.mtl`, textures or `.bin`), the
+/// index of the one to open: the first mesh or project by its extension, else the first.
+pub fn main_file(names: &[String]) -> usize {
+    const OPENABLE: [&str; 5] = [".ply", ".obj", ".gltf", ".glb", ".mcsnap"];
+    names
+        .iter()
+        .position(|n| {
+            let n = n.to_ascii_lowercase();
+            OPENABLE.iter().any(|e| n.ends_with(e))
+        })
+        .unwrap_or(0)
+}
+
+/// Resolves the files a mesh refers to among files chosen with it, by their file name (the
+/// last component of the reference, `\` or `/` separated, `%XX` decoded; case-insensitive,
+/// as Windows and macOS file systems compare names): a browser gives files, not folders.
+pub fn companion_resolver(companions: Vec<(String, Vec<u8>)>) -> impl Fn(&str) -> Option<Vec<u8>> {
+    move |reference: &str| {
+        let decoded = percent_decode(&reference.replace('\\', "/"));
+        let name = decoded.rsplit('/').next().unwrap_or(&decoded);
+        companions.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).map(|(_, b)| b.clone())
+    }
+}
+
 /// Reads files beside `path` (for glTF buffers, images and OBJ materials); native only.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn resolver(path: &std::path::Path) -> impl Fn(&str) -> Option<Vec<u8>> + use<> {

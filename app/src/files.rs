@@ -74,6 +74,9 @@ pub struct FileState {
     pub recovery_offer: Option<String>,
     /// Where the desktop recovery file goes (`None`: [`recovery_path`]'s default).
     pub recovery_file: Option<std::path::PathBuf>,
+    /// The files opened and saved lately (desktop).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub recent: RecentFiles,
 }
 
 impl Default for FileState {
@@ -88,6 +91,8 @@ impl Default for FileState {
             last_autosave: 0.0,
             recovery_offer: None,
             recovery_file: None,
+            #[cfg(not(target_arch = "wasm32"))]
+            recent: RecentFiles::default(),
         }
     }
 }
@@ -154,7 +159,60 @@ mod native {
             .with_context(|| format!("writing {}", path.display()))
     }
 
+    /// How many recent files the file bar lists.
+    pub const RECENT_MAX: usize = 8;
+
+    /// The files opened or saved lately, newest first (at most [`RECENT_MAX`]), kept one path
+    /// per line in `recent.txt` beside the recovery file, so the next session lists them.
+    #[derive(Debug, Clone, Default)]
+    pub struct RecentFiles {
+        /// The paths, newest first.
+        pub paths: Vec<PathBuf>,
+        /// Where they are kept (`None`: not kept).
+        file: Option<PathBuf>,
+    }
+
+    impl RecentFiles {
+        /// The list kept in `file` (empty when it does not exist or cannot be read).
+        pub fn load(file: PathBuf) -> Self {
+            let paths = std::fs::read_to_string(&file)
+                .map(|text| text.lines().filter(|l| !l.trim().is_empty()).map(PathBuf::from).take(RECENT_MAX).collect())
+                .unwrap_or_default();
+            Self { paths, file: Some(file) }
+        }
+
+        /// Puts `path` first (as an absolute path; once in the list) and keeps the list.
+        pub fn add(&mut self, path: &Path) -> anyhow::Result<()> {
+            let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+            self.paths.retain(|p| *p != path);
+            self.paths.insert(0, path);
+            self.paths.truncate(RECENT_MAX);
+            self.store()
+        }
+
+        /// Drops `path` from the list (a file that is gone) and keeps the list.
+        pub fn remove(&mut self, path: &Path) -> anyhow::Result<()> {
+            self.paths.retain(|p| p != path);
+            self.store()
+        }
+
+        fn store(&self) -> anyhow::Result<()> {
+            let Some(file) = &self.file else { return Ok(()) };
+            let mut text = String::new();
+            for p in &self.paths {
+                text.push_str(&p.to_string_lossy());
+                text.push('\n');
+            }
+            write_file(file, text.as_bytes())
+        }
+    }
+
     impl FileState {
+        /// Reads the recent files kept beside the recovery file (call once at start).
+        pub fn load_recent(&mut self) {
+            self.recent = RecentFiles::load(self.recovery().with_file_name("recent.txt"));
+        }
+
         /// The recovery file this state writes.
         pub fn recovery(&self) -> PathBuf {
             self.recovery_file.clone().unwrap_or_else(recovery_path)
@@ -256,5 +314,40 @@ pub fn download(name: &str, bytes: &[u8], mime: &str) -> Result<(), String> {
     a.set_href(&url);
     a.set_download(name);
     a.click();
+    Ok(())
+}
+
+/// Opens the browser's file chooser (several files may be chosen: a mesh with its `.mtl`,
+/// textures or `.bin`) and hands their names and bytes to `on_pick` once read. Call it from
+/// a click or key press: browsers open a chooser only during user activation.
+#[cfg(target_arch = "wasm32")]
+pub fn pick_files(on_pick: impl FnOnce(Vec<(String, Vec<u8>)>) + 'static) -> Result<(), String> {
+    use wasm_bindgen::JsCast as _;
+    let err = |e: wasm_bindgen::JsValue| format!("{e:?}");
+    let document = web_sys::window().and_then(|w| w.document()).ok_or("no document")?;
+    let input: web_sys::HtmlInputElement =
+        document.create_element("input").map_err(err)?.dyn_into().map_err(|_| "no input element")?;
+    input.set_type("file");
+    input.set_multiple(true);
+    input.set_accept(".ply,.obj,.mtl,.gltf,.glb,.bin,.png,.jpg,.jpeg,.mcsnap");
+    let picked = input.clone();
+    let on_change = wasm_bindgen::closure::Closure::once(move || {
+        let Some(list) = picked.files() else { return };
+        let files: Vec<web_sys::File> = (0..list.length()).filter_map(|i| list.get(i)).collect();
+        wasm_bindgen_futures::spawn_local(async move {
+            let mut out = Vec::with_capacity(files.len());
+            for f in files {
+                match wasm_bindgen_futures::JsFuture::from(f.array_buffer()).await {
+                    Ok(buffer) => out.push((f.name(), js_sys::Uint8Array::new(&buffer).to_vec())),
+                    Err(e) => log::error!("reading {}: {e:?}", f.name()),
+                }
+            }
+            on_pick(out);
+        });
+    });
+    input.set_onchange(Some(on_change.as_ref().unchecked_ref()));
+    // The chooser may be cancelled (no change event): the closure then stays, a few bytes.
+    on_change.forget();
+    input.click();
     Ok(())
 }

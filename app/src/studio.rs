@@ -590,6 +590,30 @@ impl Studio {
         }
     }
 
+    /// The steps of the history: the labels of those that can be undone (oldest first),
+    /// then of those that can be redone (the next redo first).
+    pub fn history_steps(&self) -> (Vec<&'static str>, Vec<&'static str>) {
+        let h = self.canvas.history();
+        (h.undo_labels().collect(), h.redo_labels().collect())
+    }
+
+    /// Undoes or redoes until `done` steps are done (the history list: a click on a step goes
+    /// back or forward to just after it; 0 is the state before the first step kept). Stops
+    /// at the first step that fails, with its error.
+    pub fn go_to_step(&mut self, done: usize) -> anyhow::Result<()> {
+        loop {
+            let now = self.canvas.history().undo_len();
+            let moved = match now.cmp(&done) {
+                std::cmp::Ordering::Equal => return Ok(()),
+                std::cmp::Ordering::Greater => self.undo()?,
+                std::cmp::Ordering::Less => self.redo()?,
+            };
+            if !moved {
+                return Ok(());
+            }
+        }
+    }
+
     /// Sets the brush color and remembers it.
     pub fn set_color(&mut self, c: [u8; 3]) {
         self.brush.color = c;

@@ -286,3 +286,67 @@ fn shift_click_draws_a_straight_line_from_the_last_stroke() {
     s.camera.orbit(Vec2::new(30.0, 0.0));
     assert!(!s.can_draw_line());
 }
+
+#[test]
+fn the_history_list_goes_back_and_forward_to_any_step() {
+    let mut s = studio();
+    s.tool = Tool::Paint;
+    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 30.0);
+    let mut colors = vec![center_color(&s)];
+    for c in [[250, 0, 0], [0, 250, 0], [0, 0, 250]] {
+        s.brush.color = c;
+        s.press(Vec2::new(0.0, 0.0), 1.5, 600.0, 1.0).unwrap();
+        s.release().unwrap();
+        colors.push(center_color(&s));
+    }
+    assert_eq!(s.history_steps(), (vec!["stroke"; 3], vec![]));
+    s.go_to_step(0).unwrap();
+    assert_eq!(s.history_steps(), (vec![], vec!["stroke"; 3]));
+    assert_eq!(center_color(&s), colors[0], "back before the first step");
+    s.go_to_step(2).unwrap();
+    assert_eq!((s.stats().undo, s.stats().redo), (2, 1));
+    assert_eq!(center_color(&s), colors[2], "forward to just after the second");
+    s.go_to_step(1).unwrap();
+    assert_eq!(center_color(&s), colors[1]);
+    s.go_to_step(7).unwrap();
+    assert_eq!((s.stats().undo, s.stats().redo), (3, 0), "past the last step: as far as it goes");
+    assert_eq!(center_color(&s), colors[3]);
+}
+
+#[test]
+fn files_chosen_together_open_the_mesh_and_resolve_what_it_refers_to_by_name() {
+    use meshcolor_studio::document::{companion_resolver, main_file};
+    let names = ["Tex.PNG", "model.mtl", "model.obj"].map(String::from);
+    assert_eq!(main_file(&names), 2, "the mesh, not its texture or material");
+    assert_eq!(main_file(&["a.png".to_string()]), 0, "else the first");
+    let resolve = companion_resolver(vec![("Tex.PNG".into(), vec![1]), ("model.mtl".into(), vec![2])]);
+    assert_eq!(resolve("model.mtl"), Some(vec![2]));
+    assert_eq!(resolve("textures\\tex.png"), Some(vec![1]), "Windows path, other case");
+    assert_eq!(resolve("C:/art/My%20Files/tex.png"), Some(vec![1]));
+    assert_eq!(resolve("other.png"), None);
+}
+
+#[test]
+fn recent_files_are_kept_newest_first_once_each_and_read_back() {
+    use meshcolor_studio::files::{RECENT_MAX, RecentFiles};
+    let dir = std::env::temp_dir().join(format!("meshcolor-recent-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let file = dir.join("recent.txt");
+    let mut recent = RecentFiles::load(file.clone());
+    assert!(recent.paths.is_empty(), "no file yet");
+    for i in 0..RECENT_MAX + 2 {
+        recent.add(&dir.join(format!("m{i}.ply"))).unwrap();
+    }
+    recent.add(&dir.join("m3.ply")).unwrap();
+    let names: Vec<String> =
+        recent.paths.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert_eq!(names.len(), RECENT_MAX);
+    assert_eq!(names[0], "m3.ply", "the one added last first, once");
+    assert_eq!(names.iter().filter(|n| *n == "m3.ply").count(), 1);
+    assert_eq!(names[1], format!("m{}.ply", RECENT_MAX + 1));
+    recent.remove(&dir.join("m3.ply")).unwrap();
+    let again = RecentFiles::load(file);
+    assert_eq!(again.paths, recent.paths, "read back as written");
+    assert!(again.paths.iter().all(|p| p.is_absolute()));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -164,6 +164,45 @@ pub fn linear_to_srgb(c: f64) -> f64 {
     if c <= 0.003_130_8 { 12.92 * c } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 }
 }
 
+/// Linear light to 8-bit sRGB, `round(255 * linear_to_srgb(c))` (0 for NaN), without a
+/// `powf`: a binary search among the 255 linear values where the byte steps up, found once
+/// by bisection on the `f64` bit patterns, so every input gives exactly the byte the formula
+/// does (exports encode tens of millions of texels; `powf` was a third of their time).
+pub fn linear_to_srgb8(c: f64) -> u8 {
+    static STEPS: std::sync::OnceLock<[f64; 255]> = std::sync::OnceLock::new();
+    let steps = STEPS.get_or_init(|| {
+        std::array::from_fn(|k| {
+            // The least c in [0, 1] whose byte is at least k + 1 (positive doubles order as
+            // their bits do).
+            #[expect(clippy::cast_possible_truncation, reason = "k < 255")]
+            let target = k as u8 + 1;
+            let (mut lo, mut hi) = (0.0f64.to_bits(), 1.0f64.to_bits());
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if linear_to_srgb8_by_formula(f64::from_bits(mid)) >= target {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            f64::from_bits(hi)
+        })
+    });
+    if c.is_nan() {
+        return 0;
+    }
+    #[expect(clippy::cast_possible_truncation, reason = "at most 255 steps")]
+    let byte = steps.partition_point(|&t| t <= c) as u8;
+    byte
+}
+
+/// [`linear_to_srgb8`] by the formula (the reference it matches).
+pub fn linear_to_srgb8_by_formula(c: f64) -> u8 {
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
+    let b = (linear_to_srgb(c).clamp(0.0, 1.0) * 255.0).round() as u8;
+    b
+}
+
 /// Inverse sRGB transfer function: encoded value to linear light, both in [0, 1].
 pub fn srgb_to_linear(c: f64) -> f64 {
     let c = c.clamp(0.0, 1.0);
@@ -173,6 +212,25 @@ pub fn srgb_to_linear(c: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_srgb8_table_gives_the_formulas_byte_everywhere() {
+        // Dense sweep, every step's neighbourhood to the ulp, out of range and NaN.
+        for i in 0..=1_000_000 {
+            let c = f64::from(i) / 1_000_000.0;
+            assert_eq!(linear_to_srgb8(c), linear_to_srgb8_by_formula(c), "{c}");
+        }
+        for k in 0..=255u8 {
+            let c = srgb_to_linear((f64::from(k) + 0.5) / 255.0);
+            for d in -3i64..=3 {
+                let x = f64::from_bits(c.to_bits().wrapping_add_signed(d));
+                assert_eq!(linear_to_srgb8(x), linear_to_srgb8_by_formula(x), "{x}");
+            }
+        }
+        for c in [-1.0, -0.0, 1.0, 1.5, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 1e-300] {
+            assert_eq!(linear_to_srgb8(c), linear_to_srgb8_by_formula(c), "{c}");
+        }
+    }
 
     #[test]
     fn rgba16_round_trip_is_within_half_a_step() {

@@ -44,7 +44,7 @@ pub mod procedural;
 mod resample;
 mod resolution;
 
-pub use color::{ColorStorage, LinearRgba, Rgba16, Rgba32F, Rgba64F, linear_to_srgb, srgb_to_linear};
+pub use color::{ColorStorage, LinearRgba, Rgba16, Rgba32F, Rgba64F, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
 pub use colors::{DEFAULT_SAMPLE_LIMIT, LatticeRef, MeshColors, SampleKey};
 pub use error::{AtlasError, ColorsError, MeshError, PaintError};
 pub use eval::{AtlasFrame, Barycentric, Cell, Filter, diagonal_local_edge, locate, unrotate};

@@ -320,6 +320,73 @@ fn blend_modes_do_what_they_say() {
 }
 
 #[test]
+fn smudge_along_an_edge_keeps_it_and_across_it_drags_one_side_into_the_other() {
+    // A 3 x 3 grid at R = 8, red left of x = 1.5 and blue right of it. A painter's smudge
+    // drags the surface along the stroke: along the edge the colors behind the brush are the
+    // same as under it, so both sides keep their color (it used to move every sample under
+    // the brush towards their mean: the edge washed out to purple 0.4 wide); across the edge
+    // it carries red into the blue, and the red it carries stays red, not a mix.
+    let red = LinearRgba::new(1.0, 0.0, 0.0, 1.0);
+    let blue = LinearRgba::new(0.0, 0.0, 1.0, 1.0);
+    let setup = || {
+        let c = canvas(procedural::grid(12, 12, 0.25), 8, blue);
+        let mut colors = c.colors().clone();
+        let mut keys = Vec::new();
+        colors.for_each_key(|k| keys.push(k));
+        for k in keys {
+            if sample_position(&colors, k).x < 1.5 - 1e-9 {
+                colors.set(k, red).unwrap();
+            }
+        }
+        let mut c = Canvas::new(colors).unwrap();
+        c.settings.adaptive_cap = None;
+        c
+    };
+    let brush = Brush {
+        mode: BlendMode::Smudge,
+        radius: 0.4,
+        hardness: 0.6,
+        flow: 0.8,
+        spacing: 0.2,
+        normal_cutoff: None,
+        ..Brush::default()
+    };
+    let stroke = |c: &mut Canvas, from: DVec3, to: DVec3| {
+        c.begin_stroke(brush, 0.0).unwrap();
+        for i in 0..=40 {
+            c.stroke_to(from.lerp(to, f64::from(i) / 40.0), DVec3::Z, 1.0).unwrap();
+        }
+        c.end_stroke().unwrap();
+    };
+    let samples = |c: &Canvas| {
+        let mut out = Vec::new();
+        c.colors().for_each_key(|k| out.push((sample_position(c.colors(), k), c.colors().get(k).unwrap())));
+        out
+    };
+    // Along the edge.
+    let mut along = setup();
+    stroke(&mut along, DVec3::new(1.5, 0.4, 0.0), DVec3::new(1.5, 2.6, 0.0));
+    let mut worst = 0.0f64;
+    for (p, v) in samples(&along) {
+        if (1.0..=2.0).contains(&p.y) && (p.x - 1.5).abs() >= 0.1 && (p.x - 1.5).abs() <= 0.4 {
+            worst = worst.max(v.max_abs_diff(if p.x < 1.5 { red } else { blue }));
+        }
+    }
+    assert!(worst < 0.1, "a smudge along the edge changed a sample 0.1 to 0.4 from it by {worst}");
+    // Across it: red reaches into the blue, as red (little blue mixed in where it is most red).
+    let mut across = setup();
+    stroke(&mut across, DVec3::new(0.9, 1.5, 0.0), DVec3::new(2.1, 1.5, 0.0));
+    let ahead: Vec<LinearRgba> = samples(&across)
+        .into_iter()
+        .filter(|(p, _)| (p.y - 1.5).abs() <= 0.05 && (1.65..=1.9).contains(&p.x))
+        .map(|(_, v)| v)
+        .collect();
+    assert!(!ahead.is_empty());
+    let reddest = ahead.iter().map(|v| v.0[0]).fold(0.0, f64::max);
+    assert!(reddest > 0.5, "the smudge carried red {reddest} at most 0.15 to 0.4 past the edge");
+}
+
+#[test]
 fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
     let mut rng = Rng::new(7);
     let mesh = support::bunny();
@@ -525,13 +592,14 @@ fn the_lazy_mouse_holds_the_brush_until_the_string_is_taut() {
 
 #[test]
 fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
-    // Compaction thresholds for the stroke and for the undo: the default; 1 (compact after
-    // every step that leaves a block free: the stroke's growth, the undo's freed blocks); and
-    // a compaction after the stroke but none after the undo, so the undo starts from the
-    // compacted layout. A compaction repacks the blocks and keeps every face's partner and
+    // Compaction thresholds for the stroke and for the undo: the default for the stroke (it
+    // leaves the atlas uncompacted) and none for the undo, so nothing is repacked; 1 (compact
+    // after every step that leaves a block free: the stroke's growth, the undo's freed
+    // blocks); and a compaction after the stroke but none after the undo, so the undo starts
+    // from the compacted layout. A compaction repacks the blocks and keeps every face's partner and
     // place in its block, so each way the undo restores the original layout's pairs.
     let default = CanvasSettings::default().max_atlas_waste;
-    for (max_waste, undo_waste) in [(default, default), (1.0, 1.0), (1.0, f64::INFINITY)] {
+    for (max_waste, undo_waste) in [(default, f64::INFINITY), (1.0, 1.0), (1.0, f64::INFINITY)] {
         let mesh = support::bunny();
         let (lo, hi) = mesh.bounding_box();
         let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
@@ -573,6 +641,59 @@ fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
             differing.is_empty(),
             "waste {max_waste}, then {undo_waste}: undo restores every face's partner, side and corners; differing (face, before, after): {differing:?}"
         );
+    }
+}
+
+#[test]
+fn undoing_every_stroke_restores_the_atlas_as_it_was() {
+    // Overlapping strokes of different radii refine faces to different resolutions, so a
+    // face comes back to a class whose original partner is still elsewhere, and a later undo
+    // moves faces whose neighbours were paired in between. Undoing them all must give back
+    // every face's partner, side and corners (what the display depends on), whatever the
+    // order the faces left and came back in; redoing them all must give the layout the
+    // strokes had.
+    let mesh = support::bunny();
+    let (lo, hi) = mesh.bounding_box();
+    let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
+    c.settings.adaptive_cap = Some(Resolution::from_segments(32).unwrap());
+    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
+        .unwrap();
+    let frames = |c: &Canvas| {
+        let layout = c.atlas().unwrap().layout();
+        (0..c.colors().mesh().face_count())
+            .map(|f| {
+                let p = layout.face(f);
+                (p.frame, p.side, p.corners)
+            })
+            .collect::<Vec<_>>()
+    };
+    let before = frames(&c);
+    let mid = (lo + hi) * 0.5;
+    let size = (hi - lo).length();
+    let mut after_each = Vec::new();
+    let mut rng = Rng::new(7);
+    for (i, radius) in [0.08, 0.02, 0.05, 0.01, 0.03, 0.015].into_iter().enumerate() {
+        c.begin_stroke(Brush { radius: radius * size, hardness: 0.8, ..Brush::default() }, 0.0).unwrap();
+        let y = mid.y + (rng.f64() - 0.5) * 0.3 * (hi.y - lo.y);
+        for k in 0..24 {
+            let x = mid.x + (f64::from(k) / 23.0 - 0.5) * 0.6 * (hi.x - lo.x) + 0.01 * i as f64;
+            if let Some(h) = c.pick(&Ray { origin: DVec3::new(x, y, hi.z + 10.0), direction: DVec3::NEG_Z }) {
+                c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+            }
+        }
+        c.end_stroke().unwrap();
+        after_each.push(frames(&c));
+    }
+    assert_ne!(after_each[5], before, "the strokes refined faces and moved them");
+    let differing = |a: &[_], b: &[_]| (0..a.len()).filter(|&f| a[f] != b[f]).count();
+    for step in (0..6).rev() {
+        c.undo().unwrap().unwrap();
+        let expected = if step == 0 { &before } else { &after_each[step - 1] };
+        assert_eq!(differing(&frames(&c), expected), 0, "undoing stroke {} restores the layout before it", step + 1);
+    }
+    for (step, after) in after_each.iter().enumerate() {
+        c.redo().unwrap().unwrap();
+        assert_eq!(differing(&frames(&c), after), 0, "redoing stroke {} restores the layout after it", step + 1);
     }
 }
 

@@ -117,7 +117,11 @@ impl Project {
 }
 
 /// Writes a project file (GLB bytes). `export` sets the atlas export's options (its
-/// content is always the atlas, binary).
+/// content is always the atlas, binary). The base-color texture that other viewers show is
+/// one level of the runtime atlas (`ExportLayout::Runtime`), not the viewer layout: the
+/// project is what this app opens again, losslessly from its samples, and the viewer layout
+/// at its export resolution made saving a 202k-face scan take 21 s natively (an 8192² page)
+/// against 1.2 s. `Export glTF` is what other viewers are for.
 pub fn write_project(project: &Project, export: &ExportOptions) -> Result<Vec<u8>, IoError> {
     write_project_ref(project.as_ref(), export)
 }
@@ -129,6 +133,7 @@ pub fn write_project_ref(project: ProjectRef<'_>, export: &ExportOptions) -> Res
         content: ExportContent::Atlas { level: 0 },
         all_levels: false,
         exact_filtering: false,
+        layout: crate::export::ExportLayout::Runtime,
         ..*export
     };
     let colors = project.colors;

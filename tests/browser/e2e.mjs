@@ -6,7 +6,9 @@
 // pressure (synthetic pen input through Chromium's pipeline) sets a stroke's width; a
 // recovery snapshot goes to IndexedDB and a reload offers and restores it; Save project and
 // Export glTF download differently named files, after which a reload offers no recovery; a
-// file dropped on unsaved work asks first and keeps the brush; and the console has no errors.
+// file dropped on unsaved work asks first and keeps the brush; undoing every stroke gives back
+// the picture pixel for pixel and redoing them the painted one; Open… (Ctrl+O) opens an OBJ
+// chosen with its .mtl in the file chooser; and the console has no errors.
 // Writes screenshots and a JSON summary to target/test-output/.
 //
 // Usage: node e2e.mjs [webgpu] [webgl2]   (both by default). Needs web/pkg (scripts/build-web.sh).
@@ -29,6 +31,11 @@ const OCTAHEDRON_PLY = ["ply", "format ascii 1.0", "element vertex 6", "property
   "element face 8", "property list uchar int vertex_indices", "end_header",
   "1 0 0", "-1 0 0", "0 1 0", "0 -1 0", "0 0 1", "0 0 -1",
   "3 0 2 4", "3 2 1 4", "3 1 3 4", "3 3 0 4", "3 2 0 5", "3 1 2 5", "3 3 1 5", "3 0 3 5", ""].join("\n");
+
+// A tetrahedron whose material (in its .mtl, chosen with it) is orange.
+const TETRA_OBJ = ["mtllib tetra.mtl", "v 0 0 0", "v 1 0 0", "v 0 1 0", "v 0 0 1", "usemtl orange",
+  "f 1 3 2", "f 1 2 4", "f 1 4 3", "f 2 3 4", ""].join("\n");
+const TETRA_MTL = ["newmtl orange", "Kd 0.9 0.3 0.02", ""].join("\n");
 
 const decode = (buffer) => PNG.sync.read(buffer);
 const pixel = (png, x, y) => {
@@ -225,7 +232,50 @@ for (const mode of modes) {
     const thin = thickness(px - 30), wide = thickness(px + 30);
     if (!penStatus || penStatus.kind !== "Pen" || penStatus.tilt[0] !== 20 || penStatus.tilt[1] !== -10) throw new Error(`the app did not get the pen's samples: ${JSON.stringify(penStatus)}`);
     if (!(wide >= 25 && wide >= 2.5 * Math.max(thin, 1))) throw new Error(`pressure 0.1 -> 1 painted ${thin} px -> ${wide} px thick (expected thin -> about 40)`);
-    summary[mode] = { dab_chord_px: chord, dab_radius_px: radius, entry_points_blue: `${entered}/25`, pen_stroke_px: `${thin} -> ${wide}` };
+    stage = "undo all";
+    // Undoing every stroke gives back the picture, pixel for pixel: what is drawn depends on
+    // the document only, not on the atlas layout the strokes grew (it used to keep a
+    // different pairing of faces: 2 287 pixels off by up to 17/255). Two thin strokes first,
+    // across the others, refine faces further (faces leave their class and come back in
+    // another order than they left it); then Ctrl+Z six times, and Ctrl+Shift+Z six times
+    // gives back the painted picture.
+    for (const [r, c, dy] of [[3, [250, 120, 0], -0.04], [1.5, [120, 0, 250], 0.05]]) {
+      await page.evaluate(([r, c]) => window.meshcolor.set_brush(c[0], c[1], c[2], r), [r, c]);
+      const yy = vy + vh * (0.5 + dy);
+      await page.mouse.move(vx + vw * 0.3, yy - 60);
+      await page.mouse.down();
+      for (let i = 1; i <= 40; i++) { await page.mouse.move(vx + vw * (0.3 + 0.4 * i / 40), yy - 60 + 3 * i); await page.waitForTimeout(15); }
+      await page.mouse.up();
+    }
+    await until((s) => s.undo === 6, "two thin strokes paint");
+    await settle();
+    const allPainted = await shot("all-strokes");
+    const compareViewport = (a, b) => {
+      let differing = 0, over2 = 0, max = 0;
+      for (let yy = vy; yy < vy + vh; yy++) for (let x = vx; x < vx + vw; x++) {
+        const [p, q] = [pixel(a, x, yy), pixel(b, x, yy)];
+        const d = Math.max(...p.map((v, k) => Math.abs(v - q[k])));
+        if (d > 0) differing++;
+        if (d > 2) over2++;
+        max = Math.max(max, d);
+      }
+      return { differing, over2, max };
+    };
+    for (let i = 6; i > 0; i--) {
+      await page.keyboard.press("Control+z");
+      await until(`(s) => s.undo === ${i - 1}`, `undo ${7 - i} of 6`);
+    }
+    await settle();
+    const allUndone = compareViewport(await shot("all-undone"), base);
+    if (allUndone.over2 > 0) throw new Error(`after undoing every stroke ${allUndone.over2} viewport pixels differ from before them by more than 2/255 (${allUndone.differing} at all, up to ${allUndone.max}/255)`);
+    for (let i = 0; i < 6; i++) {
+      await page.keyboard.press("Control+Shift+z");
+      await until(`(s) => s.undo === ${i + 1}`, `redo ${i + 1} of 6`);
+    }
+    await settle();
+    const allRedone = compareViewport(await shot("all-redone"), allPainted);
+    if (allRedone.over2 > 0) throw new Error(`after redoing every stroke ${allRedone.over2} viewport pixels differ from the painted picture by more than 2/255 (${allRedone.differing} at all, up to ${allRedone.max}/255)`);
+    summary[mode] = { dab_chord_px: chord, dab_radius_px: radius, entry_points_blue: `${entered}/25`, pen_stroke_px: `${thin} -> ${wide}`, undo_all_pixels_differing: allUndone.differing, undo_all_max_diff: allUndone.max, redo_all_pixels_differing: allRedone.differing, redo_all_max_diff: allRedone.max };
     stage = "recovery";
     // Recovery: the unsaved work goes to IndexedDB, a reload offers it, Recover restores it.
     await page.waitForFunction(() => typeof window.meshcolorSnapshotNow === "function", null, { timeout: 30000 });
@@ -284,6 +334,27 @@ for (const mode of modes) {
     await until((s) => s.faces === 8, "the dropped file opens after the save");
     s = await status();
     if (JSON.stringify(s.brush) !== JSON.stringify([10, 120, 250, 33])) throw new Error(`the brush was reset by opening a file: ${JSON.stringify(s.brush)}`);
+    stage = "open";
+    // Open… (Ctrl+O) shows the browser's file chooser; an OBJ chosen with its .mtl opens with
+    // the material found by name (no warning), in the material's color.
+    await page.mouse.click(vx + vw - 3, vy + vh - 3);
+    const [chooser] = await Promise.all([page.waitForEvent("filechooser", { timeout: 30000 }), page.keyboard.press("Control+o")]);
+    if (!chooser.isMultiple()) throw new Error("the file chooser takes one file only (an OBJ needs its .mtl)");
+    await chooser.setFiles([
+      { name: "tetra.obj", mimeType: "text/plain", buffer: Buffer.from(TETRA_OBJ) },
+      { name: "tetra.mtl", mimeType: "text/plain", buffer: Buffer.from(TETRA_MTL) },
+    ]);
+    await until((s) => s.faces === 4, "the chosen OBJ opens");
+    s = await status();
+    if (/mtl|missing|not found|warning/i.test(s.message)) throw new Error(`the OBJ's .mtl chosen with it was not used: “${s.message}”`);
+    await settle();
+    const tetra = await shot("opened-obj");
+    let orange = 0;
+    for (let yy = vy; yy < vy + vh; yy += 6) for (let x = vx; x < vx + vw; x += 6) {
+      const [r, g, b] = pixel(tetra, x, yy);
+      if (r > 120 && g > 0.25 * r && g < 0.8 * r && b < 0.3 * r) orange++;
+    }
+    if (orange < 50) throw new Error(`the opened OBJ does not show its material's orange (${orange} sampled pixels)`);
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();

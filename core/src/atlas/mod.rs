@@ -256,12 +256,28 @@ impl Atlas {
         Ok(Self { layout, format, levels: Vec::new(), store: TexelStore::Streamed })
     }
 
-    /// Lays the atlas out again from `chain`, keeping how it stores its texels.
+    /// Lays the atlas out again from `chain`, keeping how it stores its texels and which
+    /// faces pair ([`AtlasLayout::with_preferred`]): the new layout renders as this one.
     fn rebuilt<S: ColorStorage>(&self, chain: &MipChain<S>) -> Result<Self, AtlasError> {
         let options = *self.layout.options();
+        let base = chain.base();
+        let mut layout =
+            AtlasLayout::with_preferred(base.mesh(), base.face_resolutions(), options, self.layout.preferred())?;
+        if layout.level_count() < chain.level_count() {
+            layout.set_level_count(chain.level_count(), base.face_resolutions())?;
+        }
+        let all: Vec<usize> = (0..layout.face_count()).collect();
+        choose_unpaired_corners(&mut layout, chain, &all, self.format);
         match self.store {
-            TexelStore::Kept => Self::build(chain, options, self.format),
-            TexelStore::Streamed => Self::build_streamed(chain, options, self.format),
+            TexelStore::Kept => Self::from_layout(chain, layout, self.format),
+            TexelStore::Streamed => {
+                let bytes = layout.texel_count() * self.format.bytes_per_texel() as u64;
+                let max_bytes = layout.options().limits.max_bytes;
+                if bytes > max_bytes {
+                    return Err(AtlasError::TooLarge { bytes, max_bytes });
+                }
+                Ok(Self { layout, format: self.format, levels: Vec::new(), store: TexelStore::Streamed })
+            }
         }
     }
 

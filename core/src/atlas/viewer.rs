@@ -37,7 +37,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::color::{ColorStorage, LinearRgba, linear_to_srgb, srgb_to_linear};
+use crate::color::{ColorStorage, LinearRgba, linear_to_srgb8, srgb_to_linear};
 use crate::colors::MeshColors;
 use crate::error::AtlasError;
 use crate::eval::{AtlasFrame, Barycentric, locate};
@@ -675,7 +675,7 @@ fn best_unpaired_corner<S: ColorStorage>(colors: &MeshColors<S>, face: usize, r:
 pub fn encode_srgb8(c: LinearRgba) -> [u8; 4] {
     #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
     let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-    [q(linear_to_srgb(c.0[0])), q(linear_to_srgb(c.0[1])), q(linear_to_srgb(c.0[2])), q(c.0[3])]
+    [linear_to_srgb8(c.0[0]), linear_to_srgb8(c.0[1]), linear_to_srgb8(c.0[2]), q(c.0[3])]
 }
 
 /// What an 8-bit sRGB texel means in linear light.

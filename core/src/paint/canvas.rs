@@ -195,7 +195,8 @@ struct StrokeState {
     last: Option<DVec3>,
     /// Distance walked since the last stamp.
     carry: f64,
-    smudge: Option<LinearRgba>,
+    /// What the smudge brush carries, per symmetry image.
+    smudge: Vec<Option<SmudgePatch>>,
     stabilized: Option<DVec3>,
     stabilizer: f64,
 }
@@ -348,7 +349,7 @@ impl Canvas {
             before: Snapshot::default(),
             last: None,
             carry: 0.0,
-            smudge: None,
+            smudge: Vec::new(),
             stabilized: None,
             stabilizer: if stabilizer.is_finite() { stabilizer.max(0.0) } else { 0.0 },
         });
@@ -549,7 +550,7 @@ impl Canvas {
     ) -> Result<Edit, PaintError> {
         let refining = self.settings.adaptive_cap.is_some();
         let mut undo = refining.then(StampUndo::default);
-        let smudge_before = st.smudge;
+        let smudge_before = st.smudge.clone();
         match self.paint_stamp(st, center, normal, pressure, refining, undo.as_mut()) {
             Err(PaintError::Atlas(e)) if undo.as_ref().is_some_and(|u| !u.refined.is_empty()) => {
                 let undo = undo.expect("checked");
@@ -591,7 +592,7 @@ impl Canvas {
         let mut changed: Vec<SampleKey> = Vec::new();
         let mut structure = None::<ResolutionReport>;
         let mut refined: Vec<u32> = Vec::new();
-        for (c, n) in self.settings.symmetry.images(center, normal) {
+        for (image, (c, n)) in self.settings.symmetry.images(center, normal).into_iter().enumerate() {
             let faces = self.faces_near(c, radius);
             if refining && let Some((report, faces)) = self.refine_for(st, &faces, radius, undo.as_deref_mut())? {
                 structure = Some(match structure {
@@ -611,7 +612,7 @@ impl Canvas {
                     self.blend_updates(st, &under, alpha, undo.as_deref_mut())?
                 }
                 BlendMode::Blur => self.blur_updates(&brush, &under, c, n, radius, alpha)?,
-                BlendMode::Smudge => self.smudge_updates(st, &under, alpha)?,
+                BlendMode::Smudge => self.smudge_updates(st, image, &under, c, radius, alpha)?,
             };
             for (key, value) in updates {
                 st.before.record_key(self.chain.base(), key);
@@ -713,36 +714,48 @@ impl Canvas {
         Ok(updates)
     }
 
-    /// New values of the samples `under` a smudge stamp: they move towards the color the
-    /// brush carries, which then picks up 30 % of what is under it.
+    /// New values of the samples `under` a smudge stamp at `c`: the brush carries a picture
+    /// of the surface (the samples under the last stamp, at their offsets from its centre),
+    /// and each sample moves towards the carried color at its own offset from this centre:
+    /// the surface is dragged along the stroke, an edge stays an edge. The carried picture
+    /// then picks up [`SMUDGE_PICKUP`] of what is under the brush now. (It used to carry one
+    /// color, the mean under the brush, which every sample moved towards: a smudge along an
+    /// edge washed both sides out to their mean.)
     fn smudge_updates(
         &self,
         st: &mut StrokeState,
+        image: usize,
         under: &[Under],
+        c: DVec3,
+        radius: f64,
         alpha: f64,
     ) -> Result<Vec<(SampleKey, LinearRgba)>, PaintError> {
         let brush = st.brush;
         let colors = self.chain.base();
-        let (mut sum, mut weight) = (LinearRgba::ZERO, 0.0);
-        for u in under {
-            sum += colors.get(u.key)? * u.strength;
-            weight += u.strength;
+        if st.smudge.len() <= image {
+            st.smudge.resize(image + 1, None);
         }
-        let average = if weight > 0.0 { Some(sum * (1.0 / weight)) } else { None };
+        let carried = st.smudge[image].take();
         let mut updates = Vec::new();
-        if let Some(carried) = st.smudge {
-            for u in under {
-                let a = brush.flow * u.strength * alpha;
-                if a > 0.0 {
-                    updates.push((u.key, colors.get(u.key)?.lerp(carried, a)));
-                }
-            }
+        let mut picture = Vec::with_capacity(under.len());
+        for u in under {
+            let current = colors.get(u.key)?;
+            let offset = u.position - c;
+            let Some(from) = carried.as_ref().and_then(|p| p.at(offset)) else {
+                picture.push((offset, current));
+                continue;
+            };
+            let a = brush.flow * u.strength * alpha;
+            let after = if a > 0.0 {
+                let v = current.lerp(from, a.min(1.0));
+                updates.push((u.key, v));
+                v
+            } else {
+                current
+            };
+            picture.push((offset, from.lerp(after, SMUDGE_PICKUP)));
         }
-        st.smudge = match (st.smudge, average) {
-            (Some(carried), Some(avg)) => Some(carried.lerp(avg, 0.3)),
-            (None, avg) => avg,
-            (carried, None) => carried,
-        };
+        st.smudge[image] = (!picture.is_empty()).then(|| SmudgePatch::new(picture, radius));
         Ok(updates)
     }
 
@@ -1010,7 +1023,40 @@ fn coarsening_error<S: ColorStorage>(original: &MeshColors<S>, current: &MeshCol
     worst
 }
 
+/// How much of what is under the smudge brush its carried picture takes on at each stamp.
+const SMUDGE_PICKUP: f64 = 0.3;
+
+/// The picture a smudge brush carries: colors at offsets from the centre of the stamp
+/// that picked them up.
+#[derive(Debug, Clone)]
+struct SmudgePatch {
+    colors: Vec<LinearRgba>,
+    grid: SpatialHash,
+    reach: f64,
+}
+
+impl SmudgePatch {
+    fn new(picture: Vec<(DVec3, LinearRgba)>, radius: f64) -> Self {
+        let reach = radius / 4.0;
+        let (offsets, colors): (Vec<DVec3>, Vec<LinearRgba>) = picture.into_iter().unzip();
+        Self { colors, grid: SpatialHash::over(offsets, reach), reach }
+    }
+
+    /// The carried color nearest `offset` (within a quarter of the radius), if any.
+    fn at(&self, offset: DVec3) -> Option<LinearRgba> {
+        let mut best: Option<(f64, usize)> = None;
+        self.grid.for_each_near(offset, self.reach, |i| {
+            let d = self.grid.positions[i].distance_squared(offset);
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, i));
+            }
+        });
+        best.map(|(_, i)| self.colors[i])
+    }
+}
+
 /// A uniform grid over sample positions for radius queries.
+#[derive(Debug, Clone)]
 struct SpatialHash {
     cell: f64,
     cells: HashMap<(i64, i64, i64), Vec<usize>>,
@@ -1019,9 +1065,12 @@ struct SpatialHash {
 
 impl SpatialHash {
     fn new(samples: &[Under], cell: f64) -> Self {
+        Self::over(samples.iter().map(|s| s.position).collect(), cell)
+    }
+
+    fn over(positions: Vec<DVec3>, cell: f64) -> Self {
         let cell = cell.max(1e-12);
         let mut cells: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
-        let positions: Vec<DVec3> = samples.iter().map(|s| s.position).collect();
         for (i, p) in positions.iter().enumerate() {
             cells.entry(Self::key(*p, cell)).or_default().push(i);
         }

@@ -174,6 +174,16 @@ impl History {
         self.undo.back().map(|e| e.label)
     }
 
+    /// The labels of the steps that can be undone, oldest first (the last is undone next).
+    pub fn undo_labels(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.undo.iter().map(|e| e.label)
+    }
+
+    /// The labels of the steps that can be redone, the one redone next first.
+    pub fn redo_labels(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.redo.iter().rev().map(|e| e.label)
+    }
+
     /// Records a finished step; clears the redo stack; drops the oldest steps over the cap.
     pub fn push(&mut self, label: &'static str, before: Snapshot) {
         if before.is_empty() {

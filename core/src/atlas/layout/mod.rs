@@ -187,6 +187,55 @@ impl AtlasLayout {
     /// Lays out a mesh with per-face resolutions `res` (level 0), with as many levels as
     /// the finest class needs and no free blocks.
     pub fn new(mesh: &Mesh, res: &[Resolution], options: LayoutOptions) -> Result<Self, AtlasError> {
+        Self::check_input(mesh, res, options)?;
+        let partners: Vec<Option<Partner>> =
+            if options.pairing { pair_faces(mesh, res) } else { vec![None; mesh.face_count()] };
+        let preferred = partners.iter().map(|p| p.map_or(NO_FACE, |p| p.face)).collect();
+        Self::with_partners(mesh, res, options, &partners, preferred)
+    }
+
+    /// Lays out a mesh as [`AtlasLayout::new`] does, pairing each face with its preferred
+    /// partner `preferred[f]` ([`NO_FACE`] for none) where both have one resolution, as the
+    /// reassignments of an existing layout pair them ([`AtlasLayout::preferred`]): a layout
+    /// made again from scratch then renders as the one it replaces.
+    pub fn with_preferred(
+        mesh: &Mesh,
+        res: &[Resolution],
+        options: LayoutOptions,
+        preferred: &[u32],
+    ) -> Result<Self, AtlasError> {
+        Self::check_input(mesh, res, options)?;
+        if preferred.len() != mesh.face_count() {
+            return Err(AtlasError::Mismatch {
+                detail: format!("{} preferred partners for {} faces", preferred.len(), mesh.face_count()),
+            });
+        }
+        let partner_of = |f: usize| -> Option<Partner> {
+            let g = preferred[f];
+            if !options.pairing || g == NO_FACE || (g as usize) >= res.len() || res[g as usize] != res[f] {
+                return None;
+            }
+            if preferred[g as usize] as usize != f {
+                return None;
+            }
+            #[expect(clippy::cast_possible_truncation, reason = "face index")]
+            let (fu, gu) = (f as u32, g);
+            (0..3u8).find_map(|j| {
+                let e = mesh.face_edges(f)[j as usize] as usize;
+                let uses = mesh.edge_uses(e);
+                (uses.len() == 2 && uses.iter().any(|u| u.face == gu) && uses.iter().any(|u| u.face == fu))
+                    .then_some(Partner { face: g, local_edge: j })
+            })
+        };
+        let partners: Vec<Option<Partner>> = (0..mesh.face_count()).map(partner_of).collect();
+        // Keep only mutual pairs (a face whose partner found no shared edge back stays alone).
+        let partners: Vec<Option<Partner>> = (0..mesh.face_count())
+            .map(|f| partners[f].filter(|p| partners[p.face as usize].is_some_and(|q| q.face as usize == f)))
+            .collect();
+        Self::with_partners(mesh, res, options, &partners, preferred.to_vec())
+    }
+
+    fn check_input(mesh: &Mesh, res: &[Resolution], options: LayoutOptions) -> Result<(), AtlasError> {
         if res.len() != mesh.face_count() {
             return Err(AtlasError::Mismatch {
                 detail: format!("{} resolutions for {} faces", res.len(), mesh.face_count()),
@@ -196,9 +245,16 @@ impl AtlasLayout {
         if l.max_page_size == 0 || l.max_pages == 0 {
             return Err(AtlasError::InvalidLimits { detail: "page size and page count must be positive" });
         }
-        let partners: Vec<Option<Partner>> =
-            if options.pairing { pair_faces(mesh, res) } else { vec![None; mesh.face_count()] };
+        Ok(())
+    }
 
+    fn with_partners(
+        mesh: &Mesh,
+        res: &[Resolution],
+        options: LayoutOptions,
+        partners: &[Option<Partner>],
+        preferred: Vec<u32>,
+    ) -> Result<Self, AtlasError> {
         // Blocks in class order, finest first, then by first face.
         let mut blocks: Vec<AtlasBlock> = Vec::new();
         let mut faces = vec![
@@ -219,15 +275,20 @@ impl AtlasLayout {
                     p.face
                 }
                 None => {
-                    place_single(&mut faces, bi, f, 0);
+                    place_single(&mut faces, bi, f, reassign::single_corner(mesh, &preferred, f));
                     NO_FACE
                 }
             };
             blocks.push(AtlasBlock { page: 0, log2: class, scaled: [0; 2], offset: [0; 2], faces: [f, pair] });
         }
         let paired_faces = partners.iter().filter(|p| p.is_some()).count();
-        let preferred = partners.iter().map(|p| p.map_or(NO_FACE, |p| p.face)).collect();
         Self::stacked(options, levels_needed(res), blocks, faces, paired_faces, preferred)
+    }
+
+    /// Each face's preferred partner ([`NO_FACE`] for none): its partner when the layout was
+    /// first made, which it pairs with whenever both have one resolution.
+    pub fn preferred(&self) -> &[u32] {
+        &self.preferred
     }
 
     /// A layout of `blocks` (in class order, finest first, as the bands are filled) stacked as

@@ -7,6 +7,15 @@ use crate::resolution::Resolution;
 
 use super::{AtlasLayout, CLASSES, NO_FACE, Reassignment, place_pair, place_single};
 
+/// [`AtlasLayout::single_corner`] from a table of preferred partners.
+pub(super) fn single_corner(mesh: &Mesh, preferred: &[u32], f: u32) -> u8 {
+    let g = preferred[f as usize];
+    if g == NO_FACE {
+        return 0;
+    }
+    shared_edge(mesh, f, g).map_or(0, |(fe, _)| (fe + 2) % 3)
+}
+
 /// How the moving faces pair up.
 #[derive(Debug)]
 struct PairingPlan {
@@ -35,17 +44,6 @@ fn shared_edge(mesh: &Mesh, f: u32, g: u32) -> Option<(u8, u8)> {
         let other = if uses[0].face == f { uses[1] } else { uses[0] };
         (other.face == g && g != f).then_some((j, other.local_edge))
     })
-}
-
-/// The faces across `f`'s manifold edges.
-fn neighbours(mesh: &Mesh, f: u32) -> Vec<u32> {
-    (0..3usize)
-        .filter_map(|j| {
-            let uses = mesh.edge_uses(mesh.face_edges(f as usize)[j] as usize);
-            (uses.len() == 2).then(|| if uses[0].face == f { uses[1].face } else { uses[0].face })
-        })
-        .filter(|&g| g != f)
-        .collect()
 }
 
 /// A move of faces into their new classes, with room made but no face moved yet
@@ -128,7 +126,7 @@ impl AtlasLayout {
         if moving.is_empty() {
             return out;
         }
-        self.take_out(&moving, &touched, &mut out);
+        self.take_out(mesh, &moving, &touched, &mut out);
         self.place(mesh, res, &moving, &plan, &mut out);
         out.moved.sort_unstable();
         out.moved.dedup();
@@ -166,10 +164,14 @@ impl AtlasLayout {
         self.update_level_sizes();
     }
 
-    /// Pairing, in order of preference: the partner a face had when the layout was made
-    /// (moving too, or staying and about to be alone), then any moving neighbour, then any
-    /// neighbour that stays alone. Preferred partners first means that undoing a
-    /// refinement re-forms the original pairs.
+    /// Pairing: a moving face pairs only with the partner it had when the layout was made
+    /// (moving too, or staying and about to be alone), when both are in one class; else it
+    /// stays alone. So which faces share a block is a function of the resolutions alone (and
+    /// of the partners the layout was made with), not of the order the faces moved in:
+    /// undoing any number of steps, in any order, re-forms the pairs those resolutions had,
+    /// and the rendering with them. (Pairing moving faces with any free neighbour would keep
+    /// a few more faces paired at the border of a refined region, but then an undo that
+    /// brings a face back before its neighbour finds that neighbour taken.)
     fn pairing_plan(&self, mesh: &Mesh, res: &[Resolution], moving: &[u32]) -> PairingPlan {
         let mut plan = PairingPlan { partner: vec![None; moving.len()], joins: Vec::new() };
         if !self.options.pairing {
@@ -180,40 +182,34 @@ impl AtlasLayout {
             let b = self.blocks[self.faces[g as usize].block as usize];
             b.faces.iter().filter(|&&h| h != NO_FACE && !is_moving(h)).count() == 1
         };
-        let mut claimed: Vec<u32> = Vec::new();
-        for pass in 0..2 {
-            for i in 0..moving.len() {
-                let f = moving[i];
-                if plan.partner[i].is_some() || plan.joined(f) {
-                    continue;
+        for i in 0..moving.len() {
+            let f = moving[i];
+            let g = self.preferred[f as usize];
+            if g == NO_FACE || plan.partner[i].is_some() || res[g as usize] != res[f as usize] {
+                continue;
+            }
+            let Some((fe, ge)) = shared_edge(mesh, f, g) else { continue };
+            if is_moving(g) {
+                let gi = moving.binary_search(&g).expect("g is moving");
+                if plan.partner[gi].is_none() {
+                    plan.partner[i] = Some((fe, g, ge));
+                    plan.partner[gi] = Some((ge, f, fe));
                 }
-                let candidates = if pass == 0 {
-                    let g = self.preferred[f as usize];
-                    if g == NO_FACE { Vec::new() } else { vec![g] }
-                } else {
-                    neighbours(mesh, f)
-                };
-                for g in candidates {
-                    if res[g as usize] != res[f as usize] {
-                        continue;
-                    }
-                    let Some((fe, ge)) = shared_edge(mesh, f, g) else { continue };
-                    if is_moving(g) {
-                        let gi = moving.binary_search(&g).expect("g is moving");
-                        if plan.partner[gi].is_none() && !plan.joined(g) {
-                            plan.partner[i] = Some((fe, g, ge));
-                            plan.partner[gi] = Some((ge, f, fe));
-                            break;
-                        }
-                    } else if !claimed.contains(&g) && alone_after(g) {
-                        claimed.push(g);
-                        plan.joins.push((f, fe, g, ge));
-                        break;
-                    }
-                }
+            } else if alone_after(g) {
+                // Preferred partners are mutual, so no other face claims g.
+                plan.joins.push((f, fe, g, ge));
             }
         }
         plan
+    }
+
+    /// The frame corner of `f` when it is alone in its block: the corner opposite the edge
+    /// it shares with its preferred partner (where it has its right angle in their pair), or
+    /// corner 0 for a face the layout was made without a partner (as a fresh layout places
+    /// it). A function of the face only, so a face alone has the same diagonal however it
+    /// came to be alone.
+    pub(super) fn single_corner(&self, mesh: &Mesh, f: u32) -> u8 {
+        single_corner(mesh, &self.preferred, f)
     }
 
     /// The sorted blocks that hold `faces`.
@@ -268,7 +264,7 @@ impl AtlasLayout {
     }
 
     /// Takes the moving faces out of their blocks; a face left alone is placed single.
-    fn take_out(&mut self, moving: &[u32], touched: &[u32], out: &mut Reassignment) {
+    fn take_out(&mut self, mesh: &Mesh, moving: &[u32], touched: &[u32], out: &mut Reassignment) {
         let is_moving = |g: u32| moving.binary_search(&g).is_ok();
         for &b in touched {
             let block = &mut self.blocks[b as usize];
@@ -284,7 +280,7 @@ impl AtlasLayout {
                 }
                 [g, ..] => {
                     block.faces = [g, NO_FACE];
-                    let corner = self.faces[g as usize].frame.corner;
+                    let corner = self.single_corner(mesh, g);
                     place_single(&mut self.faces, b, g, corner);
                     out.moved.push(g);
                     out.blocks.push(b);
@@ -321,7 +317,8 @@ impl AtlasLayout {
                 }
                 None => {
                     let bi = self.free[k as usize].pop().expect("room was made");
-                    place_single(&mut self.faces, bi, f, 0);
+                    let corner = self.single_corner(mesh, f);
+                    place_single(&mut self.faces, bi, f, corner);
                     self.blocks[bi as usize].faces = [f, NO_FACE];
                     out.blocks.push(bi);
                 }
