@@ -337,8 +337,16 @@ for (const mode of modes) {
     stage = "open";
     // Open… (Ctrl+O) shows the browser's file chooser; an OBJ chosen with its .mtl opens with
     // the material found by name (no warning), in the material's color.
-    await page.mouse.click(vx + vw - 3, vy + vh - 3);
-    const [chooser] = await Promise.all([page.waitForEvent("filechooser", { timeout: 30000 }), page.keyboard.press("Control+o")]);
+    // Ctrl+O first, then the Open… button (the file bar's first widget, left of the top bar);
+    // each is a user gesture, which browsers ask of a file chooser.
+    let chooser = null;
+    for (let attempt = 0; attempt < 4 && !chooser; attempt++) {
+      await page.mouse.click(vx + vw - 3, vy + vh - 3);
+      await page.waitForTimeout(300);
+      const ask = attempt % 2 === 0 ? page.keyboard.press("Control+o") : page.mouse.click(38, vy / 2);
+      chooser = await Promise.all([page.waitForEvent("filechooser", { timeout: 10000 }), ask]).then(([c]) => c, () => null);
+    }
+    if (!chooser) throw new Error("neither Ctrl+O nor the Open… button showed a file chooser");
     if (!chooser.isMultiple()) throw new Error("the file chooser takes one file only (an OBJ needs its .mtl)");
     await chooser.setFiles([
       { name: "tetra.obj", mimeType: "text/plain", buffer: Buffer.from(TETRA_OBJ) },
