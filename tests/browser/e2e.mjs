@@ -8,7 +8,7 @@
 // Export glTF download differently named files, after which a reload offers no recovery; a
 // file dropped on unsaved work asks first and keeps the brush; undoing every stroke gives back
 // the picture pixel for pixel and redoing them the painted one; Open… (Ctrl+O) opens an OBJ
-// chosen with its .mtl in the file chooser; and the console has no errors.
+// chosen with its .mtl in the file chooser, the Open… button a PLY; and the console has no errors.
 // Writes screenshots and a JSON summary to target/test-output/.
 //
 // Usage: node e2e.mjs [webgpu] [webgl2]   (both by default). Needs web/pkg (scripts/build-web.sh).
@@ -54,7 +54,14 @@ for (const mode of modes) {
   const browser = await launch(FLAGS[mode]);
   try {
     const page = await browser.newPage({ viewport: { width: 1200, height: 760 }, deviceScaleFactor: 1 });
-    page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+    const choosers = [];
+    page.on("filechooser", (c) => choosers.push(c));
+    const recentConsole = [];
+    page.on("console", (m) => {
+      if (m.type() === "error") errors.push(m.text());
+      recentConsole.push(`${m.type()}: ${m.text()}`);
+      if (recentConsole.length > 12) recentConsole.shift();
+    });
     page.on("pageerror", (e) => errors.push(String(e)));
     const started = Date.now();
     await page.goto(`http://127.0.0.1:${port}/index.html?backend=${mode}`);
@@ -337,16 +344,25 @@ for (const mode of modes) {
     stage = "open";
     // Open… (Ctrl+O) shows the browser's file chooser; an OBJ chosen with its .mtl opens with
     // the material found by name (no warning), in the material's color.
-    // Ctrl+O first, then the Open… button (the file bar's first widget, left of the top bar);
-    // each is a user gesture, which browsers ask of a file chooser.
-    let chooser = null;
-    for (let attempt = 0; attempt < 4 && !chooser; attempt++) {
-      await page.mouse.click(vx + vw - 3, vy + vh - 3);
-      await page.waitForTimeout(300);
-      const ask = attempt % 2 === 0 ? page.keyboard.press("Control+o") : page.mouse.click(38, vy / 2);
-      chooser = await Promise.all([page.waitForEvent("filechooser", { timeout: 10000 }), ask]).then(([c]) => c, () => null);
-    }
-    if (!chooser) throw new Error("neither Ctrl+O nor the Open… button showed a file chooser");
+    // Every file chooser the page opens is caught by the listener set when the page was made:
+    // Playwright turns interception on asynchronously when a listener is added, and a chooser
+    // opened before that is a real (headless) dialog that never closes and blocks every later
+    // one (a browser shows one chooser at a time).
+    const nextChooser = async (what) => {
+      const deadline = Date.now() + 30000;
+      while (!choosers.length && Date.now() < deadline) await page.waitForTimeout(100);
+      if (!choosers.length) {
+        await shot("open-no-chooser");
+        const where = await page.evaluate(() => JSON.stringify({ visibility: document.visibilityState, hasFocus: document.hasFocus(), active: document.activeElement && document.activeElement.tagName, activation: navigator.userActivation && navigator.userActivation.isActive }));
+        throw new Error(`${what} showed no file chooser within 30 s; page ${where}; status ${JSON.stringify(await status())}; last console lines: ${recentConsole.join(" | ")}`);
+      }
+      return choosers.shift();
+    };
+    if (choosers.length) throw new Error("a file chooser opened before Open… was asked for");
+    await page.mouse.click(vx + vw - 3, vy + vh - 3);
+    await page.waitForTimeout(300);
+    await page.keyboard.press("Control+o");
+    const chooser = await nextChooser("Ctrl+O");
     if (!chooser.isMultiple()) throw new Error("the file chooser takes one file only (an OBJ needs its .mtl)");
     await chooser.setFiles([
       { name: "tetra.obj", mimeType: "text/plain", buffer: Buffer.from(TETRA_OBJ) },
@@ -363,6 +379,11 @@ for (const mode of modes) {
       if (r > 120 && g > 0.25 * r && g < 0.8 * r && b < 0.3 * r) orange++;
     }
     if (orange < 50) throw new Error(`the opened OBJ does not show its material's orange (${orange} sampled pixels)`);
+    // The Open… button (the file bar's first widget) asks the same.
+    await page.mouse.click(38, vy / 2);
+    const again = await nextChooser("the Open… button");
+    await again.setFiles([{ name: "octahedron.ply", mimeType: "text/plain", buffer: Buffer.from(OCTAHEDRON_PLY) }]);
+    await until((s) => s.faces === 8, "the PLY chosen with the Open… button opens");
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();
