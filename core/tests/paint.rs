@@ -8,7 +8,8 @@ use std::sync::Arc;
 
 use meshcolors::paint::{BlendMode, Brush, Bvh, Canvas, CanvasSettings, FillTarget, History, Ray, Symmetry};
 use meshcolors::{
-    Barycentric, ColorStorage, DVec3, Filter, LinearRgba, Mesh, MeshColors, Resolution, Rgba16, SampleKey, procedural,
+    AtlasFrame, Barycentric, ColorStorage, DVec3, Filter, LinearRgba, Mesh, MeshColors, Resolution, Rgba16, SampleKey,
+    procedural,
 };
 use support::{Rng, bary_position, sample_position};
 
@@ -590,6 +591,29 @@ fn the_lazy_mouse_holds_the_brush_until_the_string_is_taut() {
     assert!(probe(1.0) < 0.01, "not painted beyond the brush, half a unit behind the pointer");
 }
 
+/// The bunny at R = 2 in mid grey with an atlas for painting, adaptive refinement capped at
+/// `cap`; with its bounding box.
+fn bunny_with_atlas(cap: u64) -> (Canvas, DVec3, DVec3) {
+    let mesh = support::bunny();
+    let (lo, hi) = mesh.bounding_box();
+    let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
+    c.settings.adaptive_cap = Some(Resolution::from_segments(cap).unwrap());
+    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
+        .unwrap();
+    (c, lo, hi)
+}
+
+/// Every face's frame, side and corners in the canvas's atlas: what the display depends on.
+fn atlas_frames(c: &Canvas) -> Vec<(AtlasFrame, u8, [u8; 3])> {
+    let layout = c.atlas().unwrap().layout();
+    (0..c.colors().mesh().face_count())
+        .map(|f| {
+            let p = layout.face(f);
+            (p.frame, p.side, p.corners)
+        })
+        .collect()
+}
+
 #[test]
 fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
     // Compaction thresholds for the stroke and for the undo: the default for the stroke (it
@@ -600,23 +624,9 @@ fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
     // place in its block, so each way the undo restores the original layout's pairs.
     let default = CanvasSettings::default().max_atlas_waste;
     for (max_waste, undo_waste) in [(default, f64::INFINITY), (1.0, 1.0), (1.0, f64::INFINITY)] {
-        let mesh = support::bunny();
-        let (lo, hi) = mesh.bounding_box();
-        let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
-        c.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
+        let (mut c, lo, hi) = bunny_with_atlas(16);
         c.settings.max_atlas_waste = max_waste;
-        c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
-            .unwrap();
-        let frames = |c: &Canvas| {
-            let layout = c.atlas().unwrap().layout();
-            (0..c.colors().mesh().face_count())
-                .map(|f| {
-                    let p = layout.face(f);
-                    (p.frame, p.side, p.corners)
-                })
-                .collect::<Vec<_>>()
-        };
-        let before = frames(&c);
+        let before = atlas_frames(&c);
         let mid = (lo + hi) * 0.5;
         c.begin_stroke(Brush { radius: 0.3, hardness: 0.8, ..Brush::default() }, 0.0).unwrap();
         for i in 0..10 {
@@ -626,7 +636,7 @@ fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
             }
         }
         let ended = c.end_stroke().unwrap();
-        assert_ne!(frames(&c), before, "the stroke refined faces and moved them");
+        assert_ne!(atlas_frames(&c), before, "the stroke refined faces and moved them");
         if max_waste <= 1.0 {
             assert!(ended.relayout, "the stroke compacts");
             assert!((c.atlas().unwrap().waste_ratio() - 1.0).abs() < 1e-12, "a compacted atlas holds no free block");
@@ -634,7 +644,7 @@ fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
         c.settings.max_atlas_waste = undo_waste;
         let undone = c.undo().unwrap().unwrap();
         assert_eq!(undone.relayout, undo_waste <= 1.0, "the undo compacts only with a threshold of 1");
-        let after = frames(&c);
+        let after = atlas_frames(&c);
         let differing: Vec<_> =
             (0..before.len()).filter(|&f| after[f] != before[f]).map(|f| (f, before[f], after[f])).take(6).collect();
         assert!(
@@ -652,22 +662,8 @@ fn undoing_every_stroke_restores_the_atlas_as_it_was() {
     // every face's partner, side and corners (what the display depends on), whatever the
     // order the faces left and came back in; redoing them all must give the layout the
     // strokes had.
-    let mesh = support::bunny();
-    let (lo, hi) = mesh.bounding_box();
-    let mut c = canvas(mesh, 2, LinearRgba::new(0.5, 0.5, 0.5, 1.0));
-    c.settings.adaptive_cap = Some(Resolution::from_segments(32).unwrap());
-    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
-        .unwrap();
-    let frames = |c: &Canvas| {
-        let layout = c.atlas().unwrap().layout();
-        (0..c.colors().mesh().face_count())
-            .map(|f| {
-                let p = layout.face(f);
-                (p.frame, p.side, p.corners)
-            })
-            .collect::<Vec<_>>()
-    };
-    let before = frames(&c);
+    let (mut c, lo, hi) = bunny_with_atlas(32);
+    let before = atlas_frames(&c);
     let mid = (lo + hi) * 0.5;
     let size = (hi - lo).length();
     let mut after_each = Vec::new();
@@ -682,18 +678,23 @@ fn undoing_every_stroke_restores_the_atlas_as_it_was() {
             }
         }
         c.end_stroke().unwrap();
-        after_each.push(frames(&c));
+        after_each.push(atlas_frames(&c));
     }
     assert_ne!(after_each[5], before, "the strokes refined faces and moved them");
     let differing = |a: &[_], b: &[_]| (0..a.len()).filter(|&f| a[f] != b[f]).count();
     for step in (0..6).rev() {
         c.undo().unwrap().unwrap();
         let expected = if step == 0 { &before } else { &after_each[step - 1] };
-        assert_eq!(differing(&frames(&c), expected), 0, "undoing stroke {} restores the layout before it", step + 1);
+        assert_eq!(
+            differing(&atlas_frames(&c), expected),
+            0,
+            "undoing stroke {} restores the layout before it",
+            step + 1
+        );
     }
     for (step, after) in after_each.iter().enumerate() {
         c.redo().unwrap().unwrap();
-        assert_eq!(differing(&frames(&c), after), 0, "redoing stroke {} restores the layout after it", step + 1);
+        assert_eq!(differing(&atlas_frames(&c), after), 0, "redoing stroke {} restores the layout after it", step + 1);
     }
 }
 
