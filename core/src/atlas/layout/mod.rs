@@ -212,10 +212,13 @@ impl AtlasLayout {
         }
         let partner_of = |f: usize| -> Option<Partner> {
             let g = preferred[f];
-            if !options.pairing || g == NO_FACE || (g as usize) >= res.len() || res[g as usize] != res[f] {
-                return None;
-            }
-            if preferred[g as usize] as usize != f {
+            if !options.pairing
+                || g == NO_FACE
+                || (g as usize) >= res.len()
+                || g as usize == f
+                || res[g as usize] != res[f]
+                || preferred[g as usize] as usize != f
+            {
                 return None;
             }
             #[expect(clippy::cast_possible_truncation, reason = "face index")]
@@ -227,11 +230,9 @@ impl AtlasLayout {
                     .then_some(Partner { face: g, local_edge: j })
             })
         };
+        // Symmetric: f pairs with g exactly when g pairs with f (mutual preference, one
+        // resolution, an edge that only the two use), so every pair found is mutual.
         let partners: Vec<Option<Partner>> = (0..mesh.face_count()).map(partner_of).collect();
-        // Keep only mutual pairs (a face whose partner found no shared edge back stays alone).
-        let partners: Vec<Option<Partner>> = (0..mesh.face_count())
-            .map(|f| partners[f].filter(|p| partners[p.face as usize].is_some_and(|q| q.face as usize == f)))
-            .collect();
         Self::with_partners(mesh, res, options, &partners, preferred.to_vec())
     }
 
