@@ -11,6 +11,16 @@ fn studio() -> Studio {
     Studio::default_scene(AtlasLimits::WEBGL2).unwrap()
 }
 
+/// The default scene with the paint tool and a hard, full-flow brush of `color` (sRGB8) and
+/// `radius_px` screen pixels.
+fn painting_studio(color: [u8; 3], radius_px: f32) -> Studio {
+    let mut s = studio();
+    s.tool = Tool::Paint;
+    s.brush.color = color;
+    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, radius_px);
+    s
+}
+
 /// The color under the centre of the view.
 fn center_color(s: &Studio) -> [f64; 4] {
     let hit = s.canvas.pick(&s.world_ray(Vec2::new(0.0, 0.0), 1.5)).expect("the bunny is under the centre");
@@ -34,14 +44,9 @@ fn the_default_scene_is_painted_and_starts_with_an_empty_history() {
 
 #[test]
 fn a_drag_paints_the_brush_color_and_undo_restores_it() {
-    let mut s = studio();
+    let mut s = painting_studio([20, 200, 30], 30.0);
     let _ = s.take_gpu_work();
     let before = center_color(&s);
-    s.tool = Tool::Paint;
-    s.brush.color = [20, 200, 30];
-    s.brush.hardness = 1.0;
-    s.brush.flow = 1.0;
-    s.brush.radius_px = 30.0;
     s.press(Vec2::new(-0.05, 0.0), 1.5, 600.0, 1.0).unwrap();
     assert!(s.is_stroking());
     s.drag(Vec2::new(0.05, 0.0), 1.5, 1.0).unwrap();
@@ -217,10 +222,7 @@ fn the_brush_radius_is_in_screen_pixels_at_the_hit_point() {
     // plane, which halved it): the farthest changed lattice point lies within one lattice
     // spacing of that radius (inside: the last painted sample; outside: a point of a finer
     // face interpolated from a painted sample of a coarser shared edge).
-    let mut s = studio();
-    s.tool = Tool::Paint;
-    s.brush.color = [250, 0, 250];
-    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 50.0);
+    let mut s = painting_studio([250, 0, 250], 50.0);
     let before = s.canvas.colors().clone();
     let ray = s.world_ray(Vec2::ZERO, 1.5);
     let hit = s.canvas.pick(&ray).unwrap();
@@ -242,10 +244,7 @@ fn the_brush_radius_is_in_screen_pixels_at_the_hit_point() {
 
 #[test]
 fn a_stroke_that_starts_off_the_mesh_paints_once_it_reaches_it() {
-    let mut s = studio();
-    s.tool = Tool::Paint;
-    s.brush.color = [0, 250, 0];
-    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 10.0);
+    let mut s = painting_studio([0, 250, 0], 10.0);
     let before = s.canvas.colors().clone();
     // The top-left corner of the view is background.
     assert!(s.canvas.pick(&s.world_ray(Vec2::new(-0.95, 0.95), 1.5)).is_none());
@@ -267,10 +266,7 @@ fn a_stroke_that_starts_off_the_mesh_paints_once_it_reaches_it() {
 
 #[test]
 fn shift_click_draws_a_straight_line_from_the_last_stroke() {
-    let mut s = studio();
-    s.tool = Tool::Paint;
-    s.brush.color = [0, 0, 250];
-    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 6.0);
+    let mut s = painting_studio([0, 0, 250], 6.0);
     assert!(!s.can_draw_line(), "no stroke yet");
     let before = center_color(&s);
     s.press(Vec2::new(-0.1, 0.0), 1.5, 600.0, 1.0).unwrap();
@@ -289,9 +285,7 @@ fn shift_click_draws_a_straight_line_from_the_last_stroke() {
 
 #[test]
 fn the_history_list_goes_back_and_forward_to_any_step() {
-    let mut s = studio();
-    s.tool = Tool::Paint;
-    (s.brush.hardness, s.brush.flow, s.brush.radius_px) = (1.0, 1.0, 30.0);
+    let mut s = painting_studio([250, 0, 0], 30.0);
     let mut colors = vec![center_color(&s)];
     for c in [[250, 0, 0], [0, 250, 0], [0, 0, 250]] {
         s.brush.color = c;
