@@ -928,6 +928,12 @@ impl StudioApp {
         self.studio = Some(studio);
         self.files.opened();
         if let Some(path) = p.path {
+            #[cfg(not(target_arch = "wasm32"))]
+            if !p.recovered
+                && let Err(e) = self.files.recent.add(std::path::Path::new(&path))
+            {
+                log::warn!("the recent files were not kept: {e:#}");
+            }
             self.files.path = path;
         }
         if p.recovered {
@@ -1066,13 +1072,9 @@ impl StudioApp {
             }
         };
         let o = self.opening.take()?;
+        // Recent files gain it once it is the document (it may wait for an answer first).
         match self.install(&o.name, result, Some(o.path.display().to_string()), false) {
-            None => {
-                if let Err(e) = self.files.recent.add(&o.path) {
-                    log::warn!("the recent files were not kept: {e:#}");
-                }
-                Some(Ok(()))
-            }
+            None => Some(Ok(())),
             Some(message) => Some(Err(message)),
         }
     }
