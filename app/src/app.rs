@@ -65,6 +65,29 @@ pub struct StudioApp {
     /// A document opened while the current one had unsaved changes, waiting for the user's
     /// answer (save first, replace, or cancel).
     pending_replace: Option<PendingReplace>,
+    /// The export or save running beside the UI, if any, and where its files go.
+    job: Option<(crate::jobs::Job, JobTarget)>,
+    /// Counts the documents opened, so that a save that ends after another document was
+    /// opened does not mark that one saved.
+    generation: u64,
+    /// The UI's context (a job asks it for a repaint when it has news).
+    ctx: egui::Context,
+}
+
+/// Where a finished job's files go.
+#[derive(Debug, Clone)]
+enum JobTarget {
+    /// Downloads (browser).
+    #[cfg(target_arch = "wasm32")]
+    Downloads,
+    /// The project file at this path (desktop).
+    #[cfg(not(target_arch = "wasm32"))]
+    ProjectFile(std::path::PathBuf),
+    /// The export's files in this folder (desktop).
+    #[cfg(not(target_arch = "wasm32"))]
+    ExportFolder(std::path::PathBuf),
+    /// The save "Save, then open" asked for: once it went through, the waiting document opens.
+    ThenOpen(Box<JobTarget>),
 }
 
 /// An opened document waiting to replace one with unsaved changes.
@@ -183,7 +206,9 @@ impl StudioApp {
         match Studio::default_scene(atlas_limits) {
             Ok(studio) => {
                 #[cfg_attr(target_arch = "wasm32", expect(unused_mut, reason = "recovery is the page's on the web"))]
-                let mut app = Self { studio: Some(studio), backend, ..Self::failed(String::new()) }.ok();
+                let mut app =
+                    Self { studio: Some(studio), backend, ctx: cc.egui_ctx.clone(), ..Self::failed(String::new()) }
+                        .ok();
                 #[cfg(not(target_arch = "wasm32"))]
                 app.files.check_recovery();
                 #[cfg(not(target_arch = "wasm32"))]
@@ -203,6 +228,9 @@ impl StudioApp {
             optimise_error: 0.004,
             frame_ms: 0.0,
             pending_replace: None,
+            job: None,
+            generation: 0,
+            ctx: egui::Context::default(),
             pen: crate::pen::PenInput::default(),
             pen_pressing: false,
             stroke_latency: LatencyStats::default(),
@@ -733,7 +761,11 @@ impl eframe::App for StudioApp {
         egui::Panel::top("file").show(ui, |ui| self.file_bar(ui));
         self.recovery_window(&ctx);
         self.replace_window(&ctx);
+        self.finish_job();
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        if self.job.is_some() {
+            egui::Panel::bottom("job").show(ui, |ui| self.job_panel(ui));
+        }
         egui::Panel::left("tools").resizable(false).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.tool_panel(ui));
         });
@@ -926,6 +958,7 @@ impl StudioApp {
             studio.view = old.view;
         }
         self.studio = Some(studio);
+        self.generation += 1;
         self.files.opened();
         if let Some(path) = p.path {
             #[cfg(not(target_arch = "wasm32"))]
@@ -978,14 +1011,9 @@ impl StudioApp {
             });
         match choice {
             Some(ReplaceChoice::SaveFirst) => {
-                self.save();
-                // Open only once the save went through (the file or the download); else the
-                // status bar says why and the question stays.
-                if self.studio.as_ref().is_none_or(|s| !self.files.unsaved(s))
-                    && let Some(p) = self.pending_replace.take()
-                {
-                    self.replace_document(p);
-                }
+                // Opens only once the save went through (the file or the download; see
+                // `finish_job`); else the status bar says why and the question stays.
+                self.save_then(true);
             }
             Some(ReplaceChoice::Discard) => {
                 if let Some(p) = self.pending_replace.take() {
@@ -1104,38 +1132,160 @@ impl StudioApp {
     }
 
     fn save(&mut self) {
-        let Some(studio) = &mut self.studio else { return };
+        self.save_then(false);
+    }
+
+    /// Starts saving the project (beside the file in the file bar on the desktop, a download in
+    /// the browser); `then_open`: the document waiting for the answer about unsaved work opens
+    /// once the save went through.
+    fn save_then(&mut self, then_open: bool) {
+        let Some(studio) = &self.studio else { return };
         #[cfg(not(target_arch = "wasm32"))]
-        {
+        let target = {
             // The project goes beside the file in the file bar as `<stem>.meshcolor.glb` (never
             // over an imported mesh or an export).
             let typed = self.files.path.trim();
-            let path = std::path::PathBuf::from(crate::files::project_file_name(if typed.is_empty() {
+            JobTarget::ProjectFile(std::path::PathBuf::from(crate::files::project_file_name(if typed.is_empty() {
                 &studio.name
             } else {
                 typed
-            }));
-            let r = self.files.save_project(studio, &path);
-            if r.is_ok() {
+            })))
+        };
+        #[cfg(target_arch = "wasm32")]
+        let target = JobTarget::Downloads;
+        let target = if then_open { JobTarget::ThenOpen(Box::new(target)) } else { target };
+        let name = studio.name.clone();
+        self.start_job(crate::jobs::JobKind::Save, &name, meshcolors_io::ExportOptions::default(), target);
+    }
+
+    /// Starts `kind` on a copy of the document (files named after `name`), unless a job runs.
+    fn start_job(
+        &mut self,
+        kind: crate::jobs::JobKind,
+        name: &str,
+        options: meshcolors_io::ExportOptions,
+        target: JobTarget,
+    ) {
+        let Some(studio) = &mut self.studio else { return };
+        if let Some((job, _)) = &self.job {
+            studio.message = format!("{} first: it is still running", job.kind.doing());
+            return;
+        }
+        let ctx = self.ctx.clone();
+        match crate::jobs::Job::start(kind, studio, name, options, self.generation, move || ctx.request_repaint()) {
+            Ok(job) => self.job = Some((job, target)),
+            Err(e) => studio.message = format!("{} could not start: {e}", kind.doing()),
+        }
+    }
+
+    /// The running job, if any: what it does, its stage and the fraction of it done.
+    pub fn job_progress(&self) -> Option<(&'static str, String, f64)> {
+        self.job.as_ref().map(|(job, _)| {
+            let (stage, fraction) = job.progress();
+            (job.kind.doing(), stage, fraction)
+        })
+    }
+
+    /// Takes a finished job's files where they go.
+    fn finish_job(&mut self) {
+        let Some((job, _)) = &mut self.job else { return };
+        let Some(outcome) = job.poll() else { return };
+        let Some((job, target)) = self.job.take() else { return };
+        let same_document = job.generation == self.generation;
+        let (then_open, target) = match target {
+            JobTarget::ThenOpen(t) => (true, *t),
+            t => (false, t),
+        };
+        let seconds = job.started.elapsed().as_secs_f64();
+        let files = match outcome {
+            crate::jobs::JobOutcome::Done(files) => files,
+            crate::jobs::JobOutcome::Failed(e) => {
+                self.report(Err::<(), _>(anyhow::anyhow!("{} failed: {e}", job.kind.doing())));
+                return;
+            }
+            crate::jobs::JobOutcome::Cancelled => {
+                if let Some(s) = &mut self.studio {
+                    s.message = format!("{}: cancelled", job.kind.doing());
+                }
+                return;
+            }
+        };
+        let r = self.place_files(&files, &target);
+        if r.is_ok() && job.kind == crate::jobs::JobKind::Save && same_document {
+            self.files.saved_revision = job.revision;
+            #[cfg(not(target_arch = "wasm32"))]
+            if let JobTarget::ProjectFile(path) = &target {
                 self.files.path = path.display().to_string();
-                if let Err(e) = self.files.recent.add(&path) {
+                if let Err(e) = self.files.recent.add(path) {
                     log::warn!("the recent files were not kept: {e:#}");
                 }
+                let _ = std::fs::remove_file(self.files.recovery());
             }
-            self.report(r);
+            if let Some(s) = &mut self.studio {
+                s.restart_snapshots();
+            }
         }
-        #[cfg(target_arch = "wasm32")]
+        if let (Ok(message), Some(s)) = (&r, &mut self.studio) {
+            s.message = format!("{message} in {seconds:.1} s");
+        }
+        self.report(r);
+        if then_open
+            && self.studio.as_ref().is_none_or(|s| !self.files.unsaved(s))
+            && let Some(p) = self.pending_replace.take()
         {
-            let r = studio.project_bytes().and_then(|b| {
-                crate::files::download(&crate::files::project_file_name(&studio.name), &b, "model/gltf-binary")
-                    .map_err(|e| anyhow::anyhow!("download failed: {e}"))
-            });
-            if r.is_ok() {
-                self.files.saved_revision = studio.revision();
-                studio.message = "project downloaded".into();
-            }
-            self.report(r);
+            self.replace_document(p);
         }
+    }
+
+    /// Writes or downloads `files`; what happened, for the status bar.
+    fn place_files(&self, files: &[meshcolors_io::ExportedFile], target: &JobTarget) -> anyhow::Result<String> {
+        let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
+        match target {
+            #[cfg(target_arch = "wasm32")]
+            JobTarget::Downloads => {
+                for f in files {
+                    let mime = if f.name.ends_with(".png") { "image/png" } else { "model/gltf-binary" };
+                    crate::files::download(&f.name, &f.bytes, mime)
+                        .map_err(|e| anyhow::anyhow!("download failed: {e}"))?;
+                }
+                Ok(format!(
+                    "downloaded {} ({bytes} bytes)",
+                    files.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")
+                ))
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            JobTarget::ProjectFile(path) => {
+                let f = files.first().ok_or_else(|| anyhow::anyhow!("the save made no file"))?;
+                crate::files::write_file(path, &f.bytes)?;
+                Ok(format!("saved {} ({bytes} bytes)", path.display()))
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            JobTarget::ExportFolder(dir) => {
+                for f in files {
+                    crate::files::write_file(&dir.join(&f.name), &f.bytes)?;
+                }
+                Ok(format!("exported {} file(s) ({bytes} bytes) to {}", files.len(), dir.display()))
+            }
+            JobTarget::ThenOpen(t) => self.place_files(files, t),
+        }
+    }
+
+    /// The running job's progress and its Cancel button (Escape), above the status bar.
+    fn job_panel(&mut self, ui: &mut egui::Ui) {
+        let Some((job, _)) = &mut self.job else { return };
+        let (stage, fraction) = job.progress();
+        let mut cancel = ui.input_mut(|i| i.consume_key(Modifiers::NONE, Key::Escape));
+        ui.horizontal(|ui| {
+            ui.label(format!("{}: {stage}", job.kind.doing()));
+            #[expect(clippy::cast_possible_truncation, reason = "a fraction")]
+            ui.add(egui::ProgressBar::new(fraction as f32).desired_width(200.0).show_percentage());
+            ui.label(format!("{:.0} s", job.started.elapsed().as_secs_f64()));
+            cancel |= ui.button("Cancel").on_hover_text("Escape: stop it; the document stays as it is").clicked();
+        });
+        if cancel {
+            job.cancel();
+        }
+        ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));
     }
 
     /// Saves the project where the system's save dialog says (desktop).
@@ -1158,7 +1308,7 @@ impl StudioApp {
     }
 
     fn export(&mut self) {
-        let Some(studio) = &mut self.studio else { return };
+        let Some(studio) = &self.studio else { return };
         #[cfg(not(target_arch = "wasm32"))]
         {
             let base = if self.files.path.trim().is_empty() {
@@ -1171,27 +1321,21 @@ impl StudioApp {
                 path.set_extension("glb");
             }
             let stem = crate::document::stem(&path.to_string_lossy());
-            path.set_file_name(format!(
-                "{stem}-export.{}",
-                path.extension().map_or("glb".into(), |e| e.to_string_lossy())
-            ));
-            let r = self.files.export(studio, &path);
-            self.report(r);
+            let binary = !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
+            let dir = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+            let options = self.files.export_options(binary);
+            self.start_job(
+                crate::jobs::JobKind::Export,
+                &format!("{stem}-export"),
+                options,
+                JobTarget::ExportFolder(dir),
+            );
         }
         #[cfg(target_arch = "wasm32")]
         {
-            let r = studio.export(&self.files.export_options(true)).and_then(|e| {
-                for f in &e.files {
-                    crate::files::download(
-                        &f.name,
-                        &f.bytes,
-                        if f.name.ends_with(".png") { "image/png" } else { "model/gltf-binary" },
-                    )
-                    .map_err(|e| anyhow::anyhow!("download failed: {e}"))?;
-                }
-                Ok(())
-            });
-            self.report(r);
+            let name = studio.name.clone();
+            let options = self.files.export_options(true);
+            self.start_job(crate::jobs::JobKind::Export, &name, options, JobTarget::Downloads);
         }
     }
 

@@ -25,6 +25,7 @@ pub mod camera;
 pub mod cli;
 pub mod document;
 pub mod files;
+pub mod jobs;
 pub mod pen;
 pub mod studio;
 pub mod viewport;

@@ -364,6 +364,20 @@ impl Studio {
         self.journal.next_record(project).context("writing a recovery snapshot")
     }
 
+    /// The whole document as one recovery journal (its records concatenated; what a Web
+    /// Worker is given to export or save it: `meshcolors_io::snapshot::read_journal` reads it).
+    pub fn journal_bytes(&self) -> anyhow::Result<Vec<u8>> {
+        let project = meshcolors_io::ProjectRef {
+            colors: self.canvas.colors(),
+            chain: None,
+            name: &self.name,
+            base_color: self.canvas.settings.base_color,
+            adaptive_cap: self.canvas.settings.adaptive_cap,
+        };
+        let records = meshcolors_io::snapshot::JournalWriter::new().drain(project).context("writing the document")?;
+        Ok(records.into_iter().flat_map(|r| r.bytes).collect())
+    }
+
     /// True when the recovery journal has records to write.
     pub fn snapshot_pending(&self) -> bool {
         self.journal.pending()

@@ -86,7 +86,8 @@ impl WebHandle {
 
     /// A one-line JSON status for tests: whether the scene was drawn, the backend, the
     /// viewport rectangle (CSS pixels), the CPU time per frame, history counts, the brush
-    /// (sRGB color and radius in pixels) and a document waiting to replace unsaved work.
+    /// (sRGB color and radius in pixels), a document waiting to replace unsaved work, and the
+    /// export or save running in the worker (`job`: what, stage, fraction; null when none).
     pub fn status(&self) -> String {
         let Some(app) = self.runner.app_mut::<StudioApp>() else { return "{}".into() };
         let (drawn, backend) = (app.drawn, app.backend().to_string());
@@ -112,8 +113,14 @@ impl WebHandle {
                         )
                     },
                 );
+                let job = app.job_progress().map_or_else(
+                    || "null".to_string(),
+                    |(doing, stage, fraction)| {
+                        format!("{{\"doing\":{doing:?},\"stage\":{stage:?},\"fraction\":{fraction}}}")
+                    },
+                );
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
                     st.faces,
                     st.samples,
                     st.sample_bytes,

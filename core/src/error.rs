@@ -220,6 +220,9 @@ pub enum AtlasError {
     /// More blocks than 32-bit indices can address.
     #[error("the atlas has more blocks than 32-bit indices can address")]
     TooManyBlocks,
+    /// The caller's progress callback asked to stop.
+    #[error("cancelled")]
+    Cancelled,
     /// A class has too few free blocks for an incremental change: lay the atlas out again.
     #[error("resolution class {class} needs {needed} free blocks and has {free}")]
     NoRoom {

@@ -38,6 +38,9 @@ pub enum IoError {
     /// The export could not be made (an atlas over the limits, a level that does not exist, ...).
     #[error("export failed: {0}")]
     Export(String),
+    /// The caller asked the operation to stop (see [`crate::Progress`]); nothing was written.
+    #[error("cancelled")]
+    Cancelled,
     /// An operating-system I/O error.
     #[error("I/O error: {0}")]
     Os(#[from] std::io::Error),

@@ -23,6 +23,7 @@ use serde_json::{Value, json};
 
 use crate::error::IoError;
 use crate::glb::{GltfBuilder, write_glb};
+use crate::progress::Progress;
 
 /// Exported image sizes are multiples of `2^ALIGN_LOG2`.
 pub const ALIGN_LOG2: u32 = 6;
@@ -304,14 +305,25 @@ pub fn corner_bleed(layout: &AtlasLayout, level: usize, face: usize, m: u32) -> 
 
 /// `level`'s page `page` as an sRGB PNG of [`image_size`] (the rounding-up area transparent black).
 pub fn level_png(atlas: &Atlas, level: usize, page: u32) -> Result<Vec<u8>, IoError> {
-    texture_png(atlas.level(level), image_size(atlas.layout(), level), atlas.format(), page)
+    texture_png(atlas.level(level), image_size(atlas.layout(), level), atlas.format(), page, "", &mut Progress::none())
 }
 
-/// Page `page` of `tex` (in `format`) as an sRGB PNG of `[w, h]` (beyond the texture: transparent black).
-fn texture_png(tex: &LevelTexture, [w, h]: [u32; 2], format: TexelFormat, page: u32) -> Result<Vec<u8>, IoError> {
+/// Page `page` of `tex` (in `format`) as an sRGB PNG of `[w, h]` (beyond the texture:
+/// transparent black), reporting to `progress` as `stage`.
+fn texture_png(
+    tex: &LevelTexture,
+    [w, h]: [u32; 2],
+    format: TexelFormat,
+    page: u32,
+    stage: &str,
+    progress: &mut Progress<'_>,
+) -> Result<Vec<u8>, IoError> {
     let bpt = format.bytes_per_texel();
     let mut rgba = vec![0u8; w as usize * h as usize * 4];
     for y in 0..tex.height {
+        if y % PROGRESS_ROWS == 0 {
+            progress.at(stage, 0.5 * f64::from(y) / f64::from(tex.height))?;
+        }
         for x in 0..tex.width {
             let at = tex.offset(page, x, y, bpt);
             let c = format.decode(&tex.data[at..at + bpt]);
@@ -319,16 +331,48 @@ fn texture_png(tex: &LevelTexture, [w, h]: [u32; 2], format: TexelFormat, page: 
             rgba[o..o + 4].copy_from_slice(&encode_srgb8(c));
         }
     }
-    encode_png(w, h, &rgba)
+    encode_png_rows(w, h, &rgba, &mut |done| progress.at(stage, 0.5 + 0.5 * done))
 }
+
+/// Rows between two progress reports while an image is converted or compressed.
+const PROGRESS_ROWS: u32 = 256;
 
 /// Encodes 8-bit RGBA as PNG.
 pub fn encode_png(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, IoError> {
-    use image::ImageEncoder as _;
+    encode_png_rows(w, h, rgba, &mut |_| Ok(()))
+}
+
+/// [`encode_png`], calling `rows_done` with the fraction of rows compressed, every
+/// [`PROGRESS_ROWS`] rows (an error from it stops the encoding). The settings are those of
+/// the `image` crate's default PNG encoder (balanced deflate, adaptive filter).
+fn encode_png_rows(
+    w: u32,
+    h: u32,
+    rgba: &[u8],
+    rows_done: &mut dyn FnMut(f64) -> Result<(), IoError>,
+) -> Result<Vec<u8>, IoError> {
+    use std::io::Write as _;
+    let png_error = |e: &dyn std::fmt::Display| IoError::Export(format!("PNG encoding: {e}"));
+    let row = w as usize * 4;
+    if rgba.len() != row * h as usize {
+        return Err(IoError::Export(format!("{} bytes for a {w}×{h} RGBA image", rgba.len())));
+    }
     let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(rgba, w, h, image::ExtendedColorType::Rgba8)
-        .map_err(|e| IoError::Export(format!("PNG encoding: {e}")))?;
+    let mut encoder = png::Encoder::new(&mut out, w, h);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header().map_err(|e| png_error(&e))?;
+    {
+        let mut stream = writer.stream_writer().map_err(|e| png_error(&e))?;
+        for (i, rows) in rgba.chunks(row * PROGRESS_ROWS as usize).enumerate() {
+            rows_done(i as f64 * f64::from(PROGRESS_ROWS) / f64::from(h.max(1)))?;
+            stream.write_all(rows).map_err(|e| png_error(&e))?;
+        }
+        stream.finish().map_err(|e| png_error(&e))?;
+    }
+    drop(writer);
     Ok(out)
 }
 
@@ -355,7 +399,7 @@ pub struct ExportParts {
 pub fn export_parts(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOptions) -> Result<ExportParts, IoError> {
     match options.content {
         ExportContent::Atlas { .. } => export_parts_of_chain(&MipChain::new(colors.clone())?, name, options),
-        _ => export_parts_with(colors, None, name, options),
+        _ => export_parts_with(colors, None, name, options, &mut Progress::none()),
     }
 }
 
@@ -366,7 +410,17 @@ pub fn export_parts_of_chain(
     name: &str,
     options: &ExportOptions,
 ) -> Result<ExportParts, IoError> {
-    export_parts_with(chain.base(), Some(chain), name, options)
+    export_parts_of_chain_with(chain, name, options, &mut Progress::none())
+}
+
+/// [`export_parts_of_chain`], reporting to `progress` (and stopped by it).
+pub fn export_parts_of_chain_with(
+    chain: &MipChain<Rgba16>,
+    name: &str,
+    options: &ExportOptions,
+    progress: &mut Progress<'_>,
+) -> Result<ExportParts, IoError> {
+    export_parts_with(chain.base(), Some(chain), name, options, progress)
 }
 
 fn export_parts_with(
@@ -374,6 +428,7 @@ fn export_parts_with(
     chain: Option<&MipChain<Rgba16>>,
     name: &str,
     options: &ExportOptions,
+    progress: &mut Progress<'_>,
 ) -> Result<ExportParts, IoError> {
     let mesh = colors.mesh();
     let normals: Vec<[f32; 3]> = mesh
@@ -448,7 +503,11 @@ fn export_parts_with(
                     chain.level_count() - 1
                 )));
             }
-            let export_error = |e: meshcolors::AtlasError| IoError::Export(e.to_string());
+            let export_error = |e: meshcolors::AtlasError| match e {
+                meshcolors::AtlasError::Cancelled => IoError::Cancelled,
+                e => IoError::Export(e.to_string()),
+            };
+            progress.at("atlas layout", 0.0)?;
             // The runtime layout: the project file's 4D coordinates, the extra level images,
             // the runtime export, and the size the export had before the viewer layout.
             let layout = Atlas::plan_layout(chain, export_layout_options(options), TexelFormat::Rgba32Float)
@@ -475,10 +534,14 @@ fn export_parts_with(
                     let colors_l = chain.level(level)?;
                     // What our renderer shows: each face's atlas-bilinear field in its runtime frame.
                     let frames: Vec<_> = (0..mesh.face_count()).map(|f| layout.face(f).frame).collect();
-                    let atlas =
-                        ViewerAtlas::build_matching(colors_l, &viewer_options, &frames).map_err(export_error)?;
+                    let atlas = ViewerAtlas::build_matching_with(colors_l, &viewer_options, &frames, &mut |x| {
+                        progress.keep_going("viewer atlas", x)
+                    })
+                    .map_err(export_error)?;
+                    let pages = atlas.page_sizes.len();
                     for (page, [w, h]) in atlas.page_sizes.iter().enumerate() {
-                        page_pngs.push(encode_png(*w, *h, &atlas.pages[page])?);
+                        let stage = format!("texture page {} of {pages}", page + 1);
+                        page_pngs.push(encode_png_rows(*w, *h, &atlas.pages[page], &mut |x| progress.at(&stage, x))?);
                     }
                     for f in 0..mesh.face_count() {
                         face_page.push(atlas.face_page[f]);
@@ -505,7 +568,15 @@ fn export_parts_with(
                     report.protected_levels =
                         u32::try_from(report.bleed.iter().skip(1).take_while(|&&w| w == 0.0).count()).unwrap_or(0);
                     for page in 0..layout.page_count() {
-                        page_pngs.push(texture_png(&tex, report.image_size, TexelFormat::Rgba32Float, page)?);
+                        let stage = format!("texture page {} of {}", page + 1, layout.page_count());
+                        page_pngs.push(texture_png(
+                            &tex,
+                            report.image_size,
+                            TexelFormat::Rgba32Float,
+                            page,
+                            &stage,
+                            progress,
+                        )?);
                     }
                     for f in 0..mesh.face_count() {
                         face_page.push(layout.blocks()[layout.face(f).block as usize].page);
@@ -532,6 +603,8 @@ fn export_parts_with(
             }
             if exact || options.all_levels {
                 for l in 0..layout.level_count() {
+                    #[expect(clippy::cast_precision_loss, reason = "a fraction")]
+                    progress.at("runtime levels", l as f64 / layout.level_count() as f64)?;
                     let filled = match &texture {
                         Some(_) if l == level => None,
                         _ => Some(
@@ -544,7 +617,15 @@ fn export_parts_with(
                         .ok_or_else(|| IoError::Export("no level texture".into()))?;
                     for page in 0..layout.page_count() {
                         if exact {
-                            let png = texture_png(tex, layout.level_size(l), TexelFormat::Rgba32Float, page)?;
+                            let stage = format!("exact-filtering level {l}, page {}", page + 1);
+                            let png = texture_png(
+                                tex,
+                                layout.level_size(l),
+                                TexelFormat::Rgba32Float,
+                                page,
+                                &stage,
+                                progress,
+                            )?;
                             let image_name = format!("{name}_exact_level{l}_page{page}.png");
                             let source = images.len();
                             push_image(&mut b, &mut images, &mut image_files, options.binary, image_name, png);
@@ -554,7 +635,14 @@ fn export_parts_with(
                         if options.all_levels {
                             extra.push(ExportedFile {
                                 name: format!("{name}_level{l}_page{page}.png"),
-                                bytes: texture_png(tex, image_size(layout, l), TexelFormat::Rgba32Float, page)?,
+                                bytes: texture_png(
+                                    tex,
+                                    image_size(layout, l),
+                                    TexelFormat::Rgba32Float,
+                                    page,
+                                    &format!("level {l} image, page {}", page + 1),
+                                    progress,
+                                )?,
                             });
                         }
                     }
@@ -571,6 +659,7 @@ fn export_parts_with(
                 });
                 groups[g].1.push(f);
             }
+            progress.at("vertices", 0.0)?;
             let spacing = exact.then(|| meshcolors::atlas::vertex_spacing(mesh, chain.base().face_resolutions()));
             for (material_index, ((page, rpage), faces)) in groups.iter().enumerate() {
                 materials
@@ -682,6 +771,18 @@ pub fn export_gltf(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOpti
 
 /// [`export_gltf`] from a mip chain at hand (see [`export_parts_of_chain`]).
 pub fn export_gltf_of_chain(chain: &MipChain<Rgba16>, name: &str, options: &ExportOptions) -> Result<Export, IoError> {
-    let parts = export_parts_of_chain(chain, name, options)?;
+    export_gltf_of_chain_with(chain, name, options, &mut Progress::none())
+}
+
+/// [`export_gltf_of_chain`], reporting to `progress` how far it is; it stops with
+/// [`IoError::Cancelled`] when `progress` says so.
+pub fn export_gltf_of_chain_with(
+    chain: &MipChain<Rgba16>,
+    name: &str,
+    options: &ExportOptions,
+    progress: &mut Progress<'_>,
+) -> Result<Export, IoError> {
+    let parts = export_parts_of_chain_with(chain, name, options, progress)?;
+    progress.at("packing", 0.0)?;
     pack(parts, name, options.binary)
 }

@@ -22,6 +22,7 @@ pub mod import;
 mod imported;
 pub mod obj;
 pub mod ply;
+mod progress;
 pub mod project;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod save;
@@ -36,4 +37,5 @@ pub use import::{Format, ImportOptions, ImportReport, ResolutionChoice, import_m
 pub use imported::{FaceMaterial, ImportedMesh, Texture, Wrap};
 pub use obj::read_obj;
 pub use ply::read_ply;
-pub use project::{Project, ProjectRef, read_project, write_project, write_project_ref};
+pub use progress::Progress;
+pub use project::{Project, ProjectRef, read_project, write_project, write_project_ref, write_project_ref_with};

@@ -29,8 +29,9 @@ use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba
 use serde_json::{Value, json};
 
 use crate::error::IoError;
-use crate::export::{ExportContent, ExportOptions, export_parts, export_parts_of_chain};
+use crate::export::{ExportContent, ExportOptions, export_parts_of_chain_with};
 use crate::glb::{Target, read_glb, write_glb};
+use crate::progress::Progress;
 
 /// The extension's name.
 pub const EXTENSION: &str = "MESHCOLOR_document";
@@ -128,6 +129,16 @@ pub fn write_project(project: &Project, export: &ExportOptions) -> Result<Vec<u8
 
 /// [`write_project`] of a borrowed document.
 pub fn write_project_ref(project: ProjectRef<'_>, export: &ExportOptions) -> Result<Vec<u8>, IoError> {
+    write_project_ref_with(project, export, &mut Progress::none())
+}
+
+/// [`write_project_ref`], reporting to `progress` how far it is; it stops with
+/// [`IoError::Cancelled`] when `progress` says so.
+pub fn write_project_ref_with(
+    project: ProjectRef<'_>,
+    export: &ExportOptions,
+    progress: &mut Progress<'_>,
+) -> Result<Vec<u8>, IoError> {
     let options = ExportOptions {
         binary: true,
         content: ExportContent::Atlas { level: 0 },
@@ -139,9 +150,15 @@ pub fn write_project_ref(project: ProjectRef<'_>, export: &ExportOptions) -> Res
     let colors = project.colors;
     let mesh = colors.mesh();
     let mut parts = match project.chain {
-        Some(chain) if std::ptr::eq(chain.base(), colors) => export_parts_of_chain(chain, project.name, &options)?,
-        _ => export_parts(colors, project.name, &options)?,
+        Some(chain) if std::ptr::eq(chain.base(), colors) => {
+            export_parts_of_chain_with(chain, project.name, &options, progress)?
+        }
+        _ => {
+            progress.at("mip chain", 0.0)?;
+            export_parts_of_chain_with(&MipChain::new(colors.clone())?, project.name, &options, progress)?
+        }
     };
+    progress.at("samples", 0.0)?;
     let b = &mut parts.builder;
     let f64s = |v: &[DVec3]| -> Vec<u8> { v.iter().flat_map(|p| [p.x, p.y, p.z]).flat_map(f64::to_le_bytes).collect() };
     let positions = b.view(&f64s(mesh.positions()), Target::None);

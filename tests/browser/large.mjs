@@ -5,7 +5,8 @@
 // no error and one more undo step; at the end the last stroke's color must be on screen, the
 // recovery journal is pumped into IndexedDB, and the figures are recorded: Chromium's resident
 // memory (all its processes), the wasm memory, the atlas on the GPU, and the time each
-// snapshot task spent on the UI thread.
+// snapshot task spent on the UI thread; then Export glTF runs in its Web Worker, cancelled
+// once with Escape and then to its download, while the page's animation frames are timed.
 //
 // Usage: node large.mjs PLY [webgpu] [webgl2] [--strokes N] [--report FILE.md]. Writes
 // target/test-output/browser-large.json (and the report when asked). Needs web/pkg.
@@ -137,6 +138,58 @@ for (const mode of modes) {
     const saved = await measure("after a save");
     const [fullMs, fullBytes] = await timed(false);
     if (fullBytes !== saveBytes) throw new Error(`the project file from the chain has ${saveBytes} bytes, rebuilt ${fullBytes}`);
+    // Export glTF runs in a Web Worker: the page keeps drawing frames (the longest gap between
+    // two animation frames is recorded), the status shows its stages, and it is cancelled
+    // with Escape once, then let run to its download.
+    await page.mouse.click(vx + vw - 3, vy + vh - 3);
+    const frameGaps = async (run) => {
+      await page.evaluate(() => {
+        window.__gaps = { max: 0, last: performance.now(), on: true };
+        const tick = (t) => { const g = window.__gaps; g.max = Math.max(g.max, t - g.last); g.last = t; if (g.on) requestAnimationFrame(tick); };
+        requestAnimationFrame(tick);
+      });
+      const r = await run();
+      return [r, await page.evaluate(() => { window.__gaps.on = false; return window.__gaps.max; })];
+    };
+    // For comparison: the longest gap while the pointer moves over the scan for 3 s (each move
+    // draws a frame, as the job's progress does; SwiftShader draws the 202k faces in software).
+    const [, idleGap] = await frameGaps(async () => {
+      for (let k = 0; k < 30; k++) {
+        await page.mouse.move(vx + vw * (0.3 + 0.4 * (k % 10) / 10), vy + vh / 2);
+        await page.waitForTimeout(100);
+      }
+      await page.mouse.move(vx + vw - 3, vy + vh - 3);
+    });
+    const stages = new Set();
+    let maxFraction = 0;
+    const [, cancelGap] = await frameGaps(async () => {
+      await page.keyboard.press("Control+Shift+e");
+      await page.waitForFunction(() => { const j = JSON.parse(window.meshcolor.status()).job; return j && j.stage === "viewer atlas" && j.fraction > 0; }, null, { timeout: 120000 });
+      await page.keyboard.press("Escape");
+      await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).job === null, null, { timeout: 10000 });
+    });
+    s = await status();
+    if (!/cancelled/.test(s.message)) throw new Error(`Escape did not cancel the export: “${s.message}”`);
+    const exportStarted = Date.now();
+    const [exported, exportGap] = await frameGaps(async () => {
+      const download = page.waitForEvent("download", { timeout: 590000 });
+      await page.keyboard.press("Control+Shift+e");
+      await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).job !== null, null, { timeout: 30000 });
+      for (;;) {
+        const j = (await status()).job;
+        if (!j) break;
+        stages.add(j.stage);
+        maxFraction = Math.max(maxFraction, j.fraction);
+        await page.waitForTimeout(250);
+      }
+      return download;
+    });
+    const exportMs = Date.now() - exportStarted;
+    if (exported.suggestedFilename() !== "dragon.glb") throw new Error(`the export downloaded ${exported.suggestedFilename()}`);
+    for (const stage of ["viewer atlas", "texture page 1 of 1"]) {
+      if (![...stages].some((x) => x.startsWith(stage.split(" of")[0]))) throw new Error(`the export never showed “${stage}” (${[...stages].join(", ")})`);
+    }
+    if (exportGap > 1000 || cancelGap > 1000) throw new Error(`the page froze during the export: ${exportGap.toFixed(0)} ms (cancelled run ${cancelGap.toFixed(0)} ms) between two frames`);
     s = await status();
     const wasm = memory.wasm;
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
@@ -166,6 +219,11 @@ for (const mode of modes) {
       earlier_snapshot_ms: fullMs,
       save_from_chain_ms: saveMs,
       project_bytes: fullBytes,
+      export_in_worker_ms: exportMs,
+      pointer_moves_longest_frame_gap_ms: idleGap,
+      export_longest_frame_gap_ms: exportGap,
+      export_cancelled_longest_frame_gap_ms: cancelGap,
+      export_stages_seen: [...stages],
     };
     console.log(`${mode}: ok`, JSON.stringify(summary[mode]));
   } catch (e) {
@@ -180,16 +238,16 @@ await writeFile(join(out, "browser-large.json"), JSON.stringify(summary, null, 2
 if (report && !failed) {
   const rows = modes.map((m) => {
     const r = summary[m];
-    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.chromium_pss_after_save_bytes)} / ${mib(r.wasm_memory_after_save_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms | ${r.earlier_snapshot_ms.toFixed(0)} ms | ${r.save_from_chain_ms.toFixed(0)} ms |`;
+    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.chromium_pss_after_save_bytes)} / ${mib(r.wasm_memory_after_save_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms | ${r.earlier_snapshot_ms.toFixed(0)} ms | ${r.save_from_chain_ms.toFixed(0)} ms | ${(r.export_in_worker_ms / 1000).toFixed(1)} s | ${r.export_longest_frame_gap_ms.toFixed(0)} / ${r.export_cancelled_longest_frame_gap_ms.toFixed(0)} / ${r.pointer_moves_longest_frame_gap_ms.toFixed(0)} ms |`;
   });
   const md = `# Painting a large mesh in the browser
 
 Headless Chromium (software rendering: SwiftShader), 1200×760, on this project's machine kind. Command: \`bash scripts/bench-browser-large.sh\` (\`node tests/browser/large.mjs ${summary.mesh} --report …\`).
 
-The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together after the strokes and the journal (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory (it never shrinks: its peak so far); *after a save*: Chromium PSS / wasm once the project file has been written; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max; *earlier snapshot*: the whole project file rebuilt from a copy of the samples, on the UI thread, as every snapshot did before the journal; *save*: the project file from the canvas's mip chain.
+The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together after the strokes and the journal (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory (it never shrinks: its peak so far); *after a save*: Chromium PSS / wasm once the project file has been written; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max; *earlier snapshot*: the whole project file rebuilt from a copy of the samples, on the UI thread, as every snapshot did before the journal; *save*: the project file from the canvas's mip chain, on the UI thread (what \`project_file_len\` times; the app's *Save project* runs it in a Web Worker); *export*: *Export glTF* in its Web Worker, from the key press to the download (cancelled once with Escape before); *longest frame gap*: the longest time between two animation frames of the page during that export / during the cancelled one / while the pointer merely moves over the scan (each frame draws the 202k faces in software, so this is the page's frame time, not a freeze).
 
-| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | after a save: PSS / wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task | earlier snapshot | save |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | after a save: PSS / wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task | earlier snapshot | save | export (worker) | longest frame gap: export / cancelled / pointer moves |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${rows.join("\n")}
 `;
   await writeFile(resolve(report), md);

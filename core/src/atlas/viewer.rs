@@ -212,7 +212,7 @@ impl ViewerAtlas {
     /// Builds the viewer atlas of `colors` (its level 0; pass a mip chain's level for a
     /// coarser export), reproducing the mesh colors' linear filter.
     pub fn build<S: ColorStorage>(colors: &MeshColors<S>, options: &ViewerAtlasOptions) -> Result<Self, AtlasError> {
-        Self::build_inner(colors, options, Field::Linear)
+        Self::build_inner(colors, options, Field::Linear, &mut |_| true)
     }
 
     /// Builds the viewer atlas of what the runtime atlas shows: every face's atlas-bilinear
@@ -225,6 +225,18 @@ impl ViewerAtlas {
         options: &ViewerAtlasOptions,
         frames: &[AtlasFrame],
     ) -> Result<Self, AtlasError> {
+        Self::build_matching_with(colors, options, frames, &mut |_| true)
+    }
+
+    /// [`ViewerAtlas::build_matching`], telling `progress` the fraction of blocks written
+    /// (0 to 1, every [`PROGRESS_BLOCKS`] blocks); when it returns `false` the build stops
+    /// with [`AtlasError::Cancelled`].
+    pub fn build_matching_with<S: ColorStorage>(
+        colors: &MeshColors<S>,
+        options: &ViewerAtlasOptions,
+        frames: &[AtlasFrame],
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<Self, AtlasError> {
         if frames.len() != colors.mesh().face_count() {
             return Err(AtlasError::Mismatch {
                 detail: format!("{} frames for {} faces", frames.len(), colors.mesh().face_count()),
@@ -233,13 +245,14 @@ impl ViewerAtlas {
         for (f, frame) in frames.iter().enumerate() {
             colors.check_frame(f, *frame).map_err(|e| AtlasError::Mismatch { detail: e.to_string() })?;
         }
-        Self::build_inner(colors, options, Field::Atlas(frames))
+        Self::build_inner(colors, options, Field::Atlas(frames), progress)
     }
 
     fn build_inner<S: ColorStorage>(
         colors: &MeshColors<S>,
         options: &ViewerAtlasOptions,
         field: Field<'_>,
+        progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Self, AtlasError> {
         let mesh = colors.mesh();
         if !options.min_block_texels.is_power_of_two() {
@@ -348,7 +361,11 @@ impl ViewerAtlas {
             clamped_texels: 0,
         };
         let mut scratch = Vec::new();
-        for (b, &(page, ox, oy)) in blocks.iter().zip(&origin) {
+        for (i, (b, &(page, ox, oy))) in blocks.iter().zip(&origin).enumerate() {
+            #[expect(clippy::cast_precision_loss, reason = "a fraction")]
+            if i % PROGRESS_BLOCKS == 0 && !progress(i as f64 / blocks.len() as f64) {
+                return Err(AtlasError::Cancelled);
+            }
             let g = geometry(b.0);
             match out.classes.last_mut() {
                 Some(c) if c.page == page && c.class == g => {
@@ -383,6 +400,9 @@ impl ViewerAtlas {
 
 /// No partner.
 const NONE: u32 = u32::MAX;
+
+/// How many blocks a viewer atlas build writes between two progress reports.
+pub const PROGRESS_BLOCKS: usize = 4096;
 
 /// Every face's export resolution and the density that chose it. Faces above
 /// [`SMALL_RESOLUTION`] keep theirs; smaller ones take `2^ceil(log2(longest edge · density))`,
