@@ -228,3 +228,72 @@ fn an_atlas_at_its_size_limit_paints_at_the_resolution_it_has_and_stays_equal_to
     assert!(bytes <= limits.max_bytes, "the atlas stays within its budget");
     assert!(landed > 0, "opaque stamps still paint");
 }
+
+/// Every face's frame, side and corners in the canvas's atlas (what the display depends on
+/// besides the samples).
+fn atlas_frames(c: &Canvas) -> Vec<(meshcolors::AtlasFrame, u8, [u8; 3])> {
+    let layout = c.atlas().unwrap().layout();
+    (0..c.mesh().face_count())
+        .map(|f| {
+            let p = layout.face(f);
+            (p.frame, p.side, p.corners)
+        })
+        .collect()
+}
+
+/// Every stored sample's bits and every face's resolution.
+fn sample_state(c: &Canvas) -> (Vec<(meshcolors::SampleKey, [u16; 4])>, Vec<Resolution>) {
+    let colors = c.colors();
+    let mut out = Vec::new();
+    colors.for_each_key(|k| out.push((k, Rgba16::from_linear(colors.get(k).unwrap()).0)));
+    (out, colors.face_resolutions().to_vec())
+}
+
+#[test]
+fn undoing_every_step_on_a_large_mesh_with_random_vertex_colors_gives_back_the_atlas() {
+    // What the browser test shows on the bunny (undo-all within 1/255 over the viewport), here
+    // on a real-size mesh with a random color per vertex: strokes of radii 0.3–3 % of the
+    // diagonal refine faces to different resolutions, with resolution changes between them;
+    // undoing them all gives back every sample and every face's partner, side and corners,
+    // and the atlas shows the samples at every lattice point; redoing them gives the layout
+    // the steps had.
+    let (name, mesh) = large_mesh();
+    let mut canvas = Canvas::new(random_vertex_colors(mesh, 11)).unwrap();
+    canvas.settings.adaptive_cap = Resolution::from_segments(32).ok();
+    let options = LayoutOptions { limits: AtlasLimits::WEBGPU, ..LayoutOptions::for_painting() };
+    canvas.enable_atlas(options, TexelFormat::Rgba16Float).unwrap();
+    let (frames_before, samples_before) = (atlas_frames(&canvas), sample_state(&canvas));
+    let script = painting_script(
+        &canvas,
+        &ScriptOptions {
+            strokes: 16,
+            seed: 4242,
+            radius: [0.003, 0.03],
+            undo_every: 0,
+            optimise_every: 0,
+            refine_every: 4,
+            ..ScriptOptions::default()
+        },
+    );
+    for (i, step) in script.iter().enumerate() {
+        run_step(&mut canvas, step).unwrap_or_else(|e| panic!("step {i} ({step:?}): {e}"));
+    }
+    let frames_after = atlas_frames(&canvas);
+    let moved = (0..frames_before.len()).filter(|&f| frames_after[f] != frames_before[f]).count();
+    assert!(moved > 100, "{name}: the steps moved only {moved} faces in the atlas");
+    let mut undone = 0;
+    while canvas.undo().unwrap().is_some() {
+        undone += 1;
+    }
+    assert!(undone >= 8, "{name}: only {undone} steps to undo");
+    let frames = atlas_frames(&canvas);
+    let differing: Vec<usize> = (0..frames.len()).filter(|&f| frames[f] != frames_before[f]).take(8).collect();
+    assert!(differing.is_empty(), "{name}: after undoing {undone} steps these faces sit differently: {differing:?}");
+    assert!(sample_state(&canvas) == samples_before, "{name}: undoing every step gives back every sample");
+    let all = 0..u32::try_from(canvas.mesh().face_count()).unwrap();
+    atlas_matches_chain(canvas.atlas().unwrap(), canvas.chain(), all).unwrap_or_else(|e| panic!("{name}: {e}"));
+    while canvas.redo().unwrap().is_some() {}
+    let redone = atlas_frames(&canvas);
+    let differing = (0..redone.len()).filter(|&f| redone[f] != frames_after[f]).count();
+    assert_eq!(differing, 0, "{name}: redoing every step gives back the layout the steps had");
+}
