@@ -1074,6 +1074,7 @@ impl StudioApp {
         }
         let Some(o) = &self.opening else { return };
         let seconds = o.started.elapsed().as_secs_f32();
+        let mut cancel = false;
         egui::Window::new("Opening")
             .collapsible(false)
             .resizable(false)
@@ -1082,8 +1083,16 @@ impl StudioApp {
                 ui.horizontal(|ui| {
                     ui.spinner();
                     ui.label(format!("Opening {} … {seconds:.0} s", o.name));
+                    cancel = ui.button("Cancel").on_hover_text("keep the document open now").clicked();
                 });
             });
+        if cancel {
+            // The importer thread finishes on its own; what it makes is dropped with the channel.
+            if let (Some(o), Some(s)) = (self.opening.take(), &mut self.studio) {
+                s.message = format!("{} was not opened", o.name);
+            }
+            return;
+        }
         ctx.request_repaint_after(std::time::Duration::from_millis(100));
     }
 
