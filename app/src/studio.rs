@@ -335,17 +335,16 @@ impl Studio {
         self.project_file(true)
     }
 
+    /// The document, borrowed for writing: with the canvas's mip chain (`with_chain`) or without.
+    pub fn project_ref(&self, with_chain: bool) -> meshcolors_io::ProjectRef<'_> {
+        document_ref(&self.canvas, &self.name, with_chain)
+    }
+
     /// The project file, from the canvas's mip chain or (`from_chain` false: what every save
     /// and snapshot did before, kept for benchmarks) from a copy of the samples with a mip
     /// chain built again. The bytes are the same.
     pub fn project_file(&self, from_chain: bool) -> anyhow::Result<Vec<u8>> {
-        let project = meshcolors_io::ProjectRef {
-            colors: self.canvas.colors(),
-            chain: from_chain.then(|| self.canvas.chain()),
-            name: &self.name,
-            base_color: self.canvas.settings.base_color,
-            adaptive_cap: self.canvas.settings.adaptive_cap,
-        };
+        let project = document_ref(&self.canvas, &self.name, from_chain);
         meshcolors_io::write_project_ref(project, &meshcolors_io::ExportOptions::default())
             .context("writing the project")
     }
@@ -354,26 +353,14 @@ impl Studio {
     /// faces changed since the record before; each record bounded in size, so writing one
     /// takes a few milliseconds even on a large mesh), or `None` when all is recorded.
     pub fn snapshot_record(&mut self) -> anyhow::Result<Option<meshcolors_io::snapshot::SnapshotRecord>> {
-        let project = meshcolors_io::ProjectRef {
-            colors: self.canvas.colors(),
-            chain: None,
-            name: &self.name,
-            base_color: self.canvas.settings.base_color,
-            adaptive_cap: self.canvas.settings.adaptive_cap,
-        };
+        let project = document_ref(&self.canvas, &self.name, false);
         self.journal.next_record(project).context("writing a recovery snapshot")
     }
 
     /// The whole document as one recovery journal (its records concatenated; what a Web
     /// Worker is given to export or save it: `meshcolors_io::snapshot::read_journal` reads it).
     pub fn journal_bytes(&self) -> anyhow::Result<Vec<u8>> {
-        let project = meshcolors_io::ProjectRef {
-            colors: self.canvas.colors(),
-            chain: None,
-            name: &self.name,
-            base_color: self.canvas.settings.base_color,
-            adaptive_cap: self.canvas.settings.adaptive_cap,
-        };
+        let project = document_ref(&self.canvas, &self.name, false);
         let records = meshcolors_io::snapshot::JournalWriter::new().drain(project).context("writing the document")?;
         Ok(records.into_iter().flat_map(|r| r.bytes).collect())
     }
@@ -748,4 +735,16 @@ fn new_journal() -> meshcolors_io::snapshot::JournalWriter {
         journal.record_bytes = 1 << 18;
     }
     journal
+}
+
+/// `canvas`'s document named `name`, borrowed for writing (a free function, so that a
+/// caller may borrow the studio's other fields mutably beside it).
+fn document_ref<'a>(canvas: &'a Canvas, name: &'a str, with_chain: bool) -> meshcolors_io::ProjectRef<'a> {
+    meshcolors_io::ProjectRef {
+        colors: canvas.colors(),
+        chain: with_chain.then(|| canvas.chain()),
+        name,
+        base_color: canvas.settings.base_color,
+        adaptive_cap: canvas.settings.adaptive_cap,
+    }
 }

@@ -6,7 +6,7 @@ use glam::Vec2;
 use meshcolor_studio::jobs::{Job, JobKind, JobOutcome, run};
 use meshcolor_studio::studio::{Studio, Tool};
 use meshcolors::atlas::AtlasLimits;
-use meshcolors_io::{ExportOptions, IoError, Progress, ProjectRef};
+use meshcolors_io::{ExportOptions, IoError, Progress};
 
 fn painted_studio() -> Studio {
     let mut s = Studio::default_scene(AtlasLimits::WEBGL2).unwrap();
@@ -16,16 +16,6 @@ fn painted_studio() -> Studio {
     s.drag(Vec2::new(0.1, 0.05), 1.5, 1.0).unwrap();
     s.release().unwrap();
     s
-}
-
-fn project(s: &Studio) -> ProjectRef<'_> {
-    ProjectRef {
-        colors: s.canvas.colors(),
-        chain: Some(s.canvas.chain()),
-        name: &s.name,
-        base_color: s.canvas.settings.base_color,
-        adaptive_cap: s.canvas.settings.adaptive_cap,
-    }
 }
 
 /// Waits for a job's end (a few seconds at most on the default scene).
@@ -71,7 +61,7 @@ fn a_job_reports_its_stages_and_stops_at_whichever_report_it_is_cancelled() {
         let mut reports: Vec<(String, f64)> = Vec::new();
         let files = run(
             kind,
-            project(&s),
+            s.project_ref(true),
             &options,
             &mut Progress::new(|stage, x| {
                 reports.push((stage.into(), x));
@@ -97,7 +87,7 @@ fn a_job_reports_its_stages_and_stops_at_whichever_report_it_is_cancelled() {
             let mut calls = 0;
             let r = run(
                 kind,
-                project(&s),
+                s.project_ref(true),
                 &options,
                 &mut Progress::new(|_, _| {
                     calls += 1;
