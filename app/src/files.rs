@@ -240,19 +240,6 @@ mod native {
             Ok(())
         }
 
-        /// Exports `studio` as `.glb` or `.gltf` (by `path`'s extension) beside `path`.
-        pub fn export(&self, studio: &mut Studio, path: &Path) -> anyhow::Result<()> {
-            let binary = !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
-            let name = crate::document::stem(&path.to_string_lossy());
-            let export = studio.export_named(&name, &self.export_options(binary))?;
-            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            for f in &export.files {
-                write_file(&dir.join(&f.name), &f.bytes)?;
-            }
-            studio.message = format!("exported {} file(s) to {}", export.files.len(), dir.display());
-            Ok(())
-        }
-
         /// Writes the recovery file when the interval has passed and there are changes.
         pub fn autosave(&mut self, studio: &mut Studio, now: f64) -> anyhow::Result<()> {
             if self.autosave_minutes <= 0.0 || now - self.last_autosave < f64::from(self.autosave_minutes) * 60.0 {
