@@ -89,6 +89,16 @@ fn stamp_by_stamp(
     edits
 }
 
+/// A canvas of `mesh` with a random color per vertex (`seed`), adaptive refinement up to
+/// R = `cap`, and an atlas for painting within WebGPU's limits.
+fn painting_canvas(mesh: Arc<Mesh>, seed: u64, cap: u64) -> Canvas {
+    let mut canvas = Canvas::new(random_vertex_colors(mesh, seed)).unwrap();
+    canvas.settings.adaptive_cap = Resolution::from_segments(cap).ok();
+    let options = LayoutOptions { limits: AtlasLimits::WEBGPU, ..LayoutOptions::for_painting() };
+    canvas.enable_atlas(options, TexelFormat::Rgba16Float).unwrap();
+    canvas
+}
+
 /// Runs `script` on `canvas`, checking after every step (and, with `per_stamp`, after every
 /// stamp). Returns (strokes, stamps, opaque stamps that had a sample in their core, opaque
 /// stamps, compactions between steps, warnings).
@@ -152,10 +162,7 @@ fn a_long_painting_run_on_a_large_mesh_keeps_the_atlas_equal_to_the_samples() {
     let (name, mesh) = large_mesh();
     assert!(mesh.face_count() >= 200_000, "{name} has {} faces; the run needs 200k or more", mesh.face_count());
     let started = Instant::now();
-    let mut canvas = Canvas::new(random_vertex_colors(mesh.clone(), 5)).unwrap();
-    canvas.settings.adaptive_cap = Resolution::from_segments(64).ok();
-    let options = LayoutOptions { limits: AtlasLimits::WEBGPU, ..LayoutOptions::for_painting() };
-    canvas.enable_atlas(options, TexelFormat::Rgba16Float).unwrap();
+    let mut canvas = painting_canvas(mesh.clone(), 5, 64);
     let fresh_texels = canvas.atlas().unwrap().layout().texel_count();
     let script = painting_script(
         &canvas,
@@ -258,10 +265,7 @@ fn undoing_every_step_on_a_large_mesh_with_random_vertex_colors_gives_back_the_a
     // and the atlas shows the samples at every lattice point; redoing them gives the layout
     // the steps had.
     let (name, mesh) = large_mesh();
-    let mut canvas = Canvas::new(random_vertex_colors(mesh, 11)).unwrap();
-    canvas.settings.adaptive_cap = Resolution::from_segments(32).ok();
-    let options = LayoutOptions { limits: AtlasLimits::WEBGPU, ..LayoutOptions::for_painting() };
-    canvas.enable_atlas(options, TexelFormat::Rgba16Float).unwrap();
+    let mut canvas = painting_canvas(mesh, 11, 32);
     let (frames_before, samples_before) = (atlas_frames(&canvas), sample_state(&canvas));
     let script = painting_script(
         &canvas,
