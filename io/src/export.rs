@@ -344,7 +344,8 @@ pub fn encode_png(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, IoError> {
 
 /// [`encode_png`], calling `rows_done` with the fraction of rows compressed, every
 /// [`PROGRESS_ROWS`] rows (an error from it stops the encoding). The settings are those of
-/// the `image` crate's default PNG encoder (balanced deflate, adaptive filter).
+/// the `image` crate's default PNG encoder: fast deflate (`fdeflate`) and the adaptive filter;
+/// the balanced (zlib level 6) setting makes files 1–3 % smaller and takes twice as long.
 fn encode_png_rows(
     w: u32,
     h: u32,
@@ -361,7 +362,7 @@ fn encode_png_rows(
     let mut encoder = png::Encoder::new(&mut out, w, h);
     encoder.set_color(png::ColorType::Rgba);
     encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_compression(png::Compression::Fast);
     encoder.set_filter(png::Filter::Adaptive);
     let mut writer = encoder.write_header().map_err(|e| png_error(&e))?;
     {
