@@ -90,6 +90,18 @@ enum JobTarget {
     ThenOpen(Box<JobTarget>),
 }
 
+impl JobTarget {
+    /// The project file this target writes (none for downloads and export folders).
+    fn project_path(&self) -> Option<&std::path::Path> {
+        match self {
+            #[cfg(not(target_arch = "wasm32"))]
+            JobTarget::ProjectFile(path) => Some(path),
+            JobTarget::ThenOpen(t) => t.project_path(),
+            _ => None,
+        }
+    }
+}
+
 /// An opened document waiting to replace one with unsaved changes.
 struct PendingReplace {
     name: String,
@@ -1220,19 +1232,12 @@ impl StudioApp {
             }
         };
         let r = self.place_files(&files, &target);
-        if r.is_ok() && job.kind == crate::jobs::JobKind::Save && same_document {
-            self.files.saved_revision = job.revision;
-            #[cfg(not(target_arch = "wasm32"))]
-            if let JobTarget::ProjectFile(path) = &target {
-                self.files.path = path.display().to_string();
-                if let Err(e) = self.files.recent.add(path) {
-                    log::warn!("the recent files were not kept: {e:#}");
-                }
-                let _ = std::fs::remove_file(self.files.recovery());
-            }
-            if let Some(s) = &mut self.studio {
-                s.restart_snapshots();
-            }
+        if r.is_ok()
+            && job.kind == crate::jobs::JobKind::Save
+            && same_document
+            && let Some(s) = &mut self.studio
+        {
+            self.files.project_saved(s, job.revision, target.project_path());
         }
         if let (Ok(message), Some(s)) = (&r, &mut self.studio) {
             s.message = format!("{message} in {seconds:.1} s");

@@ -103,6 +103,25 @@ impl FileState {
         self.saved_revision = 0;
     }
 
+    /// What follows once `revision` of `studio`'s document is in a project file (written at
+    /// `path` on the desktop; `None` for a download): that revision counts as saved, the file
+    /// becomes the current path and the first of the recent files, the recovery copy is no
+    /// longer needed, and the next snapshot starts a fresh journal.
+    pub fn project_saved(&mut self, studio: &mut Studio, revision: u64, path: Option<&std::path::Path>) {
+        self.saved_revision = revision;
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(path) = path {
+            self.path = path.display().to_string();
+            if let Err(e) = self.recent.add(path) {
+                log::warn!("the recent files were not kept: {e:#}");
+            }
+            let _ = std::fs::remove_file(self.recovery());
+        }
+        #[cfg(target_arch = "wasm32")]
+        let _ = path;
+        studio.restart_snapshots();
+    }
+
     /// Whether `studio` has changes that were not saved.
     pub fn unsaved(&self, studio: &Studio) -> bool {
         studio.revision() != self.saved_revision
@@ -229,13 +248,12 @@ mod native {
             }
         }
 
-        /// Saves `studio` as a project at `path`; the recovery file is no longer needed.
+        /// Saves `studio` as a project at `path` on this thread (the app runs it as a job) and
+        /// does [`FileState::project_saved`]'s bookkeeping.
         pub fn save_project(&mut self, studio: &mut Studio, path: &Path) -> anyhow::Result<()> {
             let bytes = studio.project_bytes()?;
             write_file(path, &bytes)?;
-            self.saved_revision = studio.revision();
-            let _ = std::fs::remove_file(self.recovery());
-            studio.restart_snapshots();
+            self.project_saved(studio, studio.revision(), Some(path));
             studio.message = format!("saved {} ({} bytes)", path.display(), bytes.len());
             Ok(())
         }

@@ -192,6 +192,9 @@ fn autosave_writes_a_recovery_file_that_the_next_start_offers_and_saving_clears(
     files.save_project(&mut s, &target).unwrap();
     assert!(target.exists() && !recovery.exists());
     assert!(!files.unsaved(&s));
+    // ... and makes the project the current file, first of the recent ones.
+    assert_eq!(files.path, target.display().to_string());
+    assert_eq!(files.recent.paths.first(), Some(&std::path::absolute(&target).unwrap()));
 }
 
 /// The world positions of `b`'s lattice points whose color differs from `a`'s linear filter
