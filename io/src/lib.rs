@@ -18,6 +18,7 @@ pub mod export;
 pub mod fuzz;
 pub mod glb;
 pub mod gltf_read;
+pub mod handover;
 pub mod import;
 mod imported;
 pub mod obj;
@@ -33,6 +34,7 @@ pub use export::{
     Export, ExportContent, ExportLayout, ExportOptions, ExportReport, ExportedFile, ViewerReport, export_gltf,
 };
 pub use gltf_read::{GltfOptions, read_gltf, read_gltf_with};
+pub use handover::ProjectParts;
 pub use import::{Format, ImportOptions, ImportReport, ResolutionChoice, import_mesh, read_any};
 pub use imported::{FaceMaterial, ImportedMesh, Texture, Wrap};
 pub use obj::read_obj;
