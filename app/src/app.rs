@@ -45,9 +45,9 @@ pub struct StudioApp {
     viewport_rect: egui::Rect,
     /// A dropped file read but not opened yet (the browser reads files asynchronously).
     pending_open: PendingOpen,
-    /// A file being opened on a worker thread (desktop), so that the window stays responsive.
-    #[cfg(not(target_arch = "wasm32"))]
-    opening: Option<Opening>,
+    /// A file being opened beside the UI (a thread, or the browser's Web Worker and then
+    /// steps on the page), so that the window stays responsive.
+    opening: Option<crate::opening::Opening>,
     /// Set when the scene has been drawn once (the web page's readiness signal).
     pub drawn: bool,
     /// Bytes of the atlas texture on the GPU as allocated (for the status bar).
@@ -188,15 +188,6 @@ impl PendingFile {
     }
 }
 
-/// A file opening on a worker thread: its name, path, start and the finished studio.
-#[cfg(not(target_arch = "wasm32"))]
-struct Opening {
-    name: String,
-    path: std::path::PathBuf,
-    started: std::time::Instant,
-    done: std::sync::mpsc::Receiver<anyhow::Result<Studio>>,
-}
-
 impl StudioApp {
     /// Creates the app with its default scene on `cc`'s wgpu device.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
@@ -250,7 +241,6 @@ impl StudioApp {
             backend: String::new(),
             viewport_rect: egui::Rect::NOTHING,
             pending_open: PendingOpen::default(),
-            #[cfg(not(target_arch = "wasm32"))]
             opening: None,
             drawn: false,
             gpu_atlas_bytes: 0,
@@ -765,7 +755,6 @@ impl eframe::App for StudioApp {
             return;
         }
         self.open_dropped_files(&ctx);
-        #[cfg(not(target_arch = "wasm32"))]
         self.poll_opening(&ctx);
         self.shortcuts(&ctx);
         #[cfg(not(target_arch = "wasm32"))]
@@ -853,8 +842,16 @@ impl StudioApp {
         }
         let pending = self.pending_open.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
         let Some(PendingFile { name, bytes, companions }) = pending else { return };
-        let resolve = crate::document::companion_resolver(companions);
-        let _ = self.open_bytes(&name, bytes, &resolve);
+        #[cfg(target_arch = "wasm32")]
+        match bytes {
+            Ok(bytes) => self.open_in_background(&name, bytes, companions),
+            Err(e) => drop(self.open_bytes(&name, Err(e), &|_| None)),
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let resolve = crate::document::companion_resolver(companions);
+            let _ = self.open_bytes(&name, bytes, &resolve);
+        }
     }
 
     /// Asks for files to open: the system's file dialog on the desktop, the browser's file
@@ -1046,60 +1043,82 @@ impl StudioApp {
     /// stays open and editable meanwhile; a second open while one runs is refused.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn open_path(&mut self, path: &std::path::Path) {
-        let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-        if let Some(o) = &self.opening {
-            if let Some(s) = &mut self.studio {
-                s.message = format!("still opening {}; {name} was not opened", o.name);
-            }
+        if self.refuse_second_open(&path.display().to_string()) {
             return;
         }
-        let (send, done) = std::sync::mpsc::channel();
-        let (limits, owned, thread_name) = (self.atlas_limits(), path.to_path_buf(), name.clone());
-        let spawned = std::thread::Builder::new().name("open".into()).spawn(move || {
-            let opened = std::fs::read(&owned)
-                .map_err(|e| anyhow::anyhow!("reading {}: {e}", owned.display()))
-                .and_then(|bytes| Studio::open(&bytes, &thread_name, &crate::document::resolver(&owned), limits));
-            drop(send.send(opened));
-        });
-        match spawned {
-            Ok(_) => {
-                self.opening =
-                    Some(Opening { name, path: path.to_path_buf(), started: std::time::Instant::now(), done });
-            }
+        let ctx = self.ctx.clone();
+        match crate::opening::Opening::start_path(path, self.atlas_limits(), move || ctx.request_repaint()) {
+            Ok(o) => self.opening = Some(o),
             Err(e) => {
-                drop(self.install(
-                    &name,
-                    Err(anyhow::anyhow!("could not start a thread to open it: {e}")),
-                    None,
-                    false,
-                ));
+                let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+                drop(self.install(&name, Err(anyhow::anyhow!(e)), None, false));
             }
         }
     }
 
-    /// Shows that a file is opening (and asks for a repaint to check again) until the worker
-    /// thread is done, then installs it.
-    #[cfg(not(target_arch = "wasm32"))]
+    /// Starts opening a file's bytes (with the files chosen with it) in the page's import
+    /// Web Worker, then in steps on the page; the current document stays open meanwhile.
+    #[cfg(target_arch = "wasm32")]
+    pub fn open_in_background(&mut self, name: &str, bytes: Vec<u8>, companions: Vec<(String, Vec<u8>)>) {
+        if self.refuse_second_open(name) {
+            return;
+        }
+        let ctx = self.ctx.clone();
+        match crate::opening::Opening::start_bytes(name, bytes, companions, self.atlas_limits(), move || {
+            ctx.request_repaint();
+        }) {
+            Ok(o) => self.opening = Some(o),
+            Err(e) => {
+                drop(self.install(name, Err(anyhow::anyhow!("the import worker did not start: {e}")), None, false));
+            }
+        }
+    }
+
+    /// While a file is opening, says that `name` was not opened and returns true.
+    fn refuse_second_open(&mut self, name: &str) -> bool {
+        let Some(o) = &self.opening else { return false };
+        if let Some(s) = &mut self.studio {
+            s.message = format!("still opening {}; {name} was not opened", o.name);
+        }
+        true
+    }
+
+    /// The file being opened, if any: its name, step and the fraction done.
+    pub fn opening_progress(&self) -> Option<(String, String, f64)> {
+        self.opening.as_ref().map(|o| {
+            let (step, fraction) = o.progress();
+            (o.name.clone(), step, fraction)
+        })
+    }
+
+    /// Shows that a file is opening (its step, a progress bar, Cancel) until it is ready,
+    /// then installs it.
     fn poll_opening(&mut self, ctx: &egui::Context) {
         if self.finish_opening().is_some() {
             return;
         }
         let Some(o) = &self.opening else { return };
         let seconds = o.started.elapsed().as_secs_f32();
-        let mut cancel = false;
+        let (step, fraction) = o.progress();
+        let mut cancel = ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::Escape));
         egui::Window::new("Opening")
             .collapsible(false)
             .resizable(false)
             .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
             .show(ctx, |ui| {
+                ui.label(format!("Opening {}: {step}", o.name));
                 ui.horizontal(|ui| {
-                    ui.spinner();
-                    ui.label(format!("Opening {} … {seconds:.0} s", o.name));
-                    cancel = ui.button("Cancel").on_hover_text("keep the document open now").clicked();
+                    #[expect(clippy::cast_possible_truncation, reason = "a fraction")]
+                    ui.add(
+                        egui::ProgressBar::new(fraction as f32).desired_width(200.0).show_percentage().animate(true),
+                    );
+                    ui.label(format!("{seconds:.0} s"));
+                    cancel |= ui.button("Cancel").on_hover_text("Escape: keep the document open now").clicked();
                 });
             });
         if cancel {
-            // The importer thread finishes on its own; what it makes is dropped with the channel.
+            // A thread finishes on its own (what it makes is dropped with the channel); the
+            // browser's worker is terminated.
             if let (Some(o), Some(s)) = (self.opening.take(), &mut self.studio) {
                 s.message = format!("{} was not opened", o.name);
             }
@@ -1108,21 +1127,13 @@ impl StudioApp {
         ctx.request_repaint_after(std::time::Duration::from_millis(100));
     }
 
-    /// When the worker thread has finished opening a file: installs it and returns `Ok`, or
-    /// returns why it failed (the current document stays). `None` while it runs or when no
-    /// file is opening.
-    #[cfg(not(target_arch = "wasm32"))]
+    /// When the opening file is ready: installs it and returns `Ok`, or returns why it failed
+    /// (the current document stays). `None` while it runs or when no file is opening.
     fn finish_opening(&mut self) -> Option<Result<(), String>> {
-        let result = match self.opening.as_ref()?.done.try_recv() {
-            Ok(result) => result,
-            Err(std::sync::mpsc::TryRecvError::Empty) => return None,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                Err(anyhow::anyhow!("the importer stopped unexpectedly"))
-            }
-        };
+        let result = self.opening.as_mut()?.poll()?;
         let o = self.opening.take()?;
         // Recent files gain it once it is the document (it may wait for an answer first).
-        match self.install(&o.name, result, Some(o.path.display().to_string()), false) {
+        match self.install(&o.name, result, o.path, false) {
             None => Some(Ok(())),
             Some(message) => Some(Err(message)),
         }

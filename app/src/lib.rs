@@ -11,6 +11,7 @@
 //! * [`camera`]: the orbit camera and its navigation;
 //! * [`document`]: opening any supported file, and the project file a save writes;
 //! * [`files`]: save, export, autosave and recovery;
+//! * [`jobs`], [`opening`]: export, save and opening beside the UI, with progress;
 //! * [`pen`]: pen pressure, tilt and coalesced samples from the page's pointer events;
 //! * `cli` (native): the command line (`info`, `convert`, `render`);
 //! * `web` (wasm32 only): the browser entry point.
@@ -26,6 +27,7 @@ pub mod cli;
 pub mod document;
 pub mod files;
 pub mod jobs;
+pub mod opening;
 pub mod pen;
 pub mod studio;
 pub mod viewport;

@@ -222,9 +222,21 @@ pub fn linear_to_srgb8(c: LinearRgba) -> [u8; 3] {
 impl Studio {
     /// A studio painting `colors` (named `name`), with an atlas within `limits`.
     pub fn new(colors: MeshColors<Rgba16>, name: &str, limits: AtlasLimits) -> anyhow::Result<Self> {
-        let (center, radius) = meshcolors_render::bounds(colors.mesh());
+        Self::with_canvas(Self::prepare_canvas(colors)?, name, limits)
+    }
+
+    /// The first half of [`Studio::new`]: the canvas over `colors` (mip chain, picking
+    /// hierarchy, vertex normals) with the studio's adaptive cap, before its atlas.
+    pub fn prepare_canvas(colors: MeshColors<Rgba16>) -> anyhow::Result<Canvas> {
         let mut canvas = Canvas::new(colors).context("preparing the canvas")?;
         canvas.settings.adaptive_cap = Some(Resolution::from_segments(64).unwrap_or(Resolution::MAX));
+        Ok(canvas)
+    }
+
+    /// The second half of [`Studio::new`]: builds `canvas`'s atlas within `limits` and the
+    /// studio around it.
+    pub fn with_canvas(mut canvas: Canvas, name: &str, limits: AtlasLimits) -> anyhow::Result<Self> {
+        let (center, radius) = meshcolors_render::bounds(canvas.mesh());
         canvas
             .enable_atlas_with(
                 LayoutOptions { limits, ..LayoutOptions::for_painting() },
@@ -302,32 +314,14 @@ impl Studio {
         Self::from_document(doc, limits)
     }
 
-    /// A studio painting an opened document.
+    /// A studio painting an opened document (the steps of [`crate::opening::StudioBuild`], all at once).
     pub fn from_document(doc: crate::document::Document, limits: AtlasLimits) -> anyhow::Result<Self> {
-        let project = doc.project;
-        let mut studio = Self::new(project.colors, &project.name, limits)?;
-        studio.canvas.settings.base_color = project.base_color;
-        studio.canvas.settings.adaptive_cap = project.adaptive_cap;
-        if let Some(r) = doc.import {
-            studio.message = format!(
-                "imported {} {}: {} faces ({} welded vertices, {} textured faces baked), {} samples",
-                r.format.name(),
-                project.name,
-                r.faces,
-                r.welded,
-                r.bake.textured_faces,
-                r.samples
-            );
-            for w in &r.warnings {
-                log::warn!("{}: {w}", project.name);
-            }
-            match r.warnings.as_slice() {
-                [] => {}
-                [only] => studio.message.push_str(&format!("; warning: {only}")),
-                [first, rest @ ..] => studio.message.push_str(&format!("; warning: {first} (and {} more)", rest.len())),
+        let mut build = crate::opening::StudioBuild::from_document(doc, limits);
+        loop {
+            if let Some(studio) = build.step()? {
+                return Ok(studio);
             }
         }
-        Ok(studio)
     }
 
     /// The project file of the document as it is now, from the canvas's mip chain.

@@ -87,7 +87,8 @@ impl WebHandle {
     /// A one-line JSON status for tests: whether the scene was drawn, the backend, the
     /// viewport rectangle (CSS pixels), the CPU time per frame, history counts, the brush
     /// (sRGB color and radius in pixels), a document waiting to replace unsaved work, and the
-    /// export or save running in the worker (`job`: what, stage, fraction; null when none).
+    /// export or save running in the worker (`job`: what, stage, fraction; null when none), and
+    /// the file being opened (`opening`: name, step, fraction; null when none).
     pub fn status(&self) -> String {
         let Some(app) = self.runner.app_mut::<StudioApp>() else { return "{}".into() };
         let (drawn, backend) = (app.drawn, app.backend().to_string());
@@ -119,8 +120,12 @@ impl WebHandle {
                         format!("{{\"doing\":{doing:?},\"stage\":{stage:?},\"fraction\":{fraction}}}")
                     },
                 );
+                let opening = app.opening_progress().map_or_else(
+                    || "null".to_string(),
+                    |(name, step, fraction)| format!("{{\"name\":{name:?},\"step\":{step:?},\"fraction\":{fraction}}}"),
+                );
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"opening\":{opening},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
                     st.faces,
                     st.samples,
                     st.sample_bytes,
@@ -215,6 +220,14 @@ impl WebHandle {
     /// The current document's name.
     pub fn document_name(&self) -> String {
         self.runner.app_mut::<StudioApp>().and_then(|a| a.studio().map(|s| s.name.clone())).unwrap_or_default()
+    }
+
+    /// Opens a file's bytes as a dropped file is: read and imported in the import Web Worker,
+    /// then built in steps on the page (`status().opening` says how far it is).
+    pub fn open_file(&self, name: &str, bytes: Vec<u8>) {
+        if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
+            app.open_in_background(name, bytes, Vec::new());
+        }
     }
 
     /// Opens a file's bytes (a mesh or a project, e.g. a recovery snapshot); returns an

@@ -95,16 +95,35 @@ impl Mesh {
             }
         }
 
-        // Edge table: sort every (lo, hi, face, local) and group equal keys.
-        let mut uses: Vec<(u32, u32, EdgeUse)> = Vec::with_capacity(faces.len() * 3);
+        // Edge table: every (lo, hi, face, local) ordered by (lo, hi, face, local), equal keys
+        // grouped. A counting sort by `lo` (stable, so each bucket keeps face order), then each
+        // small bucket sorted by `hi` (stable): the order of a full sort, in linear time.
+        let mut lo_start = vec![0u32; positions.len() + 1];
+        for f in &faces {
+            for local in 0..3 {
+                let (p, q) = (f[local], f[(local + 1) % 3]);
+                lo_start[p.min(q) as usize + 1] += 1;
+            }
+        }
+        for v in 0..positions.len() {
+            lo_start[v + 1] += lo_start[v];
+        }
+        let mut next = lo_start.clone();
+        let mut uses: Vec<(u32, u32, EdgeUse)> = vec![(0, 0, EdgeUse { face: 0, local_edge: 0 }); faces.len() * 3];
         for (face, f) in faces.iter().enumerate() {
             for local in 0..3u8 {
                 let (p, q) = (f[local as usize], f[(local as usize + 1) % 3]);
+                let slot = &mut next[p.min(q) as usize];
                 #[expect(clippy::cast_possible_truncation, reason = "face count checked above")]
-                uses.push((p.min(q), p.max(q), EdgeUse { face: face as u32, local_edge: local }));
+                {
+                    uses[*slot as usize] = (p.min(q), p.max(q), EdgeUse { face: face as u32, local_edge: local });
+                }
+                *slot += 1;
             }
         }
-        uses.sort_unstable_by_key(|&(lo, hi, u)| (lo, hi, u.face, u.local_edge));
+        for v in 0..positions.len() {
+            uses[lo_start[v] as usize..lo_start[v + 1] as usize].sort_by_key(|&(_, hi, _)| hi);
+        }
         let mut edges = Vec::new();
         let mut edge_use_start = Vec::new();
         let mut edge_uses = Vec::with_capacity(uses.len());
@@ -340,5 +359,47 @@ mod tests {
         let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z, DVec3::NEG_Y];
         let m = Mesh::new(p, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]]).unwrap();
         assert_eq!(m.edge_kind_counts(), (6, 0, 1));
+    }
+
+    /// The edge table is what sorting every face edge by (lo, hi, face, local) and grouping
+    /// equal (lo, hi) gives (the order the file format and the journal rely on), on the bunny
+    /// with its faces shuffled and a non-manifold fan added.
+    #[test]
+    fn edge_table_is_the_sorted_order() {
+        let bunny = crate::assets::stanford_bunny();
+        let mut faces = bunny.faces().to_vec();
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for i in (1..faces.len()).rev() {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            faces.swap(i, (state % (i as u64 + 1)) as usize);
+        }
+        let [a, b, _] = faces[0];
+        faces.push([b, a, faces[5][2]]);
+        let m = Mesh::new(bunny.positions().to_vec(), faces.clone()).unwrap();
+        let mut uses: Vec<(u32, u32, u32, u8)> = Vec::new();
+        for (f, t) in faces.iter().enumerate() {
+            for l in 0..3u8 {
+                let (p, q) = (t[l as usize], t[(l as usize + 1) % 3]);
+                uses.push((p.min(q), p.max(q), f as u32, l));
+            }
+        }
+        uses.sort_unstable();
+        let mut expected_edges: Vec<[u32; 2]> = uses.iter().map(|u| [u.0, u.1]).collect();
+        expected_edges.dedup();
+        assert_eq!(m.edges(), expected_edges.as_slice());
+        let mut listed: Vec<(u32, u32, u32, u8)> = Vec::new();
+        for e in 0..m.edge_count() {
+            let [p, q] = m.edges()[e];
+            listed.extend(m.edge_uses(e).iter().map(|u| (p, q, u.face, u.local_edge)));
+        }
+        assert_eq!(listed, uses);
+        for (f, t) in faces.iter().enumerate() {
+            for l in 0..3 {
+                let [p, q] = m.edges()[m.face_edges(f)[l] as usize];
+                assert_eq!([p, q], [t[l].min(t[(l + 1) % 3]), t[l].max(t[(l + 1) % 3])]);
+            }
+        }
     }
 }

@@ -1,6 +1,7 @@
 // Painting a real-size mesh in the browser build (headless Chromium, WebGPU and WebGL2): the
 // page opens a 202 520-triangle scan of the Stanford dragon (the file is fetched and opened
-// as a dropped file is), then a dozen strokes of varied radius and color are dragged over it
+// as a dropped file is, in the import worker and then in steps, once cancelled with Escape;
+// the page's longest frame gap meanwhile is recorded and bounded as the export's), then a dozen strokes of varied radius and color are dragged over it
 // with the mouse, with undo and redo between them. After every stroke the status must show
 // no error and one more undo step; at the end the last stroke's color must be on screen, the
 // recovery journal is pumped into IndexedDB, and the figures are recorded: Chromium's resident
@@ -51,17 +52,45 @@ for (const mode of modes) {
     await page.goto(`http://127.0.0.1:${port}/index.html?backend=${mode}`);
     await page.waitForFunction(() => window.meshcolorError || (window.meshcolor && JSON.parse(window.meshcolor.status()).drawn === true), null, { timeout: 180000 });
     const status = async () => JSON.parse(await page.evaluate(() => window.meshcolor.status()));
-    // Open the scan as a dropped file is opened: its bytes and its name.
-    const opened = Date.now();
-    const error = await page.evaluate(async () => {
-      const bytes = new Uint8Array(await (await fetch("/large.ply")).arrayBuffer());
-      return window.meshcolor.open_bytes("dragon.ply", bytes, false);
-    });
-    if (error) throw new Error(`opening the scan: ${error}`);
-    await page.waitForFunction(() => { const s = JSON.parse(window.meshcolor.status()); return s.faces > 200000 && s.drawn; }, null, { timeout: 300000 });
-    const openMs = Date.now() - opened;
-    if (process.env.MESHCOLOR_VERBOSE) console.log(`${mode}: opened in ${openMs} ms`);
+    // The longest gap between two of the page's animation frames while `run` runs.
+    const frameGaps = async (run) => {
+      await page.evaluate(() => {
+        window.__gaps = { max: 0, last: performance.now(), on: true };
+        const tick = (t) => { const g = window.__gaps; g.max = Math.max(g.max, t - g.last); g.last = t; if (g.on) requestAnimationFrame(tick); };
+        requestAnimationFrame(tick);
+      });
+      const r = await run();
+      return [r, await page.evaluate(() => { window.__gaps.on = false; return window.__gaps.max; })];
+    };
+    // Open the scan as a dropped file is opened (its bytes and its name): read and imported in
+    // the import worker, then built in steps on the page. Once cancelled with Escape while the
+    // worker imports (the bunny stays), then to the end, with the page's frames timed.
+    await page.evaluate(async () => { window.__scan = new Uint8Array(await (await fetch("/large.ply")).arrayBuffer()); });
+    const before = await status();
+    await page.evaluate(() => window.meshcolor.open_file("dragon.ply", window.__scan.slice()));
+    await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).opening !== null, null, { timeout: 10000 });
+    await page.keyboard.press("Escape");
+    await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).opening === null, null, { timeout: 10000 });
     let s = await status();
+    if (s.faces !== before.faces || !/not opened/.test(s.message)) throw new Error(`Escape did not cancel the open: ${s.faces} faces, “${s.message}”`);
+    const openSteps = new Set();
+    const opened = Date.now();
+    const [, openGap] = await frameGaps(async () => {
+      await page.evaluate(() => window.meshcolor.open_file("dragon.ply", window.__scan));
+      for (;;) {
+        const st = await status();
+        if (st.opening) openSteps.add(st.opening.step);
+        else if (st.faces > 200000 && st.drawn) break;
+        else if (Date.now() - opened > 300000) throw new Error(`the scan did not open: “${st.message}”`);
+        await page.waitForTimeout(20);
+      }
+    });
+    const openMs = Date.now() - opened;
+    for (const step of ["reading and importing", "preparing the canvas", "building the atlas"]) {
+      if (!openSteps.has(step)) throw new Error(`opening never showed “${step}” (${[...openSteps].join(", ")})`);
+    }
+    if (process.env.MESHCOLOR_VERBOSE) console.log(`${mode}: opened in ${openMs} ms, longest frame gap ${openGap} ms`);
+    s = await status();
     const faces = s.faces;
     const [vx, vy, vw, vh] = s.viewport;
     // The pointer parked in the viewport's bottom-right corner: background, no tooltip.
@@ -143,15 +172,6 @@ for (const mode of modes) {
     // two animation frames is recorded), the status shows its stages, and it is cancelled
     // with Escape once, then let run to its download.
     await page.mouse.click(vx + vw - 3, vy + vh - 3);
-    const frameGaps = async (run) => {
-      await page.evaluate(() => {
-        window.__gaps = { max: 0, last: performance.now(), on: true };
-        const tick = (t) => { const g = window.__gaps; g.max = Math.max(g.max, t - g.last); g.last = t; if (g.on) requestAnimationFrame(tick); };
-        requestAnimationFrame(tick);
-      });
-      const r = await run();
-      return [r, await page.evaluate(() => { window.__gaps.on = false; return window.__gaps.max; })];
-    };
     // For comparison: the longest gap while the pointer moves over the scan for 3 s (each move
     // draws a frame, as the job's progress does; SwiftShader draws the 202k faces in software).
     const [, idleGap] = await frameGaps(async () => {
@@ -193,6 +213,8 @@ for (const mode of modes) {
     // Done on the page, the export would hold it for its whole run (about 25 s); in the worker
     // the page draws as it does when the pointer moves, give or take the second its start and
     // its end (the document's journal, the files handed back) may take.
+    // Opening likewise: the import in the worker, then each step on the page in its own frame.
+    if (openGap > idleGap + 1000) throw new Error(`the page froze while the scan opened: ${openGap.toFixed(0)} ms between two frames, ${idleGap.toFixed(0)} ms while the pointer moved`);
     if (Math.max(exportGap, cancelGap) > idleGap + 1000) throw new Error(`the page froze during the export: ${exportGap.toFixed(0)} ms (cancelled run ${cancelGap.toFixed(0)} ms) between two frames, ${idleGap.toFixed(0)} ms while the pointer moved`);
     s = await status();
     const wasm = memory.wasm;
@@ -202,6 +224,8 @@ for (const mode of modes) {
     summary[mode] = {
       faces,
       open_ms: openMs,
+      open_longest_frame_gap_ms: openGap,
+      open_steps_seen: [...openSteps],
       strokes: strokeMs.length,
       stroke_ms_median: strokeMs[strokeMs.length >> 1],
       last_stroke_points_shown: `${shown}/${lastLine.length}`,
@@ -242,16 +266,16 @@ await writeFile(join(out, "browser-large.json"), JSON.stringify(summary, null, 2
 if (report && !failed) {
   const rows = modes.map((m) => {
     const r = summary[m];
-    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.chromium_pss_after_save_bytes)} / ${mib(r.wasm_memory_after_save_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms | ${r.earlier_snapshot_ms.toFixed(0)} ms | ${r.save_from_chain_ms.toFixed(0)} ms | ${(r.export_in_worker_ms / 1000).toFixed(1)} s | ${r.export_longest_frame_gap_ms.toFixed(0)} / ${r.export_cancelled_longest_frame_gap_ms.toFixed(0)} / ${r.pointer_moves_longest_frame_gap_ms.toFixed(0)} ms |`;
+    return `| ${m} | ${r.faces} | ${(r.open_ms / 1000).toFixed(1)} s | ${r.open_longest_frame_gap_ms.toFixed(0)} ms | ${r.strokes} | ${(r.stroke_ms_median / 1000).toFixed(1)} s | ${mib(r.chromium_pss_bytes)} | ${mib(r.chromium_rss_bytes)} | ${mib(r.wasm_memory_bytes)} | ${mib(r.chromium_pss_after_save_bytes)} / ${mib(r.wasm_memory_after_save_bytes)} | ${mib(r.gpu_atlas_bytes)} | ${mib(r.cpu_atlas_bytes)} | ${mib(r.sample_bytes)} | ${r.levels} | ${r.snapshot_records} | ${r.snapshot_task_ms_median.toFixed(1)} / ${r.snapshot_task_ms_max.toFixed(1)} ms | ${r.earlier_snapshot_ms.toFixed(0)} ms | ${r.save_from_chain_ms.toFixed(0)} ms | ${(r.export_in_worker_ms / 1000).toFixed(1)} s | ${r.export_longest_frame_gap_ms.toFixed(0)} / ${r.export_cancelled_longest_frame_gap_ms.toFixed(0)} / ${r.pointer_moves_longest_frame_gap_ms.toFixed(0)} ms |`;
   });
   const md = `# Painting a large mesh in the browser
 
 Headless Chromium (software rendering: SwiftShader), 1200×760, on this project's machine kind. Command: \`bash scripts/bench-browser-large.sh\` (\`node tests/browser/large.mjs ${summary.mesh} --report …\`).
 
-The scan is opened as a dropped file is; then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together after the strokes and the journal (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory (it never shrinks: its peak so far); *after a save*: Chromium PSS / wasm once the project file has been written; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max; *earlier snapshot*: the whole project file rebuilt from a copy of the samples, on the UI thread, as every snapshot did before the journal; *save*: the project file from the canvas's mip chain, on the UI thread (what \`project_file_len\` times; the app's *Save project* runs it in a Web Worker); *export*: *Export glTF* in its Web Worker, from the key press to the download (cancelled once with Escape before); *longest frame gap*: the longest time between two animation frames of the page during that export / during the cancelled one / while the pointer merely moves over the scan (each frame draws the 202k faces in software, so this is the page's frame time, not a freeze).
+The scan is opened as a dropped file is (*open*: read and imported in the import Web Worker, then the mesh's topology, the canvas and the atlas built on the page, one step per frame; *open: longest frame gap*: the longest time between two of the page's animation frames meanwhile; the open is cancelled with Escape once before); then ${STROKES} strokes of varied radius and color are dragged over it with the mouse (undo and redo after the 5th and 9th), then the recovery journal is written into IndexedDB one record per task. *Chromium PSS*: the proportional set size of all of Chromium's processes together after the strokes and the journal (a page shared by several processes counts once); *RSS sum*: their resident sets added up (shared pages counted in each process); *wasm*: the wasm memory (it never shrinks: its peak so far); *after a save*: Chromium PSS / wasm once the project file has been written; *GPU atlas*: the packed texture as allocated; *snapshot task*: time one journal record took on the UI thread (the wasm record and the IndexedDB request), median / max; *earlier snapshot*: the whole project file rebuilt from a copy of the samples, on the UI thread, as every snapshot did before the journal; *save*: the project file from the canvas's mip chain, on the UI thread (what \`project_file_len\` times; the app's *Save project* runs it in a Web Worker); *export*: *Export glTF* in its Web Worker, from the key press to the download (cancelled once with Escape before); *longest frame gap*: the longest time between two animation frames of the page during that export / during the cancelled one / while the pointer merely moves over the scan (each frame draws the 202k faces in software, so this is the page's frame time, not a freeze).
 
-| backend | faces | open | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | after a save: PSS / wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task | earlier snapshot | save | export (worker) | longest frame gap: export / cancelled / pointer moves |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| backend | faces | open | open: longest frame gap | strokes | per stroke (median) | Chromium PSS (MiB) | RSS sum (MiB) | wasm (MiB) | after a save: PSS / wasm (MiB) | GPU atlas (MiB) | CPU atlas (MiB) | samples (MiB) | levels | journal records | snapshot task | earlier snapshot | save | export (worker) | longest frame gap: export / cancelled / pointer moves |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${rows.join("\n")}
 `;
   await writeFile(resolve(report), md);
