@@ -593,6 +593,74 @@ fn the_lazy_mouse_holds_the_brush_until_the_string_is_taut() {
 
 /// The bunny at R = 2 in mid grey with an atlas for painting, adaptive refinement capped at
 /// `cap`; with its bounding box.
+/// A canvas of smooth colors on the bunny at R = 16 with an atlas whose texels it keeps.
+fn smooth_bunny_with_atlas() -> Canvas {
+    let mut smooth =
+        MeshColors::<Rgba16>::new(Arc::new(support::bunny()), Resolution::from_segments(16).unwrap(), LinearRgba::ZERO)
+            .unwrap();
+    smooth.fill_with(|p| LinearRgba::new(0.5 + 0.3 * (3.0 * p.x).sin(), 0.5 + 0.3 * (5.0 * p.y).cos(), 0.5, 1.0));
+    let mut c = Canvas::new(smooth).unwrap();
+    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
+        .unwrap();
+    c
+}
+
+#[test]
+fn an_optimisation_in_slices_equals_the_whole_and_cancelling_puts_everything_back() {
+    let tol = 2e-3;
+    let mut whole = smooth_bunny_with_atlas();
+    let whole_edit = whole.optimise(tol).unwrap();
+    assert!(whole_edit.resolution.is_some(), "smooth colors coarsen");
+
+    // In slices of about 20 000 lattice points: the same document, atlas and edit.
+    let mut sliced = smooth_bunny_with_atlas();
+    sliced.begin_optimise(tol).unwrap();
+    assert!(sliced.begin_optimise(tol).is_err(), "one optimisation at a time");
+    let (mut slices, mut last) = (0, (1, 0.0));
+    let sliced_edit = loop {
+        if let Some(edit) = sliced.optimise_slice(20_000).unwrap() {
+            break edit;
+        }
+        slices += 1;
+        let p = sliced.optimise_progress().unwrap();
+        assert!((0.0..=1.0).contains(&p.fraction), "{p:?}");
+        assert!((p.pass, p.fraction) >= last, "progress goes forward: {p:?} after {last:?}");
+        last = (p.pass, p.fraction);
+        // Nothing else edits the canvas meanwhile.
+        assert!(sliced.begin_stroke(Brush::default(), 0.0).is_err());
+        assert!(sliced.undo().is_err() && sliced.redo().is_err());
+        assert!(sliced.set_resolutions(&[(0, Resolution::ONE)]).is_err());
+    };
+    assert!(slices > 20 && last.0 >= 2, "{slices} slices, {} passes", last.0);
+    assert!(sliced.optimise_progress().is_none());
+    assert_eq!(state(&sliced), state(&whole));
+    assert_eq!(sliced.atlas().unwrap().levels(), whole.atlas().unwrap().levels());
+    assert_eq!(atlas_frames(&sliced), atlas_frames(&whole));
+    assert_eq!(sliced_edit.faces, whole_edit.faces);
+    assert_eq!(sliced_edit.resolution, whole_edit.resolution);
+    // One undo step, as the whole one.
+    sliced.undo().unwrap().unwrap();
+    assert!(sliced.undo().unwrap().is_none());
+
+    // Cancelled midway: every sample, resolution and texel as before, no undo step; the canvas
+    // paints and optimises again afterwards.
+    let mut cancelled = smooth_bunny_with_atlas();
+    let (before, texels) = (state(&cancelled), cancelled.atlas().unwrap().levels().to_vec());
+    cancelled.begin_optimise(tol).unwrap();
+    for _ in 0..10 {
+        assert!(cancelled.optimise_slice(20_000).unwrap().is_none());
+    }
+    assert!(cancelled.optimise_progress().unwrap().faces_lowered > 0);
+    assert_ne!(state(&cancelled).1, before.1, "faces were lowered before the cancel");
+    cancelled.cancel_optimise().unwrap();
+    assert_eq!(state(&cancelled), before);
+    assert_eq!(cancelled.atlas().unwrap().levels(), texels.as_slice());
+    assert!(cancelled.undo().unwrap().is_none(), "a cancelled optimisation leaves no undo step");
+    assert!(cancelled.optimise_slice(1).is_err(), "nothing is under way");
+    assert_eq!(cancelled.optimise(tol).unwrap().faces, whole_edit.faces);
+    assert_eq!(state(&cancelled), state(&whole));
+}
+
 fn bunny_with_atlas(cap: u64) -> (Canvas, DVec3, DVec3) {
     let mesh = support::bunny();
     let (lo, hi) = mesh.bounding_box();

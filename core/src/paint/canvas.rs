@@ -20,6 +20,9 @@ use super::brush::{BlendMode, Brush};
 use super::bvh::{Bvh, Hit, Ray};
 use super::history::{History, Snapshot};
 
+mod optimise;
+pub use optimise::OptimiseProgress;
+
 /// Mirror planes through a centre point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Symmetry {
@@ -229,6 +232,8 @@ pub struct Canvas {
     atlas: Option<(Atlas, LayoutOptions, TexelFormat)>,
     history: History,
     stroke: Option<StrokeState>,
+    /// An optimisation under way ([`Canvas::begin_optimise`]).
+    optimising: Option<Box<optimise::Optimisation>>,
     /// Options (base color, adaptive resolution, symmetry).
     pub settings: CanvasSettings,
 }
@@ -247,6 +252,7 @@ impl Canvas {
             atlas: None,
             history: History::default(),
             stroke: None,
+            optimising: None,
             settings,
         })
     }
@@ -341,6 +347,7 @@ impl Canvas {
     /// Starts a stroke (ending an unfinished one first). `stabilizer` is the lazy-mouse
     /// string length in world units (0: off).
     pub fn begin_stroke(&mut self, brush: Brush, stabilizer: f64) -> Result<Edit, PaintError> {
+        self.check_not_optimising()?;
         brush.validate()?;
         let previous = self.end_stroke()?;
         self.stroke = Some(StrokeState {
@@ -440,6 +447,7 @@ impl Canvas {
 
     /// One stamp at `center` within the current stroke (also how a click paints).
     pub fn stamp(&mut self, center: DVec3, normal: DVec3, pressure: f64) -> Result<Edit, PaintError> {
+        self.check_not_optimising()?;
         if !(center.is_finite() && normal.is_finite()) {
             return Err(PaintError::InvalidInput("a non-finite stamp position or normal"));
         }
@@ -819,6 +827,7 @@ impl Canvas {
 
     /// Fills a face, a region or the whole mesh with `color` at `opacity` (one undo step).
     pub fn fill(&mut self, target: FillTarget, color: LinearRgba, opacity: f64) -> Result<Edit, PaintError> {
+        self.check_not_optimising()?;
         if !(color.is_finite() && opacity.is_finite() && (0.0..=1.0).contains(&opacity)) {
             return Err(PaintError::InvalidInput("fill color must be finite and opacity within [0, 1]"));
         }
@@ -869,6 +878,7 @@ impl Canvas {
 
     /// Sets face resolutions (one undo step).
     pub fn set_resolutions(&mut self, targets: &[(usize, Resolution)]) -> Result<Edit, PaintError> {
+        self.check_not_optimising()?;
         let _ = self.end_stroke()?;
         let mut before = Snapshot::default();
         for &(f, _) in targets {
@@ -912,63 +922,6 @@ impl Canvas {
         }
     }
 
-    /// Coarsens every face whose colors a lower resolution reproduces within `max_error`
-    /// (largest channel difference at every lattice point of the original, on the face and
-    /// along its edges as its neighbours see them). One undo step.
-    pub fn optimise(&mut self, max_error: f64) -> Result<Edit, PaintError> {
-        if !(max_error.is_finite() && max_error >= 0.0) {
-            return Err(PaintError::InvalidInput("the error bound must be a non-negative number"));
-        }
-        let _ = self.end_stroke()?;
-        let original = self.chain.base().clone();
-        let mesh = self.mesh().clone();
-        let samples_before = original.sample_count();
-        let mut before = Snapshot::default();
-        let mut changed_faces: Vec<u32> = Vec::new();
-        loop {
-            let mut progress = false;
-            let mut order: Vec<usize> =
-                (0..mesh.face_count()).filter(|&f| self.chain.base().face_resolution(f) > Resolution::ONE).collect();
-            order.sort_by_key(|&f| std::cmp::Reverse(self.chain.base().face_resolution(f)));
-            for f in order {
-                let mut trial = Snapshot::default();
-                #[expect(clippy::cast_possible_truncation, reason = "face index")]
-                trial.record_face_with_boundary(self.chain.base(), f as u32);
-                self.chain.base_mut().halve_faces(&[f])?;
-                if coarsening_error(&original, self.chain.base(), f) <= max_error {
-                    #[expect(clippy::cast_possible_truncation, reason = "face index")]
-                    let face = f as u32;
-                    // Keep the oldest before-image of every element.
-                    for e in mesh.face_edges(f) {
-                        before.record_edge(&original, e);
-                    }
-                    before.record_face(&original, face);
-                    changed_faces.push(face);
-                    progress = true;
-                } else {
-                    trial.restore(self.chain.base_mut())?;
-                }
-            }
-            if !progress {
-                break;
-            }
-        }
-        if changed_faces.is_empty() {
-            return Ok(Edit::default());
-        }
-        changed_faces.sort_unstable();
-        changed_faces.dedup();
-        let report = ResolutionReport {
-            faces_changed: changed_faces.len(),
-            edges_changed: 0,
-            samples_before,
-            samples_after: self.chain.base().sample_count(),
-        };
-        let edit = self.refresh_structure(&changed_faces, report, &before)?;
-        self.history.push("optimise", before);
-        Ok(self.with_compaction(edit))
-    }
-
     /// Undoes the last step (ending a stroke in progress first). When the atlas has no room
     /// for the state it goes back to, the step stays done and the error is returned.
     pub fn undo(&mut self) -> Result<Option<Edit>, PaintError> {
@@ -981,6 +934,7 @@ impl Canvas {
     }
 
     fn step_history(&mut self, undo: bool) -> Result<Option<Edit>, PaintError> {
+        self.check_not_optimising()?;
         let _ = self.end_stroke()?;
         let step = |h: &mut History, colors: &mut MeshColors<Rgba16>, back: bool| {
             if back { h.undo(colors) } else { h.redo(colors) }
@@ -996,31 +950,6 @@ impl Canvas {
             result => result.map(|edit| Some(self.with_compaction(edit))),
         }
     }
-}
-
-/// Largest difference between `original` and `current` over `original`'s lattice points of
-/// `face` and of the faces sharing its edges (linear evaluation). Neighbours are checked
-/// everywhere, not only on the shared edge: once a neighbour is coarser than it was, its
-/// cells next to the edge interpolate the edge's new values.
-fn coarsening_error<S: ColorStorage>(original: &MeshColors<S>, current: &MeshColors<S>, face: usize) -> f64 {
-    let mesh = original.mesh();
-    let mut faces = vec![face];
-    for e in mesh.face_edges(face) {
-        faces.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face as usize));
-    }
-    faces.sort_unstable();
-    faces.dedup();
-    let mut worst = 0.0f64;
-    for f in faces {
-        let r = original.face_resolution(f).segments();
-        for b in 0..=r {
-            for a in 0..=r - b {
-                let bary = Barycentric::from_lattice(r, a, b);
-                worst = worst.max(original.eval_linear(f, bary).max_abs_diff(current.eval_linear(f, bary)));
-            }
-        }
-    }
-    worst
 }
 
 /// How much of what is under the smudge brush its carried picture takes on at each stamp.

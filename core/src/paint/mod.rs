@@ -25,6 +25,6 @@ pub mod script;
 
 pub use brush::{BlendMode, Brush};
 pub use bvh::{Bvh, Hit, Ray, closest_point_on_triangle};
-pub use canvas::{Canvas, CanvasMemory, CanvasSettings, Edit, FillTarget, StampRecord, Symmetry};
+pub use canvas::{Canvas, CanvasMemory, CanvasSettings, Edit, FillTarget, OptimiseProgress, StampRecord, Symmetry};
 pub use history::{DEFAULT_HISTORY_BYTES, History, Snapshot};
 pub use region::fill_region;

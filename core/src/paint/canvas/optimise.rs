@@ -1,0 +1,221 @@
+//! Lowering resolutions where the colors allow: [`Canvas::optimise`] at once, or in slices
+//! ([`Canvas::begin_optimise`], [`Canvas::optimise_slice`], [`Canvas::cancel_optimise`]) so
+//! that a UI keeps drawing, shows how far it is and can stop it. Both give the same result.
+//!
+//! Each pass tries every face above `R = 1`, finest first: the face is halved (lifting
+//! scheme) and kept so when the largest channel difference from the original, at every
+//! lattice point of the original on the face and on its neighbours, stays within the bound;
+//! passes repeat until one lowers nothing.
+
+use crate::color::Rgba16;
+use crate::colors::MeshColors;
+use crate::error::PaintError;
+use crate::eval::Barycentric;
+use crate::resample::ResolutionReport;
+use crate::resolution::Resolution;
+
+use super::{Canvas, Edit, Snapshot};
+
+/// An optimisation under way on a canvas (see [`Canvas::begin_optimise`]). Between slices the
+/// canvas's samples hold a partly lowered state that its mip chain and atlas do not show yet,
+/// so the canvas refuses every other edit until it is finished or cancelled.
+#[derive(Debug)]
+pub(super) struct Optimisation {
+    max_error: f64,
+    /// The document when it began (what every error is measured against).
+    original: MeshColors<Rgba16>,
+    /// The oldest state of every element changed (the undo step; what cancelling restores).
+    before: Snapshot,
+    /// The faces lowered, with repeats.
+    changed: Vec<u32>,
+    /// This pass's faces, finest first, and the next to try.
+    order: Vec<usize>,
+    next: usize,
+    /// Whether this pass lowered a face.
+    lowered: bool,
+    /// The pass (1 for the first).
+    pass: u32,
+}
+
+/// How far an optimisation is: the pass (each tries every face above `R = 1` once; passes
+/// repeat while one lowers a face), the fraction of this pass done, and the faces lowered.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimiseProgress {
+    /// The pass, from 1.
+    pub pass: u32,
+    /// The fraction of this pass's faces tried.
+    pub fraction: f64,
+    /// Faces lowered so far (each counted once).
+    pub faces_lowered: usize,
+}
+
+/// The faces of `canvas`'s base above `R = 1`, finest first (stable among equals).
+fn pass_order(base: &MeshColors<Rgba16>) -> Vec<usize> {
+    let mut order: Vec<usize> =
+        (0..base.mesh().face_count()).filter(|&f| base.face_resolution(f) > Resolution::ONE).collect();
+    order.sort_by_key(|&f| std::cmp::Reverse(base.face_resolution(f)));
+    order
+}
+
+impl Canvas {
+    /// Coarsens every face whose colors a lower resolution reproduces within `max_error`
+    /// (largest channel difference at every lattice point of the original, on the face and
+    /// along its edges as its neighbours see them). One undo step.
+    pub fn optimise(&mut self, max_error: f64) -> Result<Edit, PaintError> {
+        self.begin_optimise(max_error)?;
+        loop {
+            if let Some(edit) = self.optimise_slice(u64::MAX)? {
+                return Ok(edit);
+            }
+        }
+    }
+
+    /// Starts an optimisation to `max_error` (ending a stroke in progress); the work is done
+    /// by [`Canvas::optimise_slice`]. Until it ends every other edit is refused.
+    pub fn begin_optimise(&mut self, max_error: f64) -> Result<(), PaintError> {
+        if !(max_error.is_finite() && max_error >= 0.0) {
+            return Err(PaintError::InvalidInput("the error bound must be a non-negative number"));
+        }
+        self.check_not_optimising()?;
+        let _ = self.end_stroke()?;
+        let original = self.chain.base().clone();
+        let order = pass_order(&original);
+        self.optimising = Some(Box::new(Optimisation {
+            max_error,
+            original,
+            before: Snapshot::default(),
+            changed: Vec::new(),
+            order,
+            next: 0,
+            lowered: false,
+            pass: 1,
+        }));
+        Ok(())
+    }
+
+    /// How far the optimisation under way is, if one is.
+    pub fn optimise_progress(&self) -> Option<OptimiseProgress> {
+        self.optimising.as_ref().map(|op| {
+            let mut faces = op.changed.clone();
+            faces.sort_unstable();
+            faces.dedup();
+            #[expect(clippy::cast_precision_loss, reason = "a fraction")]
+            let fraction = if op.order.is_empty() { 1.0 } else { op.next as f64 / op.order.len() as f64 };
+            OptimiseProgress { pass: op.pass, fraction, faces_lowered: faces.len() }
+        })
+    }
+
+    /// Tries faces until about `budget` lattice points were compared (at least one face).
+    /// Returns `None` while work remains; at the end the edit (the chain and atlas brought
+    /// up to date, one undo step), after which the canvas takes edits again.
+    pub fn optimise_slice(&mut self, budget: u64) -> Result<Option<Edit>, PaintError> {
+        let mut op = self.optimising.take().ok_or(PaintError::InvalidInput("no optimisation is under way"))?;
+        let mesh = self.mesh().clone();
+        let mut spent = 0u64;
+        loop {
+            if op.next == op.order.len() {
+                if !op.lowered {
+                    return self.finish_optimise(*op).map(Some);
+                }
+                op.order = pass_order(self.chain.base());
+                (op.next, op.lowered, op.pass) = (0, false, op.pass + 1);
+                continue;
+            }
+            if spent >= budget {
+                self.optimising = Some(op);
+                return Ok(None);
+            }
+            let f = op.order[op.next];
+            op.next += 1;
+            let mut trial = Snapshot::default();
+            #[expect(clippy::cast_possible_truncation, reason = "face index")]
+            let face = f as u32;
+            trial.record_face_with_boundary(self.chain.base(), face);
+            if let Err(e) = self.chain.base_mut().halve_faces(&[f]) {
+                self.optimising = Some(op);
+                let _ = self.cancel_optimise();
+                return Err(e.into());
+            }
+            let (error, points) = coarsening_error(&op.original, self.chain.base(), f);
+            spent = spent.saturating_add(points);
+            if error <= op.max_error {
+                // Keep the oldest before-image of every element.
+                for e in mesh.face_edges(f) {
+                    op.before.record_edge(&op.original, e);
+                }
+                op.before.record_face(&op.original, face);
+                op.changed.push(face);
+                op.lowered = true;
+            } else if let Err(e) = trial.restore(self.chain.base_mut()) {
+                self.optimising = Some(op);
+                let _ = self.cancel_optimise();
+                return Err(e.into());
+            }
+        }
+    }
+
+    /// Stops the optimisation under way and puts back every face it lowered; the returned
+    /// edit brings the renderer up to date (nothing else changes, no undo step).
+    pub fn cancel_optimise(&mut self) -> Result<Edit, PaintError> {
+        let Some(op) = self.optimising.take() else { return Ok(Edit::default()) };
+        if op.changed.is_empty() {
+            return Ok(Edit::default());
+        }
+        op.before.restore(self.chain.base_mut())?;
+        let mut faces = op.changed;
+        faces.sort_unstable();
+        faces.dedup();
+        self.refresh_structure(&faces, ResolutionReport::default(), &Snapshot::default())
+    }
+
+    /// The end of an optimisation: the chain and the atlas brought up to date, the undo step.
+    fn finish_optimise(&mut self, op: Optimisation) -> Result<Edit, PaintError> {
+        if op.changed.is_empty() {
+            return Ok(Edit::default());
+        }
+        let mut changed_faces = op.changed;
+        changed_faces.sort_unstable();
+        changed_faces.dedup();
+        let report = ResolutionReport {
+            faces_changed: changed_faces.len(),
+            edges_changed: 0,
+            samples_before: op.original.sample_count(),
+            samples_after: self.chain.base().sample_count(),
+        };
+        let edit = self.refresh_structure(&changed_faces, report, &op.before)?;
+        self.history.push("optimise", op.before);
+        Ok(self.with_compaction(edit))
+    }
+
+    /// An error when an optimisation is under way (the canvas takes no other edit then).
+    pub(super) fn check_not_optimising(&self) -> Result<(), PaintError> {
+        if self.optimising.is_some() {
+            return Err(PaintError::InvalidInput("an optimisation is under way: finish or cancel it first"));
+        }
+        Ok(())
+    }
+}
+
+/// The largest channel difference between `original` and `current` at the lattice points of
+/// the original on `face` and its neighbours, and how many points were compared.
+fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>, face: usize) -> (f64, u64) {
+    let mesh = original.mesh();
+    let mut faces = vec![face];
+    for e in mesh.face_edges(face) {
+        faces.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face as usize));
+    }
+    faces.sort_unstable();
+    faces.dedup();
+    let (mut worst, mut points) = (0.0f64, 0u64);
+    for f in faces {
+        let r = original.face_resolution(f).segments();
+        for b in 0..=r {
+            for a in 0..=r - b {
+                let bary = Barycentric::from_lattice(r, a, b);
+                worst = worst.max(original.eval_linear(f, bary).max_abs_diff(current.eval_linear(f, bary)));
+            }
+        }
+        points += crate::lattice::lattice_point_count(r);
+    }
+    (worst, points)
+}
