@@ -453,8 +453,13 @@ impl StudioApp {
         });
         ui.horizontal(|ui| {
             ui.add(egui::DragValue::new(&mut self.optimise_error).range(0.0..=0.5).speed(0.0005).prefix("max error "));
-            if ui.button("optimise").clicked() {
-                result = studio.optimise(self.optimise_error);
+            let optimising = studio.optimise_progress().is_some();
+            let button = ui.add_enabled(!optimising, egui::Button::new("optimise"));
+            if button
+                .on_hover_text("lower every face's resolution where the colors stay within the max error")
+                .clicked()
+            {
+                result = studio.begin_optimise(self.optimise_error);
             }
         });
         if let Err(e) = result {
@@ -604,7 +609,9 @@ impl StudioApp {
         let input_started = web_time::Instant::now();
         let revision_before = studio.revision();
         // Painting with the primary button (not while navigating with Alt).
-        let painting = !modifiers.alt && ui.input(|i| i.multi_touch().is_none_or(|t| t.num_touches < 2));
+        let painting = !modifiers.alt
+            && ui.input(|i| i.multi_touch().is_none_or(|t| t.num_touches < 2))
+            && studio.optimise_progress().is_none();
         let mut result = Ok(());
         if self.pen.active() {
             // In the browser the page forwards every pointer sample (app/src/pen.rs): strokes
@@ -763,6 +770,7 @@ impl eframe::App for StudioApp {
         self.recovery_window(&ctx);
         self.replace_window(&ctx);
         self.finish_job();
+        self.run_optimisation(&ctx);
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         if self.job.is_some() {
             egui::Panel::bottom("job").show(ui, |ui| self.job_panel(ui));
@@ -1203,11 +1211,64 @@ impl StudioApp {
             studio.message = format!("{} first: it is still running", job.kind.doing());
             return;
         }
+        if studio.optimise_progress().is_some() {
+            studio.message = format!("{}: the optimisation under way comes first", kind.doing());
+            return;
+        }
         let ctx = self.ctx.clone();
         match crate::jobs::Job::start(kind, studio, name, options, self.generation, move || ctx.request_repaint()) {
             Ok(job) => self.job = Some((job, target)),
             Err(e) => studio.message = format!("{} could not start: {e}", kind.doing()),
         }
+    }
+
+    /// Runs the optimisation under way for about a frame's worth of work (so that the window
+    /// keeps drawing) and shows how far it is, with Cancel (also Escape).
+    fn run_optimisation(&mut self, ctx: &egui::Context) {
+        /// Lattice points compared per slice: a few milliseconds natively.
+        const SLICE_POINTS: u64 = 20_000;
+        /// The work per frame: the window still draws 20 times a second on a fast GPU.
+        const FRAME_BUDGET: std::time::Duration = std::time::Duration::from_millis(50);
+        let Some(studio) = &mut self.studio else { return };
+        if studio.optimise_progress().is_none() {
+            return;
+        }
+        let started = web_time::Instant::now();
+        let mut result = Ok(false);
+        while started.elapsed() < FRAME_BUDGET {
+            result = studio.optimise_slice(SLICE_POINTS);
+            if !matches!(result, Ok(false)) {
+                break;
+            }
+        }
+        let mut cancel = ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::Escape));
+        if let Some(p) = studio.optimise_progress() {
+            egui::Window::new("Optimising")
+                .collapsible(false)
+                .resizable(false)
+                .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
+                .show(ctx, |ui| {
+                    ui.label(format!("pass {}: {} faces lowered so far", p.pass, p.faces_lowered));
+                    ui.horizontal(|ui| {
+                        #[expect(clippy::cast_possible_truncation, reason = "a fraction")]
+                        ui.add(egui::ProgressBar::new(p.fraction as f32).desired_width(200.0).show_percentage());
+                        cancel |= ui.button("Cancel").on_hover_text("Escape: put every face back").clicked();
+                    });
+                });
+            if cancel {
+                result = studio.cancel_optimise().map(|()| true);
+            }
+            ctx.request_repaint();
+        }
+        if let Err(e) = result {
+            log::error!("{e:#}");
+            studio.message = format!("{e:#}");
+        }
+    }
+
+    /// Asks for a frame (after a change from outside the UI, such as the page's test hooks).
+    pub fn request_repaint(&self) {
+        self.ctx.request_repaint();
     }
 
     /// The running job, if any: what it does, its stage and the fraction of it done.

@@ -347,6 +347,10 @@ impl Studio {
     /// faces changed since the record before; each record bounded in size, so writing one
     /// takes a few milliseconds even on a large mesh), or `None` when all is recorded.
     pub fn snapshot_record(&mut self) -> anyhow::Result<Option<meshcolors_io::snapshot::SnapshotRecord>> {
+        if self.canvas.optimise_progress().is_some() {
+            // Its samples are half lowered until it ends; the journal waits for the edit.
+            return Ok(None);
+        }
         let project = document_ref(&self.canvas, &self.name, false);
         self.journal.next_record(project).context("writing a recovery snapshot")
     }
@@ -651,9 +655,31 @@ impl Studio {
         Ok(())
     }
 
-    /// Coarsens faces that a lower resolution reproduces within `max_error`.
+    /// Coarsens faces that a lower resolution reproduces within `max_error`, at once (the app
+    /// runs it in slices: [`Studio::begin_optimise`]).
     pub fn optimise(&mut self, max_error: f64) -> anyhow::Result<()> {
-        let edit = self.canvas.optimise(max_error)?;
+        self.begin_optimise(max_error)?;
+        while !self.optimise_slice(u64::MAX)? {}
+        Ok(())
+    }
+
+    /// Starts coarsening faces that a lower resolution reproduces within `max_error`; the
+    /// work is done by [`Studio::optimise_slice`], and until it ends the canvas takes no edit.
+    pub fn begin_optimise(&mut self, max_error: f64) -> anyhow::Result<()> {
+        self.canvas.begin_optimise(max_error)?;
+        self.message = format!("optimising to a max error of {max_error}");
+        Ok(())
+    }
+
+    /// Whether an optimisation is under way, and how far it is.
+    pub fn optimise_progress(&self) -> Option<meshcolors::paint::OptimiseProgress> {
+        self.canvas.optimise_progress()
+    }
+
+    /// Works on the optimisation under way for about `budget` lattice points compared;
+    /// returns true once it is done (its edit is then the GPU's work and one undo step).
+    pub fn optimise_slice(&mut self, budget: u64) -> anyhow::Result<bool> {
+        let Some(edit) = self.canvas.optimise_slice(budget)? else { return Ok(false) };
         #[expect(clippy::cast_precision_loss, reason = "sizes in MiB")]
         let mib = |samples: u64| (samples * 8) as f64 / 1_048_576.0;
         self.message = match edit.resolution {
@@ -666,6 +692,17 @@ impl Studio {
             None => "nothing to optimise within that error".into(),
         };
         self.push(edit);
+        Ok(true)
+    }
+
+    /// Stops the optimisation under way; every face it lowered is put back.
+    pub fn cancel_optimise(&mut self) -> anyhow::Result<()> {
+        let edit = self.canvas.cancel_optimise()?;
+        // The document is as it was: the edit only brings the GPU back to it.
+        let revision = self.revision;
+        self.push(edit);
+        self.revision = revision;
+        self.message = "optimise cancelled: the document is as it was".into();
         Ok(())
     }
 

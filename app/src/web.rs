@@ -88,7 +88,8 @@ impl WebHandle {
     /// viewport rectangle (CSS pixels), the CPU time per frame, history counts, the brush
     /// (sRGB color and radius in pixels), a document waiting to replace unsaved work, and the
     /// export or save running in the worker (`job`: what, stage, fraction; null when none), and
-    /// the file being opened (`opening`: name, step, fraction; null when none).
+    /// the file being opened (`opening`: name, step, fraction; null when none), and the
+    /// optimisation under way (`optimising`: pass, fraction, faces lowered; null when none).
     pub fn status(&self) -> String {
         let Some(app) = self.runner.app_mut::<StudioApp>() else { return "{}".into() };
         let (drawn, backend) = (app.drawn, app.backend().to_string());
@@ -120,12 +121,21 @@ impl WebHandle {
                         format!("{{\"doing\":{doing:?},\"stage\":{stage:?},\"fraction\":{fraction}}}")
                     },
                 );
+                let optimising = s.optimise_progress().map_or_else(
+                    || "null".to_string(),
+                    |p| {
+                        format!(
+                            "{{\"pass\":{},\"fraction\":{},\"faces_lowered\":{}}}",
+                            p.pass, p.fraction, p.faces_lowered
+                        )
+                    },
+                );
                 let opening = app.opening_progress().map_or_else(
                     || "null".to_string(),
                     |(name, step, fraction)| format!("{{\"name\":{name:?},\"step\":{step:?},\"fraction\":{fraction}}}"),
                 );
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"opening\":{opening},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"opening\":{opening},\"optimising\":{optimising},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
                     st.faces,
                     st.samples,
                     st.sample_bytes,
@@ -220,6 +230,25 @@ impl WebHandle {
     /// The current document's name.
     pub fn document_name(&self) -> String {
         self.runner.app_mut::<StudioApp>().and_then(|a| a.studio().map(|s| s.name.clone())).unwrap_or_default()
+    }
+
+    /// Doubles every face's resolution, as the panel's *refine all x2* does (a test hook).
+    pub fn refine_all(&self) -> String {
+        let Some(mut app) = self.runner.app_mut::<StudioApp>() else { return "the app is not running".into() };
+        let Some(studio) = app.studio_mut() else { return "no document".into() };
+        let r = studio.change_all_resolutions(true).err().map(|e| format!("{e:#}")).unwrap_or_default();
+        app.request_repaint();
+        r
+    }
+
+    /// Starts *optimise* to `max_error` as the panel's button does (a test hook); it runs in
+    /// slices between frames (`status().optimising`).
+    pub fn optimise(&self, max_error: f64) -> String {
+        let Some(mut app) = self.runner.app_mut::<StudioApp>() else { return "the app is not running".into() };
+        let Some(studio) = app.studio_mut() else { return "no document".into() };
+        let r = studio.begin_optimise(max_error).err().map(|e| format!("{e:#}")).unwrap_or_default();
+        app.request_repaint();
+        r
     }
 
     /// Opens a file's bytes as a dropped file is: read and imported in the import Web Worker,

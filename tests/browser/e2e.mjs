@@ -384,6 +384,58 @@ for (const mode of modes) {
     const again = await nextChooser("the Open… button");
     await again.setFiles([{ name: "octahedron.ply", mimeType: "text/plain", buffer: Buffer.from(OCTAHEDRON_PLY) }]);
     await until((s) => s.faces === 8, "the PLY chosen with the Open… button opens");
+    stage = "optimise";
+    // Optimise runs in slices between frames with its progress, Escape puts every face back,
+    // and run to its end it is one undo step. On the default bunny refined to R = 16 (done
+    // on the page at once it took seconds).
+    await page.reload();
+    await page.waitForFunction(() => window.meshcolor && JSON.parse(window.meshcolor.status()).drawn === true, null, { timeout: 180000 });
+    for (let k = 0; k < 2; k++) {
+      const e = await page.evaluate(() => window.meshcolor.refine_all());
+      if (e) throw new Error(`refine all: ${e}`);
+    }
+    await page.mouse.click(vx + vw - 3, vy + vh - 3);
+    s = await status();
+    const refined = { samples: s.samples, undo: s.undo };
+    const optimiseGaps = async (run) => {
+      await page.evaluate(() => {
+        window.__gaps = { max: 0, last: performance.now(), on: true };
+        const tick = (t) => { const g = window.__gaps; g.max = Math.max(g.max, t - g.last); g.last = t; if (g.on) requestAnimationFrame(tick); };
+        requestAnimationFrame(tick);
+      });
+      await run();
+      return page.evaluate(() => { window.__gaps.on = false; return window.__gaps.max; });
+    };
+    const cancelledGap = await optimiseGaps(async () => {
+      await page.evaluate(() => window.meshcolor.optimise(0.004));
+      await until((s) => s.optimising !== null && s.optimising.faces_lowered > 0, "optimise shows its progress");
+      await page.keyboard.press("Escape");
+      await until((s) => s.optimising === null, "Escape stops optimise");
+    });
+    s = await status();
+    if (s.samples !== refined.samples || s.undo !== refined.undo || !/cancelled/.test(s.message)) throw new Error(`a cancelled optimise changed the document: ${s.samples} samples (${refined.samples} before), undo ${s.undo}, “${s.message}”`);
+    const passes = new Set();
+    const optimiseStarted = Date.now();
+    const optimiseGap = await optimiseGaps(async () => {
+      await page.evaluate(() => window.meshcolor.optimise(0.004));
+      for (;;) {
+        const o = (await status()).optimising;
+        if (!o) break;
+        passes.add(o.pass);
+        await page.waitForTimeout(50);
+      }
+    });
+    const optimiseMs = Date.now() - optimiseStarted;
+    s = await status();
+    if (!(s.samples < refined.samples) || s.undo !== refined.undo + 1 || !/optimised/.test(s.message)) throw new Error(`optimise did not lower the document in one step: ${s.samples} samples (${refined.samples} before), undo ${s.undo}, “${s.message}”`);
+    if (passes.size < 2) throw new Error(`optimise showed ${[...passes].join(", ")} passes`);
+    // Slices of about 25 ms a frame: the page never waits for the whole (a second at most
+    // between two frames, as for the export in large.mjs).
+    if (Math.max(optimiseGap, cancelledGap) > 1000) throw new Error(`the page froze during optimise: ${optimiseGap.toFixed(0)} ms between two frames (cancelled run ${cancelledGap.toFixed(0)} ms)`);
+    await page.keyboard.press("Control+z");
+    await until((s) => s.undo === 0 || s.redo === 1, "undo after optimise");
+    if ((await status()).samples !== refined.samples) throw new Error("undoing optimise did not bring the samples back");
+    summary[mode] = { ...summary[mode], optimise_ms: optimiseMs, optimise_longest_frame_gap_ms: optimiseGap, optimise_samples: `${refined.samples} -> ${s.samples}` };
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();

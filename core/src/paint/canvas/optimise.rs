@@ -4,8 +4,9 @@
 //!
 //! Each pass tries every face above `R = 1`, finest first: the face is halved (lifting
 //! scheme) and kept so when the largest channel difference from the original, at every
-//! lattice point of the original on the face and on its neighbours, stays within the bound;
-//! passes repeat until one lowers nothing.
+//! lattice point of the original on the face and on its neighbours, stays within the bound
+//! (on a neighbour only the points along the shared edge can have moved, so only they are
+//! compared); passes repeat until one lowers nothing.
 
 use crate::color::Rgba16;
 use crate::colors::MeshColors;
@@ -197,11 +198,16 @@ impl Canvas {
 }
 
 /// The largest channel difference between `original` and `current` at the lattice points of
-/// the original on `face` and its neighbours, and how many points were compared.
+/// the original that lowering `face` can have moved, and how many points were compared: every
+/// point of `face`, and of each neighbour the points in the cells along the shared edge at the
+/// neighbour's resolution (the rest of a neighbour sees none of the samples lowering `face`
+/// rewrites, and was within the bound already: untouched points are exact, and every point
+/// moved since was checked when it moved).
 fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>, face: usize) -> (f64, u64) {
     let mesh = original.mesh();
+    let shared = mesh.face_edges(face);
     let mut faces = vec![face];
-    for e in mesh.face_edges(face) {
+    for e in shared {
         faces.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face as usize));
     }
     faces.sort_unstable();
@@ -209,13 +215,34 @@ fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>,
     let (mut worst, mut points) = (0.0f64, 0u64);
     for f in faces {
         let r = original.face_resolution(f).segments();
+        // Local edges of `f` that it shares with `face` (all of them for `face` itself).
+        let edges: Vec<usize> =
+            if f == face { Vec::new() } else { (0..3).filter(|&l| shared.contains(&mesh.face_edges(f)[l])).collect() };
+        // A point is in the strip along local edge `l` when the weight of the opposite corner
+        // is at most one cell of `f`'s current lattice: w <= 1 / R_f, i.e. numerator * R_f <= r
+        // with w = numerator / r.
+        let cell = u64::from(current.face_resolution(f).segments());
+        let near = |a: u32, b: u32| {
+            f == face
+                || edges.iter().any(|&l| {
+                    let numerator = match l {
+                        0 => b,
+                        1 => r - a - b,
+                        _ => a,
+                    };
+                    u64::from(numerator) * cell <= u64::from(r)
+                })
+        };
         for b in 0..=r {
             for a in 0..=r - b {
+                if !near(a, b) {
+                    continue;
+                }
                 let bary = Barycentric::from_lattice(r, a, b);
                 worst = worst.max(original.eval_linear(f, bary).max_abs_diff(current.eval_linear(f, bary)));
+                points += 1;
             }
         }
-        points += crate::lattice::lattice_point_count(r);
     }
     (worst, points)
 }
