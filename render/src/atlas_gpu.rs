@@ -261,23 +261,35 @@ impl AtlasGpu {
         let mut bytes = 0u64;
         for (i, r) in update.rects.iter().enumerate() {
             let place = &self.packing.levels[r.level as usize];
+            // Only the rectangle's own bytes are handed over, at offset 0: WebGPU's
+            // `writeTexture` sends everything from the offset to the end of the data it is
+            // given (in Chromium through the GPU process's command stream), so handing it the
+            // whole update each time made an edit of n rectangles cost n times its bytes.
+            let row_bytes = r.width as usize * bpp;
             #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
             let (data, layout) = if streamed {
+                let start = offsets[i];
                 let layout = wgpu::TexelCopyBufferLayout {
-                    offset: offsets[i] as u64,
-                    bytes_per_row: Some(r.width * bpp as u32),
+                    offset: 0,
+                    bytes_per_row: Some(row_bytes as u32),
                     rows_per_image: Some(r.height),
                 };
-                (&update.data[..], layout)
+                (update.data.get(start..start + row_bytes * r.height as usize), layout)
             } else {
                 let level = atlas.level(r.level as usize);
+                let start = level.offset(r.page, r.x, r.y, bpp);
+                let stride = level.stride as usize * bpp;
+                let len = (r.height as usize).saturating_sub(1) * stride + row_bytes;
                 let layout = wgpu::TexelCopyBufferLayout {
-                    offset: level.offset(r.page, r.x, r.y, bpp) as u64,
-                    bytes_per_row: Some(level.stride * bpp as u32),
-                    rows_per_image: Some(level.rows),
+                    offset: 0,
+                    bytes_per_row: Some(stride as u32),
+                    rows_per_image: Some(r.height),
                 };
-                (&level.data[..], layout)
+                (level.data.get(start..start + len), layout)
             };
+            // An update always holds its rectangles' texels (the core checks it); one that did
+            // not would leave its rectangle as it was rather than fail the frame.
+            let Some(data) = data else { continue };
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture: &self.texture,
