@@ -59,6 +59,9 @@ pub struct StudioApp {
     /// The CPU time from reading a stroke's pointer input to submitting its atlas upload,
     /// per frame that painted (for the status and the browser tests).
     pub stroke_latency: LatencyStats,
+    /// Of [`StudioApp::stroke_latency`], the share from the edits taken to the upload
+    /// submitted (the renderer's; the rest is the core's painting).
+    pub upload_latency: LatencyStats,
     /// The page's pointer samples pressed the primary button in the viewport (a press that
     /// began elsewhere, on a panel, never paints).
     pen_pressing: bool,
@@ -237,6 +240,7 @@ impl StudioApp {
             pen: crate::pen::PenInput::default(),
             pen_pressing: false,
             stroke_latency: LatencyStats::default(),
+            upload_latency: LatencyStats::default(),
             cursor: None,
             backend: String::new(),
             viewport_rect: egui::Rect::NOTHING,
@@ -684,6 +688,7 @@ impl StudioApp {
         if let Some(rs) = frame.wgpu_render_state() {
             let work = studio.take_gpu_work();
             if work.rebuild || !work.edits.is_empty() {
+                let upload_started = web_time::Instant::now();
                 let mut renderer = rs.renderer.write();
                 if let Some(res) = renderer.callback_resources.get_mut::<ViewportResources>() {
                     if let Err(e) = res.apply(&rs.device, &rs.queue, studio, &work) {
@@ -694,6 +699,7 @@ impl StudioApp {
                 }
                 if studio.is_stroking() && studio.revision() != revision_before {
                     self.stroke_latency.record(input_started.elapsed().as_secs_f64() * 1e3);
+                    self.upload_latency.record(upload_started.elapsed().as_secs_f64() * 1e3);
                 }
             }
         }

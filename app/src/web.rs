@@ -105,7 +105,10 @@ impl WebHandle {
                 let b = &s.brush;
                 let pending = app.pending_replace().map_or_else(|| "null".to_string(), |n| format!("{n:?}"));
                 let (n, median, max) = app.stroke_latency.summary();
-                let latency = format!("{{\"frames\":{n},\"median_ms\":{median},\"max_ms\":{max}}}");
+                let (_, upload_median, upload_max) = app.upload_latency.summary();
+                let latency = format!(
+                    "{{\"frames\":{n},\"median_ms\":{median},\"max_ms\":{max},\"upload_median_ms\":{upload_median},\"upload_max_ms\":{upload_max}}}"
+                );
                 let pen = app.pen.latest().map_or_else(
                     || "null".to_string(),
                     |p| {
@@ -188,6 +191,7 @@ impl WebHandle {
     pub fn clear_latency(&self) {
         if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
             app.stroke_latency.clear();
+            app.upload_latency.clear();
         }
     }
 

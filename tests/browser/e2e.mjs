@@ -439,7 +439,7 @@ for (const mode of modes) {
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();
-    summary[mode] = { backend: s.backend, load_to_first_frame_ms: loadMs, painting_cpu_ms_per_frame_median: frameTimes[frameTimes.length >> 1], input_to_upload_ms_median: latency.median_ms, input_to_upload_ms_max: latency.max_ms, input_to_upload_frames: latency.frames, stroke_points_green: `${green}/${onMesh.length}`, ...summary[mode] };
+    summary[mode] = { backend: s.backend, load_to_first_frame_ms: loadMs, painting_cpu_ms_per_frame_median: frameTimes[frameTimes.length >> 1], input_to_upload_ms_median: latency.median_ms, input_to_upload_ms_max: latency.max_ms, upload_share_ms_median: latency.upload_median_ms, input_to_upload_frames: latency.frames, stroke_points_green: `${green}/${onMesh.length}`, ...summary[mode] };
     console.log(`${mode}: ok`, JSON.stringify(summary[mode]));
   } catch (e) {
     failed = true;
