@@ -858,7 +858,7 @@ impl StudioApp {
         let Some(PendingFile { name, bytes, companions }) = pending else { return };
         #[cfg(target_arch = "wasm32")]
         match bytes {
-            Ok(bytes) => self.open_in_background(&name, bytes, companions),
+            Ok(bytes) => self.open_in_background(&name, bytes, companions, false),
             Err(e) => drop(self.open_bytes(&name, Err(e), &|_| None)),
         }
         #[cfg(not(target_arch = "wasm32"))]
@@ -1070,15 +1070,22 @@ impl StudioApp {
         }
     }
 
-    /// Starts opening a file's bytes (with the files chosen with it) in the page's import
-    /// Web Worker, then in steps on the page; the current document stays open meanwhile.
+    /// Starts opening a file's bytes (with the files chosen with it; `recovered`: a recovery
+    /// journal, which stays marked unsaved) in the page's import Web Worker, then in steps on
+    /// the page; the current document stays open meanwhile.
     #[cfg(target_arch = "wasm32")]
-    pub fn open_in_background(&mut self, name: &str, bytes: Vec<u8>, companions: Vec<(String, Vec<u8>)>) {
+    pub fn open_in_background(
+        &mut self,
+        name: &str,
+        bytes: Vec<u8>,
+        companions: Vec<(String, Vec<u8>)>,
+        recovered: bool,
+    ) {
         if self.refuse_second_open(name) {
             return;
         }
         let ctx = self.ctx.clone();
-        match crate::opening::Opening::start_bytes(name, bytes, companions, self.atlas_limits(), move || {
+        match crate::opening::Opening::start_bytes(name, bytes, companions, recovered, self.atlas_limits(), move || {
             ctx.request_repaint();
         }) {
             Ok(o) => self.opening = Some(o),
@@ -1147,7 +1154,7 @@ impl StudioApp {
         let result = self.opening.as_mut()?.poll()?;
         let o = self.opening.take()?;
         // Recent files gain it once it is the document (it may wait for an answer first).
-        match self.install(&o.name, result, o.path, false) {
+        match self.install(&o.name, result, o.path, o.recovered) {
             None => Some(Ok(())),
             Some(message) => Some(Err(message)),
         }

@@ -125,6 +125,8 @@ pub struct Opening {
     pub name: String,
     /// Its path (desktop), for the file bar and the recent files.
     pub path: Option<String>,
+    /// A recovery journal (the document stays marked unsaved once open).
+    pub recovered: bool,
     /// When it started.
     pub started: web_time::Instant,
     runner: platform::Runner,
@@ -147,21 +149,29 @@ impl Opening {
     ) -> Result<Self, String> {
         let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         let runner = platform::Runner::start(path.to_path_buf(), name.clone(), limits, repaint)?;
-        Ok(Self { name, path: Some(path.display().to_string()), started: web_time::Instant::now(), runner })
+        Ok(Self {
+            name,
+            path: Some(path.display().to_string()),
+            recovered: false,
+            started: web_time::Instant::now(),
+            runner,
+        })
     }
 
-    /// Starts opening `bytes` named `name` (with the files chosen with it) in a Web Worker,
-    /// for a device with atlas `limits`; `repaint` is called when there is news.
+    /// Starts opening `bytes` named `name` (with the files chosen with it; `recovered`: a
+    /// recovery journal) in a Web Worker, for a device with atlas `limits`; `repaint` is
+    /// called when there is news.
     #[cfg(target_arch = "wasm32")]
     pub fn start_bytes(
         name: &str,
         bytes: Vec<u8>,
         companions: Vec<(String, Vec<u8>)>,
+        recovered: bool,
         limits: AtlasLimits,
         repaint: impl Fn() + 'static,
     ) -> Result<Self, String> {
         let runner = platform::Runner::start(name, bytes, companions, limits, repaint)?;
-        Ok(Self { name: name.to_string(), path: None, started: web_time::Instant::now(), runner })
+        Ok(Self { name: name.to_string(), path: None, recovered, started: web_time::Instant::now(), runner })
     }
 
     /// The step it is in and the fraction of the whole open done.

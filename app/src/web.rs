@@ -256,10 +256,13 @@ impl WebHandle {
     }
 
     /// Opens a file's bytes as a dropped file is: read and imported in the import Web Worker,
-    /// then built in steps on the page (`status().opening` says how far it is).
-    pub fn open_file(&self, name: &str, bytes: Vec<u8>) {
+    /// then built in steps on the page (`status().opening` says how far it is; a failure is
+    /// logged and shown in the status bar). `recovered`: a recovery journal, which stays
+    /// marked unsaved once open.
+    pub fn open_file(&self, name: &str, bytes: Vec<u8>, recovered: bool) {
         if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
-            app.open_in_background(name, bytes, Vec::new());
+            app.open_in_background(name, bytes, Vec::new(), recovered);
+            app.request_repaint();
         }
     }
 

@@ -67,7 +67,7 @@ for (const mode of modes) {
     // worker imports (the bunny stays), then to the end, with the page's frames timed.
     await page.evaluate(async () => { window.__scan = new Uint8Array(await (await fetch("/large.ply")).arrayBuffer()); });
     const before = await status();
-    await page.evaluate(() => window.meshcolor.open_file("dragon.ply", window.__scan.slice()));
+    await page.evaluate(() => window.meshcolor.open_file("dragon.ply", window.__scan.slice(), false));
     await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).opening !== null, null, { timeout: 10000 });
     await page.keyboard.press("Escape");
     await page.waitForFunction(() => JSON.parse(window.meshcolor.status()).opening === null, null, { timeout: 10000 });
@@ -76,7 +76,7 @@ for (const mode of modes) {
     const openSteps = new Set();
     const opened = Date.now();
     const [, openGap] = await frameGaps(async () => {
-      await page.evaluate(() => window.meshcolor.open_file("dragon.ply", window.__scan));
+      await page.evaluate(() => window.meshcolor.open_file("dragon.ply", window.__scan, false));
       for (;;) {
         const st = await status();
         if (st.opening) openSteps.add(st.opening.step);
