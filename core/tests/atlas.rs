@@ -381,3 +381,33 @@ fn resolution_changes_grow_the_layout_and_never_move_what_stays() {
         assert!(level_changes > 0, "mesh {kind}: the finest class changed");
     }
 }
+
+/// The level-of-detail spacing of a vertex comes from its faces' geometry, and a face whose
+/// corners coincide (zero spacing) does not make it zero: before, one such face at a vertex
+/// gave it `f32::MIN_POSITIVE`, 126 levels too coarse for every face around it.
+#[test]
+fn vertex_spacing_follows_the_geometry_and_ignores_faces_with_coincident_corners() {
+    use meshcolors::DVec3;
+    use meshcolors::atlas::{vertex_spacing, vertex_spacing_at};
+    // A unit quad (two faces) and, at vertex 0, a face whose three corners are at its position.
+    let p = vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y, DVec3::ZERO, DVec3::ZERO];
+    let faces = vec![[0, 1, 2], [0, 2, 3], [0, 4, 5]];
+    let mesh = meshcolors::Mesh::new(p, faces).unwrap();
+    let r = |n: u64| Resolution::from_segments(n).unwrap();
+    let res = vec![r(4), r(2), r(8)];
+    // Mean edge length of each quad face: (1 + 1 + sqrt 2) / 3, over its R.
+    let mean = (2.0 + 2f64.sqrt()) / 3.0;
+    let spacing = vertex_spacing(&mesh, &res);
+    let expected = [mean / 4.0, mean / 4.0, mean / 4.0, mean / 2.0];
+    for (v, e) in expected.iter().enumerate() {
+        #[expect(clippy::cast_possible_truncation, reason = "f32 attribute")]
+        let e = *e as f32;
+        assert!((spacing[v] - e).abs() <= e * 1e-6, "vertex {v}: {} instead of {e}", spacing[v]);
+    }
+    // The vertices that only the collapsed face uses get level 0's spacing (they cover no pixel).
+    assert_eq!(&spacing[4..], &[f32::MAX, f32::MAX]);
+    // One vertex at a time (an incremental update) gives the same values.
+    for v in 0..6u32 {
+        assert_eq!(vertex_spacing_at(&mesh, &res, v), spacing[v as usize], "vertex {v}");
+    }
+}

@@ -3,7 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
-use meshcolors::atlas::{AtlasLayout, vertex_spacing};
+use meshcolors::atlas::{AtlasLayout, vertex_spacing, vertex_spacing_at};
 use meshcolors::{Mesh, Resolution};
 use wgpu::util::DeviceExt;
 
@@ -180,22 +180,8 @@ impl MeshGpu {
         let mut needed: Vec<u32> = faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
         needed.sort_unstable();
         needed.dedup();
-        let mut spacing = vec![f32::MIN_POSITIVE; needed.len()];
-        for (i, &v) in needed.iter().enumerate() {
-            let mut s = f64::MAX;
-            for &e in mesh.vertex_edges(v as usize) {
-                for u in mesh.edge_uses(e as usize) {
-                    let [a, b, c] = mesh.face_positions(u.face as usize);
-                    let mean = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
-                    s = s.min(mean / f64::from(res[u.face as usize].segments()));
-                }
-            }
-            #[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
-            {
-                spacing[i] = if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE };
-            }
-        }
-        let lookup = |v: u32| needed.binary_search(&v).map_or(f32::MIN_POSITIVE, |i| spacing[i]);
+        let spacing: Vec<f32> = needed.iter().map(|&v| vertex_spacing_at(mesh, res, v)).collect();
+        let lookup = |v: u32| needed.binary_search(&v).map_or(f32::MAX, |i| spacing[i]);
         let data = face_vertices(mesh, layout, &self.data.normals, lookup, self.data.center, &faces)?;
         // Contiguous runs of faces go in one write each.
         let stride = 3 * size_of::<AtlasVertex>() as u64;

@@ -35,22 +35,51 @@ use crate::color::ColorStorage;
 use crate::error::AtlasError;
 use crate::mip::MipChain;
 
+/// The level-0 sample spacing of face `f`: its mean edge length over its `R`; `None` for a
+/// face whose corners coincide (a zero spacing) or are not finite.
+fn face_spacing(mesh: &crate::mesh::Mesh, res: &[crate::resolution::Resolution], f: usize) -> Option<f64> {
+    let [a, b, c] = mesh.face_positions(f);
+    let mean = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
+    let s = mean / f64::from(res[f].segments());
+    (s.is_finite() && s > 0.0).then_some(s)
+}
+
+/// A vertex's spacing from the smallest of its faces' (`None`: none has one).
+#[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
+fn spacing_attribute(smallest: Option<f64>) -> f32 {
+    smallest.map_or(f32::MAX, |s| (s as f32).max(f32::MIN_POSITIVE))
+}
+
 /// World-space sample spacing per vertex at level 0: the smallest mean edge length / R of its
-/// faces (`f32::MIN_POSITIVE` where there is none). A renderer's consistent level of detail
-/// divides the pixel footprint by it (`shaders/common.wgsl`, `corner_level`; the three.js
-/// plugin does the same from the exported attribute).
+/// faces. Faces whose corners coincide are left out (their zero spacing would put every face
+/// around the vertex 126 levels too coarse there); a vertex that only such faces use, which
+/// cover no pixel, gets `f32::MAX` (level 0). A renderer's consistent level of detail divides
+/// the pixel footprint by it (`shaders/common.wgsl`, `corner_level`; the three.js plugin does
+/// the same from the exported attribute).
 pub fn vertex_spacing(mesh: &crate::mesh::Mesh, res: &[crate::resolution::Resolution]) -> Vec<f32> {
-    let mut spacing = vec![f64::MAX; mesh.vertex_count()];
+    let mut smallest: Vec<Option<f64>> = vec![None; mesh.vertex_count()];
     for (f, face) in mesh.faces().iter().enumerate() {
-        let [a, b, c] = mesh.face_positions(f);
-        let mean = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
-        let s = mean / f64::from(res[f].segments());
+        let Some(s) = face_spacing(mesh, res, f) else { continue };
         for &v in face {
-            spacing[v as usize] = spacing[v as usize].min(s);
+            let at = &mut smallest[v as usize];
+            *at = Some(at.map_or(s, |t| t.min(s)));
         }
     }
-    #[expect(clippy::cast_possible_truncation, reason = "f32 vertex attribute")]
-    spacing.into_iter().map(|s| if s.is_finite() && s > 0.0 { s as f32 } else { f32::MIN_POSITIVE }).collect()
+    smallest.into_iter().map(spacing_attribute).collect()
+}
+
+/// [`vertex_spacing`] of vertex `v` alone (what an incremental update recomputes), from the
+/// faces around it.
+pub fn vertex_spacing_at(mesh: &crate::mesh::Mesh, res: &[crate::resolution::Resolution], v: u32) -> f32 {
+    let mut smallest: Option<f64> = None;
+    for &e in mesh.vertex_edges(v as usize) {
+        for u in mesh.edge_uses(e as usize) {
+            if let Some(s) = face_spacing(mesh, res, u.face as usize) {
+                smallest = Some(smallest.map_or(s, |t| t.min(s)));
+            }
+        }
+    }
+    spacing_attribute(smallest)
 }
 
 /// A rectangle of one level and page whose texels changed, for a partial upload.
