@@ -303,7 +303,7 @@ mod platform {
         ended: bool,
     }
 
-    /// A typed array field of `parts` as a vector.
+    /// The field `key` of the JavaScript object `parts` (undefined when it has none).
     fn field(parts: &JsValue, key: &str) -> JsValue {
         js_sys::Reflect::get(parts, &JsValue::from_str(key)).unwrap_or(JsValue::UNDEFINED)
     }

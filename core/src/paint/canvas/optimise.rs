@@ -27,8 +27,9 @@ pub(super) struct Optimisation {
     original: MeshColors<Rgba16>,
     /// The oldest state of every element changed (the undo step; what cancelling restores).
     before: Snapshot,
-    /// The faces lowered, with repeats.
+    /// The faces lowered, each once, and which faces those are.
     changed: Vec<u32>,
+    lowered_faces: Vec<bool>,
     /// This pass's faces, finest first, and the next to try.
     order: Vec<usize>,
     next: usize,
@@ -86,6 +87,7 @@ impl Canvas {
             original,
             before: Snapshot::default(),
             changed: Vec::new(),
+            lowered_faces: vec![false; self.mesh().face_count()],
             order,
             next: 0,
             lowered: false,
@@ -97,12 +99,9 @@ impl Canvas {
     /// How far the optimisation under way is, if one is.
     pub fn optimise_progress(&self) -> Option<OptimiseProgress> {
         self.optimising.as_ref().map(|op| {
-            let mut faces = op.changed.clone();
-            faces.sort_unstable();
-            faces.dedup();
             #[expect(clippy::cast_precision_loss, reason = "a fraction")]
             let fraction = if op.order.is_empty() { 1.0 } else { op.next as f64 / op.order.len() as f64 };
-            OptimiseProgress { pass: op.pass, fraction, faces_lowered: faces.len() }
+            OptimiseProgress { pass: op.pass, fraction, faces_lowered: op.changed.len() }
         })
     }
 
@@ -145,7 +144,9 @@ impl Canvas {
                     op.before.record_edge(&op.original, e);
                 }
                 op.before.record_face(&op.original, face);
-                op.changed.push(face);
+                if !std::mem::replace(&mut op.lowered_faces[f], true) {
+                    op.changed.push(face);
+                }
                 op.lowered = true;
             } else if let Err(e) = trial.restore(self.chain.base_mut()) {
                 self.optimising = Some(op);
@@ -165,7 +166,6 @@ impl Canvas {
         op.before.restore(self.chain.base_mut())?;
         let mut faces = op.changed;
         faces.sort_unstable();
-        faces.dedup();
         self.refresh_structure(&faces, ResolutionReport::default(), &Snapshot::default())
     }
 
@@ -176,7 +176,6 @@ impl Canvas {
         }
         let mut changed_faces = op.changed;
         changed_faces.sort_unstable();
-        changed_faces.dedup();
         let report = ResolutionReport {
             faces_changed: changed_faces.len(),
             edges_changed: 0,
