@@ -142,7 +142,7 @@ pub fn run_bunny(command: &str) -> crate::Report {
          The Stanford bunny (3 674 faces) on a smooth base at R = 2, painted with 12 random strokes \
          (radius 0.6–2.6 % of the diagonal, hardness 0.8) with adaptive refinement up to R = 32. \
          Uniform: the same painting raised to R = 32 everywhere (exact). Optimise: `Canvas::optimise(bound)` \
-         (lowering by the lifting scheme, kept where the face's error stays within the bound). Error: \
+         (lowering by the lifted hat of `core/docs/lowering.md`, kept where the error stays within the bound). Error: \
          against the painted document, 64 random points per face, linear filter, RGB.",
         crate::machine_description(),
         t.elapsed().as_secs_f64()

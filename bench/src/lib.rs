@@ -4,6 +4,7 @@
 pub mod adaptive;
 pub mod core;
 pub mod export_seams;
+pub mod lowering;
 pub mod machine;
 pub mod memory;
 pub mod paint;

@@ -163,60 +163,6 @@ pub(crate) fn filter_interior<S: ColorStorage>(src: &MeshColors<S>, face: usize,
     sum * 0.125
 }
 
-/// The lifting-scheme value of face interior point `(a, b)` (an even point) for lowering a
-/// face's resolution: `c + (1/8) sum_j d_j` over the six neighbours `n_j`, with the detail
-/// `d_j = n_j - (c + f_j) / 2` (`f_j` the even point beyond `n_j`). A field that the coarser
-/// lattice represents (linear on every coarse cell) has no detail, so lowering after raising
-/// gives back exactly what was there; the weights keep the mean (area-weighted).
-pub(crate) fn lift_interior<S: ColorStorage>(src: &MeshColors<S>, face: usize, a: u32, b: u32) -> LinearRgba {
-    let c = src.lattice_value(face, a, b);
-    let mut detail = LinearRgba::ZERO;
-    for (da, db) in NEIGHBOUR_OFFSETS {
-        let n = src.lattice_value(face, a.wrapping_add_signed(da), b.wrapping_add_signed(db));
-        let f = src.lattice_value(face, a.wrapping_add_signed(2 * da), b.wrapping_add_signed(2 * db));
-        detail += n - (c + f) * 0.5;
-    }
-    c + detail * 0.125
-}
-
-/// The lifting-scheme value of edge point `i` (even) of `edge` for lowering: as
-/// [`lift_interior`], with the weights of [`filter_edge`] (the two neighbours along the edge
-/// 1/8 each, the faces' neighbours one face-lattice step in, 1/4 in total per face pair); on
-/// a boundary edge the 1D scheme (1/4 per neighbour along the edge).
-pub(crate) fn lift_edge<S: ColorStorage>(src: &MeshColors<S>, edge: usize, i: u32) -> LinearRgba {
-    let mesh = src.mesh();
-    let re = src.edge_resolution(edge).segments();
-    let c = src.edge_point_value(edge, i);
-    let along_detail = |j: u32, far: u32| src.edge_point_value(edge, j) - (c + src.edge_point_value(edge, far)) * 0.5;
-    let along = along_detail(i - 1, i.saturating_sub(2)) + along_detail(i + 1, (i + 2).min(re));
-    let uses = mesh.edge_uses(edge);
-    if uses.len() == 1 {
-        return c + along * 0.25;
-    }
-    let mut faces = LinearRgba::ZERO;
-    for u in uses {
-        let f = u.face as usize;
-        let rf = src.face_resolution(f).segments();
-        // One step of the face's own lattice (not of the edge's, as the hat takes): the
-        // point beyond is then one step of the face's lattice before a raise, on which a
-        // raised field is linear.
-        let ((pa, pb), neighbours) = edge_point_and_inner_neighbours(src, u, i, re, 1);
-        for n in neighbours {
-            // The point beyond the neighbour, `2 n - p`, when it lies in the face.
-            let fa = i64::from(2 * n.0) - i64::from(pa);
-            let fb = i64::from(2 * n.1) - i64::from(pb);
-            let far = (fa >= 0 && fb >= 0 && fa + fb <= i64::from(rf))
-                .then(|| src.lattice_value(f, u32::try_from(fa).unwrap_or(0), u32::try_from(fb).unwrap_or(0)));
-            if let Some(far) = far {
-                faces += src.lattice_value(f, n.0, n.1) - (c + far) * 0.5;
-            }
-        }
-    }
-    #[expect(clippy::cast_precision_loss, reason = "few faces per edge")]
-    let face_weight = 2.0 / uses.len() as f64;
-    c + (along + faces * face_weight) * 0.125
-}
-
 /// The next coarser level of `src`.
 fn downsample<S: ColorStorage>(src: &MeshColors<S>, rules: &[VertexRule]) -> Result<MeshColors<S>, ColorsError> {
     let mesh = src.mesh();
@@ -290,6 +236,16 @@ pub fn faces_seeing(mesh: &Mesh, vertices: &[u32], edges: &[u32], faces: &[u32])
     out.sort_unstable();
     out.dedup();
     out
+}
+
+/// The sorted faces whose colors a resolution change of `faces` can alter: those faces and
+/// every face that shares one of their edges or vertices (lowering rewrites the edges'
+/// and the vertices' samples too, see [`crate::LoweringFilter`]).
+pub fn faces_seeing_resolution_change(mesh: &Mesh, faces: &[u32]) -> Vec<u32> {
+    let mut vertices: Vec<u32> = faces.iter().flat_map(|&f| mesh.faces()[f as usize]).collect();
+    vertices.sort_unstable();
+    vertices.dedup();
+    faces_seeing(mesh, &vertices, &[], faces)
 }
 
 /// Mesh colors with all their mip levels; level 0 is the painted base.

@@ -3,24 +3,20 @@
 //! Raising a resolution samples the linear evaluator at the finer lattice. The finer
 //! triangle lattice refines every coarse sub-triangle, so the piecewise-linear color is
 //! reproduced exactly (up to the storage's rounding). Lowering a resolution halves it one
-//! step at a time with the lifting scheme of [`crate::mip`] (`lift_interior`, `lift_edge`):
-//! the even samples, corrected by a share of the neighbouring odd samples' detail (their
-//! difference from the linear prediction). That keeps the mean and removes what the coarser
-//! lattice cannot hold, and it is the exact inverse of raising: lowering what a raise made
-//! gives back the original samples, so refine/coarsen cycles do not drift (the mip chain's
-//! hat filter, a stronger low-pass, would blur a little more on every cycle). Vertex samples
-//! never change, and an edge's samples change only when its resolution (the minimum of its
-//! faces') does.
+//! step at a time with a [`LoweringFilter`] (`core/docs/lowering.md`): by default the
+//! lifted hat, which keeps the surface integral of the color, never leaves the range of the
+//! values it filters, and gives back exactly what a raise made. It rewrites the lowered faces,
+//! all their edges and their vertices (see [`crate::faces_seeing_resolution_change`]).
 
 use std::collections::{BTreeSet, HashMap};
 
 use crate::color::{ColorStorage, LinearRgba};
-use crate::colors::{MeshColors, check_budget};
+use crate::colors::{MeshColors, SampleKey, check_budget};
 use crate::error::ColorsError;
 use crate::eval::Barycentric;
 use crate::lattice::{for_each_interior, interior_count};
+use crate::lowering::{LoweringFilter, lower};
 use crate::mesh::Mesh;
-use crate::mip::{lift_edge, lift_interior};
 use crate::resolution::Resolution;
 
 /// What a resolution change did.
@@ -54,6 +50,15 @@ impl<S: ColorStorage> MeshColors<S> {
     /// Sets the resolutions of several faces at once (a face listed twice takes its last
     /// entry). Either every change is made or, on error, none.
     pub fn set_resolutions(&mut self, targets: &[(usize, Resolution)]) -> Result<ResolutionReport, ColorsError> {
+        self.set_resolutions_with(targets, LoweringFilter::default())
+    }
+
+    /// [`Self::set_resolutions`], lowering with `filter`.
+    pub fn set_resolutions_with(
+        &mut self,
+        targets: &[(usize, Resolution)],
+        filter: LoweringFilter,
+    ) -> Result<ResolutionReport, ColorsError> {
         for &(f, _) in targets {
             self.check_face(f)?;
         }
@@ -103,7 +108,7 @@ impl<S: ColorStorage> MeshColors<S> {
             if batch.is_empty() {
                 break;
             }
-            self.halve_once(&batch)?;
+            self.halve_once(&batch, filter)?;
         }
         let raise: Vec<(usize, Resolution)> =
             target.iter().copied().filter(|&(f, r)| self.face_resolution(f) < r).collect();
@@ -128,14 +133,25 @@ impl<S: ColorStorage> MeshColors<S> {
         self.set_resolutions(&t)
     }
 
-    /// Halves the resolution of `faces` (saturating at `R = 1`) with the mip filter.
+    /// Halves the resolution of `faces` (saturating at `R = 1`) with the default
+    /// [`LoweringFilter`] (the lifted hat): the mean is kept, no sample leaves the old values'
+    /// range, and what a raise made comes back exactly.
     pub fn halve_faces(&mut self, faces: &[usize]) -> Result<ResolutionReport, ColorsError> {
+        self.halve_faces_with(faces, LoweringFilter::default())
+    }
+
+    /// [`Self::halve_faces`] with another lowering filter (to compare them).
+    pub fn halve_faces_with(
+        &mut self,
+        faces: &[usize],
+        filter: LoweringFilter,
+    ) -> Result<ResolutionReport, ColorsError> {
         let mut t = Vec::with_capacity(faces.len());
         for &f in faces {
             self.check_face(f)?;
             t.push((f, self.face_resolution(f).halved()));
         }
-        self.set_resolutions(&t)
+        self.set_resolutions_with(&t, filter)
     }
 
     /// Sets every face's resolution from a texel density in samples per world unit
@@ -146,27 +162,18 @@ impl<S: ColorStorage> MeshColors<S> {
         self.set_resolutions(&t)
     }
 
-    /// Halves each face of `batch` once (all above `R = 1`), filtering from the current state.
-    fn halve_once(&mut self, batch: &[usize]) -> Result<(), ColorsError> {
-        let halved: HashMap<usize, Resolution> = batch.iter().map(|&f| (f, self.face_resolution(f).halved())).collect();
-        let new_res = |f: usize| halved.get(&f).copied().unwrap_or_else(|| self.face_resolution(f));
-        let mut faces = Vec::with_capacity(batch.len());
-        for &f in batch {
-            let mut values = Vec::new();
-            for_each_interior(new_res(f).segments(), |a, b, _| {
-                values.push(S::from_linear(lift_interior(self, f, 2 * a, 2 * b)));
-            });
-            faces.push((f, new_res(f), values));
+    /// Halves each face of `batch` once (all above `R = 1`, distinct), filtering from the
+    /// current state with `filter`.
+    fn halve_once(&mut self, batch: &[usize], filter: LoweringFilter) -> Result<(), ColorsError> {
+        let lowered = lower(self, batch, filter);
+        let store = |v: Vec<LinearRgba>| v.into_iter().map(S::from_linear).collect::<Vec<S>>();
+        let faces = lowered.faces.into_iter().map(|(f, r, v)| (f, r, store(v))).collect();
+        let edges = lowered.edges.into_iter().map(|(e, r, v)| (e, r, store(v))).collect();
+        self.install(faces, edges)?;
+        for (v, color) in lowered.vertices {
+            *self.stored_mut(SampleKey::Vertex(v)) = S::from_linear(color);
         }
-        let mut edges = Vec::new();
-        for e in self.touched_edges(batch) {
-            let re = self.mesh().edge_uses(e).iter().map(|u| new_res(u.face as usize)).min().unwrap_or(Resolution::ONE);
-            if re < self.edge_resolution(e) {
-                let values = (1..re.segments()).map(|i| S::from_linear(lift_edge(self, e, 2 * i))).collect();
-                edges.push((e, re, values));
-            }
-        }
-        self.install(faces, edges)
+        Ok(())
     }
 
     /// Raises each face of `raise` to its target, sampling the linear evaluator.

@@ -5,7 +5,10 @@
 mod support;
 
 use meshcolors::atlas::{Atlas, AtlasLayout, AtlasLimits, LayoutOptions, TexelFormat, WeightPrecision, measure};
-use meshcolors::{AtlasError, Filter, LinearRgba, MipChain, Resolution, Rgba16, faces_seeing, procedural};
+use meshcolors::{
+    AtlasError, Filter, LinearRgba, MipChain, Resolution, Rgba16, faces_seeing, faces_seeing_resolution_change,
+    procedural,
+};
 use support::{Rng, edge_bary, random_test_colors};
 
 fn chain(seed: u64, kind: u32, max_log2: u8) -> MipChain<Rgba16> {
@@ -344,8 +347,7 @@ fn resolution_changes_grow_the_layout_and_never_move_what_stays() {
                 .collect();
             chain.base_mut().set_resolutions(&targets).unwrap();
             let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
-            let edges: Vec<u32> = changed.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
-            let per_level = chain.update(&faces_seeing(&mesh, &[], &edges, &changed)).unwrap();
+            let per_level = chain.update(&faces_seeing_resolution_change(&mesh, &changed)).unwrap();
             assert_eq!(per_level.len(), chain.level_count(), "mesh {kind}: one dirty list per level");
             level_changes += usize::from(chain.level_count() != levels_before);
             let s = atlas.update_structure(&chain, &changed, &per_level).unwrap();

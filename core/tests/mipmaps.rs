@@ -227,8 +227,7 @@ fn incremental_update_after_resolution_changes_equals_a_full_rebuild() {
                 .collect();
             chain.base_mut().set_resolutions(&targets).unwrap();
             let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
-            let edges: Vec<u32> = changed.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
-            let dirty = meshcolors::faces_seeing(&mesh, &[], &edges, &changed);
+            let dirty = meshcolors::faces_seeing_resolution_change(&mesh, &changed);
             if chain.base().face_resolutions().iter().max().copied().unwrap() != top {
                 continue;
             }
@@ -273,8 +272,7 @@ fn levels_are_added_and_dropped_incrementally_and_equal_a_full_rebuild() {
             };
             chain.base_mut().set_resolutions(&targets).unwrap();
             let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
-            let edges: Vec<u32> = changed.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
-            let per_level = chain.update(&meshcolors::faces_seeing(&mesh, &[], &edges, &changed)).unwrap();
+            let per_level = chain.update(&meshcolors::faces_seeing_resolution_change(&mesh, &changed)).unwrap();
             assert_eq!(per_level.len(), chain.level_count());
             seen_levels.insert(chain.level_count());
             let fresh = MipChain::new(chain.base().clone()).unwrap();

@@ -77,28 +77,30 @@ fn raising_changes_no_vertex_and_no_edge_it_does_not_refine() {
 fn halving_undoes_doubling_and_keeps_constants_and_means() {
     let mut rng = Rng::new(12);
     for kind in 0..5 {
-        // Halving what a doubling made gives back the samples exactly (the lifting scheme has
-        // no detail to remove), on every test mesh, including soups and boundaries.
+        // Halving what a doubling made gives back the samples exactly (the lifting has no
+        // detail to remove and stays within bounds), on every test mesh, including soups and
+        // boundaries, at mixed resolutions.
         let colors: MeshColors<Rgba16> = random_test_colors(&mut rng, kind, 4);
         let all: Vec<usize> = (0..colors.mesh().face_count()).collect();
         let mut cycled = colors.clone();
         cycled.double_faces(&all).unwrap();
         cycled.halve_faces(&all).unwrap();
         assert_eq!(cycled.face_resolutions(), colors.face_resolutions());
-        assert_eq!(cycled.vertex_samples(), colors.vertex_samples());
+        for (v, (a, b)) in cycled.vertex_samples().iter().zip(colors.vertex_samples()).enumerate() {
+            assert_eq!(a, b, "kind {kind} vertex {v} valence {}", cycled.mesh().vertex_edges(v).len());
+        }
         for e in 0..colors.mesh().edge_count() {
             assert_eq!(cycled.edge_samples(e), colors.edge_samples(e), "kind {kind} edge {e}");
         }
         for f in 0..colors.mesh().face_count() {
             assert_eq!(cycled.face_samples(f), colors.face_samples(f), "kind {kind} face {f}");
         }
-        // Halving random detail keeps the vertices and gives the mip chain's resolutions.
+        // Halving random detail gives the mip chain's resolutions.
         let chain = MipChain::new(colors.clone()).unwrap();
         let mut halved = colors.clone();
         halved.halve_faces(&all).unwrap();
         let Ok(level1) = chain.level(1) else { continue };
         assert_eq!(halved.face_resolutions(), level1.face_resolutions());
-        assert_eq!(halved.vertex_samples(), colors.vertex_samples(), "halving keeps vertex samples");
         // A constant stays constant.
         let mut constant = colors.clone();
         constant.fill_with(|_| LinearRgba::new(0.25, 0.5, 0.75, 1.0));

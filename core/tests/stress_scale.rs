@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat, WeightPrecision};
 use meshcolors::paint::{Bvh, Ray};
-use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
+use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16, Rgba64F};
 use support::Rng;
 
 const TRIANGLES: usize = 1_000_000;
@@ -120,7 +120,7 @@ fn a_million_random_triangles_through_every_stage() {
 }
 
 /// The largest channel difference between two mesh colors of the same resolutions.
-fn max_difference(a: &MeshColors<Rgba16>, b: &MeshColors<Rgba16>) -> f64 {
+fn max_difference<S: meshcolors::ColorStorage>(a: &MeshColors<S>, b: &MeshColors<S>) -> f64 {
     let mut worst = 0.0f64;
     a.for_each_key(|k| worst = worst.max(a.get(k).unwrap().max_abs_diff(b.get(k).unwrap())));
     worst
@@ -128,8 +128,12 @@ fn max_difference(a: &MeshColors<Rgba16>, b: &MeshColors<Rgba16>) -> f64 {
 
 #[test]
 fn a_thousand_refine_coarsen_cycles_do_not_drift() {
+    // Every cycle starts from a new state: a few samples are painted a high-contrast color
+    // first, so that no cycle repeats the one before. The same cycles run in Rgba16 and in
+    // f64 storage, which has no rounding to hide behind.
     let mesh = Arc::new(meshcolors::procedural::icosphere(2));
     let faces = mesh.face_count();
+    let area = support::surface_area(&mesh);
     let r4 = Resolution::from_segments(4).unwrap();
     let r8 = Resolution::from_segments(8).unwrap();
     let r2 = Resolution::from_segments(2).unwrap();
@@ -140,36 +144,65 @@ fn a_thousand_refine_coarsen_cycles_do_not_drift() {
     for k in &keys {
         colors.set(*k, rng.color()).unwrap();
     }
-    let original = colors.clone();
+    let mut wide: MeshColors<Rgba64F> = colors.convert();
     let all = |r: Resolution| (0..faces).map(|f| (f, r)).collect::<Vec<_>>();
-    // `n` round trips: first to resolutions `there`, then back to `back`.
-    let cycle =
-        |colors: &mut MeshColors<Rgba16>, there: &[(usize, Resolution)], back: &[(usize, Resolution)], n: usize| {
-            for _ in 0..n {
-                colors.set_resolutions(there).unwrap();
-                colors.set_resolutions(back).unwrap();
-            }
-        };
-    // Refine to 8 and back to 4, 1000 times: the R = 4 lattice is a subset of R = 8's, so
-    // nothing may change at all.
-    cycle(&mut colors, &all(r8), &all(r4), 1000);
-    let drift = max_difference(&original, &colors);
-    eprintln!("1000 refine/coarsen cycles 4 -> 8 -> 4: max drift {drift:.3e}");
-    assert_eq!(drift, 0.0);
-    // Coarsen to 2 and refine to 4: the first cycle loses detail (by design); after it the
-    // cycle is a projection and 1000 more cycles stay within one Rgba16 step of it.
-    cycle(&mut colors, &all(r2), &all(r4), 1);
-    let after_one = colors.clone();
-    cycle(&mut colors, &all(r2), &all(r4), 1000);
-    let drift = max_difference(&after_one, &colors);
-    eprintln!("1000 more cycles 4 -> 2 -> 4 after the first: max drift {drift:.3e}");
-    assert!(drift <= 1.0 / 65535.0 + 1e-12, "drift {drift}");
-    // Also through a mixed state: half the faces refined at a time (edges between R = 4 and
-    // R = 8 faces take the coarser side's samples).
     let mixed = |r: Resolution| (0..faces).filter(|f| f % 2 == 0).map(|f| (f, r)).collect::<Vec<_>>();
-    let before = colors.clone();
-    cycle(&mut colors, &mixed(r8), &mixed(r4), 1000);
-    let drift = max_difference(&before, &colors);
-    eprintln!("1000 cycles on every other face 4 -> 8 -> 4: max drift {drift:.3e}");
-    assert_eq!(drift, 0.0);
+    let step = 1.0 / 65535.0 + 1e-12;
+    let (mut worst_cycle, mut worst_mean, mut worst_range) = (0.0f64, 0.0f64, (f64::INFINITY, f64::NEG_INFINITY));
+    for cycle in 0..1000 {
+        for _ in 0..16 {
+            let k = keys[rng.below(keys.len() as u64) as usize];
+            let c = support::contrast_color(&mut rng);
+            colors.set(k, c).unwrap();
+            wide.set(k, c).unwrap();
+        }
+        // Refine to 8 and back to 4 (every other cycle only every other face, through mixed
+        // edges): the R = 4 lattice is a subset of R = 8's, so each cycle gives back what it
+        // started from: exactly in f64; in Rgba16 to one step, as the raise rounds what it
+        // interpolates (high-contrast paint puts that on half steps).
+        let there = if cycle % 2 == 0 { all(r8) } else { mixed(r8) };
+        let back = if cycle % 2 == 0 { all(r4) } else { mixed(r4) };
+        let (start, start_wide) = (colors.clone(), wide.clone());
+        colors.set_resolutions(&there).unwrap();
+        colors.set_resolutions(&back).unwrap();
+        wide.set_resolutions(&there).unwrap();
+        wide.set_resolutions(&back).unwrap();
+        let moved = max_difference(&start, &colors);
+        assert!(moved <= step, "cycle {cycle}: refine and coarsen moved Rgba16 colors by {moved:.3e}");
+        worst_cycle = worst_cycle.max(moved);
+        let moved = max_difference(&start_wide, &wide);
+        assert!(moved <= 1e-12, "cycle {cycle}: refine and coarsen moved f64 colors by {moved:.3e}");
+        // Every tenth cycle also goes down to 2 and up again: detail is lost (by design),
+        // but the mean stays to the storage's rounding (down and up) and the colors stay
+        // within those painted.
+        if cycle % 10 == 0 {
+            let mean_before = support::surface_integral(&colors) * (1.0 / area);
+            colors.set_resolutions(&all(r2)).unwrap();
+            wide.set_resolutions(&all(r2)).unwrap();
+            let mean_low = support::surface_integral(&colors) * (1.0 / area);
+            colors.set_resolutions(&all(r4)).unwrap();
+            wide.set_resolutions(&all(r4)).unwrap();
+            let mean_after = support::surface_integral(&colors) * (1.0 / area);
+            let drift = mean_low.max_abs_diff(mean_before).max(mean_after.max_abs_diff(mean_before));
+            assert!(drift <= 1.0 / 65535.0 + 1e-9, "cycle {cycle}: the mean moved by {drift:.3e}");
+            worst_mean = worst_mean.max(drift);
+            colors.for_each_key(|k| {
+                for c in colors.get(k).unwrap().0 {
+                    worst_range = (worst_range.0.min(c), worst_range.1.max(c));
+                }
+            });
+        }
+    }
+    // No systematic drift: the Rgba16 run differs from the f64 one by the raises' rounding,
+    // at most a step per cycle in either direction: a random walk, about sqrt(1000) = 32
+    // steps after 1000 cycles; a bias of a step per cycle would be 1000.
+    let mut apart = 0.0f64;
+    colors.for_each_key(|k| apart = apart.max(colors.get(k).unwrap().max_abs_diff(wide.get(k).unwrap())));
+    eprintln!(
+        "1000 painted refine/coarsen cycles: Rgba16 moved at most {worst_cycle:.2e} per cycle, {apart:.2e} from f64 at the end; \
+         100 lowerings to R = 2: mean moved by at most {worst_mean:.2e}, colors in [{:.4}, {:.4}]",
+        worst_range.0, worst_range.1
+    );
+    assert!(worst_range.0 >= 0.0 && worst_range.1 <= 1.0);
+    assert!(apart <= 64.0 / 65535.0, "Rgba16 drifted {apart:.3e} from f64 over the cycles");
 }

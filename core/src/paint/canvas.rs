@@ -12,7 +12,7 @@ use crate::colors::{LatticeRef, MeshColors, SampleKey};
 use crate::error::PaintError;
 use crate::eval::{Barycentric, Filter};
 use crate::mesh::Mesh;
-use crate::mip::{MipChain, faces_seeing};
+use crate::mip::{MipChain, faces_seeing, faces_seeing_resolution_change};
 use crate::resample::ResolutionReport;
 use crate::resolution::Resolution;
 
@@ -907,8 +907,7 @@ impl Canvas {
         before: &Snapshot,
     ) -> Result<Edit, PaintError> {
         let mesh = self.mesh().clone();
-        let edges: Vec<u32> = faces.iter().flat_map(|&f| mesh.face_edges(f as usize)).collect();
-        let seeing = faces_seeing(&mesh, &[], &edges, faces);
+        let seeing = faces_seeing_resolution_change(&mesh, faces);
         match self.refresh(seeing, Some(report), faces) {
             Err(PaintError::Atlas(e)) => {
                 let (_, mut back) = before.restore(self.chain.base_mut())?;

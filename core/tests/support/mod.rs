@@ -140,3 +140,43 @@ pub fn random_test_colors<S: ColorStorage>(rng: &mut Rng, kind: u32, max_log2: u
     let mesh = test_mesh(kind, rng);
     random_colors(rng, mesh, max_log2)
 }
+
+/// The integral of the colors over the surface (area-weighted, f64), taken from the
+/// geometry: each face's piecewise-linear field on its lattice, every sub-triangle's area
+/// times the mean of its three corners.
+pub fn surface_integral<S: ColorStorage>(colors: &MeshColors<S>) -> LinearRgba {
+    let mesh = colors.mesh();
+    let mut total = LinearRgba::ZERO;
+    for f in 0..mesh.face_count() {
+        let [p0, p1, p2] = mesh.face_positions(f);
+        let r = colors.face_resolution(f).segments();
+        let cell = 0.5 * (p1 - p0).cross(p2 - p0).length() / f64::from(r * r);
+        let at = |a: u32, b: u32| colors.lattice_value(f, a, b);
+        for b in 0..r {
+            for a in 0..r - b {
+                // The upward cell (a, b), (a+1, b), (a, b+1) and, where it exists, the downward one.
+                total += (at(a, b) + at(a + 1, b) + at(a, b + 1)) * (cell / 3.0);
+                if a + b + 2 <= r {
+                    total += (at(a + 1, b) + at(a + 1, b + 1) + at(a, b + 1)) * (cell / 3.0);
+                }
+            }
+        }
+    }
+    total
+}
+
+/// The surface's area.
+pub fn surface_area(mesh: &Mesh) -> f64 {
+    (0..mesh.face_count())
+        .map(|f| {
+            let [p0, p1, p2] = mesh.face_positions(f);
+            0.5 * (p1 - p0).cross(p2 - p0).length()
+        })
+        .sum()
+}
+
+/// A high-contrast random color: every channel 0 or 1, alpha 1.
+pub fn contrast_color(rng: &mut Rng) -> LinearRgba {
+    let mut bit = || if rng.below(2) == 0 { 0.0 } else { 1.0 };
+    LinearRgba::new(bit(), bit(), bit(), 1.0)
+}

@@ -2,16 +2,18 @@
 //! ([`Canvas::begin_optimise`], [`Canvas::optimise_slice`], [`Canvas::cancel_optimise`]) so
 //! that a UI keeps drawing, shows how far it is and can stop it. Both give the same result.
 //!
-//! Each pass tries every face above `R = 1`, finest first: the face is halved (lifting
-//! scheme) and kept so when the largest channel difference from the original, at every
-//! lattice point of the original on the face and on its neighbours, stays within the bound
-//! (on a neighbour only the points along the shared edge can have moved, so only they are
-//! compared); passes repeat until one lowers nothing.
+//! Each pass tries every face above `R = 1`, finest first: the face is halved (the limited
+//! lifting of [`crate::LoweringFilter`], which rewrites the face, its edges and its vertices)
+//! and kept so when the largest channel difference from the original, at every lattice point
+//! of the original on the face and on the faces around it, stays within the bound (on a
+//! neighbour only the points along a shared edge or near a shared vertex can have moved, so
+//! only they are compared); passes repeat until one lowers nothing.
 
 use crate::color::Rgba16;
 use crate::colors::MeshColors;
 use crate::error::PaintError;
 use crate::eval::Barycentric;
+use crate::mip::faces_seeing_resolution_change;
 use crate::resample::ResolutionReport;
 use crate::resolution::Resolution;
 
@@ -110,7 +112,6 @@ impl Canvas {
     /// up to date, one undo step), after which the canvas takes edits again.
     pub fn optimise_slice(&mut self, budget: u64) -> Result<Option<Edit>, PaintError> {
         let mut op = self.optimising.take().ok_or(PaintError::InvalidInput("no optimisation is under way"))?;
-        let mesh = self.mesh().clone();
         let mut spent = 0u64;
         loop {
             if op.next == op.order.len() {
@@ -140,10 +141,7 @@ impl Canvas {
             spent = spent.saturating_add(points);
             if error <= op.max_error {
                 // Keep the oldest before-image of every element.
-                for e in mesh.face_edges(f) {
-                    op.before.record_edge(&op.original, e);
-                }
-                op.before.record_face(&op.original, face);
+                op.before.record_face_with_boundary(&op.original, face);
                 if !std::mem::replace(&mut op.lowered_faces[f], true) {
                     op.changed.push(face);
                 }
@@ -198,39 +196,48 @@ impl Canvas {
 
 /// The largest channel difference between `original` and `current` at the lattice points of
 /// the original that lowering `face` can have moved, and how many points were compared: every
-/// point of `face`, and of each neighbour the points in the cells along the shared edge at the
-/// neighbour's resolution (the rest of a neighbour sees none of the samples lowering `face`
-/// rewrites, and was within the bound already: untouched points are exact, and every point
-/// moved since was checked when it moved).
+/// point of `face`, and of each face around its vertices the points within one cell (at the
+/// neighbour's current resolution) of a shared edge, and within one step of the current
+/// edges of a shared vertex (lowering rewrites the face's edges and vertices; the rest of a
+/// neighbour sees none of those samples, and was within the bound already: untouched points
+/// are exact, and every point moved since was checked when it moved).
 fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>, face: usize) -> (f64, u64) {
     let mesh = original.mesh();
     let shared = mesh.face_edges(face);
-    let mut faces = vec![face];
-    for e in shared {
-        faces.extend(mesh.edge_uses(e as usize).iter().map(|u| u.face as usize));
-    }
-    faces.sort_unstable();
-    faces.dedup();
+    let corners = mesh.faces()[face];
+    #[expect(clippy::cast_possible_truncation, reason = "face index")]
+    let faces = faces_seeing_resolution_change(mesh, &[face as u32]);
     let (mut worst, mut points) = (0.0f64, 0u64);
     for f in faces {
+        let f = f as usize;
         let r = original.face_resolution(f).segments();
-        // Local edges of `f` that it shares with `face` (all of them for `face` itself).
-        let edges: Vec<usize> =
-            if f == face { Vec::new() } else { (0..3).filter(|&l| shared.contains(&mesh.face_edges(f)[l])).collect() };
+        let own = mesh.face_edges(f);
+        // Local edges of `f` that it shares with `face`, and its corners that are `face`'s,
+        // each with the coarsest current resolution of its two edges (none for `face` itself).
+        let (edges, vertices): (Vec<usize>, Vec<(usize, u64)>) = if f == face {
+            (Vec::new(), Vec::new())
+        } else {
+            let edges = (0..3).filter(|&l| shared.contains(&own[l])).collect();
+            let vertices = (0..3)
+                .filter(|&c| corners.contains(&mesh.faces()[f][c]))
+                .map(|c| {
+                    let a = current.edge_resolution(own[c] as usize).segments();
+                    let b = current.edge_resolution(own[(c + 2) % 3] as usize).segments();
+                    (c, u64::from(a.min(b)))
+                })
+                .collect();
+            (edges, vertices)
+        };
         // A point is in the strip along local edge `l` when the weight of the opposite corner
         // is at most one cell of `f`'s current lattice: w <= 1 / R_f, i.e. numerator * R_f <= r
-        // with w = numerator / r.
+        // with w = numerator / r; near corner `c` when the other two weights sum to at most one
+        // step of the corner's edges.
         let cell = u64::from(current.face_resolution(f).segments());
         let near = |a: u32, b: u32| {
+            let weights = [r - a - b, a, b];
             f == face
-                || edges.iter().any(|&l| {
-                    let numerator = match l {
-                        0 => b,
-                        1 => r - a - b,
-                        _ => a,
-                    };
-                    u64::from(numerator) * cell <= u64::from(r)
-                })
+                || edges.iter().any(|&l| u64::from(weights[(l + 2) % 3]) * cell <= u64::from(r))
+                || vertices.iter().any(|&(c, step)| u64::from(r - weights[c]) * step <= u64::from(r))
         };
         for b in 0..=r {
             for a in 0..=r - b {
@@ -238,7 +245,7 @@ fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>,
                     continue;
                 }
                 let bary = Barycentric::from_lattice(r, a, b);
-                worst = worst.max(original.eval_linear(f, bary).max_abs_diff(current.eval_linear(f, bary)));
+                worst = worst.max(original.lattice_value(f, a, b).max_abs_diff(current.eval_linear(f, bary)));
                 points += 1;
             }
         }
