@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Mutation checks that show the tests bite (issue 15). Two parts, each printing caught/missed:
+#
+#  1. cargo-mutants over the core's atlas, evaluation, mip and color storage code
+#     (core/src/atlas, eval.rs, mip.rs, colors.rs), time-boxed: MUTANTS_MINUTES (default 60)
+#     of wall time, each mutant's tests limited to MUTANT_TIMEOUT seconds (default 300).
+#     Results in target/mutants/mutants.out (caught.txt, missed.txt, timeout.txt).
+#  2. Hand-written WGSL mutations (an off-by-one in the 4D offset, the level +-1, the per-face
+#     clamp removed, the diagonal rule dropped, the blend factor inverted, ...): each is
+#     applied to the shader, the GPU tests run on lavapipe, and the mutation must make one
+#     fail. The shader is restored after each, also when the script is stopped.
+#
+# Usage: bash scripts/mutants.sh [wgsl|core|all]   (default all). Not part of the test
+# command: it rebuilds and reruns the GPU tests once per mutation (about 2 minutes each here).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/lib/env.sh
+ensure_lavapipe
+part="${1:-all}"
+out=target/mutants
+mkdir -p "$out"
+
+wgsl_mutations() {
+  # file | description | exact text | replacement (each text must occur exactly once)
+  cat <<'EOF'
+shaders/mesh_atlas.wgsl|4D offset off by one texel|    return coord.xy * inverse_power_of_two(le) + coord.zw;|    return coord.xy * inverse_power_of_two(le) + coord.zw + vec2<f32>(1.0, 0.0);
+shaders/mesh_atlas.wgsl|level of detail +1|    let lod = clamp(level_of_detail(in, dworld), 0.0, top);|    let lod = clamp(level_of_detail(in, dworld) + 1.0, 0.0, top);
+shaders/mesh_atlas.wgsl|level of detail -1|    let lod = clamp(level_of_detail(in, dworld), 0.0, top);|    let lod = clamp(level_of_detail(in, dworld) - 1.0, 0.0, top);
+shaders/mesh_atlas.wgsl|per-face clamp removed|    return origin + q;|    return p;
+shaders/mesh_atlas.wgsl|diagonal rule of the clamp dropped|        if s > r { q = q - vec2<f32>(0.5 * (s - r)); }|        if s > r { q = q; }
+shaders/mesh_atlas.wgsl|trilinear blend factor inverted|            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top))), f);|            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top))), 1.0 - f);
+shaders/mesh_atlas.wgsl|class clamp of the level dropped|    let le = min(l, k);\n    return coord.xy|    let le = l;\n    return coord.xy
+shaders/mesh_atlas.wgsl|texel-centre half offset dropped|    let uv = (p + vec2<f32>(place.xy) + vec2<f32>(0.5)) * frame.atlas_size.zw;|    let uv = (p + vec2<f32>(place.xy)) * frame.atlas_size.zw;
+shaders/mesh_atlas.wgsl|level's page layer ignored|    return textureSampleLevel(atlas, s_linear, uv, page + place.z, 0.0);|    return textureSampleLevel(atlas, s_linear, uv, page, 0.0);
+shaders/mesh_atlas.wgsl|nearest rounds instead of flooring|        let texel = vec2<i32>(floor((p + vec2<f32>(0.5)) * frame.level0_size.zw * frame.level0_size.xy));|        let texel = vec2<i32>(floor(p * frame.level0_size.zw * frame.level0_size.xy));
+shaders/common.wgsl|view angle left out of the level|    let cos_view = max(abs(dot(n, to_eye)) / max(dist, 1e-30), 0.125);|    let cos_view = 1.0;
+shaders/common.wgsl|level-of-detail bias ignored|        return in.corner_lod + frame.lod.y;|        return in.corner_lod;
+shaders/mesh_software.wgsl|software path: diagonal renormalisation dropped|    if diagonal && s + t > 1.0 {\n        let sum = s + t;|    if false {\n        let sum = s + t;
+shaders/mesh_software.wgsl|software path: blend factor inverted|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), f);|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), 1.0 - f);
+EOF
+}
+
+run_wgsl() {
+  local caught=0 missed=0 report="$out/wgsl.txt"
+  : > "$report"
+  # Build once unmutated, so that each mutation rebuilds only the render crate and the tests.
+  cargo test -p meshcolors-tests --locked --no-run -q
+  while IFS='|' read -r file what from to; do
+    [ -n "$file" ] || continue
+    cp "$file" "$out/original.wgsl"
+    trap 'cp "$out/original.wgsl" "$file"' EXIT INT TERM
+    python3 - "$file" "$from" "$to" <<'PY'
+import sys
+path, old, new = sys.argv[1], sys.argv[2].replace('\\n', '\n'), sys.argv[3].replace('\\n', '\n')
+text = open(path).read()
+if text.count(old) != 1:
+    sys.exit(f"mutation text found {text.count(old)} times in {path}: {old!r}")
+open(path, 'w').write(text.replace(old, new))
+PY
+    if cargo test -p meshcolors-tests --locked -q --test true_surface --test filtering --test seams \
+         > "$out/wgsl-last.log" 2>&1; then
+      echo "MISSED  $file: $what" | tee -a "$report"
+      missed=$((missed + 1))
+    else
+      echo "caught  $file: $what" | tee -a "$report"
+      caught=$((caught + 1))
+    fi
+    cp "$out/original.wgsl" "$file"
+    trap - EXIT INT TERM
+  done < <(wgsl_mutations)
+  echo "WGSL mutations: $caught caught, $missed missed" | tee -a "$report"
+}
+
+run_core() {
+  if ! cargo mutants --version > /dev/null 2>&1; then
+    cargo install cargo-mutants --version 27.1.0
+  fi
+  local minutes="${MUTANTS_MINUTES:-60}" per="${MUTANT_TIMEOUT:-300}"
+  # cargo-mutants stops when the time box ends; what it finished is in its output folder.
+  timeout "${minutes}m" cargo mutants -p meshcolors --output "$out" --timeout "$per" --jobs 1 \
+    --file 'core/src/atlas/*.rs' --file core/src/eval.rs --file core/src/mip.rs --file core/src/colors.rs \
+    -- --release || true
+  local dir="$out/mutants.out"
+  echo "cargo-mutants (core), per file: caught / missed / timeout"
+  for f in $(cat "$dir"/caught.txt "$dir"/missed.txt "$dir"/timeout.txt 2>/dev/null | cut -d: -f1 | sort -u); do
+    printf '  %-32s %4d / %4d / %4d\n' "$f" \
+      "$(grep -c "^$f:" "$dir/caught.txt" 2>/dev/null || true)" \
+      "$(grep -c "^$f:" "$dir/missed.txt" 2>/dev/null || true)" \
+      "$(grep -c "^$f:" "$dir/timeout.txt" 2>/dev/null || true)"
+  done
+  echo "  total: $(wc -l < "$dir/caught.txt" 2>/dev/null || echo 0) caught, $(wc -l < "$dir/missed.txt" 2>/dev/null || echo 0) missed"
+}
+
+case "$part" in
+  wgsl) run_wgsl ;;
+  core) run_core ;;
+  all) run_wgsl; run_core ;;
+  *) echo "usage: $0 [wgsl|core|all]" >&2; exit 2 ;;
+esac

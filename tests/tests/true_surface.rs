@@ -1,0 +1,217 @@
+//! GPU pixels against the true surface, at every level. For each pixel the CPU casts the
+//! pixel centre's ray (f64, the same pinhole camera), finds the face and barycentrics it hits,
+//! computes the consistent level of detail from the geometry (each corner's eye distance,
+//! view angle and sample spacing, interpolated at the hit, plus the bias) and evaluates the
+//! f64 reference there: bilinear on the face's atlas cell, trilinear between the two levels.
+//! Nothing expected comes from what the GPU wrote; its face id is used only to leave out the
+//! pixels whose centre the rasteriser gave to another face (within an ulp of an edge), which
+//! must be rare. A wrong 4D vertex coordinate, a wrong level, a dropped clamp or an inverted
+//! blend factor fails here (`scripts/mutants.sh` breaks the shaders on purpose to show it).
+//!
+//! Bounds, per pixel, derived and stated: the texel format's rounding (RGBA16F: 2^-11 of a
+//! value at most 1, twice: the texel and the blend), the device's measured sub-texel weight
+//! error (`measure_subtexel_precision`) and position error of the interpolated coordinate
+//! (f32 attributes of at most 2^13 texels interpolated in a few operations: 1e-2 texel) times
+//! the largest neighbouring-texel difference there, a level error of 1e-3 (f32 logarithms)
+//! times the difference between the two levels, and 1e-6.
+#![expect(clippy::print_stderr, reason = "the measured figures are reported")]
+
+use std::sync::Arc;
+
+use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat, vertex_spacing};
+use meshcolors::ground_truth::PinholeCamera;
+use meshcolors::paint::Bvh;
+use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
+use meshcolors_render::{
+    Camera, FilterMode, LodMode, MeshRenderer, RenderSettings, bounds, measure_subtexel_precision,
+};
+use meshcolors_tests::gpu;
+use meshcolors_tests::mirror::gradients;
+
+/// The bunny at mixed resolutions (R = 1 … 16) with a high-contrast random color per sample,
+/// so that neighbouring texels and neighbouring levels differ everywhere.
+fn painted_bunny() -> (Arc<Mesh>, MipChain<Rgba16>) {
+    let mesh = Arc::new(meshcolors::assets::stanford_bunny());
+    let mut state = 0x243f_6a88_85a3_08d3u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let res: Vec<Resolution> =
+        (0..mesh.face_count()).map(|_| Resolution::from_log2((next() % 5) as u8).unwrap()).collect();
+    let mut colors = MeshColors::<Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    for k in keys {
+        let mut bit = || if next() % 2 == 0 { 0.1 } else { 0.9 };
+        colors.set(k, LinearRgba::new(bit(), bit(), bit(), 1.0)).unwrap();
+    }
+    (mesh, MipChain::new(colors).unwrap())
+}
+
+/// What the consistent level of detail depends on: the geometry and the camera.
+struct LevelGeometry<'a> {
+    mesh: &'a Mesh,
+    normals: &'a [DVec3],
+    spacing: &'a [f32],
+    eye: DVec3,
+    radians_per_pixel: f64,
+    bias: f64,
+    top: f64,
+}
+
+impl LevelGeometry<'_> {
+    /// The consistent level of detail at a surface point, from the geometry: per corner
+    /// `log2(distance · radians per pixel / max(|cos view angle|, 1/8)) − log2(spacing)`,
+    /// interpolated with the barycentrics (as the rasteriser interpolates the corner values),
+    /// plus the bias, clamped to the chain.
+    fn level(&self, face: usize, weights: [f64; 3]) -> f64 {
+        let mut level = 0.0;
+        for (k, &v) in self.mesh.faces()[face].iter().enumerate() {
+            let p = self.mesh.positions()[v as usize];
+            let to_eye = self.eye - p;
+            let dist = to_eye.length();
+            let cos = (self.normals[v as usize].normalize().dot(to_eye).abs() / dist).max(0.125);
+            let corner = (dist * self.radians_per_pixel / cos).log2() - f64::from(self.spacing[v as usize]).log2();
+            level += weights[k] * corner;
+        }
+        (level + self.bias).clamp(0.0, self.top)
+    }
+}
+
+#[test]
+fn gpu_pixels_match_the_true_surface_at_every_level() {
+    let ctx = gpu();
+    let (mesh, chain) = painted_bunny();
+    let format = TexelFormat::Rgba16Float;
+    let atlas = Atlas::build(&chain, LayoutOptions::default(), format).unwrap();
+    let precision = measure_subtexel_precision(ctx, format).unwrap();
+    let renderer = MeshRenderer::new(&ctx.device);
+    let mut scene =
+        renderer.create_scene(&ctx.device, &ctx.queue, &atlas, &mesh, chain.base().face_resolutions()).unwrap();
+    renderer.enable_software(&ctx.device, &ctx.queue, &mut scene, &chain).unwrap();
+    let (center, radius) = bounds(&mesh);
+    let bvh = Bvh::new(&mesh);
+    let normals = mesh.vertex_normals();
+    let spacing = vertex_spacing(&mesh, chain.base().face_resolutions());
+    #[expect(clippy::cast_precision_loss, reason = "few levels")]
+    let top = (chain.level_count() - 1) as f64;
+    let size = [192u32, 160u32];
+    let texel_rounding = 2f64.powi(-11);
+    let weight_error = precision.max_error + precision.result_step.map_or(0.0, |s| s / 2.0);
+    let mut levels_seen = [0usize; 8];
+    // Close (magnified, level 0), whole mesh (about 1:1 for the finest faces), small on
+    // screen (minified), and small with a bias, so that every level is shown.
+    for (name, dolly, bias, filter) in [
+        ("close, bilinear", 0.35f32, 0.0f32, FilterMode::Bilinear),
+        ("close, trilinear", 0.35, 0.0, FilterMode::Trilinear),
+        ("whole, trilinear", 1.0, 0.0, FilterMode::Trilinear),
+        ("small, trilinear", 2.5, 0.0, FilterMode::Trilinear),
+        ("whole, trilinear, bias 1.5", 1.0, 1.5, FilterMode::Trilinear),
+        ("small, trilinear, bias 2.3", 2.5, 2.3, FilterMode::Trilinear),
+        ("whole, software", 1.0, 0.0, FilterMode::Software),
+        ("small, software, bias 1.5", 2.5, 1.5, FilterMode::Software),
+    ] {
+        let software = filter == FilterMode::Software;
+        #[expect(clippy::cast_possible_truncation, reason = "render space")]
+        let camera = Camera::framing(radius as f32, glam::Vec3::new(0.3, 0.25, 1.0)).dolly(dolly, radius as f32);
+        let settings = RenderSettings {
+            filter,
+            lighting: false,
+            lod_mode: LodMode::Consistent,
+            lod_bias: bias,
+            ..RenderSettings::default()
+        };
+        let cap = renderer.capture(ctx, &scene, &camera, &settings, size).unwrap();
+        let world = |v: glam::Vec3| DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z)) + center;
+        let eye = world(camera.eye);
+        let pinhole = PinholeCamera::new(
+            eye,
+            world(camera.target),
+            world(camera.up) - center,
+            f64::from(camera.fov_y).to_degrees(),
+            f64::from(camera.near),
+            size,
+        )
+        .unwrap();
+        let geometry = LevelGeometry {
+            mesh: &mesh,
+            normals: &normals,
+            spacing: &spacing,
+            eye,
+            radians_per_pixel: f64::from(camera.fov_y) / f64::from(size[1]),
+            bias: f64::from(bias),
+            top,
+        };
+        let (mut compared, mut other_face, mut worst, mut worst_ratio) = (0usize, 0usize, 0.0f64, 0.0f64);
+        for y in 0..size[1] {
+            for x in 0..size[0] {
+                let i = (y * size[0] + x) as usize;
+                let ray = pinhole.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                let hit = bvh.intersect(&mesh, &ray);
+                let gpu_face = cap.ids.pixels[i][0].checked_sub(1);
+                let Some(hit) = hit else {
+                    // A silhouette pixel the rasteriser gave to a face the centre ray misses.
+                    other_face += usize::from(gpu_face.is_some());
+                    continue;
+                };
+                if gpu_face != Some(hit.face) {
+                    other_face += 1;
+                    continue;
+                }
+                let face = hit.face as usize;
+                let level = if filter == FilterMode::Bilinear { 0.0 } else { geometry.level(face, hit.bary.weights()) };
+                // The atlas shows bilinear on the face's cells; the software path evaluates the
+                // mesh colors linear filter in the shader.
+                let frame = atlas.layout().face(face).frame;
+                let surface = if software { Filter::Linear } else { Filter::AtlasBilinear(frame) };
+                let expected = chain.eval_trilinear(level, face, hit.bary, surface).unwrap();
+                #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a small level")]
+                let l0 = level.floor() as usize;
+                let frac = level - level.floor();
+                let page = atlas.layout().blocks()[atlas.layout().face(face).block as usize].page;
+                let mut bound = 2.0 * texel_rounding + 1e-6;
+                if software {
+                    // Samples read as 16-bit unorm and f32 barycentrics (1e-5 of a face, times
+                    // R <= 16 lattice steps of at most 0.8): 5e-4.
+                    bound += 5e-4;
+                }
+                for (l, w) in [(l0, 1.0 - frac), ((l0 + 1).min(top as usize), frac)] {
+                    if w > 0.0 && !software {
+                        let [px, py] = atlas.face_position(face, hit.bary, l);
+                        let (gx, gy) = gradients(&atlas, l, page, px, py);
+                        bound += w * (1e-2 + weight_error) * (gx + gy);
+                    }
+                }
+                if frac > 0.0 {
+                    let c0 = chain.eval(l0, face, hit.bary, surface).unwrap();
+                    let c1 = chain.eval((l0 + 1).min(top as usize), face, hit.bary, surface).unwrap();
+                    bound += 1e-3 * c0.max_abs_diff(c1);
+                }
+                let got = cap.color.pixels[i];
+                let err = (0..4).map(|c| (f64::from(got[c]) - expected.0[c]).abs()).fold(0.0, f64::max);
+                assert!(
+                    err <= bound,
+                    "{name}: pixel ({x}, {y}) face {face} level {level:.3}: GPU {got:?}, true surface {:?}, error {err:.4} over {bound:.4}",
+                    expected.0
+                );
+                worst = worst.max(err);
+                worst_ratio = worst_ratio.max(err / bound);
+                levels_seen[(level.round() as usize).min(7)] += 1;
+                compared += 1;
+            }
+        }
+        eprintln!(
+            "{name}: {compared} pixels against the true surface, worst error {worst:.2e} ({:.0} % of its bound), {other_face} left out (centre on another face or off the mesh)",
+            worst_ratio * 100.0
+        );
+        assert!(compared > 800, "{name}: only {compared} pixels compared");
+        assert!(other_face * 100 <= compared, "{name}: {other_face} pixels on another face than the ray's");
+    }
+    eprintln!("pixels per nearest level: {levels_seen:?}");
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a small level")]
+    let top_level = top as usize;
+    assert!(levels_seen[..top_level.min(7)].iter().all(|&n| n > 0), "every level shown: {levels_seen:?}");
+}
