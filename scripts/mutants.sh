@@ -4,11 +4,13 @@
 #  1. cargo-mutants over the core's atlas, evaluation, mip and color storage code
 #     (core/src/atlas, eval.rs, mip.rs, colors.rs), time-boxed: MUTANTS_MINUTES (default 60)
 #     of wall time, each mutant's tests limited to MUTANT_TIMEOUT seconds (default 300).
-#     Results in target/mutants/mutants.out (caught.txt, missed.txt, timeout.txt).
+#     Results in target/mutants/mutants.out (caught.txt, missed.txt, timeout.txt); the
+#     summary per file in docs/bench/mutants-core.md.
 #  2. Hand-written WGSL mutations (an off-by-one in the 4D offset, the level +-1, the per-face
 #     clamp removed, the diagonal rule dropped, the blend factor inverted, ...): each is
 #     applied to the shader, the GPU tests run on lavapipe, and the mutation must make one
-#     fail. The shader is restored after each, also when the script is stopped.
+#     fail. The shader is restored after each, also when the script is stopped. The results
+#     in docs/bench/mutants-wgsl.md.
 #
 # Usage: bash scripts/mutants.sh [wgsl|core|all]   (default all). Not part of the test
 # command: it rebuilds and reruns the GPU tests once per mutation (about 2 minutes each here).
@@ -17,6 +19,7 @@ cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
 ensure_lavapipe
 part="${1:-all}"
+machine_line() { echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc) cores, $(uname -sm)"; }
 out=target/mutants
 mkdir -p "$out"
 
@@ -69,6 +72,20 @@ PY
     trap - EXIT INT TERM
   done < <(wgsl_mutations)
   echo "WGSL mutations: $caught caught, $missed missed" | tee -a "$report"
+  {
+    echo "# WGSL mutations"
+    echo
+    echo "Machine: $(machine_line); $(date -u +%Y-%m-%d). Command: \`bash scripts/mutants.sh wgsl\`."
+    echo
+    echo "Each mutation is applied to the shader, and the GPU tests \`true_surface\`, \`filtering\` and"
+    echo "\`seams\` (\`tests/tests/\`) run on lavapipe; caught means one of them failed."
+    echo
+    echo "| result | shader | mutation |"
+    echo "|---|---|---|"
+    sed -E 's/^(caught|MISSED) +([^:]+): (.*)$/| \1 | `\2` | \3 |/' "$report" | grep '^|'
+    echo
+    echo "$caught caught, $missed missed."
+  } > docs/bench/mutants-wgsl.md
 }
 
 run_core() {
@@ -89,6 +106,21 @@ run_core() {
       "$(grep -c "^$f:" "$dir/timeout.txt" 2>/dev/null || true)"
   done
   echo "  total: $(wc -l < "$dir/caught.txt" 2>/dev/null || echo 0) caught, $(wc -l < "$dir/missed.txt" 2>/dev/null || echo 0) missed"
+  {
+    echo "# cargo-mutants over the core"
+    echo
+    echo "Machine: $(machine_line); $(date -u +%Y-%m-%d). Command: \`bash scripts/mutants.sh core\` (time box ${minutes} min, ${per} s per mutant)."
+    echo
+    echo "| file | caught | missed | timeout |"
+    echo "|---|---|---|---|"
+    for f in $(cat "$dir"/caught.txt "$dir"/missed.txt "$dir"/timeout.txt 2>/dev/null | cut -d: -f1 | sort -u); do
+      echo "| \`$f\` | $(grep -c "^$f:" "$dir/caught.txt" 2>/dev/null || true) | $(grep -c "^$f:" "$dir/missed.txt" 2>/dev/null || true) | $(grep -c "^$f:" "$dir/timeout.txt" 2>/dev/null || true) |"
+    done
+    echo
+    echo "Missed mutants:"
+    echo
+    sed 's/^/- /' "$dir/missed.txt" 2>/dev/null || true
+  } > docs/bench/mutants-core.md
 }
 
 case "$part" in

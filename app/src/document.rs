@@ -120,7 +120,7 @@ pub fn builtin(name: &str) -> Option<Document> {
         "bunny" => {
             let mesh = Arc::new(meshcolors::assets::stanford_bunny());
             let mut c = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).ok()?, LinearRgba::ZERO).ok()?;
-            c.fill_with(glaze);
+            c.fill_with(glaze).ok()?;
             c
         }
         "torus" => {
@@ -136,7 +136,8 @@ pub fn builtin(name: &str) -> Option<Document> {
                     0.5 + 0.45 * (3.0 * p.z - p.x).sin(),
                     1.0,
                 )
-            });
+            })
+            .ok()?;
             c
         }
         _ => return None,

@@ -274,7 +274,7 @@ impl Studio {
         let mut colors =
             MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).unwrap_or(Resolution::ONE), LinearRgba::ZERO)?;
         // A soft two-tone glaze with fine stripes, so that the first frame shows detail.
-        colors.fill_with(crate::document::glaze);
+        colors.fill_with(crate::document::glaze)?;
         let mut studio = Self::new(colors, "Stanford bunny", limits)?;
         // A painted stroke across the front with the default brush.
         let r = studio.camera.scene_radius;

@@ -79,7 +79,9 @@ pub fn run(mesh: &Arc<Mesh>, bounds: &[f64]) -> Vec<AdaptiveRow> {
     let start = Resolution::from_segments(2).expect("R");
     let cap = Resolution::from_segments(32).expect("R");
     let mut colors = MeshColors::<Rgba16>::new(mesh.clone(), start, LinearRgba::ZERO).expect("colors");
-    colors.fill_with(|p| LinearRgba::new(0.55 + 0.3 * (2.0 * p.x).sin(), 0.5 + 0.3 * (2.0 * p.y).cos(), 0.45, 1.0));
+    colors
+        .fill_with(|p| LinearRgba::new(0.55 + 0.3 * (2.0 * p.x).sin(), 0.5 + 0.3 * (2.0 * p.y).cos(), 0.45, 1.0))
+        .expect("a finite field");
     let mut canvas = Canvas::new(colors).expect("canvas");
     canvas.settings.adaptive_cap = Some(cap);
     let (lo, hi) = mesh.bounding_box();

@@ -53,7 +53,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// Measures one mesh at uniform resolution `r`.
 pub fn measure(name: &str, mesh: &Arc<Mesh>, r: Resolution, import_s: Option<f64>, reps: usize) -> CoreRow {
     let mut colors = MeshColors::<Rgba16>::new(mesh.clone(), r, LinearRgba::ZERO).expect("mesh colors");
-    colors.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0));
+    colors
+        .fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0))
+        .expect("a finite field");
     let t = Instant::now();
     let chain = MipChain::new(colors).expect("mip chain");
     let mip_s = t.elapsed().as_secs_f64();

@@ -72,7 +72,7 @@ pub fn cases(dragon: Option<&std::path::Path>) -> Result<Vec<(String, MeshColors
         let mesh = Arc::new(meshcolors::assets::stanford_bunny());
         let res = Resolution::from_segments(r).map_err(|e| e.to_string())?;
         let mut c = MeshColors::<Rgba16>::new(mesh, res, LinearRgba::ZERO).map_err(|e| e.to_string())?;
-        c.fill_with(stripes);
+        c.fill_with(stripes).expect("a finite field");
         out.push((format!("bunny, thin stripes at R = {r}"), c));
     }
     if let Some(path) = dragon {

@@ -241,9 +241,11 @@ pub fn run(extra: &[(String, Arc<Mesh>)], bunny_strokes: usize, extra_strokes: u
         meshcolors::LinearRgba::new(0.8, 0.8, 0.8, 1.0),
     )
     .expect("colors");
-    colors.fill_with(|p| {
-        meshcolors::LinearRgba::new(0.5 + 0.4 * (30.0 * p.x).sin(), 0.5 + 0.4 * (30.0 * p.y).sin(), 0.6, 1.0)
-    });
+    colors
+        .fill_with(|p| {
+            meshcolors::LinearRgba::new(0.5 + 0.4 * (30.0 * p.x).sin(), 0.5 + 0.4 * (30.0 * p.y).sin(), 0.6, 1.0)
+        })
+        .expect("a finite field");
     let mut rows = document_rows(
         "bunny (R = 4)",
         colors,

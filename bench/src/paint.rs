@@ -59,7 +59,9 @@ pub fn stamp_times(
     let t0 = Instant::now();
     let mut colors =
         MeshColors::<Rgba16>::new(mesh.clone(), start, LinearRgba::new(0.8, 0.8, 0.8, 1.0)).expect("colors");
-    colors.fill_with(|p| LinearRgba::new(0.5 + 0.4 * (3.0 * p.x).sin(), 0.5 + 0.4 * (3.0 * p.y).sin(), 0.6, 1.0));
+    colors
+        .fill_with(|p| LinearRgba::new(0.5 + 0.4 * (3.0 * p.x).sin(), 0.5 + 0.4 * (3.0 * p.y).sin(), 0.6, 1.0))
+        .expect("a finite field");
     let mut canvas = Canvas::new(colors).expect("canvas");
     canvas.settings.adaptive_cap = cap;
     canvas.enable_atlas_with(LayoutOptions::for_painting(), format, store).expect("atlas");

@@ -81,15 +81,17 @@ pub fn measure(
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let mut colors = MeshColors::<Rgba16>::new(mesh.clone(), r, LinearRgba::ZERO).map_err(|e| err(&e))?;
     let (center, radius) = bounds(mesh);
-    colors.fill_with(|p| {
-        let q = (p - center) / radius;
-        LinearRgba::new(
-            0.5 + 0.45 * (23.0 * q.x).sin(),
-            0.5 + 0.45 * (19.0 * q.y + 3.0 * q.z).cos(),
-            0.5 + 0.45 * (29.0 * q.z).sin(),
-            1.0,
-        )
-    });
+    colors
+        .fill_with(|p| {
+            let q = (p - center) / radius;
+            LinearRgba::new(
+                0.5 + 0.45 * (23.0 * q.x).sin(),
+                0.5 + 0.45 * (19.0 * q.y + 3.0 * q.z).cos(),
+                0.5 + 0.45 * (29.0 * q.z).sin(),
+                1.0,
+            )
+        })
+        .expect("a finite field");
     let chain = MipChain::new(colors).map_err(|e| err(&e))?;
     let renderer = MeshRenderer::new(&ctx.device);
     let mut scenes = Vec::new();

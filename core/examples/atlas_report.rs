@@ -46,14 +46,16 @@ fn painted(mesh: &Arc<Mesh>, r: u32) -> MipChain<Rgba16> {
     let mut colors =
         MeshColors::<Rgba16>::new(mesh.clone(), Resolution::from_segments(u64::from(r)).unwrap(), LinearRgba::ZERO)
             .unwrap();
-    colors.fill_with(|p| {
-        LinearRgba::new(
-            0.5 + 0.5 * (7.0 * p.x).sin(),
-            0.5 + 0.5 * (5.0 * p.y).cos(),
-            0.5 + 0.5 * (3.0 * p.z).sin(),
-            1.0,
-        )
-    });
+    colors
+        .fill_with(|p| {
+            LinearRgba::new(
+                0.5 + 0.5 * (7.0 * p.x).sin(),
+                0.5 + 0.5 * (5.0 * p.y).cos(),
+                0.5 + 0.5 * (3.0 * p.z).sin(),
+                1.0,
+            )
+        })
+        .expect("a finite field");
     MipChain::new(colors).unwrap()
 }
 
@@ -251,14 +253,16 @@ fn main() {
                     colors.set(k, LinearRgba::new(rng.f64(), rng.f64(), rng.f64(), 1.0)).unwrap();
                 }
             } else {
-                colors.fill_with(|p| {
-                    LinearRgba::new(
-                        0.5 + 0.5 * (2.0 * p.x).sin(),
-                        0.5 + 0.5 * (2.0 * p.y).cos(),
-                        0.5 + 0.5 * p.z.sin(),
-                        1.0,
-                    )
-                });
+                colors
+                    .fill_with(|p| {
+                        LinearRgba::new(
+                            0.5 + 0.5 * (2.0 * p.x).sin(),
+                            0.5 + 0.5 * (2.0 * p.y).cos(),
+                            0.5 + 0.5 * p.z.sin(),
+                            1.0,
+                        )
+                    })
+                    .expect("a finite field");
             }
             let chain = MipChain::new(colors).unwrap();
             let naive_layout = AtlasLayout::new(

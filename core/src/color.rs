@@ -79,7 +79,9 @@ pub trait ColorStorage: Copy + PartialEq + std::fmt::Debug + Default + Send + Sy
     const ROUND_TRIP_ERROR: f64;
     /// The stored value as a working color (exact).
     fn to_linear(self) -> LinearRgba;
-    /// The nearest storable value. Non-finite channels become 0.
+    /// The nearest storable value. [`Rgba16`] stores a non-finite channel as 0 (it has no
+    /// such value); the float storages keep it, so that a NaN computed anywhere shows in
+    /// them (every public entry refuses non-finite colors, `ColorsError::NonFiniteColor`).
     fn from_linear(color: LinearRgba) -> Self;
 }
 
@@ -135,7 +137,7 @@ impl ColorStorage for Rgba32F {
     #[inline]
     fn from_linear(color: LinearRgba) -> Self {
         #[expect(clippy::cast_possible_truncation, reason = "rounding to f32 is the point")]
-        Self(color.0.map(|c| if c.is_finite() { c as f32 } else { 0.0 }))
+        Self(color.0.map(|c| c as f32))
     }
 }
 
@@ -154,7 +156,7 @@ impl ColorStorage for Rgba64F {
 
     #[inline]
     fn from_linear(color: LinearRgba) -> Self {
-        Self(color.0.map(|c| if c.is_finite() { c } else { 0.0 }))
+        Self(color.0)
     }
 }
 
@@ -243,10 +245,13 @@ mod tests {
     }
 
     #[test]
-    fn storage_rejects_non_finite_as_zero_and_clamps() {
+    fn rgba16_stores_non_finite_as_zero_and_clamps_while_floats_keep_it() {
         let c = LinearRgba::new(f64::NAN, f64::INFINITY, -3.0, 7.0);
         assert_eq!(Rgba16::from_linear(c).0, [0, 0, 0, 65535]);
-        assert_eq!(Rgba64F::from_linear(c).0, [0.0, 0.0, -3.0, 7.0]);
+        let wide = Rgba64F::from_linear(c).0;
+        assert!(wide[0].is_nan() && wide[1] == f64::INFINITY && wide[2..] == [-3.0, 7.0]);
+        let narrow = Rgba32F::from_linear(c).0;
+        assert!(narrow[0].is_nan() && narrow[1] == f32::INFINITY && narrow[2..] == [-3.0, 7.0]);
     }
 
     #[test]

@@ -424,8 +424,27 @@ impl<S: ColorStorage> MeshColors<S> {
     }
 
     /// Sets every sample from a function of its position on the surface (world units):
-    /// used to paint procedural fields and in tests.
-    pub fn fill_with(&mut self, mut color_at: impl FnMut(glam::DVec3) -> LinearRgba) {
+    /// used to paint procedural fields and in tests. A non-finite color is an error, and
+    /// then nothing changes.
+    pub fn fill_with(&mut self, mut color_at: impl FnMut(glam::DVec3) -> LinearRgba) -> Result<(), ColorsError> {
+        let mut bad = None;
+        let mut checked = |p: glam::DVec3| {
+            let c = color_at(p);
+            if !c.is_finite() && bad.is_none() {
+                bad = Some(c);
+            }
+            c
+        };
+        let mut next = self.clone();
+        next.fill_unchecked(&mut checked);
+        if let Some(c) = bad {
+            return Err(ColorsError::NonFiniteColor { color: c.0 });
+        }
+        *self = next;
+        Ok(())
+    }
+
+    fn fill_unchecked(&mut self, mut color_at: impl FnMut(glam::DVec3) -> LinearRgba) {
         let mesh = Arc::clone(&self.mesh);
         for (v, p) in mesh.positions().iter().enumerate() {
             self.vertex_samples[v] = S::from_linear(color_at(*p));

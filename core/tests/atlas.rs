@@ -59,7 +59,9 @@ fn half_and_unorm_data_match_the_reference_within_their_rounding() {
         assert!(err <= 2.0 * 2f64.powi(-11), "rgba16float error {err}");
         // RGBA8 on smooth colors, where no extrapolated texel leaves [0, 1]: half a step.
         let mut smooth = chain.base().clone();
-        smooth.fill_with(|p| LinearRgba::new(0.5 + 0.1 * p.x.sin(), 0.5 + 0.1 * p.y.cos(), 0.5, 1.0));
+        smooth
+            .fill_with(|p| LinearRgba::new(0.5 + 0.1 * p.x.sin(), 0.5 + 0.1 * p.y.cos(), 0.5, 1.0))
+            .expect("a finite field");
         let smooth = MipChain::new(smooth).unwrap();
         let unorm = Atlas::build(&smooth, LayoutOptions::default(), TexelFormat::Rgba8Unorm).unwrap();
         let err = max_sampler_error(&unorm, &smooth, &mut rng, WeightPrecision::Exact);

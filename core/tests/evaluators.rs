@@ -65,7 +65,7 @@ fn linear_and_unpaired_bilinear_reproduce_linear_fields_exactly() {
     };
     for kind in 0..5 {
         let mut colors: MeshColors<Rgba64F> = random_test_colors(&mut rng, kind, 5);
-        colors.fill_with(field);
+        colors.fill_with(field).expect("a finite field");
         let mesh = colors.mesh().clone();
         for f in 0..mesh.face_count() {
             for _ in 0..4 {

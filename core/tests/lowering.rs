@@ -119,7 +119,7 @@ fn halving_keeps_constants_and_what_a_raise_made() {
         let all: Vec<usize> = (0..colors.mesh().face_count()).collect();
         for filter in [LoweringFilter::LimitedLifting, LoweringFilter::Lifting, LoweringFilter::Hat] {
             let mut constant = colors.clone();
-            constant.fill_with(|_| LinearRgba::new(0.25, 0.5, 0.75, 1.0));
+            constant.fill_with(|_| LinearRgba::new(0.25, 0.5, 0.75, 1.0)).expect("a finite field");
             constant.halve_faces_with(&all, filter).unwrap();
             constant.for_each_key(|k| {
                 assert!(constant.get(k).unwrap().max_abs_diff(LinearRgba::new(0.25, 0.5, 0.75, 1.0)) < 2e-5);

@@ -61,7 +61,7 @@ fn linear_fields_stay_exactly_linear_on_a_planar_regular_grid() {
     for log2 in [3u8, 5] {
         let mut base =
             MeshColors::<Rgba64F>::new(mesh.clone(), Resolution::from_log2(log2).unwrap(), LinearRgba::ZERO).unwrap();
-        base.fill_with(field);
+        base.fill_with(field).expect("a finite field");
         let chain = MipChain::new(base).unwrap();
         assert_eq!(chain.level_count(), log2 as usize + 1);
         let mut rng = Rng::new(8);

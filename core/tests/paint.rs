@@ -429,7 +429,9 @@ fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
     let mut smooth =
         MeshColors::<Rgba16>::new(Arc::new(support::bunny()), Resolution::from_segments(16).unwrap(), LinearRgba::ZERO)
             .unwrap();
-    smooth.fill_with(|p| LinearRgba::new(0.5 + 0.3 * p.x.sin(), 0.5 + 0.3 * p.y.cos(), 0.5, 1.0));
+    smooth
+        .fill_with(|p| LinearRgba::new(0.5 + 0.3 * p.x.sin(), 0.5 + 0.3 * p.y.cos(), 0.5, 1.0))
+        .expect("a finite field");
     let original = smooth.clone();
     let mut c = Canvas::new(smooth).unwrap();
     let tol = 2e-3;
@@ -598,7 +600,9 @@ fn smooth_bunny_with_atlas() -> Canvas {
     let mut smooth =
         MeshColors::<Rgba16>::new(Arc::new(support::bunny()), Resolution::from_segments(16).unwrap(), LinearRgba::ZERO)
             .unwrap();
-    smooth.fill_with(|p| LinearRgba::new(0.5 + 0.3 * (3.0 * p.x).sin(), 0.5 + 0.3 * (5.0 * p.y).cos(), 0.5, 1.0));
+    smooth
+        .fill_with(|p| LinearRgba::new(0.5 + 0.3 * (3.0 * p.x).sin(), 0.5 + 0.3 * (5.0 * p.y).cos(), 0.5, 1.0))
+        .expect("a finite field");
     let mut c = Canvas::new(smooth).unwrap();
     c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba16Float)
         .unwrap();

@@ -103,7 +103,7 @@ fn halving_undoes_doubling_and_keeps_constants_and_means() {
         assert_eq!(halved.face_resolutions(), level1.face_resolutions());
         // A constant stays constant.
         let mut constant = colors.clone();
-        constant.fill_with(|_| LinearRgba::new(0.25, 0.5, 0.75, 1.0));
+        constant.fill_with(|_| LinearRgba::new(0.25, 0.5, 0.75, 1.0)).expect("a finite field");
         constant.halve_faces(&all).unwrap();
         constant.for_each_key(|k| {
             assert!(constant.get(k).unwrap().max_abs_diff(LinearRgba::new(0.25, 0.5, 0.75, 1.0)) < 2e-5);

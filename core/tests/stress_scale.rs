@@ -8,8 +8,8 @@ mod support;
 use std::sync::Arc;
 
 use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat, WeightPrecision};
-use meshcolors::paint::{Bvh, Ray};
-use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16, Rgba64F};
+use meshcolors::paint::{Bvh, Ray, closest_point_on_triangle};
+use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16, Rgba32F, Rgba64F};
 use support::Rng;
 
 const TRIANGLES: usize = 1_000_000;
@@ -53,7 +53,8 @@ fn a_million_random_triangles_through_every_stage() {
     let mesh = Arc::new(random_soup(&mut rng));
     // Resolutions 1, 2 and 4 in turn; random colors.
     let res: Vec<Resolution> = (0..TRIANGLES).map(|f| Resolution::from_log2((f % 3) as u8).unwrap()).collect();
-    let mut colors = MeshColors::<Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
+    // Float storage keeps a NaN or an infinity that any stage computes (Rgba16 would store 0).
+    let mut colors = MeshColors::<Rgba32F>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
     let mut keys = Vec::new();
     colors.for_each_key(|k| keys.push(k));
     for k in keys {
@@ -108,10 +109,50 @@ fn a_million_random_triangles_through_every_stage() {
         hits += 1;
     }
     assert!(hits > 15_000, "{hits}");
+    // Rays and neighbourhood queries aimed at the degenerate and extreme faces (every 10th:
+    // slivers, collinear, coincident, needles, far, tiny), against testing every face.
+    let mut degenerate_hits = 0;
+    for _ in 0..240 {
+        let f = (rng.below(TRIANGLES as u64 / 10) * 10) as usize;
+        let [p0, p1, p2] = mesh.face_positions(f);
+        let target = (p0 + p1 + p2) / 3.0;
+        let dir = DVec3::new(0.3, 0.5, 1.0).normalize() * (0.5 + (p1 - p0).length().min(1e3));
+        let ray = Ray { origin: target + dir, direction: -dir };
+        let (got, want) = (bvh.intersect(&mesh, &ray), Bvh::intersect_brute_force(&mesh, &ray));
+        match (got, want) {
+            (None, None) => {}
+            (Some(a), Some(b)) => {
+                assert!(a.t == b.t && a.face == b.face, "face {f}: hierarchy {a:?}, every face {b:?}");
+                degenerate_hits += 1;
+            }
+            (a, b) => panic!("face {f}: hierarchy {a:?}, every face {b:?}"),
+        }
+    }
+    let mut near_checked = 0;
+    for _ in 0..40 {
+        let f = (rng.below(TRIANGLES as u64 / 10) * 10) as usize;
+        let [p0, p1, p2] = mesh.face_positions(f);
+        let center = (p0 + p1 + p2) / 3.0;
+        let radius = 0.8;
+        let mut got = Vec::new();
+        bvh.faces_near(&mesh, center, radius, |g| got.push(g));
+        got.sort_unstable();
+        let want: Vec<u32> = (0..TRIANGLES)
+            .filter(|&g| {
+                let [a, b, c] = mesh.face_positions(g);
+                closest_point_on_triangle(center, a, b, c).distance_squared(center) <= radius * radius
+            })
+            .map(|g| g as u32)
+            .collect();
+        assert_eq!(got, want, "faces near face {f}");
+        near_checked += want.len();
+    }
+    assert!(degenerate_hits > 100 && near_checked > 40, "{degenerate_hits} hits, {near_checked} faces near");
     let miss = Ray { origin: DVec3::new(-1e3, -1e3, -1e3), direction: DVec3::new(-1.0, 0.0, 0.0) };
     assert!(bvh.intersect(&mesh, &miss).is_none());
     eprintln!(
-        "1e6 triangles: eval, mips, atlas ({} x {} x {} pages), 200k atlas samples (worst {worst:.2e}), {hits} picks in {:.1} s",
+        "1e6 triangles: eval, mips, atlas ({} x {} x {} pages), 200k atlas samples (worst {worst:.2e}), {hits} picks, \
+         {degenerate_hits} hits and {near_checked} faces near at degenerate faces as every face gives them, in {:.1} s",
         atlas.layout().level_size(0)[0],
         atlas.layout().level_size(0)[1],
         atlas.layout().page_count(),

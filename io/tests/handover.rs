@@ -15,7 +15,9 @@ fn painted() -> Project {
     let normals = bunny.vertex_normals();
     let mesh = Arc::new(Mesh::with_normals(bunny.positions().to_vec(), Some(normals), bunny.faces().to_vec()).unwrap());
     let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(2).unwrap(), LinearRgba::ZERO).unwrap();
-    colors.fill_with(|p| LinearRgba::new((9.0 * p.x).sin().abs(), (7.0 * p.y).cos().abs(), 0.3, 1.0));
+    colors
+        .fill_with(|p| LinearRgba::new((9.0 * p.x).sin().abs(), (7.0 * p.y).cos().abs(), 0.3, 1.0))
+        .expect("a finite field");
     let mut c = Canvas::new(colors).unwrap();
     c.settings.adaptive_cap = Resolution::from_segments(32).ok();
     let script =

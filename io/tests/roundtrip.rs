@@ -15,9 +15,16 @@ fn painted_torus() -> MeshColors<Rgba16> {
     let mesh = Arc::new(meshcolors::procedural::torus(24, 12, 1.0, 0.35));
     let res = (0..mesh.face_count()).map(|f| Resolution::from_log2((f % 4) as u8).unwrap()).collect();
     let mut colors = MeshColors::with_resolutions(mesh, res, LinearRgba::ZERO).unwrap();
-    colors.fill_with(|p| {
-        LinearRgba::new(0.5 + 0.5 * (3.0 * p.x).sin(), 0.5 + 0.5 * (2.0 * p.y + p.z).cos(), (p.z * p.z).min(1.0), 1.0)
-    });
+    colors
+        .fill_with(|p| {
+            LinearRgba::new(
+                0.5 + 0.5 * (3.0 * p.x).sin(),
+                0.5 + 0.5 * (2.0 * p.y + p.z).cos(),
+                (p.z * p.z).min(1.0),
+                1.0,
+            )
+        })
+        .expect("a finite field");
     colors
 }
 
@@ -112,7 +119,9 @@ fn baking_the_exported_atlas_gives_back_the_colors() {
     // lattice point at a texel centre without averaging over a cell.
     let mesh = Arc::new(meshcolors::procedural::icosphere(2));
     let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).unwrap(), LinearRgba::ZERO).unwrap();
-    colors.fill_with(|p| LinearRgba::new(0.5 + 0.4 * p.x, 0.5 + 0.4 * (4.0 * p.y).sin(), 0.5 + 0.4 * p.z, 1.0));
+    colors
+        .fill_with(|p| LinearRgba::new(0.5 + 0.4 * p.x, 0.5 + 0.4 * (4.0 * p.y).sin(), 0.5 + 0.4 * p.z, 1.0))
+        .expect("a finite field");
     let layout = meshcolors_io::ExportLayout::Viewer {
         texel_density: Some(1e-9),
         min_block_texels: 4,

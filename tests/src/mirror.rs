@@ -67,7 +67,9 @@ impl Mirror<'_> {
     }
 
     /// The texel-centre position clamped into the face, as the shader's `clamp_to_face`.
-    fn clamp_to_face(&self, p: [f32; 2], face: usize, l: u32) -> [f32; 2] {
+    /// Clamps texel-centre position `p` at level `l` into `face`'s triangle in its block, as
+    /// the anisotropic filter clamps each tap.
+    pub fn clamp_to_face(&self, p: [f32; 2], face: usize, l: u32) -> [f32; 2] {
         let layout = self.atlas.layout();
         let place = layout.face(face);
         let b = layout.blocks()[place.block as usize];

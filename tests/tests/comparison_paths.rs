@@ -20,14 +20,16 @@ fn mixed_sphere() -> (Arc<meshcolors::Mesh>, MipChain<Rgba16>) {
     let res: Vec<Resolution> =
         (0..mesh.face_count()).map(|f| Resolution::from_log2(((f * 7) % 5) as u8).unwrap()).collect();
     let mut colors = MeshColors::<Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
-    colors.fill_with(|p| {
-        LinearRgba::new(
-            0.5 + 0.5 * (11.0 * p.x).sin(),
-            0.5 + 0.5 * (9.0 * p.y).cos(),
-            0.5 + 0.5 * (13.0 * p.z).sin(),
-            1.0,
-        )
-    });
+    colors
+        .fill_with(|p| {
+            LinearRgba::new(
+                0.5 + 0.5 * (11.0 * p.x).sin(),
+                0.5 + 0.5 * (9.0 * p.y).cos(),
+                0.5 + 0.5 * (13.0 * p.z).sin(),
+                1.0,
+            )
+        })
+        .expect("a finite field");
     (mesh, MipChain::new(colors).unwrap())
 }
 

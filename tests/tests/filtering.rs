@@ -23,14 +23,16 @@ fn cases() -> Vec<Case> {
     let bunny = Arc::new(meshcolors::assets::stanford_bunny());
     let mut smooth =
         MeshColors::<Rgba16>::new(bunny.clone(), Resolution::from_segments(8).unwrap(), LinearRgba::ZERO).unwrap();
-    smooth.fill_with(|p| {
-        LinearRgba::new(
-            0.5 + 0.5 * (9.0 * p.x).sin(),
-            0.5 + 0.5 * (7.0 * p.y).cos(),
-            0.5 + 0.4 * (5.0 * p.z).sin(),
-            1.0,
-        )
-    });
+    smooth
+        .fill_with(|p| {
+            LinearRgba::new(
+                0.5 + 0.5 * (9.0 * p.x).sin(),
+                0.5 + 0.5 * (7.0 * p.y).cos(),
+                0.5 + 0.4 * (5.0 * p.z).sin(),
+                1.0,
+            )
+        })
+        .expect("a finite field");
     // Mixed resolutions (1 to 16) and random colors on an icosphere: unpaired diagonals and R = 1 faces.
     let sphere = Arc::new(procedural::icosphere(2));
     let mut state = 0x1234_5678_u64;

@@ -40,20 +40,92 @@ fn strip() -> (Arc<Mesh>, MipChain<Rgba16>) {
     }
     let mesh = Arc::new(Mesh::new(positions, faces).unwrap());
     let mut colors = MeshColors::<Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
-    colors.fill_with(|p| {
-        LinearRgba::new(
-            0.5 + 0.45 * (40.0 * p.x).sin(),
-            0.5 + 0.45 * (30.0 * p.y).cos(),
-            0.5 + 0.3 * (7.0 * (p.x + p.y)).sin(),
-            1.0,
-        )
-    });
+    colors
+        .fill_with(|p| {
+            LinearRgba::new(
+                0.5 + 0.45 * (40.0 * p.x).sin(),
+                0.5 + 0.45 * (30.0 * p.y).cos(),
+                0.5 + 0.3 * (7.0 * (p.x + p.y)).sin(),
+                1.0,
+            )
+        })
+        .expect("a finite field");
     (mesh, MipChain::new(colors).unwrap())
 }
 
 fn bary_of(ids: [u32; 4]) -> Barycentric {
     let (w1, w2) = (f64::from(f32::from_bits(ids[2])), f64::from(f32::from_bits(ids[3])));
     Barycentric::new(1.0 - w1 - w2, w1, w2).unwrap_or(Barycentric::CENTROID)
+}
+
+/// The f64 reference of the anisotropic filter at a surface point: the shader's taps along
+/// the footprint's major axis (from the pixel's coordinate derivatives, as the shader takes
+/// them), each clamped into the face as the shader clamps it, evaluated on the mesh colors
+/// (atlas-bilinear in the face's frame, blended between the two levels), and averaged. The
+/// values come from the mesh colors, not from the atlas's texels, so a seam in the atlas shows.
+fn anisotropic_reference(
+    mirror: &Mirror<'_>,
+    chain: &MipChain<Rgba16>,
+    face: usize,
+    bary: Barycentric,
+    level: f64,
+    derivatives: [f32; 4],
+) -> LinearRgba {
+    let atlas = mirror.atlas;
+    let frame = atlas.layout().face(face).frame;
+    let (dx, dy) = (
+        [f64::from(derivatives[0]), f64::from(derivatives[1])],
+        [f64::from(derivatives[2]), f64::from(derivatives[3])],
+    );
+    let (lx, ly) = (dx[0].hypot(dx[1]), dy[0].hypot(dy[1]));
+    let major = if ly > lx { dy } else { dx };
+    let ratio = lx.max(ly) / lx.min(ly).max(1e-30);
+    let taps = ratio.ceil().clamp(1.0, f64::from(mirror.max_anisotropy.max(1)));
+    #[expect(clippy::cast_precision_loss, reason = "few levels")]
+    let top = (chain.level_count() - 1) as f64;
+    let level = level.clamp(0.0, top);
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a small level")]
+    let (l0, frac) = (level.floor() as usize, level - level.floor());
+    let corners = |l: usize| {
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+            .map(|w| atlas.face_position(face, Barycentric::new(w[0], w[1], w[2]).unwrap(), l))
+    };
+    // Barycentric weights of texel position `p` at level `l` (any, inside or not).
+    let weights_at = |p: [f64; 2], l: usize| {
+        let [c0, c1, c2] = corners(l);
+        let (ax, ay, bx, by) = (c1[0] - c0[0], c1[1] - c0[1], c2[0] - c0[0], c2[1] - c0[1]);
+        let det = ax * by - ay * bx;
+        let (px, py) = (p[0] - c0[0], p[1] - c0[1]);
+        let (w1, w2) = ((px * by - py * bx) / det, (ax * py - ay * px) / det);
+        [1.0 - w1 - w2, w1, w2]
+    };
+    let position_at = |w: [f64; 3], l: usize| {
+        let [c0, c1, c2] = corners(l);
+        [w[0] * c0[0] + w[1] * c1[0] + w[2] * c2[0], w[0] * c0[1] + w[1] * c1[1] + w[2] * c2[1]]
+    };
+    let p0 = atlas.face_position(face, bary, 0);
+    let mut sum = LinearRgba::ZERO;
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a tap count")]
+    let n = taps as u32;
+    for i in 0..n {
+        let t = (f64::from(i) + 0.5) / taps - 0.5;
+        let w = weights_at([p0[0] + t * major[0], p0[1] + t * major[1]], 0);
+        let mut tap = LinearRgba::ZERO;
+        for (l, share) in [(l0, 1.0 - frac), ((l0 + 1).min(top as usize), frac)] {
+            if share == 0.0 {
+                continue;
+            }
+            #[expect(clippy::cast_possible_truncation, reason = "texel positions")]
+            let p = position_at(w, l).map(|x| x as f32);
+            #[expect(clippy::cast_possible_truncation, reason = "a small level")]
+            let clamped = mirror.clamp_to_face(p, face, l as u32);
+            let wc = weights_at(clamped.map(f64::from), l).map(|x| x.max(0.0));
+            let b = Barycentric::new(wc[0], wc[1], wc[2]).unwrap_or(Barycentric::CENTROID);
+            tap += chain.eval(l, face, b, Filter::AtlasBilinear(frame)).unwrap() * share;
+        }
+        sum += tap;
+    }
+    sum * (1.0 / taps)
 }
 
 fn shares_edge(mesh: &Mesh, a: usize, b: usize) -> bool {
@@ -80,23 +152,19 @@ fn no_seams_across_edges_between_very_different_faces() {
     let size = [256u32, 160u32];
     let mut report = String::new();
     // Coarser levels through a level-of-detail bias, so that the strip stays large on screen.
-    for (distance, lod_bias, lod_mode) in [
-        (1.0f32, 0.0f32, LodMode::Consistent),
-        (1.0, 2.5, LodMode::Consistent),
-        (1.5, 4.5, LodMode::Consistent),
-        (1.0, 1.5, LodMode::Derivatives),
+    for (distance, lod_bias, lod_mode, filter) in [
+        (1.0f32, 0.0f32, LodMode::Consistent, FilterMode::Trilinear),
+        (1.0, 2.5, LodMode::Consistent, FilterMode::Trilinear),
+        (1.5, 4.5, LodMode::Consistent, FilterMode::Trilinear),
+        (1.0, 1.5, LodMode::Derivatives, FilterMode::Trilinear),
+        (1.0, 0.0, LodMode::Consistent, FilterMode::Anisotropic),
+        (1.0, 2.5, LodMode::Consistent, FilterMode::Anisotropic),
     ] {
         #[expect(clippy::cast_possible_truncation, reason = "render space")]
         let mut camera = Camera::framing(radius as f32, glam::Vec3::new(0.15, -0.35, 1.0));
         camera.eye *= distance;
         camera.far *= distance * 2.0;
-        let settings = RenderSettings {
-            filter: FilterMode::Trilinear,
-            lighting: false,
-            lod_mode,
-            lod_bias,
-            ..RenderSettings::default()
-        };
+        let settings = RenderSettings { filter, lighting: false, lod_mode, lod_bias, ..RenderSettings::default() };
         let cap = renderer.capture(ctx, &scene, &camera, &settings, size).unwrap();
         let mirror = Mirror {
             atlas: &atlas,
@@ -133,9 +201,12 @@ fn no_seams_across_edges_between_very_different_faces() {
                     let reference = |k: usize, face: usize| {
                         let level = f64::from(f32::from_bits(cap.ids.pixels[k][1]));
                         let frame = atlas.layout().face(face).frame;
-                        chain
-                            .eval_trilinear(level, face, bary_of(cap.ids.pixels[k]), Filter::AtlasBilinear(frame))
-                            .unwrap()
+                        let bary = bary_of(cap.ids.pixels[k]);
+                        if filter == FilterMode::Anisotropic {
+                            anisotropic_reference(&mirror, &chain, face, bary, level, cap.derivatives.pixels[k])
+                        } else {
+                            chain.eval_trilinear(level, face, bary, Filter::AtlasBilinear(frame)).unwrap()
+                        }
                     };
                     let ref_diff = reference(i, fa as usize).max_abs_diff(reference(j, fb as usize));
                     let gpu_diff = (0..4)
@@ -143,12 +214,7 @@ fn no_seams_across_edges_between_very_different_faces() {
                         .fold(0.0, f64::max);
                     let bound_of = |k: usize| {
                         mirror
-                            .pixel(
-                                FilterMode::Trilinear,
-                                cap.coord.pixels[k],
-                                cap.ids.pixels[k],
-                                cap.derivatives.pixels[k],
-                            )
+                            .pixel(filter, cap.coord.pixels[k], cap.ids.pixels[k], cap.derivatives.pixels[k])
                             .map_or(0.0, |e| e.bound)
                     };
                     // The captured barycentrics are f32: 1e-3 texel of position, times the local texel differences.
@@ -162,15 +228,17 @@ fn no_seams_across_edges_between_very_different_faces() {
             }
         }
         let line = format!(
-            "distance x{distance} bias {lod_bias} {lod_mode:?}: levels {:.2}..{:.2}, {cross_pairs} pixel pairs across edges, level jump across edges {max_jump_cross:.4} vs inside faces {max_jump_inside:.4}, worst excess of the GPU's cross-edge difference over the reference's {worst_excess:.2e}\n",
+            "{filter:?}, distance x{distance} bias {lod_bias} {lod_mode:?}: levels {:.2}..{:.2}, {cross_pairs} pixel pairs across edges, level jump across edges {max_jump_cross:.4} vs inside faces {max_jump_inside:.4}, worst excess of the GPU's cross-edge difference over the reference's {worst_excess:.2e}\n",
             levels.0, levels.1
         );
         eprint!("{line}");
         report.push_str(&line);
         assert!(cross_pairs > 100, "the view must straddle many edges");
         assert!(worst_excess <= 0.0, "{line}");
-        if lod_mode == LodMode::Consistent {
-            // The consistent level is a smooth function of the surface point: an edge adds no jump.
+        if lod_mode == LodMode::Consistent && filter == FilterMode::Trilinear {
+            // The consistent level is a smooth function of the surface point: an edge adds no
+            // jump. (The anisotropic filter's level also drops by log2 of its tap count, which
+            // changes in steps.)
             assert!(max_jump_cross <= 1.5 * max_jump_inside + 1e-3, "{line}");
         }
     }
@@ -184,7 +252,8 @@ fn gpu_pixels_are_the_f64_reference_at_their_surface_points() {
     let bunny = Arc::new(meshcolors::assets::stanford_bunny());
     let mut b =
         MeshColors::<Rgba16>::new(bunny.clone(), Resolution::from_segments(4).unwrap(), LinearRgba::ZERO).unwrap();
-    b.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (5.0 * p.x).sin(), 0.5 + 0.5 * (5.0 * p.y).sin(), 0.5, 1.0));
+    b.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (5.0 * p.x).sin(), 0.5 + 0.5 * (5.0 * p.y).sin(), 0.5, 1.0))
+        .expect("a finite field");
     let renderer = MeshRenderer::new(&ctx.device);
     for (name, mesh, chain) in [("strip", mesh, chain), ("bunny", bunny, MipChain::new(b).unwrap())] {
         let atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba16Float).unwrap();

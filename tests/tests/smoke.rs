@@ -14,14 +14,16 @@ fn the_bunny_renders_in_every_mode() {
     let mesh = Arc::new(meshcolors::assets::stanford_bunny());
     let mut colors =
         MeshColors::<Rgba16>::new(mesh.clone(), Resolution::from_segments(8).unwrap(), LinearRgba::ZERO).unwrap();
-    colors.fill_with(|p| {
-        LinearRgba::new(
-            0.5 + 0.5 * (6.0 * p.x).sin(),
-            0.5 + 0.5 * (6.0 * p.y).sin(),
-            0.5 + 0.5 * (6.0 * p.z).sin(),
-            1.0,
-        )
-    });
+    colors
+        .fill_with(|p| {
+            LinearRgba::new(
+                0.5 + 0.5 * (6.0 * p.x).sin(),
+                0.5 + 0.5 * (6.0 * p.y).sin(),
+                0.5 + 0.5 * (6.0 * p.z).sin(),
+                1.0,
+            )
+        })
+        .expect("a finite field");
     let chain = MipChain::new(colors).unwrap();
     let atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba16Float).unwrap();
     let renderer = MeshRenderer::new(&ctx.device);

@@ -18,12 +18,13 @@
 
 use std::sync::Arc;
 
-use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat, vertex_spacing};
+use meshcolors::atlas::{Atlas, AtlasLimits, LayoutOptions, TexelFormat, vertex_spacing};
 use meshcolors::ground_truth::PinholeCamera;
 use meshcolors::paint::Bvh;
 use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 use meshcolors_render::{
-    Camera, FilterMode, LodMode, MeshRenderer, RenderSettings, bounds, measure_subtexel_precision,
+    Camera, FilterMode, GpuContext, LevelPacking, LodMode, MeshRenderer, RenderSettings, bounds,
+    measure_subtexel_precision, wanted_features,
 };
 use meshcolors_tests::gpu;
 use meshcolors_tests::mirror::gradients;
@@ -81,13 +82,19 @@ impl LevelGeometry<'_> {
     }
 }
 
-#[test]
-fn gpu_pixels_match_the_true_surface_at_every_level() {
-    let ctx = gpu();
+/// The views and filters checked: a name, the camera's distance (1: the whole mesh fills
+/// the view), the level-of-detail bias and the filter.
+type View = (&'static str, f32, f32, FilterMode);
+
+/// Renders `views` of the painted bunny on `ctx` with an atlas of `layout` and checks every
+/// pixel against the true surface; returns the pixels compared per nearest level.
+fn check_views(ctx: &GpuContext, layout: LayoutOptions, views: &[View]) -> ([usize; 8], LevelPacking) {
     let (mesh, chain) = painted_bunny();
     let format = TexelFormat::Rgba16Float;
-    let atlas = Atlas::build(&chain, LayoutOptions::default(), format).unwrap();
-    let precision = measure_subtexel_precision(ctx, format).unwrap();
+    let atlas = Atlas::build(&chain, layout, format).unwrap();
+    // Measured on the shared device: the same adapter and driver (the probe's target is wider
+    // than a small-texture device allows).
+    let precision = measure_subtexel_precision(gpu(), format).unwrap();
     let renderer = MeshRenderer::new(&ctx.device);
     let mut scene =
         renderer.create_scene(&ctx.device, &ctx.queue, &atlas, &mesh, chain.base().face_resolutions()).unwrap();
@@ -104,16 +111,7 @@ fn gpu_pixels_match_the_true_surface_at_every_level() {
     let mut levels_seen = [0usize; 8];
     // Close (magnified, level 0), whole mesh (about 1:1 for the finest faces), small on
     // screen (minified), and small with a bias, so that every level is shown.
-    for (name, dolly, bias, filter) in [
-        ("close, bilinear", 0.35f32, 0.0f32, FilterMode::Bilinear),
-        ("close, trilinear", 0.35, 0.0, FilterMode::Trilinear),
-        ("whole, trilinear", 1.0, 0.0, FilterMode::Trilinear),
-        ("small, trilinear", 2.5, 0.0, FilterMode::Trilinear),
-        ("whole, trilinear, bias 1.5", 1.0, 1.5, FilterMode::Trilinear),
-        ("small, trilinear, bias 2.3", 2.5, 2.3, FilterMode::Trilinear),
-        ("whole, software", 1.0, 0.0, FilterMode::Software),
-        ("small, software, bias 1.5", 2.5, 1.5, FilterMode::Software),
-    ] {
+    for &(name, dolly, bias, filter) in views {
         let software = filter == FilterMode::Software;
         #[expect(clippy::cast_possible_truncation, reason = "render space")]
         let camera = Camera::framing(radius as f32, glam::Vec3::new(0.3, 0.25, 1.0)).dolly(dolly, radius as f32);
@@ -210,8 +208,69 @@ fn gpu_pixels_match_the_true_surface_at_every_level() {
         assert!(compared > 800, "{name}: only {compared} pixels compared");
         assert!(other_face * 100 <= compared, "{name}: {other_face} pixels on another face than the ray's");
     }
+    (levels_seen, scene.atlas.packing().clone())
+}
+
+#[test]
+fn gpu_pixels_match_the_true_surface_at_every_level() {
+    // Close (magnified, level 0), whole mesh (about 1:1 for the finest faces), small on
+    // screen (minified), and small with a bias, so that every level is shown.
+    let views: [View; 8] = [
+        ("close, bilinear", 0.35, 0.0, FilterMode::Bilinear),
+        ("close, trilinear", 0.35, 0.0, FilterMode::Trilinear),
+        ("whole, trilinear", 1.0, 0.0, FilterMode::Trilinear),
+        ("small, trilinear", 2.5, 0.0, FilterMode::Trilinear),
+        ("whole, trilinear, bias 1.5", 1.0, 1.5, FilterMode::Trilinear),
+        ("small, trilinear, bias 2.3", 2.5, 2.3, FilterMode::Trilinear),
+        ("whole, software", 1.0, 0.0, FilterMode::Software),
+        ("small, software, bias 1.5", 2.5, 1.5, FilterMode::Software),
+    ];
+    let (levels_seen, _) = check_views(gpu(), LayoutOptions::default(), &views);
     eprintln!("pixels per nearest level: {levels_seen:?}");
-    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a small level")]
-    let top_level = top as usize;
-    assert!(levels_seen[..top_level.min(7)].iter().all(|&n| n > 0), "every level shown: {levels_seen:?}");
+    assert!(levels_seen[..5].iter().all(|&n| n > 0), "every level shown: {levels_seen:?}");
+}
+
+/// A lavapipe device that allows textures of at most `size` texels a side.
+fn small_texture_device(size: u32) -> GpuContext {
+    pollster::block_on(async {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::VULKAN;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .enumerate_adapters(wgpu::Backends::VULKAN)
+            .await
+            .into_iter()
+            .find(|a| a.get_info().device_type == wgpu::DeviceType::Cpu)
+            .expect("lavapipe");
+        let mut limits = adapter.limits();
+        limits.max_texture_dimension_2d = size;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("small textures"),
+                required_features: wanted_features(adapter.features()),
+                required_limits: limits,
+                ..Default::default()
+            })
+            .await
+            .expect("a lavapipe device with small textures");
+        GpuContext::from_parts(device, queue, adapter.get_info())
+    })
+}
+
+#[test]
+fn levels_packed_into_further_layers_and_pages_match_the_true_surface() {
+    // Pages of at most 256 texels and textures of at most 512: the atlas has several pages,
+    // and the coarser levels do not fit beside level 0, so they go into further layers.
+    let ctx = small_texture_device(512);
+    let layout =
+        LayoutOptions { limits: AtlasLimits { max_page_size: 256, ..AtlasLimits::WEBGPU }, ..LayoutOptions::default() };
+    let views: [View; 3] = [
+        ("whole, trilinear, several pages", 1.0, 0.0, FilterMode::Trilinear),
+        ("whole, trilinear, bias 1.5, several pages", 1.0, 1.5, FilterMode::Trilinear),
+        ("small, trilinear, bias 2.3, several pages", 2.5, 2.3, FilterMode::Trilinear),
+    ];
+    let (levels_seen, packing) = check_views(&ctx, layout, &views);
+    eprintln!("several pages: pixels per nearest level {levels_seen:?}, packing {packing:?}");
+    assert!(packing.levels.iter().any(|l| l.first_layer > 0), "a level in further layers: {packing:?}");
+    assert!(levels_seen[..5].iter().all(|&n| n > 0), "every level shown: {levels_seen:?}");
 }

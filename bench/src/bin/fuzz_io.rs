@@ -38,7 +38,7 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
     let mesh = Arc::new(meshcolors::procedural::icosphere(1));
     let res = (0..mesh.face_count()).map(|f| Resolution::from_log2((f % 3) as u8).unwrap_or(Resolution::ONE)).collect();
     let mut colors = MeshColors::<Rgba16>::with_resolutions(mesh, res, LinearRgba::ZERO).expect("colors");
-    colors.fill_with(|p| LinearRgba::new(p.x.abs(), p.y.abs(), p.z.abs(), 1.0));
+    colors.fill_with(|p| LinearRgba::new(p.x.abs(), p.y.abs(), p.z.abs(), 1.0)).expect("a finite field");
     for content in [ExportContent::Atlas { level: 0 }, ExportContent::VertexColors] {
         let e = meshcolors_io::export_gltf(&colors, "s", &ExportOptions { content, ..ExportOptions::default() })
             .expect("export");

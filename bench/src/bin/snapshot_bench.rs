@@ -19,7 +19,9 @@ fn main() {
         LinearRgba::new(0.8, 0.8, 0.8, 1.0),
     )
     .expect("colors");
-    colors.fill_with(|p| LinearRgba::new(0.5 + 0.4 * (30.0 * p.x).sin(), 0.5 + 0.4 * (30.0 * p.y).sin(), 0.6, 1.0));
+    colors
+        .fill_with(|p| LinearRgba::new(0.5 + 0.4 * (30.0 * p.x).sin(), 0.5 + 0.4 * (30.0 * p.y).sin(), 0.6, 1.0))
+        .expect("a finite field");
     documents.push(("bunny (R = 4)".into(), colors, 60));
     for path in std::env::args().skip(1) {
         let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("reading {path}: {e}"));

@@ -23,7 +23,8 @@ fn painted(r: u64) -> MeshColors<Rgba16> {
 pub fn painted_on(mesh: Arc<Mesh>, r: u64) -> MeshColors<Rgba16> {
     let res = Resolution::from_segments(r).unwrap_or(Resolution::ONE);
     let mut c = MeshColors::<Rgba16>::new(mesh, res, LinearRgba::ZERO).unwrap_or_else(|_| unreachable!());
-    c.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0));
+    c.fill_with(|p| LinearRgba::new(0.5 + 0.5 * (9.0 * p.x).sin(), 0.5 + 0.5 * (7.0 * p.y).cos(), 0.5, 1.0))
+        .expect("a finite field");
     c
 }
 

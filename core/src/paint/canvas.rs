@@ -345,10 +345,13 @@ impl Canvas {
     }
 
     /// Starts a stroke (ending an unfinished one first). `stabilizer` is the lazy-mouse
-    /// string length in world units (0: off).
+    /// string length in world units (0: off); a negative or non-finite one is an error.
     pub fn begin_stroke(&mut self, brush: Brush, stabilizer: f64) -> Result<Edit, PaintError> {
         self.check_not_optimising()?;
         brush.validate()?;
+        if !(stabilizer.is_finite() && stabilizer >= 0.0) {
+            return Err(PaintError::InvalidInput("the stabilizer must be a finite length of at least 0"));
+        }
         let previous = self.end_stroke()?;
         self.stroke = Some(StrokeState {
             brush,
@@ -358,7 +361,7 @@ impl Canvas {
             carry: 0.0,
             smudge: Vec::new(),
             stabilized: None,
-            stabilizer: if stabilizer.is_finite() { stabilizer.max(0.0) } else { 0.0 },
+            stabilizer,
         });
         Ok(previous)
     }
@@ -369,7 +372,10 @@ impl Canvas {
         if !(position.is_finite() && normal.is_finite()) {
             return Err(PaintError::InvalidInput("a non-finite stroke position or normal"));
         }
-        let pressure = if pressure.is_finite() { pressure.clamp(0.0, 1.0) } else { 1.0 };
+        if !pressure.is_finite() {
+            return Err(PaintError::InvalidInput("a non-finite pen pressure"));
+        }
+        let pressure = pressure.clamp(0.0, 1.0);
         let mut st = self.stroke.take().ok_or(PaintError::NoStroke)?;
         // Lazy mouse: the brush follows the pointer on a string of length `stabilizer`.
         let target = match st.stabilized {
@@ -451,7 +457,10 @@ impl Canvas {
         if !(center.is_finite() && normal.is_finite()) {
             return Err(PaintError::InvalidInput("a non-finite stamp position or normal"));
         }
-        let pressure = if pressure.is_finite() { pressure.clamp(0.0, 1.0) } else { 1.0 };
+        if !pressure.is_finite() {
+            return Err(PaintError::InvalidInput("a non-finite pen pressure"));
+        }
+        let pressure = pressure.clamp(0.0, 1.0);
         let mut st = self.stroke.take().ok_or(PaintError::NoStroke)?;
         let result = self.apply_stamp(&mut st, center, normal, pressure);
         self.stroke = Some(st);
