@@ -94,9 +94,13 @@ run_core() {
   fi
   local minutes="${MUTANTS_MINUTES:-60}" per="${MUTANT_TIMEOUT:-300}"
   # cargo-mutants stops when the time box ends; what it finished is in its output folder.
-  timeout "${minutes}m" cargo mutants -p meshcolors --output "$out" --timeout "$per" --jobs 1 \
-    --file 'core/src/atlas/*.rs' --file core/src/eval.rs --file core/src/mip.rs --file core/src/colors.rs \
-    -- --release || true
+  # In a random order (--shuffle), so that a time box that ends early still tests a sample of
+  # every file rather than the first file's mutants only.
+  local files=(--file 'core/src/atlas/*.rs' --file core/src/eval.rs --file core/src/mip.rs --file core/src/colors.rs)
+  total=$(cargo mutants -p meshcolors --list "${files[@]}" | wc -l)
+  echo "cargo-mutants: $total mutants in these files; testing for ${minutes} min"
+  timeout "${minutes}m" cargo mutants -p meshcolors --output "$out" --timeout "$per" --jobs 1 --shuffle \
+    "${files[@]}" || true
   local dir="$out/mutants.out"
   echo "cargo-mutants (core), per file: caught / missed / timeout"
   for f in $(cat "$dir"/caught.txt "$dir"/missed.txt "$dir"/timeout.txt 2>/dev/null | cut -d: -f1 | sort -u); do
@@ -109,7 +113,9 @@ run_core() {
   {
     echo "# cargo-mutants over the core"
     echo
-    echo "Machine: $(machine_line); $(date -u +%Y-%m-%d). Command: \`bash scripts/mutants.sh core\` (time box ${minutes} min, ${per} s per mutant)."
+    echo "Machine: $(machine_line); $(date -u +%Y-%m-%d). Command: \`bash scripts/mutants.sh core\` (time box ${minutes} min, ${per} s per mutant, in a random order)."
+    echo
+    echo "$total mutants in these files; tested in the time box: $(cat "$dir"/caught.txt "$dir"/missed.txt "$dir"/timeout.txt "$dir"/unviable.txt 2>/dev/null | wc -l) (unviable: $(wc -l < "$dir/unviable.txt" 2>/dev/null || echo 0))."
     echo
     echo "| file | caught | missed | timeout |"
     echo "|---|---|---|---|"
