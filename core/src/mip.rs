@@ -105,18 +105,18 @@ pub(crate) fn filter_vertex<S: ColorStorage>(src: &MeshColors<S>, v: usize, rule
 }
 
 /// Edge point `i` of the edge (of resolution `re`) that `u` uses, in face `u.face`'s lattice coordinates, and the
-/// face's two lattice points `step` face-lattice steps inside the face from it (the
-/// neighbours across the edge that the hat and the lifting scheme weigh).
+/// face's two lattice points one edge-lattice step (`R_f / R_e` face steps) inside the face
+/// from it (the neighbours across the edge that the hat weighs).
 fn edge_point_and_inner_neighbours<S: ColorStorage>(
     src: &MeshColors<S>,
     u: &EdgeUse,
     i: u32,
     re: u32,
-    step: u32,
 ) -> ((u32, u32), [(u32, u32); 2]) {
     let f = u.face as usize;
     let rf = src.face_resolution(f).segments();
     let m = rf / re;
+    let step = m;
     let along = if src.mesh().is_forward(f, u.local_edge) { i * m } else { rf - i * m };
     let (pa, pb) = edge_point(rf, u.local_edge, along);
     let inner = match u.local_edge {
@@ -141,9 +141,7 @@ pub(crate) fn filter_edge<S: ColorStorage>(src: &MeshColors<S>, edge: usize, i: 
     let mut faces = LinearRgba::ZERO;
     for u in uses {
         let f = u.face as usize;
-        // The face's two lattice points one edge-lattice step (m face steps) inside.
-        let m = src.face_resolution(f).segments() / re;
-        let (_, [n1, n2]) = edge_point_and_inner_neighbours(src, u, i, re, m);
+        let (_, [n1, n2]) = edge_point_and_inner_neighbours(src, u, i, re);
         faces += src.lattice_value(f, n1.0, n1.1) + src.lattice_value(f, n2.0, n2.1);
     }
     // Face neighbours carry a total weight of 4 (of 8), shared evenly over 2k points.

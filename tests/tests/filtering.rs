@@ -35,13 +35,7 @@ fn cases() -> Vec<Case> {
         .expect("a finite field");
     // Mixed resolutions (1 to 16) and random colors on an icosphere: unpaired diagonals and R = 1 faces.
     let sphere = Arc::new(procedural::icosphere(2));
-    let mut state = 0x1234_5678_u64;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut next = meshcolors_tests::xorshift(0x1234_5678_u64);
     let res: Vec<Resolution> =
         (0..sphere.face_count()).map(|_| Resolution::from_log2((next() % 5) as u8).unwrap()).collect();
     let mut mixed = MeshColors::<Rgba16>::with_resolutions(sphere.clone(), res, LinearRgba::ZERO).unwrap();

@@ -33,20 +33,14 @@ use meshcolors_tests::mirror::gradients;
 /// so that neighbouring texels and neighbouring levels differ everywhere.
 fn painted_bunny() -> (Arc<Mesh>, MipChain<Rgba16>) {
     let mesh = Arc::new(meshcolors::assets::stanford_bunny());
-    let mut state = 0x243f_6a88_85a3_08d3u64;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut next = meshcolors_tests::xorshift(0x243f_6a88_85a3_08d3u64);
     let res: Vec<Resolution> =
         (0..mesh.face_count()).map(|_| Resolution::from_log2((next() % 5) as u8).unwrap()).collect();
     let mut colors = MeshColors::<Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
     let mut keys = Vec::new();
     colors.for_each_key(|k| keys.push(k));
     for k in keys {
-        let mut bit = || if next() % 2 == 0 { 0.1 } else { 0.9 };
+        let mut bit = || if next().is_multiple_of(2) { 0.1 } else { 0.9 };
         colors.set(k, LinearRgba::new(bit(), bit(), bit(), 1.0)).unwrap();
     }
     (mesh, MipChain::new(colors).unwrap())
