@@ -18,8 +18,12 @@ grep -q '        if f > 0.0 {' "$shader" || { echo "the shipped trilinear branch
 run() {
   touch "$shader"
   cargo build --release --locked -p meshcolors-bench --bin render_bench >&2
-  MESHCOLOR_RENDER_BENCH_ONLY="trilinear rgba16float,plain texture rgba16float" MESHCOLOR_RENDER_BENCH_FRAMES=40 \
-    "$CARGO_TARGET_DIR/release/render_bench" "$dragon" 2>/dev/null | grep 'atlas trilinear' | awk -F'|' '{ gsub(/ /, "", $5); if ($5 ~ /^[0-9.]+$/) printf "%s ", $5 }'
+  # The 1:1 view of the uniform bunny and the dragon (the render benchmark's tables: one per
+  # mesh and view, the third column the ratio to the plain texture).
+  MESHCOLOR_RENDER_BENCH_ONLY="trilinear rgba16float,plain UV texture trilinear rgba16float" MESHCOLOR_RENDER_BENCH_FRAMES=40 \
+    MESHCOLOR_RENDER_BENCH_VIEWS=1:1 MESHCOLOR_RENDER_BENCH_PIXELS=100 \
+    "$CARGO_TARGET_DIR/release/render_bench" "$dragon" 2>/dev/null |
+    awk -F'|' '/^### /{ sec = $0 } /atlas trilinear/ && (sec ~ /^### Stanford bunny \(/ || sec ~ /^### Stanford dragon/) { gsub(/ /, "", $4); if ($4 ~ /^[0-9.]+$/) printf "%s ", $4 }'
 }
 rows=()
 for round in 1 2; do
@@ -37,7 +41,7 @@ done
   echo
   echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores; lavapipe (Vulkan). Command: \`bash scripts/bench-trilinear-branch.sh\`."
   echo
-  echo "Trilinear atlas ÷ plain UV texture, RGBA16F, 1024 × 1024, 40 frames, median of per-round ratios. *blend*: the second lookup only where the blend factor is not 0 (shipped); *magnified*: only where the pixel is not magnified (before: it also looked up twice where the level is clamped at the coarsest)."
+  echo "Trilinear atlas ÷ plain UV texture, RGBA16F, 1024 × 1024, the render benchmark's 1:1 view, 40 frames, median of per-round ratios. *blend*: the second lookup only where the blend factor is not 0 (shipped); *magnified*: only where the pixel is not magnified (before: it also looked up twice where the level is clamped at the coarsest)."
   echo
   echo "| run | second lookup | bunny | dragon |"
   echo "|---|---|---|---|"

@@ -24,6 +24,25 @@ cargo run --release --locked -p meshcolors-bench --bin fuzz_io -- --write-seeds 
 # cargo-fuzz builds in fuzz/target unless told otherwise; keep it with the other builds.
 export CARGO_TARGET_DIR="$CARGO_TARGET_DIR/fuzz"
 crashes=0
+# The table goes to stdout and, with its machine and command, to docs/bench/cargo-fuzz.md.
+report=$(mktemp)
+exec 3>&1
+exec > >(tee "$report")
+finish() {
+  status=$?
+  exec >&3
+  sleep 0.2
+  {
+    echo "# Coverage-guided fuzzing of the importers (cargo-fuzz, libFuzzer with AddressSanitizer)"
+    echo
+    echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores; $(date -u +%F). Command: \`bash scripts/cargo-fuzz.sh $seconds ${targets[*]}\`; corpora in target/fuzz-corpus/ grow between runs."
+    echo
+    cat "$report"
+  } > docs/bench/cargo-fuzz.md
+  rm -f "$report"
+  exit "$status"
+}
+trap finish EXIT
 echo "| target | corpus | executions | seconds | exec/s | crashes |"
 echo "|---|---|---|---|---|---|"
 for t in "${targets[@]}"; do

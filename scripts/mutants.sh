@@ -37,7 +37,8 @@ shaders/mesh_atlas.wgsl|texel-centre half offset dropped|    let uv = (p + vec2<
 shaders/mesh_atlas.wgsl|level's page layer ignored|    return textureSampleLevel(atlas, s_linear, uv, page + place.z, 0.0);|    return textureSampleLevel(atlas, s_linear, uv, page, 0.0);
 shaders/mesh_atlas.wgsl|nearest rounds instead of flooring|        let texel = vec2<i32>(floor((p + vec2<f32>(0.5)) * frame.level0_size.zw * frame.level0_size.xy));|        let texel = vec2<i32>(floor(p * frame.level0_size.zw * frame.level0_size.xy));
 shaders/common.wgsl|view angle left out of the level|    let cos_view = max(abs(dot(n, to_eye)) / max(dist, 1e-30), 0.125);|    let cos_view = 1.0;
-shaders/common.wgsl|level-of-detail bias ignored|        return in.corner_lod + frame.lod.y;|        return in.corner_lod;
+shaders/common.wgsl|level-of-detail bias ignored|        return in.corner_lod - own + frame.lod.y;|        return in.corner_lod - own;
+shaders/common.wgsl|face's own spacing ignored|    let own = own_spacing_weight(in.bary) * (in.log_spacing.y - in.log_spacing.x);|    let own = 0.0;
 shaders/mesh_software.wgsl|software path: diagonal renormalisation dropped|    if diagonal && s + t > 1.0 {\n        let sum = s + t;|    if false {\n        let sum = s + t;
 shaders/mesh_software.wgsl|software path: blend factor inverted|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), f);|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), 1.0 - f);
 EOF

@@ -14,7 +14,8 @@ struct Frame {
     // x: forced level (< 0: automatic), y: lod bias, z: max anisotropic taps, w: level count.
     lod: vec4<f32>,
     // x: view (0 color, 1 resolution heat map, 2 mip level), y: wireframe (0/1),
-    // z: lighting (0/1), w: lod mode (0 consistent along edges, 1 screen derivatives).
+    // z: lighting (0/1), w: lod mode (0 consistent along edges, 1 screen derivatives, 2
+    // consistent from the vertices' spacing alone).
     view: vec4<u32>,
     // x: face count.
     mesh: vec4<u32>,
@@ -39,6 +40,8 @@ struct VertexIn {
     @location(4) info: vec2<u32>,
     // world-space sample spacing at this mesh vertex, at level 0
     @location(5) spacing: f32,
+    // the face's own world-space sample spacing at level 0 (the same at its three corners)
+    @location(6) face_spacing: f32,
 }
 
 struct VertexOut {
@@ -48,10 +51,13 @@ struct VertexOut {
     @location(2) coord: vec4<f32>,
     @location(3) @interpolate(flat, either) block: vec4<u32>,
     @location(4) @interpolate(flat, either) info: vec2<u32>,
-    // Level-of-detail mode 0: the consistent level of detail at this corner (before the
-    // bias, see `corner_level`); mode 1: minus the log2 of the sample spacing. Interpolated.
+    // Level-of-detail modes 0 and 2: the consistent level of detail at this corner (before
+    // the bias, see `corner_level`); mode 1: minus the log2 of the sample spacing. Interpolated.
     @location(5) corner_lod: f32,
     @location(6) bary: vec3<f32>,
+    // x: log2 of the corners' sample spacing, interpolated; y: log2 of the face's own (the
+    // same at every corner). See `level_of_detail`.
+    @location(7) log_spacing: vec2<f32>,
 }
 
 @vertex
@@ -64,11 +70,12 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.block = v.block;
     out.info = v.info;
     let log_spacing = log2(max(v.spacing, 1e-30));
-    if frame.view.w == 0u {
+    if frame.view.w != 1u {
         out.corner_lod = corner_level(v.position, v.normal.xyz, log_spacing);
     } else {
         out.corner_lod = -log_spacing;
     }
+    out.log_spacing = vec2<f32>(log_spacing, log2(max(v.face_spacing, 1e-30)));
     let corner = (v.info.y >> 21u) & 3u;
     out.bary = vec3<f32>(f32(corner == 0u), f32(corner == 1u), f32(corner == 2u));
     return out;
@@ -101,16 +108,32 @@ fn corner_level(position: vec3<f32>, normal: vec3<f32>, log_spacing: f32) -> f32
     return log2(max(dist * frame.camera.w / cos_view, 1e-30)) - log_spacing;
 }
 
+// How far inside a face its own sample spacing replaces its corners': 0 on its edges (where
+// the level must be the one its neighbour computes there), 1 where every barycentric weight is
+// at least 1/12 (the middle 56 % of the face's area).
+fn own_spacing_weight(bary: vec3<f32>) -> f32 {
+    return clamp(12.0 * min(bary.x, min(bary.y, bary.z)), 0.0, 1.0);
+}
+
 // The level of detail. Mode 0 (consistent along edges) interpolates the corners' levels;
-// mode 1 takes the footprint from screen derivatives of the world position.
+// mode 1 takes the footprint from screen derivatives of the world position. Both divide the
+// footprint by a sample spacing that is the corners' (the smallest of the faces around each
+// vertex, shared along edges) on a face's edges and the face's own inside it
+// (`own_spacing_weight`): a coarse face beside finer ones would otherwise be drawn up to
+// log2(R_fine / R_coarse) levels too blurred.
 fn level_of_detail(in: VertexOut, dworld: f32) -> f32 {
     if frame.lod.x >= 0.0 {
         return frame.lod.x;
     }
-    if frame.view.w == 0u {
+    let own = own_spacing_weight(in.bary) * (in.log_spacing.y - in.log_spacing.x);
+    if frame.view.w == 2u {
+        // Mode 2: the vertices' spacing alone (the benchmark's comparison).
         return in.corner_lod + frame.lod.y;
     }
-    return log2(max(dworld, 1e-30)) + in.corner_lod + frame.lod.y;
+    if frame.view.w == 0u {
+        return in.corner_lod - own + frame.lod.y;
+    }
+    return log2(max(dworld, 1e-30)) + in.corner_lod - own + frame.lod.y;
 }
 
 struct Filtered {

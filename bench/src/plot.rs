@@ -60,7 +60,18 @@ pub fn scatter(
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .draw()
             .map_err(err)?;
-        let colors = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+        let colors = [
+            RGBColor(31, 119, 180),
+            RGBColor(214, 39, 40),
+            RGBColor(44, 160, 44),
+            RGBColor(148, 103, 189),
+            RGBColor(255, 127, 14),
+            RGBColor(140, 86, 75),
+            RGBColor(227, 119, 194),
+            RGBColor(127, 127, 127),
+            RGBColor(188, 189, 34),
+            RGBColor(23, 190, 207),
+        ];
         for (i, s) in series.iter().enumerate() {
             let color = colors[i % colors.len()];
             chart
@@ -90,10 +101,15 @@ pub fn scatter(
 
 /// A short label of a rendering mode name.
 pub fn short_mode(mode: &str) -> String {
+    let suffix = if mode.contains("vertex spacing only") { " (vertex)" } else { "" };
     if mode.starts_with("software") {
-        return "software".into();
+        return format!("software{suffix}");
     }
     let m =
         mode.trim_start_matches("atlas ").replace("plain UV texture trilinear", "plain UV").replace(" (baseline)", "");
-    m.replace("rgba32float", "32F").replace("rgba16float", "16F").replace("rgba8unorm", "8")
+    m.replace(" (vertex spacing only)", "")
+        .replace("rgba32float", "32F")
+        .replace("rgba16float", "16F")
+        .replace("rgba8unorm", "8")
+        + suffix
 }

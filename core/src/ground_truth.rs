@@ -105,6 +105,11 @@ impl PinholeCamera {
         Ok(Self { eye, forward, right, up, tan_half_y, near, width, height })
     }
 
+    /// The eye position.
+    pub fn eye(&self) -> DVec3 {
+        self.eye
+    }
+
     /// The image size in pixels.
     pub fn size(&self) -> [u32; 2] {
         [self.width, self.height]

@@ -3,13 +3,13 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
-use meshcolors::atlas::{AtlasLayout, vertex_spacing, vertex_spacing_at};
+use meshcolors::atlas::{AtlasLayout, face_spacing_attribute, vertex_spacing, vertex_spacing_at};
 use meshcolors::{Mesh, Resolution};
 use wgpu::util::DeviceExt;
 
 use crate::error::RenderError;
 
-/// One face corner, 48 bytes (see `shaders/mesh_atlas.wgsl`, `VertexIn`).
+/// One face corner, 52 bytes (see `shaders/mesh_atlas.wgsl`, `VertexIn`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct AtlasVertex {
@@ -25,15 +25,19 @@ pub struct AtlasVertex {
     pub info: [u32; 2],
     /// World-space sample spacing at this mesh vertex (level 0).
     pub spacing: f32,
+    /// The face's own world-space sample spacing (level 0), the same at its three corners
+    /// ([`face_spacing_attribute`]).
+    pub face_spacing: f32,
 }
 
 impl AtlasVertex {
-    /// The vertex buffer layout matching the shader's locations 0..=5.
+    /// The vertex buffer layout matching the shader's locations 0..=6.
     pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
         array_stride: size_of::<Self>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes: &wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Snorm16x4, 2 => Uint16x4, 3 => Uint16x4, 4 => Uint32x2, 5 => Float32
+            0 => Float32x3, 1 => Snorm16x4, 2 => Uint16x4, 3 => Uint16x4, 4 => Uint32x2, 5 => Float32,
+            6 => Float32
         ],
     };
 }
@@ -54,13 +58,14 @@ pub fn atlas_vertices(mesh: &Mesh, layout: &AtlasLayout, res: &[Resolution]) -> 
     let normals = mesh.vertex_normals();
     let spacing = vertex_spacing(mesh, res);
     let faces: Vec<usize> = (0..mesh.face_count()).collect();
-    face_vertices(mesh, layout, &normals, |v| spacing[v as usize], center, &faces)
+    face_vertices(mesh, layout, res, &normals, |v| spacing[v as usize], center, &faces)
 }
 
 /// The three vertices of each face of `faces`, in that order.
 fn face_vertices(
     mesh: &Mesh,
     layout: &AtlasLayout,
+    res: &[Resolution],
     normals: &[DVec3],
     spacing: impl Fn(u32) -> f32,
     center: DVec3,
@@ -80,6 +85,7 @@ fn face_vertices(
             to_u16(block.offset[1] + pad)?,
         ];
         let packed = to_u16(block.page)?;
+        let face_spacing = face_spacing_attribute(mesh, res, f);
         for (corner, &v) in face.iter().enumerate() {
             let p = mesh.positions()[v as usize] - center;
             let n = normals[v as usize];
@@ -98,6 +104,7 @@ fn face_vertices(
                         | ((corner as u32) << 21),
                 ],
                 spacing: spacing(v),
+                face_spacing,
             });
         }
     }
@@ -182,7 +189,7 @@ impl MeshGpu {
         needed.dedup();
         let spacing: Vec<f32> = needed.iter().map(|&v| vertex_spacing_at(mesh, res, v)).collect();
         let lookup = |v: u32| needed.binary_search(&v).map_or(f32::MAX, |i| spacing[i]);
-        let data = face_vertices(mesh, layout, &self.data.normals, lookup, self.data.center, &faces)?;
+        let data = face_vertices(mesh, layout, res, &self.data.normals, lookup, self.data.center, &faces)?;
         // Contiguous runs of faces go in one write each.
         let stride = 3 * size_of::<AtlasVertex>() as u64;
         let mut written = 0u64;

@@ -78,11 +78,17 @@ pub enum ViewMode {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum LodMode {
     /// From quantities shared along edges (interpolated per-vertex sample spacing, eye
-    /// distance, smooth normal): neighbouring faces agree at their edge.
+    /// distance, smooth normal): neighbouring faces agree at their edge. Inside a face the
+    /// spacing moves to the face's own (`shaders/common.wgsl`, `level_of_detail`).
     #[default]
     Consistent,
     /// From screen-space derivatives of the world position (differs across edges).
     Derivatives,
+    /// [`LodMode::Consistent`] with the vertices' spacing alone, also inside faces (what the
+    /// renderer did before: a coarse face beside finer ones is drawn up to
+    /// `log2(R_fine / R_coarse)` levels too blurred). Kept for the rendering benchmark's
+    /// comparison.
+    VertexSpacing,
 }
 
 /// Per-draw settings.
@@ -509,6 +515,7 @@ impl MeshRenderer {
                 match settings.lod_mode {
                     LodMode::Consistent => 0,
                     LodMode::Derivatives => 1,
+                    LodMode::VertexSpacing => 2,
                 },
             ],
             mesh: [scene.face_count, 0, 0, 0],

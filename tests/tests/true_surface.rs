@@ -18,7 +18,7 @@
 
 use std::sync::Arc;
 
-use meshcolors::atlas::{Atlas, AtlasLimits, LayoutOptions, TexelFormat, vertex_spacing};
+use meshcolors::atlas::{Atlas, AtlasLimits, LayoutOptions, TexelFormat, face_spacing_attribute, vertex_spacing};
 use meshcolors::ground_truth::PinholeCamera;
 use meshcolors::paint::Bvh;
 use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
@@ -51,6 +51,7 @@ struct LevelGeometry<'a> {
     mesh: &'a Mesh,
     normals: &'a [DVec3],
     spacing: &'a [f32],
+    face_spacing: &'a [f32],
     eye: DVec3,
     radians_per_pixel: f64,
     bias: f64,
@@ -60,11 +61,15 @@ struct LevelGeometry<'a> {
 impl LevelGeometry<'_> {
     /// The consistent level of detail at a surface point, from the geometry: per corner
     /// `log2(distance · radians per pixel / max(|cos view angle|, 1/8)) − log2(spacing)`,
-    /// interpolated with the barycentrics (as the rasteriser interpolates the corner values),
-    /// plus the bias, clamped to the chain.
+    /// interpolated with the barycentrics (as the rasteriser interpolates the corner values);
+    /// inside the face the corners' interpolated `log2(spacing)` moves towards the face's own
+    /// by `clamp(12 · min weight, 0, 1)` (0 on the edges, which neighbours share); plus the
+    /// bias, clamped to the chain.
     fn level(&self, face: usize, weights: [f64; 3]) -> f64 {
         let mut level = 0.0;
+        let mut corners_log_spacing = 0.0;
         for (k, &v) in self.mesh.faces()[face].iter().enumerate() {
+            corners_log_spacing += weights[k] * f64::from(self.spacing[v as usize]).log2();
             let p = self.mesh.positions()[v as usize];
             let to_eye = self.eye - p;
             let dist = to_eye.length();
@@ -72,6 +77,8 @@ impl LevelGeometry<'_> {
             let corner = (dist * self.radians_per_pixel / cos).log2() - f64::from(self.spacing[v as usize]).log2();
             level += weights[k] * corner;
         }
+        let own = (12.0 * weights.iter().copied().fold(f64::INFINITY, f64::min)).clamp(0.0, 1.0);
+        level -= own * (f64::from(self.face_spacing[face]).log2() - corners_log_spacing);
         (level + self.bias).clamp(0.0, self.top)
     }
 }
@@ -97,6 +104,8 @@ fn check_views(ctx: &GpuContext, layout: LayoutOptions, views: &[View]) -> ([usi
     let bvh = Bvh::new(&mesh);
     let normals = mesh.vertex_normals();
     let spacing = vertex_spacing(&mesh, chain.base().face_resolutions());
+    let face_spacing: Vec<f32> =
+        (0..mesh.face_count()).map(|f| face_spacing_attribute(&mesh, chain.base().face_resolutions(), f)).collect();
     #[expect(clippy::cast_precision_loss, reason = "few levels")]
     let top = (chain.level_count() - 1) as f64;
     let size = [192u32, 160u32];
@@ -132,6 +141,7 @@ fn check_views(ctx: &GpuContext, layout: LayoutOptions, views: &[View]) -> ([usi
             mesh: &mesh,
             normals: &normals,
             spacing: &spacing,
+            face_spacing: &face_spacing,
             eye,
             radians_per_pixel: f64::from(camera.fov_y) / f64::from(size[1]),
             bias: f64::from(bias),

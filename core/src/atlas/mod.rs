@@ -68,6 +68,16 @@ pub fn vertex_spacing(mesh: &crate::mesh::Mesh, res: &[crate::resolution::Resolu
     smallest.into_iter().map(spacing_attribute).collect()
 }
 
+/// World-space sample spacing of face `f` at level 0 (its mean edge length over its `R`), as
+/// the renderer's per-corner face attribute: `f32::MAX` for a face whose corners coincide.
+/// Inside a face the consistent level of detail moves from its corners' spacing (the smallest
+/// of the faces around each, which neighbours share along edges) to this one, so that a coarse
+/// face beside finer ones is not drawn at their finer spacing's coarser mip level
+/// (`shaders/common.wgsl`, `level_of_detail`).
+pub fn face_spacing_attribute(mesh: &crate::mesh::Mesh, res: &[crate::resolution::Resolution], f: usize) -> f32 {
+    spacing_attribute(face_spacing(mesh, res, f))
+}
+
 /// [`vertex_spacing`] of vertex `v` alone (what an incremental update recomputes), from the
 /// faces around it.
 pub fn vertex_spacing_at(mesh: &crate::mesh::Mesh, res: &[crate::resolution::Resolution], v: u32) -> f32 {
