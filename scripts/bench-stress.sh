@@ -13,7 +13,7 @@ cargo test --release --locked -p meshcolors --test stress_scale -- --nocapture -
   echo
   echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores; $(date -u +%F); release build, one test at a time. Command: \`bash scripts/bench-stress.sh\` (the tests of \`core/tests/stress_scale.rs\`, what they print):"
   echo
-  grep -E '^(1e6 triangles|1000 painted)' "$log" | sed 's/^/- /'
+  grep -oE '(1e6 triangles|1000 painted).*' "$log" | sed 's/^/- /'
 } > docs/bench/stress.md
 rm -f "$log"
 cat docs/bench/stress.md

@@ -51,6 +51,9 @@ run_wgsl() {
   cargo test -p meshcolors-tests --locked --no-run -q
   while IFS='|' read -r file what from to; do
     [ -n "$file" ] || continue
+    # MUTANTS_WGSL_ONLY=TEXT: only the mutations whose description contains TEXT (a partial
+    # run prints its results and leaves docs/bench/mutants-wgsl.md as it is).
+    if [ -n "${MUTANTS_WGSL_ONLY:-}" ] && [[ "$what" != *"$MUTANTS_WGSL_ONLY"* ]]; then continue; fi
     cp "$file" "$out/original.wgsl"
     trap 'cp "$out/original.wgsl" "$file"' EXIT INT TERM
     python3 - "$file" "$from" "$to" <<'PY'
@@ -73,6 +76,7 @@ PY
     trap - EXIT INT TERM
   done < <(wgsl_mutations)
   echo "WGSL mutations: $caught caught, $missed missed" | tee -a "$report"
+  [ -z "${MUTANTS_WGSL_ONLY:-}" ] || return 0
   {
     echo "# WGSL mutations"
     echo

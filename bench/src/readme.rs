@@ -15,17 +15,28 @@ struct Block {
     make: fn(&Path) -> Result<String, String>,
 }
 
-const BLOCKS: [Block; 10] = [
+const BLOCKS: [Block; 21] = [
     Block { name: "render", make: render_summary },
     Block { name: "render-neighbours", make: render_neighbours },
     Block { name: "core", make: |d| markdown_table(d, "core.md", 0, |_| true) },
     Block { name: "wasm", make: |d| markdown_table(d, "wasm.md", 0, |_| true) },
-    Block { name: "adaptive", make: |d| markdown_table(d, "adaptive.md", 0, |_| true) },
+    Block { name: "adaptive", make: adaptive_summary },
     Block { name: "atlas-pairing", make: |d| markdown_table(d, "atlas.md", 0, |_| true) },
     Block { name: "memory", make: |d| markdown_table(d, "memory.md", 0, |_| true) },
     Block { name: "atlas-padding", make: |d| markdown_table(d, "atlas.md", 1, |_| true) },
     Block { name: "paint", make: |d| markdown_table(d, "paint.md", 0, |_| true) },
     Block { name: "atlas-build", make: |d| markdown_table(d, "atlas.md", 2, |_| true) },
+    Block { name: "gpu-accuracy", make: gpu_accuracy_summary },
+    Block { name: "browser-large", make: |d| markdown_table(d, "browser-large.md", 0, |_| true) },
+    Block { name: "browser-dragon", make: |d| markdown_table(d, "browser-dragon.md", 0, |_| true) },
+    Block { name: "wasm-size", make: |d| markdown_table(d, "wasm-size.md", 0, |_| true) },
+    Block { name: "export-seams", make: |d| markdown_table(d, "export-seams.md", 0, |_| true) },
+    Block { name: "export-three", make: |d| markdown_table(d, "export-three.md", 0, |_| true) },
+    Block { name: "export-three-truth", make: |d| markdown_table(d, "export-three.md", 3, |_| true) },
+    Block { name: "project", make: |d| markdown_table(d, "project.md", 0, |_| true) },
+    Block { name: "criterion", make: |d| markdown_table(d, "criterion.md", 0, |_| true) },
+    Block { name: "stress", make: stress_lines },
+    Block { name: "fuzz", make: |d| markdown_table(d, "fuzz.md", 0, |_| true) },
 ];
 
 fn read(dir: &Path, file: &str) -> Result<String, String> {
@@ -150,6 +161,55 @@ fn render_neighbours(dir: &Path) -> Result<String, String> {
         }
     }
     Ok(s)
+}
+
+/// The GPU accuracy report's largest error per filter and texel format, over its cases and
+/// views (the default sampler mode's table).
+fn gpu_accuracy_summary(dir: &Path) -> Result<String, String> {
+    let text = read(dir, "gpu-accuracy.md")?;
+    let mut worst: Vec<(String, String, f64, String)> = Vec::new();
+    for line in text.lines().take_while(|l| !l.starts_with("## Sampler mode: no_aos")) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        // | case | view | filter | format | weights | pixels | max error | mean error |
+        let [_, _, _, filter, format, weights, _, max, _, _] = cells.as_slice() else { continue };
+        let Ok(max) = max.parse::<f64>() else { continue };
+        match worst.iter_mut().find(|w| w.0 == *filter && w.1 == *format) {
+            Some(w) if w.2 < max => w.2 = max,
+            Some(_) => {}
+            None => worst.push(((*filter).to_owned(), (*format).to_owned(), max, (*weights).to_owned())),
+        }
+    }
+    if worst.is_empty() {
+        return Err("docs/bench/gpu-accuracy.md has no rows".into());
+    }
+    let mut s = String::from(
+        "From [`docs/bench/gpu-accuracy.md`](docs/bench/gpu-accuracy.md), the largest error over its cases and views:\n\n\
+         | filter | format | weights | max error |\n|---|---|---|---|\n",
+    );
+    for (filter, format, max, weights) in worst {
+        let _ = writeln!(s, "| {filter} | {format} | {weights} | {max:.2e} |");
+    }
+    Ok(s)
+}
+
+/// The stress tests' printed lines.
+fn stress_lines(dir: &Path) -> Result<String, String> {
+    let text = read(dir, "stress.md")?;
+    let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("- ")).collect();
+    if lines.is_empty() {
+        return Err("docs/bench/stress.md has no results".into());
+    }
+    Ok(format!("From [`docs/bench/stress.md`](docs/bench/stress.md):\n\n{}\n", lines.join("\n")))
+}
+
+/// The adaptive benchmark's comparison at equal error and its table.
+fn adaptive_summary(dir: &Path) -> Result<String, String> {
+    let text = read(dir, "adaptive.md")?;
+    let sentence = text
+        .lines()
+        .find(|l| l.starts_with("At equal max error"))
+        .ok_or("docs/bench/adaptive.md has no comparison at equal error")?;
+    Ok(format!("{sentence}\n\n{}", markdown_table(dir, "adaptive.md", 0, |_| true)?))
 }
 
 /// `readme` with every generated block rewritten from `docs` (the `docs/bench` folder).

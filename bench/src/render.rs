@@ -211,7 +211,6 @@ const NEIGHBOURHOODS: [&str; 4] =
 
 /// Errors of one capture against a view's truth: per scored pixel the largest channel error,
 /// linear and 8-bit sRGB; the mean linear error over every fully covered pixel; left out.
-#[expect(clippy::type_complexity, reason = "a private helper's tuple")]
 fn score(color: &[[f32; 4]], ids: &[[u32; 4]], truth: &ViewTruth) -> (Vec<(f64, f64, u32)>, f64, usize) {
     let (mut scored, mut all_sum, mut all_n, mut left_out) = (Vec::new(), 0.0, 0usize, 0usize);
     for (&i, (t, smooth, face)) in truth.pixels.iter().zip(&truth.truth) {
@@ -224,10 +223,10 @@ fn score(color: &[[f32; 4]], ids: &[[u32; 4]], truth: &ViewTruth) -> (Vec<(f64, 
         let got = color[i];
         let mut linear = 0.0f64;
         let mut srgb = 0.0f64;
-        for c in 0..3 {
-            let g = f64::from(got[c]);
-            linear = linear.max((g - t.rgb[c]).abs());
-            srgb = srgb.max((f64::from(linear_to_srgb8(g)) - f64::from(linear_to_srgb8(t.rgb[c]))).abs());
+        for (&g, &want) in got.iter().zip(&t.rgb) {
+            let g = f64::from(g);
+            linear = linear.max((g - want).abs());
+            srgb = srgb.max((f64::from(linear_to_srgb8(g)) - f64::from(linear_to_srgb8(want))).abs());
         }
         if t.coverage == 1.0 {
             all_sum += linear;

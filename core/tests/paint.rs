@@ -827,3 +827,86 @@ fn fill_floods_the_samples_of_a_region_across_faces_and_stops_at_a_one_sample_li
     c.undo().unwrap();
     assert!(c.colors().get(expected[0]).unwrap().max_abs_diff(red) < 1e-3);
 }
+
+/// Whether a point lies in a cell along its face's diagonal whose fourth texel is the partner
+/// face's sample (what neither document's own samples decide).
+fn in_partner_cell(frame: AtlasFrame, r: u32, bary: Barycentric) -> bool {
+    let w = bary.weights();
+    let c = usize::from(frame.corner);
+    let (x, y) = (f64::from(r) * w[(c + 1) % 3], f64::from(r) * w[(c + 2) % 3]);
+    frame.partner.is_some() && x.floor() + y.floor() >= f64::from(r) - 1.0
+}
+
+#[test]
+fn optimise_bounds_the_change_of_what_the_atlas_displays() {
+    use meshcolors::MipChain;
+    use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
+    // Soft strokes over a smooth base at R = 16: optimise lowers what it can, and at every
+    // point the atlas's level-0 bilinear display (in the layout each document gets) moves by
+    // at most the bound, apart from the cells a partner face's sample shares.
+    let mesh = Arc::new(support::bunny());
+    let mut colors =
+        MeshColors::<Rgba16>::new(mesh.clone(), Resolution::from_segments(16).unwrap(), LinearRgba::ZERO).unwrap();
+    colors
+        .fill_with(|p| LinearRgba::new(0.5 + 0.4 * (3.0 * p.x).sin(), 0.5 + 0.4 * (4.0 * p.y).cos(), 0.5, 1.0))
+        .expect("a finite field");
+    let mut c = Canvas::new(colors).unwrap();
+    let (lo, hi) = mesh.bounding_box();
+    let diag = lo.distance(hi);
+    let mut rng = Rng::new(77);
+    for s in 0..6 {
+        let brush = Brush {
+            radius: diag * 0.08,
+            hardness: 0.2,
+            flow: 0.5,
+            color: [LinearRgba::new(0.9, 0.1, 0.1, 1.0), LinearRgba::new(0.1, 0.2, 0.9, 1.0)][s % 2],
+            normal_cutoff: None,
+            ..Brush::default()
+        };
+        c.begin_stroke(brush, 0.0).unwrap();
+        let (a, b) = (DVec3::new(rng.f64(), rng.f64(), 0.0), DVec3::new(rng.f64(), rng.f64(), 0.0));
+        for i in 0..12 {
+            let q = a.lerp(b, f64::from(i) / 11.0);
+            let origin = DVec3::new(lo.x + q.x * (hi.x - lo.x), lo.y + q.y * (hi.y - lo.y), hi.z + diag);
+            if let Some(hit) = c.pick(&Ray { origin, direction: DVec3::NEG_Z }) {
+                c.stroke_to(hit.position, DVec3::Z, 1.0).unwrap();
+            }
+        }
+        c.end_stroke().unwrap();
+    }
+    let original = c.colors().clone();
+    let tol = 0.01;
+    c.optimise(tol).unwrap();
+    let lowered =
+        (0..mesh.face_count()).filter(|&f| original.face_resolution(f) != c.colors().face_resolution(f)).count();
+    assert!(lowered > mesh.face_count() / 4, "{lowered} faces lowered");
+    let frames = |colors: &MeshColors<Rgba16>| {
+        let layout = Atlas::plan_layout(
+            &MipChain::new(colors.clone()).unwrap(),
+            LayoutOptions::default(),
+            TexelFormat::Rgba16Float,
+        )
+        .unwrap();
+        (0..mesh.face_count()).map(|f| layout.face(f).frame).collect::<Vec<AtlasFrame>>()
+    };
+    let (before, after) = (frames(&original), frames(c.colors()));
+    let (mut worst, mut compared) = (0.0f64, 0usize);
+    for f in 0..mesh.face_count() {
+        let (r0, r1) = (original.face_resolution(f).segments(), c.colors().face_resolution(f).segments());
+        for _ in 0..40 {
+            let b = rng.bary();
+            if in_partner_cell(before[f], r0, b) || in_partner_cell(after[f], r1, b) {
+                continue;
+            }
+            let d0 = original.eval_atlas_bilinear(f, b, before[f]);
+            let d1 = c.colors().eval_atlas_bilinear(f, b, after[f]);
+            worst = worst.max(d0.max_abs_diff(d1));
+            compared += 1;
+        }
+    }
+    eprintln!(
+        "optimise to {tol}: {lowered} faces lowered, displayed level 0 moved by at most {worst:.2e} at {compared} points"
+    );
+    assert!(compared > mesh.face_count() * 20);
+    assert!(worst <= tol + 2.0 * Rgba16::ROUND_TRIP_ERROR, "the display moved by {worst:.3e}");
+}

@@ -220,8 +220,11 @@ pub const EXACT_FILTERING_EXTENSION: &str = "MESHCOLOR_filtered_atlas";
 /// centre units: at level `l` the texel position is `scaled / 2^min(l, k) + offset`.
 pub const COORD_ATTRIBUTE: &str = "_MESHCOLOR_COORD";
 
-/// Per vertex: the face's class `k` (`R = 2^k`) and the vertex's world-space sample spacing at
-/// level 0 (the consistent level of detail divides the pixel footprint by it).
+/// Per vertex (VEC4): the face's class `k` (`R = 2^k`), the vertex's world-space sample
+/// spacing at level 0 (the consistent level of detail divides the pixel footprint by it), the
+/// face's own sample spacing (which the level moves to inside the face) and the vertex's corner
+/// of the face (0, 1, 2: the barycentric weights, interpolated). With the extension, vertices
+/// are split per face corner.
 pub const LOD_ATTRIBUTE: &str = "_MESHCOLOR_LOD";
 
 /// Adds a PNG as a glTF image: into the buffer (GLB) or as a file beside the `.gltf`.
@@ -665,7 +668,7 @@ fn export_parts_with(
             for (material_index, ((page, rpage), faces)) in groups.iter().enumerate() {
                 materials
                     .push(material(json!({ "baseColorTexture": { "index": page, "texCoord": 0 } }), options.unlit));
-                type Key = (u32, [u32; 2], [u32; 4], u8);
+                type Key = (u32, [u32; 2], [u32; 4], u8, u32);
                 let mut key_to_vertex: HashMap<Key, u32> = HashMap::new();
                 let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 let (mut c4, mut lod) = (Vec::new(), Vec::new());
@@ -677,7 +680,11 @@ fn export_parts_with(
                         let uv = uvs[f][corner];
                         let c = coords[corner];
                         let coord = if exact { [c.scaled[0], c.scaled[1], c.offset[0], c.offset[1]] } else { [0; 4] };
-                        let key = (v, [uv[0].to_bits(), uv[1].to_bits()], coord, if exact { class } else { 0 });
+                        // With the extension every face corner is its own vertex (its corner index
+                        // and the face's spacing are per face).
+                        #[expect(clippy::cast_possible_truncation, reason = "face index")]
+                        let owner = if exact { f as u32 } else { u32::MAX };
+                        let key = (v, [uv[0].to_bits(), uv[1].to_bits()], coord, if exact { class } else { 0 }, owner);
                         let i = *key_to_vertex.entry(key).or_insert_with(|| {
                             p.push(positions[v as usize]);
                             n.push(normals[v as usize]);
@@ -688,7 +695,13 @@ fn export_parts_with(
                                     reason = "texel coordinates < 2^24, exact in f32"
                                 )]
                                 c4.push(coord.map(|x| x as f32));
-                                lod.push([f32::from(class), spacing[v as usize]]);
+                                #[expect(clippy::cast_precision_loss, reason = "corner 0..3")]
+                                lod.push([
+                                    f32::from(class),
+                                    spacing[v as usize],
+                                    meshcolors::atlas::face_spacing_attribute(mesh, chain.base().face_resolutions(), f),
+                                    corner as f32,
+                                ]);
                             }
                             u32::try_from(p.len() - 1).unwrap_or(u32::MAX)
                         });

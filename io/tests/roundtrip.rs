@@ -355,7 +355,11 @@ fn the_exact_filtering_extension_carries_every_level_and_the_4d_coordinates() {
         for a in [COORD_ATTRIBUTE, LOD_ATTRIBUTE] {
             let acc = &json["accessors"][prim["attributes"][a].as_u64().unwrap() as usize];
             assert_eq!(acc["count"].as_u64(), vertices, "{a}");
+            assert_eq!(acc["type"], "VEC4", "{a}");
         }
+        // Every face corner is its own vertex (the corner index and the face's spacing).
+        let indices = json["accessors"][prim["indices"].as_u64().unwrap() as usize]["count"].as_u64();
+        assert_eq!(vertices, indices);
         corners += json["accessors"][prim["indices"].as_u64().unwrap() as usize]["count"].as_u64().unwrap();
     }
     assert_eq!(corners as usize, 3 * colors.mesh().face_count());

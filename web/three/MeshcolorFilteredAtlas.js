@@ -13,7 +13,8 @@
 // comes from the level-of-detail blend of two bilinear lookups: per vertex the consistent
 // level of detail (log2 of the pixel footprint on the surface over the sample spacing, the
 // footprint from the eye distance, the radians per pixel and the view angle of the normal,
-// clamped at 1/8), interpolated; at level l the texel position scaled / 2^min(l, k) + offset
+// clamped at 1/8), interpolated, moving inside each face to the face's own sample spacing
+// (_MESHCOLOR_LOD's z, by its barycentric weights from w); at level l the texel position scaled / 2^min(l, k) + offset
 // from the 4D coordinate. The mesh's world matrix must be a rotation, translation and
 // uniform scale (normals are transformed by its upper 3x3).
 
@@ -100,11 +101,13 @@ export class MeshcolorFilteredAtlas {
       shader.vertexShader = shader.vertexShader
         .replace("#include <common>", `#include <common>
 attribute vec4 _meshcolor_coord;
-attribute vec2 _meshcolor_lod;
+attribute vec4 _meshcolor_lod;
 uniform float mcRadiansPerPixel;
 varying vec4 vMcCoord;
 flat varying float vMcClass;
-varying float vMcLod;`)
+varying float vMcLod;
+varying vec3 vMcBary;
+varying vec2 vMcLogSpacing;`)
         .replace("#include <fog_vertex>", `#include <fog_vertex>
   {
     vec4 mcWorld = modelMatrix * vec4( position, 1.0 );
@@ -112,7 +115,10 @@ varying float vMcLod;`)
     vec3 mcToEye = cameraPosition - mcWorld.xyz;
     float mcDist = length( mcToEye );
     float mcCos = max( abs( dot( mcNormal, mcToEye ) ) / max( mcDist, 1e-30 ), 0.125 );
-    vMcLod = log2( max( mcDist * mcRadiansPerPixel / mcCos, 1e-30 ) ) - log2( max( _meshcolor_lod.y, 1e-30 ) );
+    float mcLogSpacing = log2( max( _meshcolor_lod.y, 1e-30 ) );
+    vMcLod = log2( max( mcDist * mcRadiansPerPixel / mcCos, 1e-30 ) ) - mcLogSpacing;
+    vMcLogSpacing = vec2( mcLogSpacing, log2( max( _meshcolor_lod.z, 1e-30 ) ) );
+    vMcBary = vec3( float( _meshcolor_lod.w < 0.5 ), float( abs( _meshcolor_lod.w - 1.0 ) < 0.5 ), float( _meshcolor_lod.w > 1.5 ) );
     vMcCoord = _meshcolor_coord;
     vMcClass = _meshcolor_lod.x;
   }`);
@@ -125,13 +131,18 @@ uniform float mcTop;
 varying vec4 vMcCoord;
 flat varying float vMcClass;
 varying float vMcLod;
+varying vec3 vMcBary;
+varying vec2 vMcLogSpacing;
 ${levelLookup(count)}
 vec4 mcBilinear( int l ) {
   float le = min( float( l ), vMcClass );
   return mcLevelTexel( l, vMcCoord.xy * exp2( -le ) + vMcCoord.zw );
 }`)
         .replace("#include <map_fragment>", `{
-    float mcLod = clamp( vMcLod, 0.0, mcTop );
+    // Inside the face the spacing moves to the face's own (0 on its edges, 1 where every
+    // barycentric weight is at least 1/12), as shaders/common.wgsl's level_of_detail.
+    float mcOwn = clamp( 12.0 * min( vMcBary.x, min( vMcBary.y, vMcBary.z ) ), 0.0, 1.0 );
+    float mcLod = clamp( vMcLod - mcOwn * ( vMcLogSpacing.y - vMcLogSpacing.x ), 0.0, mcTop );
     int mcL0 = int( floor( mcLod ) );
     float mcF = mcLod - floor( mcLod );
     vec4 mcColor = mcBilinear( mcL0 );

@@ -2,12 +2,16 @@
 //! ([`Canvas::begin_optimise`], [`Canvas::optimise_slice`], [`Canvas::cancel_optimise`]) so
 //! that a UI keeps drawing, shows how far it is and can stop it. Both give the same result.
 //!
-//! Each pass tries every face above `R = 1`, finest first: the face is halved (the limited
-//! lifting of [`crate::LoweringFilter`], which rewrites the face, its edges and its vertices)
-//! and kept so when the largest channel difference from the original, at every lattice point
-//! of the original on the face and on the faces around it, stays within the bound (on a
-//! neighbour only the points along a shared edge or near a shared vertex can have moved, so
-//! only they are compared); passes repeat until one lowers nothing.
+//! Each pass tries every face above `R = 1`, finest first: the face is halved (the lifted hat
+//! of [`crate::LoweringFilter`], which rewrites the face, its edges and its vertices) and kept
+//! so when what the atlas displays at level 0 (bilinear on each face's texels) moves from the
+//! original's display by at most the bound, on the face and on the faces around it: the
+//! linear field's change at every lattice point of the original plus the change of the
+//! bilinear term of the cells (see `coarsening_error`; on a neighbour only the points along a
+//! shared edge or near a shared vertex can have moved, so only they are compared). Passes
+//! repeat until one lowers nothing. What is not bounded: the cells along a block's diagonal,
+//! which show a partner face's sample (the layout pairs faces of equal resolution, before and
+//! after), and the coarser mip levels a minified view blends in.
 
 use crate::color::Rgba16;
 use crate::colors::MeshColors;
@@ -62,9 +66,9 @@ fn pass_order(base: &MeshColors<Rgba16>) -> Vec<usize> {
 }
 
 impl Canvas {
-    /// Coarsens every face whose colors a lower resolution reproduces within `max_error`
-    /// (largest channel difference at every lattice point of the original, on the face and
-    /// along its edges as its neighbours see them). One undo step.
+    /// Coarsens every face whose colors a lower resolution reproduces within `max_error`: what
+    /// the atlas displays at level 0 moves by at most that, on the face and along its edges
+    /// as its neighbours see them (the module doc says how it is bounded). One undo step.
     pub fn optimise(&mut self, max_error: f64) -> Result<Edit, PaintError> {
         self.begin_optimise(max_error)?;
         loop {
@@ -194,13 +198,26 @@ impl Canvas {
     }
 }
 
-/// The largest channel difference between `original` and `current` at the lattice points of
-/// the original that lowering `face` can have moved, and how many points were compared: every
-/// point of `face`, and of each face around its vertices the points within one cell (at the
-/// neighbour's current resolution) of a shared edge, and within one step of the current
-/// edges of a shared vertex (lowering rewrites the face's edges and vertices; the rest of a
-/// neighbour sees none of those samples, and was within the bound already: untouched points
-/// are exact, and every point moved since was checked when it moved).
+/// A bound on how far lowering `face` moved what the atlas displays at level 0, from
+/// `original` to `current`, and how many lattice points and cells were compared. On each face
+/// the display is the linear field plus the bilinear term of its cells (`s t D`, at most
+/// `|D| / 4`, `crate::eval`), so the change is at most the linear field's change plus the
+/// bilinear terms':
+///
+/// * the linear change: the largest channel difference at the lattice points of the original
+///   (the lowered lattice's points are among them, so this is its maximum over the face) on
+///   `face` and, on each face around its vertices, within one cell (at the neighbour's current
+///   resolution) of a shared edge and within one step of the current edges of a shared vertex
+///   (lowering rewrites the face's edges and vertices; the rest of a neighbour sees none of
+///   those samples, and was within the bound already: untouched points are exact, and every
+///   point moved since was checked when it moved);
+/// * the bilinear term: on `face`, the largest `|D| / 4` of the current lattice plus that of
+///   the original; on a neighbour at its original resolution, the largest change of `|D| / 4`
+///   over the cells touching those points; at another resolution both documents' terms there.
+///
+/// Each cell term is the largest over the three orientations a layout may give the face;
+/// cells along a block's diagonal, whose fourth texel is a partner face's sample (or the
+/// extrapolated one, where bilinear equals linear), are left out.
 fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>, face: usize) -> (f64, u64) {
     let mesh = original.mesh();
     let shared = mesh.face_edges(face);
@@ -228,27 +245,103 @@ fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>,
                 .collect();
             (edges, vertices)
         };
-        // A point is in the strip along local edge `l` when the weight of the opposite corner
-        // is at most one cell of `f`'s current lattice: w <= 1 / R_f, i.e. numerator * R_f <= r
-        // with w = numerator / r; near corner `c` when the other two weights sum to at most one
-        // step of the corner's edges.
         let cell = u64::from(current.face_resolution(f).segments());
-        let near = |a: u32, b: u32| {
-            let weights = [r - a - b, a, b];
-            f == face
-                || edges.iter().any(|&l| u64::from(weights[(l + 2) % 3]) * cell <= u64::from(r))
-                || vertices.iter().any(|&(c, step)| u64::from(r - weights[c]) * step <= u64::from(r))
-        };
+        let near = |r: u32, a: u32, b: u32| near_change(r, a, b, f == face, cell, &edges, &vertices);
+        let mut linear = 0.0f64;
         for b in 0..=r {
             for a in 0..=r - b {
-                if !near(a, b) {
+                if !near(r, a, b) {
                     continue;
                 }
                 let bary = Barycentric::from_lattice(r, a, b);
-                worst = worst.max(original.lattice_value(f, a, b).max_abs_diff(current.eval_linear(f, bary)));
+                linear = linear.max(original.lattice_value(f, a, b).max_abs_diff(current.eval_linear(f, bary)));
                 points += 1;
             }
         }
+        let (bilinear, cells) = if f != face && current.face_resolution(f).segments() == r {
+            bilinear_term(current, Some(original), f, &near)
+        } else {
+            let (now, n) = bilinear_term(current, None, f, &near);
+            let (then, m) = bilinear_term(original, None, f, &near);
+            (now + then, n + m)
+        };
+        points += cells;
+        worst = worst.max(linear + bilinear);
     }
     (worst, points)
+}
+
+/// Whether lattice point `(a, b)` of a lattice of `r` segments on face `f` lies in the part of
+/// `f` that lowering a neighbouring face can change: along its shared local `edges`, within
+/// one cell of `f`'s current lattice (`cell` segments), or near its shared `vertices` (corner,
+/// the coarsest current resolution of its two edges); everywhere when `all`.
+fn near_change(r: u32, a: u32, b: u32, all: bool, cell: u64, edges: &[usize], vertices: &[(usize, u64)]) -> bool {
+    let weights = [r - a - b, a, b];
+    all || edges.iter().any(|&l| u64::from(weights[(l + 2) % 3]) * cell <= u64::from(r))
+        || vertices.iter().any(|&(c, step)| u64::from(r - weights[c]) * step <= u64::from(r))
+}
+
+/// `D = C00 + C11 − C10 − C01` of the lattice cell at local `(x, y)` of face `f` with corner
+/// `corner` at the right angle (the atlas frame's orientation; `x` along the edge to corner
+/// `corner + 1`, `y` to `corner + 2`), all four texels on the face (`x + y + 2 <= R`): on that
+/// cell the atlas's bilinear filter differs from the linear one by `s t D` or
+/// `(1 − s)(1 − t) D`, at most `|D| / 4` (`crate::eval`).
+fn cell_d(colors: &MeshColors<Rgba16>, f: usize, corner: usize, x: u32, y: u32) -> [f64; 4] {
+    let r = colors.face_resolution(f).segments();
+    let at = |x: u32, y: u32| {
+        let mut w = [0u32; 3];
+        w[corner] = r - x - y;
+        w[(corner + 1) % 3] = x;
+        w[(corner + 2) % 3] = y;
+        colors.lattice_value(f, w[1], w[2]).0
+    };
+    let (c00, c10, c01, c11) = (at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1));
+    std::array::from_fn(|k| c00[k] + c11[k] - c10[k] - c01[k])
+}
+
+/// The largest `|D| / 4` over the cells of face `f` in `colors` whose four texels lie on the
+/// face, in each of the three orientations a layout may give it, among the cells with a
+/// corner `keep` accepts (lattice `(r, a, b)`); with `minus`, of the difference of the two
+/// documents' `D` (same resolution). The cells along the diagonal (whose fourth texel is the
+/// partner face's sample, or extrapolated so that bilinear equals linear) are left out. Also
+/// returns the cells compared.
+fn bilinear_term(
+    colors: &MeshColors<Rgba16>,
+    minus: Option<&MeshColors<Rgba16>>,
+    f: usize,
+    keep: &dyn Fn(u32, u32, u32) -> bool,
+) -> (f64, u64) {
+    let r = colors.face_resolution(f).segments();
+    let (mut worst, mut cells) = (0.0f64, 0u64);
+    if r < 2 {
+        return (0.0, 0);
+    }
+    for corner in 0..3 {
+        for y in 0..=r - 2 {
+            for x in 0..=r - 2 - y {
+                let lattice = |x: u32, y: u32| {
+                    let mut w = [0u32; 3];
+                    w[corner] = r - x - y;
+                    w[(corner + 1) % 3] = x;
+                    w[(corner + 2) % 3] = y;
+                    (w[1], w[2])
+                };
+                let corners = [lattice(x, y), lattice(x + 1, y), lattice(x, y + 1), lattice(x + 1, y + 1)];
+                if !corners.iter().any(|&(a, b)| keep(r, a, b)) {
+                    continue;
+                }
+                let d = cell_d(colors, f, corner, x, y);
+                let d = match minus {
+                    Some(other) => {
+                        let e = cell_d(other, f, corner, x, y);
+                        std::array::from_fn::<f64, 4, _>(|k| d[k] - e[k])
+                    }
+                    None => d,
+                };
+                worst = worst.max(d.iter().fold(0.0f64, |m, v| m.max(v.abs())) / 4.0);
+                cells += 1;
+            }
+        }
+    }
+    (worst, cells)
 }
