@@ -615,29 +615,13 @@ fn ground_truth(args: &[String]) -> anyhow::Result<()> {
     let truth = GroundTruth::new(colors, &bvh, camera, rays, filter, bg_linear)?;
     let [width, height] = camera.size();
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    // Rows in bands of 8, handed out in turn so that every thread gets near and far parts.
-    let next = std::sync::atomic::AtomicU32::new(0);
-    let mut bands: Vec<(u32, Vec<meshcolors::ground_truth::TruthPixel>)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let y = next.fetch_add(8, std::sync::atomic::Ordering::Relaxed);
-                        if y >= height {
-                            break done;
-                        }
-                        done.push((y, truth.rows(y..y + 8)));
-                    }
-                })
-            })
-            .collect();
-        workers.into_iter().flat_map(|w| w.join().unwrap_or_default()).collect()
-    });
-    bands.sort_by_key(|(y, _)| *y);
+    // Rows handed out 8 at a time, so that every thread gets near and far parts.
+    #[expect(clippy::cast_possible_truncation, reason = "a row of the image")]
+    let rows = meshcolors_bench::render_truth::parallel_map(height as usize, 8, |y| truth.rows(y as u32..y as u32 + 1))
+        .ok_or_else(|| anyhow!("ground truth: a worker thread failed"))?;
     let mut rgba = Vec::with_capacity(width as usize * height as usize * 4);
     let mut covered = 0u64;
-    for p in bands.iter().flat_map(|(_, b)| b) {
+    for p in rows.iter().flatten() {
         for c in p.rgb {
             #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0..=255")]
             let b = (meshcolors::linear_to_srgb(c) * 255.0).round() as u8;
@@ -645,9 +629,6 @@ fn ground_truth(args: &[String]) -> anyhow::Result<()> {
         }
         rgba.push(255);
         covered += u64::from(p.coverage > 0.0);
-    }
-    if rgba.len() != width as usize * height as usize * 4 {
-        bail!("ground truth: a worker thread failed");
     }
     let png = meshcolors_io::export::encode_png(width, height, &rgba)?;
     meshcolors_io::save::save_atomic(&out, &png, &mut |_| {}).with_context(|| format!("writing {}", out.display()))?;

@@ -42,18 +42,9 @@ pub struct BenchView {
     pub pixels_per_texel: f64,
 }
 
-/// The f64 pinhole camera of a GPU camera, in world space.
+/// The f64 pinhole camera of a GPU camera, in world space ([`Camera::pinhole`]).
 pub fn pinhole(camera: &Camera, center: DVec3, size: [u32; 2]) -> PinholeCamera {
-    let d = |v: glam::Vec3| DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
-    PinholeCamera::new(
-        d(camera.eye) + center,
-        d(camera.target) + center,
-        d(camera.up),
-        f64::from(camera.fov_y).to_degrees(),
-        f64::from(camera.near),
-        size,
-    )
-    .expect("a benchmark camera is valid")
+    camera.pinhole(center, size).expect("a benchmark camera is valid")
 }
 
 /// The hit of the ray through image point `(x, y)`, and its distance from the eye.
@@ -131,8 +122,10 @@ pub struct ViewTruth {
     pub truth: Vec<(TruthPixel, bool, u32)>,
 }
 
-/// Maps `f` over `0..n` on every core, in order.
-pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
+/// Maps `f` over `0..n` on every core, in order, handing out `chunk` indices at a time;
+/// `None` if a worker panicked.
+pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, chunk: usize, f: F) -> Option<Vec<T>> {
+    let chunk = chunk.max(1);
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let next = std::sync::atomic::AtomicUsize::new(0);
     let mut parts: Vec<(usize, Vec<T>)> = std::thread::scope(|scope| {
@@ -141,19 +134,23 @@ pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T>
                 scope.spawn(|| {
                     let mut done = Vec::new();
                     loop {
-                        let start = next.fetch_add(64, std::sync::atomic::Ordering::Relaxed);
+                        let start = next.fetch_add(chunk, std::sync::atomic::Ordering::Relaxed);
                         if start >= n {
                             break done;
                         }
-                        done.push((start, (start..(start + 64).min(n)).map(&f).collect::<Vec<T>>()));
+                        done.push((start, (start..(start + chunk).min(n)).map(&f).collect::<Vec<T>>()));
                     }
                 })
             })
             .collect();
-        workers.into_iter().flat_map(|w| w.join().expect("a benchmark worker")).collect()
-    });
+        workers
+            .into_iter()
+            .map(|w| w.join().ok())
+            .collect::<Option<Vec<_>>>()
+            .map(|p| p.into_iter().flatten().collect())
+    })?;
     parts.sort_by_key(|(start, _)| *start);
-    parts.into_iter().flat_map(|(_, v)| v).collect()
+    Some(parts.into_iter().flat_map(|(_, v)| v).collect())
 }
 
 /// Whether the pixel `(x, y)` lies on one smooth piece of surface (module doc).
@@ -183,7 +180,7 @@ pub fn view_truth<S: ColorStorage + Sync>(
     let [w, h] = camera.size();
     let (w, h) = (w as usize, h as usize);
     // Centre rays of every pixel, by rows.
-    let rows: Vec<Vec<usize>> = parallel_map(h, |y| {
+    let rows: Vec<Vec<usize>> = parallel_map(h, 8, |y| {
         (0..w)
             .filter(|&x| {
                 #[expect(clippy::cast_precision_loss, reason = "pixel coordinates")]
@@ -192,13 +189,14 @@ pub fn view_truth<S: ColorStorage + Sync>(
             })
             .map(|x| y * w + x)
             .collect()
-    });
+    })
+    .expect("a ground-truth worker");
     let covered: Vec<usize> = rows.into_iter().flatten().collect();
     let step = covered.len().div_ceil(most.max(1)).max(1);
     let pixels: Vec<usize> = covered.into_iter().step_by(step).collect();
     let truth = GroundTruth::new(colors, bvh, camera, TRUTH_RAYS_PER_SIDE, SurfaceFilter::Linear, [0.0; 3])
         .expect("valid ground-truth parameters");
-    let truth = parallel_map(pixels.len(), |k| {
+    let truth = parallel_map(pixels.len(), 64, |k| {
         #[expect(clippy::cast_possible_truncation, reason = "pixel coordinates")]
         let (x, y) = ((pixels[k] % w) as u32, (pixels[k] / w) as u32);
         let t = truth.pixel(x, y);
@@ -206,7 +204,8 @@ pub fn view_truth<S: ColorStorage + Sync>(
         let face = centre.map_or(u32::MAX, |c| c.face);
         let scored = t.coverage == 1.0 && centre.is_some_and(|c| smooth(mesh, bvh, &camera, x, y, &c));
         (t, scored, face)
-    });
+    })
+    .expect("a ground-truth worker");
     ViewTruth { pixels, truth }
 }
 

@@ -46,6 +46,25 @@ impl Camera {
         self.far = dist + radius * 1.5;
     }
 
+    /// The same camera as an f64 pinhole camera in world space (`center`: the mesh's
+    /// bounding-box centre, which render space is relative to), for an image of `size` pixels:
+    /// what the CPU casts rays through to check or score this camera's renders.
+    pub fn pinhole(
+        &self,
+        center: glam::DVec3,
+        size: [u32; 2],
+    ) -> Result<meshcolors::ground_truth::PinholeCamera, meshcolors::ground_truth::GroundTruthError> {
+        let d = |v: Vec3| glam::DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+        meshcolors::ground_truth::PinholeCamera::new(
+            d(self.eye) + center,
+            d(self.target) + center,
+            d(self.up),
+            f64::from(self.fov_y).to_degrees(),
+            f64::from(self.near),
+            size,
+        )
+    }
+
     /// The view-projection matrix for an image of `aspect` (width / height).
     pub fn view_proj(&self, aspect: f32) -> Mat4 {
         glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, self.near, self.far)

@@ -19,7 +19,6 @@
 use std::sync::Arc;
 
 use meshcolors::atlas::{Atlas, AtlasLimits, LayoutOptions, TexelFormat, face_spacing_attribute, vertex_spacing};
-use meshcolors::ground_truth::PinholeCamera;
 use meshcolors::paint::Bvh;
 use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 use meshcolors_render::{
@@ -126,17 +125,8 @@ fn check_views(ctx: &GpuContext, layout: LayoutOptions, views: &[View]) -> ([usi
             ..RenderSettings::default()
         };
         let cap = renderer.capture(ctx, &scene, &camera, &settings, size).unwrap();
-        let world = |v: glam::Vec3| DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z)) + center;
-        let eye = world(camera.eye);
-        let pinhole = PinholeCamera::new(
-            eye,
-            world(camera.target),
-            world(camera.up) - center,
-            f64::from(camera.fov_y).to_degrees(),
-            f64::from(camera.near),
-            size,
-        )
-        .unwrap();
+        let pinhole = camera.pinhole(center, size).unwrap();
+        let eye = pinhole.eye();
         let geometry = LevelGeometry {
             mesh: &mesh,
             normals: &normals,

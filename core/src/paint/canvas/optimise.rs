@@ -281,21 +281,23 @@ fn near_change(r: u32, a: u32, b: u32, all: bool, cell: u64, edges: &[usize], ve
         || vertices.iter().any(|&(c, step)| u64::from(r - weights[c]) * step <= u64::from(r))
 }
 
-/// `D = C00 + C11 − C10 − C01` of the lattice cell at local `(x, y)` of face `f` with corner
+/// Lattice point `(a, b)` of local point `(x, y)` in a face of `r` segments seen with corner
 /// `corner` at the right angle (the atlas frame's orientation; `x` along the edge to corner
-/// `corner + 1`, `y` to `corner + 2`), all four texels on the face (`x + y + 2 <= R`): on that
-/// cell the atlas's bilinear filter differs from the linear one by `s t D` or
-/// `(1 − s)(1 − t) D`, at most `|D| / 4` (`crate::eval`).
-fn cell_d(colors: &MeshColors<Rgba16>, f: usize, corner: usize, x: u32, y: u32) -> [f64; 4] {
-    let r = colors.face_resolution(f).segments();
-    let at = |x: u32, y: u32| {
-        let mut w = [0u32; 3];
-        w[corner] = r - x - y;
-        w[(corner + 1) % 3] = x;
-        w[(corner + 2) % 3] = y;
-        colors.lattice_value(f, w[1], w[2]).0
-    };
-    let (c00, c10, c01, c11) = (at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1));
+/// `corner + 1`, `y` to `corner + 2`).
+fn frame_lattice(r: u32, corner: usize, x: u32, y: u32) -> (u32, u32) {
+    let mut w = [0u32; 3];
+    w[corner] = r - x - y;
+    w[(corner + 1) % 3] = x;
+    w[(corner + 2) % 3] = y;
+    (w[1], w[2])
+}
+
+/// `D = C00 + C11 − C10 − C01` of the lattice cell of face `f` whose corners are the lattice
+/// points `[C00, C10, C01, C11]` (all four on the face): on that cell the atlas's bilinear
+/// filter differs from the linear one by `s t D` or `(1 − s)(1 − t) D`, at most `|D| / 4`
+/// (`crate::eval`).
+fn cell_d(colors: &MeshColors<Rgba16>, f: usize, cell: &[(u32, u32); 4]) -> [f64; 4] {
+    let [c00, c10, c01, c11] = cell.map(|(a, b)| colors.lattice_value(f, a, b).0);
     std::array::from_fn(|k| c00[k] + c11[k] - c10[k] - c01[k])
 }
 
@@ -319,21 +321,15 @@ fn bilinear_term(
     for corner in 0..3 {
         for y in 0..=r - 2 {
             for x in 0..=r - 2 - y {
-                let lattice = |x: u32, y: u32| {
-                    let mut w = [0u32; 3];
-                    w[corner] = r - x - y;
-                    w[(corner + 1) % 3] = x;
-                    w[(corner + 2) % 3] = y;
-                    (w[1], w[2])
-                };
-                let corners = [lattice(x, y), lattice(x + 1, y), lattice(x, y + 1), lattice(x + 1, y + 1)];
+                let corners =
+                    [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)].map(|(x, y)| frame_lattice(r, corner, x, y));
                 if !corners.iter().any(|&(a, b)| keep(r, a, b)) {
                     continue;
                 }
-                let d = cell_d(colors, f, corner, x, y);
+                let d = cell_d(colors, f, &corners);
                 let d = match minus {
                     Some(other) => {
-                        let e = cell_d(other, f, corner, x, y);
+                        let e = cell_d(other, f, &corners);
                         std::array::from_fn::<f64, 4, _>(|k| d[k] - e[k])
                     }
                     None => d,
