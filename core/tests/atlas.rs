@@ -415,3 +415,20 @@ fn vertex_spacing_follows_the_geometry_and_ignores_faces_with_coincident_corners
         assert_eq!(vertex_spacing_at(&mesh, &res, v), spacing[v as usize], "vertex {v}");
     }
 }
+
+#[test]
+fn an_unpaired_face_in_a_clamping_format_takes_the_diagonal_whose_extrapolation_stays_in_range() {
+    // support::ridge_triangle: with the right angle at corner 0, two extrapolated texels in
+    // the middle of the diagonal are 1.5, which RGBA8 clamps; at corner 1 or 2 none leaves
+    // [0, 1], and the display is the f64 reference within half an 8-bit step.
+    let chain = MipChain::new(support::ridge_triangle()).unwrap();
+    let unorm = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba8Unorm).unwrap();
+    let frame = unorm.layout().face(0).frame;
+    assert_eq!(frame.partner, None);
+    assert_ne!(frame.corner, 0, "the frame whose extrapolated texels leave [0, 1]");
+    let err = max_sampler_error(&unorm, &chain, &mut Rng::new(4), WeightPrecision::Exact);
+    assert!(err <= 0.5 / 255.0 + 1e-9, "rgba8unorm error {err}");
+    // A float atlas keeps any frame (nothing is clamped) and is exact.
+    let float = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
+    assert!(max_sampler_error(&float, &chain, &mut Rng::new(4), WeightPrecision::Exact) < 1e-6);
+}

@@ -248,3 +248,162 @@ fn matching_the_runtime_frames_reproduces_what_our_renderer_shows() {
     let colors = vertex_colored(support::bunny(), &mut rng);
     assert!(ViewerAtlas::build_matching(&colors, &ViewerAtlasOptions::default(), &[]).is_err());
 }
+
+#[test]
+fn the_automatic_density_follows_the_painted_faces_and_halves_until_the_budget_holds() {
+    use meshcolors::atlas::viewer::{ViewerClass, export_resolutions};
+    let mesh = Arc::new(support::bunny());
+    let n = mesh.face_count();
+    // Every third face painted at R = 16, the others vertex colors.
+    let res: Vec<Resolution> =
+        (0..n).map(|f| Resolution::from_segments(if f % 3 == 0 { 16 } else { 1 }).unwrap()).collect();
+    let colors = MeshColors::<Rgba16>::with_resolutions(mesh.clone(), res, LinearRgba::ZERO).unwrap();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    // The painted faces' density (R / longest edge), here well above the floor of 4 samples
+    // along the median longest edge, so the documented rule picks it.
+    let painted = median((0..n).step_by(3).map(|f| 16.0 / mesh.longest_edge(f)).collect());
+    let floor = 4.0 / median((0..n).map(|f| mesh.longest_edge(f)).collect());
+    assert!(painted > 2.0 * floor, "{painted} vs {floor}");
+    let options = ViewerAtlasOptions { small_face_samples: 4, ..ViewerAtlasOptions::default() };
+    let (res, density) = export_resolutions(&colors, &options).unwrap();
+    assert_eq!(density, painted);
+    for f in 0..n {
+        let r = res[f].segments();
+        if f % 3 == 0 {
+            assert_eq!(r, 16, "face {f}: a painted face keeps its resolution");
+        } else {
+            let want = mesh.longest_edge(f) * density;
+            assert!(r == 1 || r == 64 || (f64::from(r) / want).log2().abs() <= 0.5 + 1e-9, "face {f}: {r} for {want}");
+        }
+    }
+    // The budget, in the texels of the blocks (half a square per face, as the pairing packs
+    // two faces into one): a third of the way from what the stored resolutions need to what
+    // that density needs. The density halves until the blocks fit, and no further.
+    let texels = |res: &[Resolution]| -> u64 {
+        res.iter().map(|r| u64::from(ViewerClass::new(r.segments(), options.min_block_texels).side).pow(2) / 2).sum()
+    };
+    let at_stored = texels(colors.face_resolutions());
+    let budget = at_stored + (texels(&res) - at_stored) / 3;
+    let tight = ViewerAtlasOptions { max_auto_texels: budget, ..options };
+    let (res_tight, density_tight) = export_resolutions(&colors, &tight).unwrap();
+    let halvings = (painted / density_tight).log2();
+    assert!(halvings >= 1.0 && (halvings - halvings.round()).abs() < 1e-12, "{painted} → {density_tight}");
+    assert!(texels(&res_tight) <= budget, "{} > {budget}", texels(&res_tight));
+    let explicit =
+        |d: f64| export_resolutions(&colors, &ViewerAtlasOptions { texel_density: Some(d), ..options }).unwrap();
+    let (res_twice, _) = explicit(2.0 * density_tight);
+    assert!(texels(&res_twice) > budget, "the density before the last halving fitted too");
+    assert_eq!(explicit(density_tight).0, res_tight);
+}
+
+/// One triangle at R = 1 whose vertices hold the grays `v`.
+fn single_triangle(v: [f64; 3]) -> MeshColors<Rgba16> {
+    use meshcolors::DVec3;
+    let mesh = meshcolors::Mesh::new(vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]).unwrap();
+    let mut c = MeshColors::<Rgba16>::new(Arc::new(mesh), Resolution::ONE, LinearRgba::ZERO).unwrap();
+    for (s, x) in c.vertex_samples_mut().iter_mut().zip(v) {
+        *s = Rgba16::from_linear(LinearRgba::new(x, x, x, 1.0));
+    }
+    c
+}
+
+#[test]
+fn an_unpaired_face_takes_the_frame_whose_extrapolated_texels_stay_in_range() {
+    // Gray 0 at corner 0 and 1 at the others: with the right angle at corner 0, the texels
+    // beyond the diagonal extrapolate to 1 + 1/R (clamped); at corner 1 or 2 they stay in
+    // [0, 1]. Rotating the colors moves the corner to avoid; every rotation has a clean one.
+    for rotation in 0..3 {
+        let mut v = [1.0; 3];
+        v[rotation] = 0.0;
+        let colors = single_triangle(v);
+        for density in [1.0, 4.0, 16.0] {
+            let options = ViewerAtlasOptions { texel_density: Some(density), ..ViewerAtlasOptions::default() };
+            let atlas = ViewerAtlas::build(&colors, &options).unwrap();
+            assert_eq!(atlas.paired_faces, 0);
+            assert_eq!(atlas.clamped_texels, 0, "rotation {rotation}, density {density}");
+            // The right angle (axis-aligned legs) is not at the dark corner.
+            let t = corner_positions(&atlas, 0);
+            let right = (0..3).find(|&c| (t[(c + 1) % 3] - t[c]).dot(t[(c + 2) % 3] - t[c]).abs() < 1e-9).unwrap();
+            assert_ne!(right, rotation, "density {density}");
+        }
+    }
+    // A painted face whose only out-of-range extrapolation is in the middle of one frame's
+    // diagonal (not at its ends, where a plane's extremes are): every diagonal cell counts.
+    let ridge = support::ridge_triangle();
+    let atlas = ViewerAtlas::build(&ridge, &ViewerAtlasOptions::default()).unwrap();
+    assert_eq!(atlas.export_resolutions[0].segments(), 8);
+    assert_eq!(atlas.clamped_texels, 0, "the ridge's extrapolated texels were clamped");
+}
+
+#[test]
+fn unfolded_gutters_hold_the_neighbours_colors_where_the_surface_is_flat() {
+    // On a flat grid the unfolding is exact: a texel one step beyond a face's leg lies on the
+    // neighbouring face, whose linear filter the gutter must hold (quantised once). Found
+    // from the geometry: the texel's position through the face's affine map, then the face
+    // of the grid that contains it.
+    use meshcolors::DVec3;
+    let mut rng = Rng::new(23);
+    let mesh = meshcolors::procedural::grid(5, 5, 1.0);
+    let colors = vertex_colored(mesh, &mut rng);
+    let mesh = colors.mesh().clone();
+    let bary_of = |f: usize, p: DVec3| -> [f64; 3] {
+        let [a, b, c] = mesh.faces()[f].map(|v| mesh.positions()[v as usize]);
+        let (e1, e2, d) = (b - a, c - a, p - a);
+        let den = e1.x * e2.y - e1.y * e2.x;
+        let w1 = (d.x * e2.y - d.y * e2.x) / den;
+        let w2 = (e1.x * d.y - e1.y * d.x) / den;
+        [1.0 - w1 - w2, w1, w2]
+    };
+    let mut checked = 0;
+    for gutter in [ViewerGutter::Unfolded, ViewerGutter::Extended] {
+        let options = ViewerAtlasOptions { gutter, texel_density: Some(4.0), ..ViewerAtlasOptions::default() };
+        let atlas = ViewerAtlas::build(&colors, &options).unwrap();
+        let mut worst = 0.0f64;
+        for f in 0..mesh.face_count() {
+            let t = corner_positions(&atlas, f);
+            let r = atlas.export_resolutions[f].segments();
+            let corners = mesh.faces()[f].map(|v| mesh.positions()[v as usize]);
+            for c in 0..3 {
+                let (p, q) = (t[(c + 1) % 3], t[(c + 2) % 3]);
+                let d = q - p;
+                // Legs only: the diagonal's far side is the partner's block, not a gutter.
+                if d.x != 0.0 && d.y != 0.0 {
+                    continue;
+                }
+                let out = if d.x == 0.0 { DVec2::X } else { DVec2::Y };
+                let out = if out.dot(t[c] - p) > 0.0 { -out } else { out };
+                for i in 1..r {
+                    let texel_at = p + d * (f64::from(i) / f64::from(r)) + out;
+                    let w = {
+                        let (e1, e2, dd) = (t[1] - t[0], t[2] - t[0], texel_at - t[0]);
+                        let den = e1.x * e2.y - e1.y * e2.x;
+                        let w1 = (dd.x * e2.y - dd.y * e2.x) / den;
+                        let w2 = (e1.x * dd.y - e1.y * dd.x) / den;
+                        [1.0 - w1 - w2, w1, w2]
+                    };
+                    let point = corners[0] * w[0] + corners[1] * w[1] + corners[2] * w[2];
+                    let Some((g, wg)) = (0..mesh.face_count())
+                        .filter(|&g| g != f)
+                        .map(|g| (g, bary_of(g, point)))
+                        .find(|(_, wg)| wg.iter().all(|&x| x >= 1e-6))
+                    else {
+                        continue; // beyond the mesh's boundary
+                    };
+                    let want = colors.eval_linear(g, Barycentric::new(wg[0], wg[1], wg[2]).unwrap());
+                    let got = texel(&atlas, atlas.face_page[f], texel_at.x as u32, texel_at.y as u32);
+                    worst = worst.max(got.max_abs_diff(want));
+                    checked += 1;
+                }
+            }
+        }
+        match gutter {
+            ViewerGutter::Unfolded => assert!(worst <= HALF_STEP, "unfolded: {worst}"),
+            // The plane of the face itself: not the neighbour's colors (the test tells them apart).
+            ViewerGutter::Extended => assert!(worst > 0.05, "extended: {worst}"),
+        }
+    }
+    assert!(checked > 200, "{checked}");
+}

@@ -180,3 +180,19 @@ pub fn contrast_color(rng: &mut Rng) -> LinearRgba {
     let mut bit = || if rng.below(2) == 0 { 0.0 } else { 1.0 };
     LinearRgba::new(bit(), bit(), bit(), 1.0)
 }
+
+/// One triangle at R = 8, gray 0.5 everywhere but a ridge across the middle of the edge from
+/// corner 1 to corner 2: 1 at that edge's midpoint, 0 at the two lattice points just inside
+/// it. With the right angle at corner 0 the two extrapolated texels beyond that edge's middle
+/// are 1.5 (out of range) while those at its ends are 0.5; with it at corner 1 or 2 every
+/// extrapolated texel is 0.5.
+pub fn ridge_triangle() -> MeshColors<meshcolors::Rgba16> {
+    let mesh = Mesh::new(vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]).unwrap();
+    let r = Resolution::from_segments(8).unwrap();
+    let mut c = MeshColors::<meshcolors::Rgba16>::new(Arc::new(mesh), r, LinearRgba::new(0.5, 0.5, 0.5, 1.0)).unwrap();
+    c.set_lattice(0, 4, 4, LinearRgba::new(1.0, 1.0, 1.0, 1.0)).unwrap();
+    for (a, b) in [(3, 4), (4, 3)] {
+        c.set_lattice(0, a, b, LinearRgba::new(0.0, 0.0, 0.0, 1.0)).unwrap();
+    }
+    c
+}
