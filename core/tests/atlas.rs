@@ -432,3 +432,110 @@ fn an_unpaired_face_in_a_clamping_format_takes_the_diagonal_whose_extrapolation_
     let float = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
     assert!(max_sampler_error(&float, &chain, &mut Rng::new(4), WeightPrecision::Exact) < 1e-6);
 }
+
+#[test]
+fn growth_into_a_new_page_keeps_every_texel_and_compacts_to_the_texture_size() {
+    // Pages of 128 texels: raising faces to R = 8 soon needs another page (a new array
+    // layer in the same allocation per page), while every texel already written stays.
+    let mut rng = Rng::new(31);
+    let mut chain = MipChain::new(support::random_colors::<Rgba16>(&mut rng, procedural::icosphere(2), 1)).unwrap();
+    let mesh = chain.base().mesh().clone();
+    let limits = AtlasLimits { max_page_size: 128, ..AtlasLimits::default() };
+    let options = LayoutOptions { limits, ..LayoutOptions::default() };
+    let mut atlas = Atlas::build(&chain, options, TexelFormat::Rgba32Float).unwrap();
+    let pages_before = atlas.layout().page_count();
+    let bpp = TexelFormat::Rgba32Float.bytes_per_texel();
+    let mut grew = false;
+    for round in 0..40 {
+        let targets: Vec<(usize, Resolution)> = (0..16)
+            .map(|_| (rng.below(mesh.face_count() as u64) as usize, Resolution::from_segments(8).unwrap()))
+            .collect();
+        chain.base_mut().set_resolutions(&targets).unwrap();
+        let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+        let per_level = chain.update(&faces_seeing_resolution_change(&mesh, &changed)).unwrap();
+        let s = atlas.update_structure(&chain, &changed, &per_level).unwrap();
+        assert!(!s.relayout, "round {round}: the layout grows, it is not laid out again");
+        let mut full = atlas.clone();
+        full.rebuild_texels(&chain).unwrap();
+        for l in 0..atlas.levels().len() {
+            assert!(atlas.level(l).data == full.level(l).data, "round {round}: level {l} differs from a full rewrite");
+        }
+        let err = max_sampler_error(&atlas, &chain, &mut rng, WeightPrecision::Exact);
+        assert!(err < 1e-6, "round {round}: sampler error {err}");
+        if atlas.layout().page_count() > pages_before {
+            grew = true;
+            break;
+        }
+    }
+    assert!(grew, "the layout never needed another page");
+    // The textures a renderer uploads: exactly width x height x pages texels per level, read
+    // from the allocation (`layers * rows * stride` texels, layer after layer, row after row).
+    let mut spare = false;
+    for l in 0..atlas.levels().len() {
+        let tex = atlas.level(l);
+        let ([w, h], pages) = (atlas.layout().level_size(l), atlas.layout().page_count());
+        assert_eq!([tex.width, tex.height, tex.layers], [w, h, pages], "level {l}");
+        spare |= tex.rows > h || tex.stride > w;
+        let mut want = Vec::new();
+        for page in 0..pages as usize {
+            for y in 0..h as usize {
+                let at = ((page * tex.rows as usize + y) * tex.stride as usize) * bpp;
+                want.extend_from_slice(&tex.data[at..at + w as usize * bpp]);
+            }
+        }
+        assert!(tex.compact(bpp) == want, "level {l}: compacted texels differ");
+    }
+    assert!(spare, "no level kept spare rows or columns to drop");
+}
+
+#[test]
+fn the_seam_measure_sees_clamped_diagonals_of_unpaired_faces_at_its_points() {
+    // Vertex colors at random: every face is one cell whose extrapolated texel often leaves
+    // [0, 1]. Without pairing, RGBA8 clamps it, and the two faces of an edge disagree between
+    // its ends (never at them: both hold the vertex colors). Paired blocks share the texels.
+    let mut rng = Rng::new(8);
+    let mesh = procedural::icosphere(2);
+    let mut colors =
+        meshcolors::MeshColors::<Rgba16>::new(std::sync::Arc::new(mesh), Resolution::ONE, LinearRgba::ZERO).unwrap();
+    for s in colors.vertex_samples_mut() {
+        *s = meshcolors::ColorStorage::from_linear(rng.color());
+    }
+    let chain = MipChain::new(colors).unwrap();
+    let mesh = chain.base().mesh().clone();
+    let naive_layout = AtlasLayout::new(
+        &mesh,
+        chain.base().face_resolutions(),
+        LayoutOptions { pairing: false, ..LayoutOptions::default() },
+    )
+    .unwrap();
+    let naive = Atlas::from_layout(&chain, naive_layout, TexelFormat::Rgba8Unorm).unwrap();
+    let points = 4;
+    let measured = measure::seam_differences(&naive, &mesh, 0, points, WeightPrecision::Exact);
+    // The same at the centres of `points` equal sections of every shared edge, by hand.
+    let mut want = Vec::new();
+    for e in 0..mesh.edge_count() {
+        let uses = mesh.edge_uses(e);
+        if uses.len() < 2 {
+            continue;
+        }
+        for i in 0..points {
+            let t = (f64::from(i) + 0.5) / f64::from(points);
+            let values: Vec<LinearRgba> = uses
+                .iter()
+                .map(|u| {
+                    let t = if mesh.is_forward(u.face as usize, u.local_edge) { t } else { 1.0 - t };
+                    naive.sample_face(u.face as usize, edge_bary(u.local_edge, t), 0, WeightPrecision::Exact)
+                })
+                .collect();
+            want.push(values[1..].iter().map(|v| v.max_abs_diff(values[0])).fold(0.0, f64::max));
+        }
+    }
+    assert_eq!(measured, want);
+    assert!(measured.iter().copied().fold(0.0, f64::max) > 0.1, "the clamped diagonals show");
+    let paired = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba8Unorm).unwrap();
+    let p = measure::seam_differences(&paired, &mesh, 0, points, WeightPrecision::Exact);
+    // Only an unpaired face's diagonal can still differ: at most `points` values each.
+    let unpaired = mesh.face_count() - paired.layout().paired_faces();
+    let differing = p.iter().filter(|&&d| d > 1e-12).count();
+    assert!(differing <= unpaired * points as usize, "{differing} differences, {unpaired} unpaired faces");
+}

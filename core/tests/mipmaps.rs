@@ -291,3 +291,15 @@ fn levels_are_added_and_dropped_incrementally_and_equal_a_full_rebuild() {
         assert!(seen_levels.len() >= 3, "mesh {kind}: levels {seen_levels:?}");
     }
 }
+
+#[test]
+fn the_memory_report_counts_the_coarse_levels_and_the_vertex_rules() {
+    let mut rng = Rng::new(12);
+    let chain = MipChain::new(random_colors::<Rgba16>(&mut rng, procedural::icosphere(2), 4)).unwrap();
+    let levels: u64 = chain.levels()[1..].iter().map(MeshColors::heap_bytes).sum();
+    let stored: u64 = chain.levels()[1..].iter().map(|l| l.sample_count() * size_of::<Rgba16>() as u64).sum();
+    assert!(levels >= stored, "{levels} < {stored}");
+    // One filter rule per vertex, on top of the levels.
+    let rules = (chain.base().mesh().vertex_count() * size_of::<VertexRule>()) as u64;
+    assert!(chain.coarse_heap_bytes() >= levels + rules, "{} < {levels} + {rules}", chain.coarse_heap_bytes());
+}

@@ -270,8 +270,8 @@ fn the_automatic_density_follows_the_painted_faces_and_halves_until_the_budget_h
     let options = ViewerAtlasOptions { small_face_samples: 4, ..ViewerAtlasOptions::default() };
     let (res, density) = export_resolutions(&colors, &options).unwrap();
     assert_eq!(density, painted);
-    for f in 0..n {
-        let r = res[f].segments();
+    for (f, r) in res.iter().enumerate() {
+        let r = r.segments();
         if f % 3 == 0 {
             assert_eq!(r, 16, "face {f}: a painted face keeps its resolution");
         } else {

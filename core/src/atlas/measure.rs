@@ -14,9 +14,15 @@ fn edge_point(local: u8, t: f64) -> Barycentric {
     Barycentric::new(w[0], w[1], w[2]).unwrap_or(Barycentric::CENTROID)
 }
 
+/// The centres of `points` equal sections of `[0, 1]`: where both measurements sample an edge.
+fn section_centres(points: u32) -> impl Iterator<Item = f64> {
+    (0..points).map(move |i| (f64::from(i) + 0.5) / f64::from(points))
+}
+
 /// The largest change of the exact sampler at level 0 when points on the axis-aligned edges
 /// (legs) of every face are pushed `delta` texels straight out of the face, as interpolated
-/// texture coordinates do at triangle borders. `points` points per leg.
+/// texture coordinates do at triangle borders. `points` points per leg, at the centres of
+/// equal sections.
 pub fn leg_leak(atlas: &Atlas, delta: f64, points: u32) -> f64 {
     let layout = atlas.layout();
     let mut worst = 0.0f64;
@@ -38,8 +44,7 @@ pub fn leg_leak(atlas: &Atlas, delta: f64, points: u32) -> f64 {
             } else {
                 continue; // the diagonal reads only its own block's texels
             };
-            for i in 0..points {
-                let t = (f64::from(i) + 0.5) / f64::from(points);
+            for t in section_centres(points) {
                 let [x, y] = atlas.face_position(f, edge_point(local, t), 0);
                 let on_edge = atlas.sample_bilinear(0, page, x, y, WeightPrecision::Exact);
                 let pushed = atlas.sample_bilinear(0, page, x + push[0], y + push[1], WeightPrecision::Exact);
@@ -50,8 +55,9 @@ pub fn leg_leak(atlas: &Atlas, delta: f64, points: u32) -> f64 {
     worst
 }
 
-/// For `points` parameters along every edge with two or more faces, the largest difference
-/// (over channels and face pairs) between the atlas samples of the faces at `level`.
+/// For `points` parameters along every edge with two or more faces (the centres of equal
+/// sections), the largest difference (over channels and face pairs) between the atlas samples
+/// of the faces at `level`.
 pub fn seam_differences(atlas: &Atlas, mesh: &Mesh, level: usize, points: u32, precision: WeightPrecision) -> Vec<f64> {
     let mut out = Vec::new();
     for e in 0..mesh.edge_count() {
@@ -59,8 +65,7 @@ pub fn seam_differences(atlas: &Atlas, mesh: &Mesh, level: usize, points: u32, p
         if uses.len() < 2 {
             continue;
         }
-        for i in 0..points {
-            let t = (f64::from(i) + 0.5) / f64::from(points);
+        for t in section_centres(points) {
             let values: Vec<_> = uses
                 .iter()
                 .map(|u| {

@@ -177,9 +177,6 @@ pub struct StructureUpdate {
     pub relayout: bool,
     /// Blocks the layout grew by (no face moved for it).
     pub grown: u32,
-    /// True when a level texture moved into a larger allocation (a renderer that mirrors the
-    /// allocation sizes allocates again).
-    pub reallocated: bool,
 }
 
 /// The atlas: layout plus texel data of every level.
@@ -431,14 +428,14 @@ impl Atlas {
 
     /// Resizes the level textures to the layout's sizes (adding or dropping levels), with an
     /// eighth of spare rows where a texture moves into a larger allocation, unless that would
-    /// exceed the byte budget. Returns whether any texture moved. New levels are left empty.
-    fn sync_textures(&mut self) -> Result<bool, AtlasError> {
+    /// exceed the byte budget. New levels are left empty.
+    fn sync_textures(&mut self) -> Result<(), AtlasError> {
         let bpp = self.format.bytes_per_texel();
         let pages = self.layout.page_count();
         let max_bytes = self.layout.options().limits.max_bytes;
         if self.store == TexelStore::Streamed {
             let bytes = self.layout.texel_count() * bpp as u64;
-            return if bytes > max_bytes { Err(AtlasError::TooLarge { bytes, max_bytes }) } else { Ok(false) };
+            return if bytes > max_bytes { Err(AtlasError::TooLarge { bytes, max_bytes }) } else { Ok(()) };
         }
         let sizes: Vec<[u32; 2]> = (0..self.layout.level_count()).map(|l| self.layout.level_size(l)).collect();
         let plan = |headroom: bool| -> Vec<[u32; 2]> {
@@ -466,18 +463,17 @@ impl Atlas {
                 return Err(AtlasError::TooLarge { bytes: needed, max_bytes });
             }
         }
-        let mut moved = self.levels.len() != sizes.len();
         self.levels.truncate(sizes.len());
         for (l, (&[w, h], &a)) in sizes.iter().zip(&alloc).enumerate() {
             if let Some(tex) = self.levels.get_mut(l) {
-                moved |= tex.resize([w, h, pages], a, bpp)?;
+                tex.resize([w, h, pages], a, bpp)?;
             } else {
                 let mut tex = LevelTexture::zeroed(w, h, pages, bpp)?;
                 tex.resize([w, h, pages], a, bpp)?;
                 self.levels.push(tex);
             }
         }
-        Ok(moved)
+        Ok(())
     }
 
     /// After resolutions changed on `changed` faces (and the mip chain was updated, giving
@@ -507,12 +503,7 @@ impl Atlas {
                 *self = self.rebuilt(chain)?;
                 #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
                 let all = (0..self.layout.face_count() as u32).collect();
-                return Ok(StructureUpdate {
-                    moved: all,
-                    relayout: true,
-                    reallocated: true,
-                    ..StructureUpdate::default()
-                });
+                return Ok(StructureUpdate { moved: all, relayout: true, ..StructureUpdate::default() });
             }
             Err(e) => {
                 self.layout.undo_growth(mark);
@@ -520,14 +511,11 @@ impl Atlas {
             }
         };
         // Room for the grown layout's texels before any face moves; else take it all back.
-        let reallocated = match self.sync_textures() {
-            Ok(moved) => moved,
-            Err(e) => {
-                self.layout.undo_growth(mark);
-                self.sync_textures()?;
-                return Err(e);
-            }
-        };
+        if let Err(e) = self.sync_textures() {
+            self.layout.undo_growth(mark);
+            self.sync_textures()?;
+            return Err(e);
+        }
         let r = self.layout.commit_reassign(mesh, res, prepared);
         let placed: Vec<usize> = r.moved.iter().map(|&f| f as usize).collect();
         choose_unpaired_corners(&mut self.layout, chain, &placed, self.format);
@@ -555,7 +543,7 @@ impl Atlas {
                 * u64::from(self.layout.page_count())
                 * self.format.bytes_per_texel() as u64;
         }
-        Ok(StructureUpdate { update, moved: r.moved, relayout: false, grown: r.grown, reallocated })
+        Ok(StructureUpdate { update, moved: r.moved, relayout: false, grown: r.grown })
     }
 
     /// The texels of the level textures (as laid out) over those a fresh layout of the

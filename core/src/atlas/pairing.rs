@@ -183,6 +183,66 @@ mod tests {
         }
     }
 
+    /// An unmatched face next to a matched one whose partner has another unmatched
+    /// neighbour (an augmenting path of length three), found by brute force over the mesh's
+    /// edges.
+    fn augmenting_path(mesh: &Mesh, res: &[Resolution], p: &[Option<Partner>]) -> Option<[usize; 4]> {
+        let neighbours = |f: usize| {
+            mesh.face_edges(f)
+                .iter()
+                .filter(|&&e| mesh.edge_kind(e as usize) == EdgeKind::Manifold)
+                .flat_map(move |&e| mesh.edge_uses(e as usize).iter().map(|u| u.face as usize))
+                .filter(move |&g| g != f && res[g] == res[f])
+                .collect::<Vec<_>>()
+        };
+        (0..mesh.face_count()).filter(|&u| p[u].is_none()).find_map(|u| {
+            neighbours(u).into_iter().find_map(|v| {
+                let w = p[v]?.face as usize;
+                neighbours(w).into_iter().find(|&x| x != u && p[x].is_none()).map(|x| [u, v, w, x])
+            })
+        })
+    }
+
+    #[test]
+    fn no_augmenting_path_of_length_three_is_left() {
+        // Mixed resolutions leave many faces with one or two candidates and a quarter to a
+        // half of them unmatched; none of them may start an augmenting path.
+        let mut seed = 7u64;
+        let mut next = |classes: u64| {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 33) % classes
+        };
+        let meshes = [procedural::icosphere(3), procedural::torus(24, 16, 1.0, 0.4), crate::assets::stanford_bunny()];
+        for (m, mesh) in meshes.iter().enumerate() {
+            for classes in [1, 2, 3] {
+                #[expect(clippy::cast_possible_truncation, reason = "< 3")]
+                let res: Vec<Resolution> =
+                    (0..mesh.face_count()).map(|_| Resolution::from_log2(next(classes) as u8).unwrap()).collect();
+                let p = pair_faces(mesh, &res);
+                assert_eq!(augmenting_path(mesh, &res, &p), None, "mesh {m}, {classes} classes");
+            }
+        }
+    }
+
+    #[test]
+    fn augmenting_rematches_a_middle_pair_into_two() {
+        // A strip of four triangles (a path a - b - c - d in the face graph) with only b = c
+        // matched: one augmenting pass pairs a = b and c = d.
+        let mesh = procedural::grid(2, 1, 1.0);
+        let res = vec![Resolution::ONE; mesh.face_count()];
+        let table = candidate_table(&mesh, &res);
+        let ends: Vec<usize> = (0..4).filter(|&f| candidates(&table, f).count() == 1).collect();
+        assert_eq!(ends.len(), 2, "a strip: {table:?}");
+        let a = ends[0];
+        let (b, j) = candidates(&table, a).next().unwrap();
+        let (c, k) = candidates(&table, b as usize).find(|&(x, _)| x as usize != a).unwrap();
+        let mut partner = vec![None; 4];
+        link(&mesh, &mut partner, b as usize, c as usize, k);
+        augment(&mesh, &table, &mut partner);
+        assert!(partner.iter().all(Option::is_some), "{partner:?}");
+        assert_eq!(partner[a], Some(Partner { face: b, local_edge: j }));
+    }
+
     #[test]
     fn a_grid_pairs_completely_and_different_resolutions_never_pair() {
         let mesh = procedural::grid(10, 10, 1.0);

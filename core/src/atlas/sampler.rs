@@ -56,21 +56,6 @@ impl Atlas {
         c00 * ((1.0 - s) * (1.0 - t)) + c10 * (s * (1.0 - t)) + c01 * ((1.0 - s) * t) + c11 * (s * t)
     }
 
-    /// Bilinear sample at normalised coordinates `(u, v)` in [0, 1], as a shader passes them.
-    pub fn sample_bilinear_uv(
-        &self,
-        level: usize,
-        page: u32,
-        u: f32,
-        v: f32,
-        precision: WeightPrecision,
-    ) -> LinearRgba {
-        let t = &self.levels[level];
-        let x = f64::from(u) * f64::from(t.width) - 0.5;
-        let y = f64::from(v) * f64::from(t.height) - 0.5;
-        self.sample_bilinear(level, page, x, y, precision)
-    }
-
     /// The texel-centre position of `bary` in `face` at `level` (clamped to the face's class).
     pub fn face_position(&self, face: usize, bary: Barycentric, level: usize) -> [f64; 2] {
         #[expect(clippy::cast_possible_truncation, reason = "few levels")]

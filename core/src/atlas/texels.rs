@@ -79,13 +79,13 @@ impl LevelTexture {
     /// Makes the texture `width` by `height` by `layers` in an allocation of `stride` by
     /// `rows` ([`LevelTexture::allocation_for`]). When the allocation stays, only the sizes
     /// change; else the texels move into a new allocation. Texels outside the old size are
-    /// zero. Returns whether the texels moved.
+    /// zero.
     pub(crate) fn resize(
         &mut self,
         [width, height, layers]: [u32; 3],
         [stride, rows]: [u32; 2],
         bpp: usize,
-    ) -> Result<bool, AtlasError> {
+    ) -> Result<(), AtlasError> {
         if stride == self.stride && rows == self.rows {
             if layers != self.layers {
                 let len = self.rows as usize * self.stride as usize * layers as usize * bpp;
@@ -98,7 +98,7 @@ impl LevelTexture {
             }
             self.clear_outside(width, height, layers.min(self.layers), bpp);
             (self.width, self.height, self.layers) = (width, height, layers);
-            return Ok(false);
+            return Ok(());
         }
         let len = rows as usize * stride as usize * layers as usize * bpp;
         let mut data = Vec::new();
@@ -113,7 +113,7 @@ impl LevelTexture {
             }
         }
         *self = Self { width, height, layers, stride, rows, data };
-        Ok(true)
+        Ok(())
     }
 
     /// Zeroes the texels of the first `layers` pages outside `width` by `height` that the
