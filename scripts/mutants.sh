@@ -39,7 +39,7 @@ shaders/mesh_atlas.wgsl|nearest rounds instead of flooring|        let texel = v
 shaders/common.wgsl|view angle left out of the level|    let cos_view = max(abs(dot(n, to_eye)) / max(dist, 1e-30), 0.125);|    let cos_view = 1.0;
 shaders/common.wgsl|level-of-detail bias ignored|        return in.corner_lod - own + frame.lod.y;|        return in.corner_lod - own;
 shaders/common.wgsl|face's own spacing ignored|    let own = own_spacing_weight(in.bary) * (in.log_spacing.y - in.log_spacing.x);|    let own = 0.0;
-shaders/mesh_software.wgsl|software path: diagonal renormalisation dropped|    if diagonal && s + t > 1.0 {\n        let sum = s + t;|    if false {\n        let sum = s + t;
+shaders/mesh_software.wgsl|software path: upper triangle of a cell dropped|    if !diagonal && s + t > 1.0 {|    if false {
 shaders/mesh_software.wgsl|software path: blend factor inverted|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), f);|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), 1.0 - f);
 EOF
 }
@@ -47,8 +47,13 @@ EOF
 run_wgsl() {
   local caught=0 missed=0 report="$out/wgsl.txt"
   : > "$report"
-  # Build once unmutated, so that each mutation rebuilds only the render crate and the tests.
-  cargo test -p meshcolors-tests --locked --no-run -q
+  # Build and run once unmutated: the tests must pass before a failure can mean "caught"
+  # (and each mutation then rebuilds only the render crate and the tests).
+  if ! cargo test -p meshcolors-tests --locked -q --test true_surface --test filtering --test seams \
+       > "$out/wgsl-last.log" 2>&1; then
+    echo "the GPU tests fail without a mutation: see $out/wgsl-last.log" >&2
+    exit 1
+  fi
   while IFS='|' read -r file what from to; do
     [ -n "$file" ] || continue
     # MUTANTS_WGSL_ONLY=TEXT: only the mutations whose description contains TEXT (a partial
@@ -69,7 +74,11 @@ PY
       echo "MISSED  $file: $what" | tee -a "$report"
       missed=$((missed + 1))
     else
-      echo "caught  $file: $what" | tee -a "$report"
+      # Which tests failed (a shader that no longer compiles would fail them all: named so).
+      local failed
+      failed=$(grep -oE '^---- [^ ]+' "$out/wgsl-last.log" | cut -c6- | sed 's/^/`/; s/$/`/' | paste -sd, - | sed 's/,/, /g')
+      if grep -qiE 'shader (validation|parsing) error|naga::' "$out/wgsl-last.log"; then failed="shader error: $failed"; fi
+      echo "caught  $file: $what => ${failed:-build failed}" | tee -a "$report"
       caught=$((caught + 1))
     fi
     cp "$out/original.wgsl" "$file"
@@ -85,9 +94,9 @@ PY
     echo "Each mutation is applied to the shader, and the GPU tests \`true_surface\`, \`filtering\` and"
     echo "\`seams\` (\`tests/tests/\`) run on lavapipe; caught means one of them failed."
     echo
-    echo "| result | shader | mutation |"
-    echo "|---|---|---|"
-    sed -E 's/^(caught|MISSED) +([^:]+): (.*)$/| \1 | `\2` | \3 |/' "$report" | grep '^|'
+    echo "| result | shader | mutation | failed tests |"
+    echo "|---|---|---|---|"
+    sed -E 's/^caught +([^:]+): (.*) => (.*)$/| caught | `\1` | \2 | \3 |/; s/^MISSED +([^:]+): (.*)$/| MISSED | `\1` | \2 | |/' "$report" | grep '^|'
     echo
     echo "$caught caught, $missed missed."
   } > docs/bench/mutants-wgsl.md

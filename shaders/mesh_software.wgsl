@@ -92,14 +92,11 @@ fn eval_linear(level: u32, face: u32, bary: vec3<f32>) -> vec4<f32> {
     let y = f32(r) * wn.z;
     let a = min(u32(floor(x)), r - 1u);
     let b = min(u32(floor(y)), r - 1u - a);
-    var s = clamp(x - f32(a), 0.0, 1.0);
-    var t = clamp(y - f32(b), 0.0, 1.0);
+    let s = clamp(x - f32(a), 0.0, 1.0);
+    let t = clamp(y - f32(b), 0.0, 1.0);
+    // In the diagonal cell (a + b = R - 1) s + t <= 1 up to rounding, since the weights
+    // sum to one: the lower triangle is the only one.
     let diagonal = a + b == r - 1u;
-    if diagonal && s + t > 1.0 {
-        let sum = s + t;
-        s = s / sum;
-        t = t / sum;
-    }
     if !diagonal && s + t > 1.0 {
         return lattice_value(rec, r, a + 1u, b + 1u) * (s + t - 1.0) + lattice_value(rec, r, a + 1u, b) * (1.0 - t)
             + lattice_value(rec, r, a, b + 1u) * (1.0 - s);
