@@ -15,7 +15,7 @@ struct Block {
     make: fn(&Path) -> Result<String, String>,
 }
 
-const BLOCKS: [Block; 21] = [
+const BLOCKS: [Block; 22] = [
     Block { name: "render", make: render_summary },
     Block { name: "render-neighbours", make: render_neighbours },
     Block { name: "core", make: |d| markdown_table(d, "core.md", 0, |_| true) },
@@ -37,6 +37,7 @@ const BLOCKS: [Block; 21] = [
     Block { name: "criterion", make: |d| markdown_table(d, "criterion.md", 0, |_| true) },
     Block { name: "stress", make: stress_lines },
     Block { name: "fuzz", make: |d| markdown_table(d, "fuzz.md", 0, |_| true) },
+    Block { name: "mutants", make: mutants_summary },
 ];
 
 fn read(dir: &Path, file: &str) -> Result<String, String> {
@@ -210,6 +211,23 @@ fn adaptive_summary(dir: &Path) -> Result<String, String> {
         .find(|l| l.starts_with("At equal max error"))
         .ok_or("docs/bench/adaptive.md has no comparison at equal error")?;
     Ok(format!("{sentence}\n\n{}", markdown_table(dir, "adaptive.md", 0, |_| true)?))
+}
+
+/// The WGSL mutations' count and the core's cargo-mutants sample, per file.
+fn mutants_summary(dir: &Path) -> Result<String, String> {
+    let wgsl = read(dir, "mutants-wgsl.md")?;
+    let counts =
+        wgsl.lines().rev().find(|l| l.ends_with(" missed.")).ok_or("docs/bench/mutants-wgsl.md has no count")?;
+    let core = read(dir, "mutants-core.md")?;
+    let sample = core
+        .lines()
+        .find(|l| l.contains(" mutants in these files;"))
+        .ok_or("docs/bench/mutants-core.md has no sample size")?;
+    Ok(format!(
+        "Hand-written WGSL mutations ([`docs/bench/mutants-wgsl.md`](docs/bench/mutants-wgsl.md)): {counts}\n\n\
+         cargo-mutants over the core: {sample}\n\n{}",
+        markdown_table(dir, "mutants-core.md", 0, |_| true)?
+    ))
 }
 
 /// `readme` with every generated block rewritten from `docs` (the `docs/bench` folder).

@@ -539,3 +539,38 @@ fn the_seam_measure_sees_clamped_diagonals_of_unpaired_faces_at_its_points() {
     let differing = p.iter().filter(|&&d| d > 1e-12).count();
     assert!(differing <= unpaired * points as usize, "{differing} differences, {unpaired} unpaired faces");
 }
+
+#[test]
+fn the_byte_budget_admits_exactly_its_bytes_for_kept_streamed_and_single_levels() {
+    let chain = chain(61, 1, 3);
+    let format = TexelFormat::Rgba8Unorm;
+    let bpp = format.bytes_per_texel();
+    let planned = Atlas::plan_layout(&chain, LayoutOptions::default(), format).unwrap();
+    let all = planned.texel_count() * bpp as u64;
+    let with_budget = |max_bytes: u64| LayoutOptions {
+        limits: AtlasLimits { max_bytes, ..AtlasLimits::default() },
+        ..LayoutOptions::default()
+    };
+    for (max, fits) in [(all, true), (all - 1, false)] {
+        let kept = Atlas::build(&chain, with_budget(max), format);
+        let streamed = Atlas::build_streamed(&chain, with_budget(max), format);
+        assert_eq!(kept.is_ok(), fits, "kept atlas, budget {max} for {all} bytes");
+        assert_eq!(streamed.is_ok(), fits, "streamed atlas, budget {max} for {all} bytes");
+        if !fits {
+            assert!(matches!(kept, Err(AtlasError::TooLarge { bytes, max_bytes }) if bytes == all && max_bytes == max));
+        }
+    }
+    // One level written for a streamed atlas: the kept atlas's texels, and its own bytes
+    // against the budget.
+    let kept = Atlas::build(&chain, LayoutOptions::default(), format).unwrap();
+    let [w, h] = planned.level_size(0);
+    let level0 = u64::from(w) * u64::from(h) * u64::from(planned.page_count()) * bpp as u64;
+    for (max, fits) in [(level0, true), (level0 - 1, false)] {
+        let layout = Atlas::plan_layout(&chain, with_budget(max), format).unwrap();
+        let tex = Atlas::level_texture(&chain, &layout, format, 0);
+        assert_eq!(tex.is_ok(), fits, "level 0, budget {max} for {level0} bytes");
+        if let Ok(tex) = tex {
+            assert!(tex.compact(bpp) == kept.level(0).compact(bpp), "level 0 differs from the kept atlas's");
+        }
+    }
+}

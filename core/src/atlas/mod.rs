@@ -235,11 +235,7 @@ impl Atlas {
         }
         let [w, h] = layout.level_size(level);
         let bpp = format.bytes_per_texel();
-        let bytes = u64::from(w) * u64::from(h) * u64::from(layout.page_count()) * bpp as u64;
-        let max_bytes = layout.options().limits.max_bytes;
-        if bytes > max_bytes {
-            return Err(AtlasError::TooLarge { bytes, max_bytes });
-        }
+        within_budget(u64::from(w) * u64::from(h) * u64::from(layout.page_count()) * bpp as u64, layout)?;
         let mut tex = LevelTexture::zeroed(w, h, layout.page_count(), bpp)?;
         let colors = chain.level(level)?;
         let mut scratch = texels::BlockScratch::default();
@@ -260,11 +256,7 @@ impl Atlas {
                 detail: "the layout was made for other resolutions or another mesh".into(),
             });
         }
-        let bytes = layout.texel_count() * format.bytes_per_texel() as u64;
-        let max_bytes = layout.options().limits.max_bytes;
-        if bytes > max_bytes {
-            return Err(AtlasError::TooLarge { bytes, max_bytes });
-        }
+        within_budget(layout.texel_count() * format.bytes_per_texel() as u64, &layout)?;
         let mut levels = Vec::with_capacity(layout.level_count());
         for l in 0..layout.level_count() {
             let [width, height] = layout.level_size(l);
@@ -284,11 +276,7 @@ impl Atlas {
         format: TexelFormat,
     ) -> Result<Self, AtlasError> {
         let layout = Self::plan_layout(chain, options, format)?;
-        let bytes = layout.texel_count() * format.bytes_per_texel() as u64;
-        let max_bytes = layout.options().limits.max_bytes;
-        if bytes > max_bytes {
-            return Err(AtlasError::TooLarge { bytes, max_bytes });
-        }
+        within_budget(layout.texel_count() * format.bytes_per_texel() as u64, &layout)?;
         Ok(Self { layout, format, levels: Vec::new(), store: TexelStore::Streamed })
     }
 
@@ -307,11 +295,7 @@ impl Atlas {
         match self.store {
             TexelStore::Kept => Self::from_layout(chain, layout, self.format),
             TexelStore::Streamed => {
-                let bytes = layout.texel_count() * self.format.bytes_per_texel() as u64;
-                let max_bytes = layout.options().limits.max_bytes;
-                if bytes > max_bytes {
-                    return Err(AtlasError::TooLarge { bytes, max_bytes });
-                }
+                within_budget(layout.texel_count() * self.format.bytes_per_texel() as u64, &layout)?;
                 Ok(Self { layout, format: self.format, levels: Vec::new(), store: TexelStore::Streamed })
             }
         }
@@ -432,10 +416,8 @@ impl Atlas {
     fn sync_textures(&mut self) -> Result<(), AtlasError> {
         let bpp = self.format.bytes_per_texel();
         let pages = self.layout.page_count();
-        let max_bytes = self.layout.options().limits.max_bytes;
         if self.store == TexelStore::Streamed {
-            let bytes = self.layout.texel_count() * bpp as u64;
-            return if bytes > max_bytes { Err(AtlasError::TooLarge { bytes, max_bytes }) } else { Ok(()) };
+            return within_budget(self.layout.texel_count() * bpp as u64, &self.layout);
         }
         let sizes: Vec<[u32; 2]> = (0..self.layout.level_count()).map(|l| self.layout.level_size(l)).collect();
         let plan = |headroom: bool| -> Vec<[u32; 2]> {
@@ -456,12 +438,9 @@ impl Atlas {
             alloc.iter().map(|a| u64::from(a[0]) * u64::from(a[1]) * u64::from(pages) * bpp as u64).sum()
         };
         let mut alloc = plan(true);
-        if bytes(&alloc) > max_bytes {
+        if within_budget(bytes(&alloc), &self.layout).is_err() {
             alloc = plan(false);
-            let needed = bytes(&alloc);
-            if needed > max_bytes {
-                return Err(AtlasError::TooLarge { bytes: needed, max_bytes });
-            }
+            within_budget(bytes(&alloc), &self.layout)?;
         }
         self.levels.truncate(sizes.len());
         for (l, (&[w, h], &a)) in sizes.iter().zip(&alloc).enumerate() {
@@ -620,6 +599,12 @@ impl Atlas {
     pub fn allocated_bytes(&self) -> u64 {
         self.levels.iter().map(|l| l.data.capacity() as u64).sum::<u64>() + self.layout.heap_bytes()
     }
+}
+
+/// `Ok` when `bytes` of texels fit the byte budget of `layout`'s limits (equal is within).
+fn within_budget(bytes: u64, layout: &AtlasLayout) -> Result<(), AtlasError> {
+    let max_bytes = layout.options().limits.max_bytes;
+    if bytes > max_bytes { Err(AtlasError::TooLarge { bytes, max_bytes }) } else { Ok(()) }
 }
 
 /// Gives each unpaired face among `faces` the frame corner whose extrapolated texels leave

@@ -1,0 +1,40 @@
+//! Undo and redo of the canvas history, with the atlas kept in step.
+
+use crate::color::Rgba16;
+use crate::colors::MeshColors;
+use crate::error::PaintError;
+use crate::paint::history::History;
+use crate::resample::ResolutionReport;
+
+use super::{Canvas, Edit};
+
+impl Canvas {
+    /// Undoes the last step (ending a stroke in progress first). When the atlas has no room
+    /// for the state it goes back to, the step stays done and the error is returned.
+    pub fn undo(&mut self) -> Result<Option<Edit>, PaintError> {
+        self.step_history(true)
+    }
+
+    /// Redoes the last undone step (as [`Canvas::undo`] when the atlas has no room).
+    pub fn redo(&mut self) -> Result<Option<Edit>, PaintError> {
+        self.step_history(false)
+    }
+
+    pub(super) fn step_history(&mut self, undo: bool) -> Result<Option<Edit>, PaintError> {
+        self.check_not_optimising()?;
+        let _ = self.end_stroke()?;
+        let step = |h: &mut History, colors: &mut MeshColors<Rgba16>, back: bool| {
+            if back { h.undo(colors) } else { h.redo(colors) }
+        };
+        let Some((res, faces)) = step(&mut self.history, self.chain.base_mut(), undo)? else { return Ok(None) };
+        match self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces) {
+            Err(PaintError::Atlas(e)) => {
+                if let Some((res, back)) = step(&mut self.history, self.chain.base_mut(), !undo)? {
+                    self.refresh(back.clone(), res.then(ResolutionReport::default), &back)?;
+                }
+                Err(PaintError::Atlas(e))
+            }
+            result => result.map(|edit| Some(self.with_compaction(edit))),
+        }
+    }
+}
