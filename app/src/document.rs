@@ -14,11 +14,6 @@ pub struct Document {
     pub import: Option<ImportReport>,
 }
 
-/// The default cap of adaptive refinement while painting.
-pub fn default_adaptive_cap() -> Option<Resolution> {
-    Resolution::from_segments(64).ok()
-}
-
 /// `path/to/name.ext` → `name` (a project, `name.meshcolor.glb` → `name`).
 pub fn stem(file_name: &str) -> String {
     let base = file_name.rsplit(['/', '\\']).next().unwrap_or(file_name);
@@ -44,8 +39,12 @@ pub fn open(
         return Ok(Document { project: meshcolors_io::snapshot::read_journal(bytes)?, import: None });
     }
     let (colors, report) = meshcolors_io::import_mesh(file_name, bytes, resolve, options)?;
-    let project =
-        Project { colors, name: stem(file_name), base_color: options.base_color, adaptive_cap: default_adaptive_cap() };
+    let project = Project {
+        colors,
+        name: stem(file_name),
+        base_color: options.base_color,
+        adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
+    };
     Ok(Document { project, import: Some(report) })
 }
 
@@ -70,12 +69,13 @@ pub fn main_file(names: &[String]) -> usize {
 }
 
 /// Resolves the files a mesh refers to among files chosen with it, by their file name (the
-/// last component of the reference, `\` or `/` separated, `%XX` decoded; case-insensitive,
-/// as Windows and macOS file systems compare names): a browser gives files, not folders.
+/// last component of the reference, `\` or `/` separated, as the importer decoded it;
+/// case-insensitive, as Windows and macOS file systems compare names): a browser gives files,
+/// not folders.
 pub fn companion_resolver(companions: Vec<(String, Vec<u8>)>) -> impl Fn(&str) -> Option<Vec<u8>> {
     move |reference: &str| {
-        let decoded = percent_decode(&reference.replace('\\', "/"));
-        let name = decoded.rsplit('/').next().unwrap_or(&decoded);
+        let reference = reference.replace('\\', "/");
+        let name = reference.rsplit('/').next().unwrap_or(&reference);
         companions.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).map(|(_, b)| b.clone())
     }
 }
@@ -84,31 +84,16 @@ pub fn companion_resolver(companions: Vec<(String, Vec<u8>)>) -> impl Fn(&str) -
 #[cfg(not(target_arch = "wasm32"))]
 pub fn resolver(path: &std::path::Path) -> impl Fn(&str) -> Option<Vec<u8>> + use<> {
     let dir = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
-    move |rel: &str| {
-        let rel = rel.replace('\\', "/");
-        let decoded = percent_decode(&rel);
-        std::fs::read(dir.join(&decoded)).ok()
-    }
+    move |rel: &str| std::fs::read(dir.join(rel.replace('\\', "/"))).ok()
 }
 
-/// Decodes `%XX` escapes of a URI path.
-pub fn percent_decode(s: &str) -> String {
-    let bytes = s.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%'
-            && i + 2 < bytes.len()
-            && let Some(v) = std::str::from_utf8(&bytes[i + 1..i + 3]).ok().and_then(|h| u8::from_str_radix(h, 16).ok())
-        {
-            out.push(v);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8_lossy(&out).into_owned()
+/// The Stanford bunny at R = 4 with the default scene's glaze: the `builtin:bunny` document
+/// and the start of the default scene.
+pub fn glazed_bunny() -> Result<MeshColors<Rgba16>, meshcolors::ColorsError> {
+    let mesh = std::sync::Arc::new(meshcolors::assets::stanford_bunny());
+    let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4)?, LinearRgba::ZERO)?;
+    colors.fill_with(glaze)?;
+    Ok(colors)
 }
 
 /// The built-in sample documents (`builtin:NAME` on the command line): `bunny` (the
@@ -117,12 +102,7 @@ pub fn percent_decode(s: &str) -> String {
 pub fn builtin(name: &str) -> Option<Document> {
     use std::sync::Arc;
     let colors = match name {
-        "bunny" => {
-            let mesh = Arc::new(meshcolors::assets::stanford_bunny());
-            let mut c = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).ok()?, LinearRgba::ZERO).ok()?;
-            c.fill_with(glaze).ok()?;
-            c
-        }
+        "bunny" => glazed_bunny().ok()?,
         "torus" => {
             let mesh = Arc::new(meshcolors::procedural::torus(48, 24, 1.0, 0.35));
             #[expect(clippy::cast_possible_truncation, reason = "f % 4 < 4")]
@@ -147,7 +127,7 @@ pub fn builtin(name: &str) -> Option<Document> {
             colors,
             name: name.to_string(),
             base_color: LinearRgba::new(0.8, 0.8, 0.8, 1.0),
-            adaptive_cap: default_adaptive_cap(),
+            adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
         },
         import: None,
     })

@@ -2,7 +2,6 @@
 //! painting through the core's [`Canvas`], undo, resolution operations, and the GPU work an
 //! edit leaves for the viewport. The egui layer only maps input to these calls.
 
-use std::sync::Arc;
 
 use anyhow::Context as _;
 use glam::{Vec2, Vec3};
@@ -226,11 +225,9 @@ impl Studio {
     }
 
     /// The first half of [`Studio::new`]: the canvas over `colors` (mip chain, picking
-    /// hierarchy, vertex normals) with the studio's adaptive cap, before its atlas.
+    /// hierarchy, vertex normals; the canvas's default adaptive cap), before its atlas.
     pub fn prepare_canvas(colors: MeshColors<Rgba16>) -> anyhow::Result<Canvas> {
-        let mut canvas = Canvas::new(colors).context("preparing the canvas")?;
-        canvas.settings.adaptive_cap = Some(Resolution::from_segments(64).unwrap_or(Resolution::MAX));
-        Ok(canvas)
+        Canvas::new(colors).context("preparing the canvas")
     }
 
     /// The second half of [`Studio::new`]: builds `canvas`'s atlas within `limits` and the
@@ -270,12 +267,8 @@ impl Studio {
 
     /// The default scene: the Stanford bunny, lightly pre-painted.
     pub fn default_scene(limits: AtlasLimits) -> anyhow::Result<Self> {
-        let mesh = Arc::new(meshcolors::assets::stanford_bunny());
-        let mut colors =
-            MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(4).unwrap_or(Resolution::ONE), LinearRgba::ZERO)?;
         // A soft two-tone glaze with fine stripes, so that the first frame shows detail.
-        colors.fill_with(crate::document::glaze)?;
-        let mut studio = Self::new(colors, "Stanford bunny", limits)?;
+        let mut studio = Self::new(crate::document::glazed_bunny()?, "Stanford bunny", limits)?;
         // A painted stroke across the front with the default brush.
         let r = studio.camera.scene_radius;
         let brush = Brush {
@@ -733,11 +726,6 @@ impl Studio {
             undo: self.canvas.history().undo_len(),
             redo: self.canvas.history().redo_len(),
         }
-    }
-
-    /// The mesh's bounding radius (world units).
-    pub fn radius(&self) -> f32 {
-        self.camera.scene_radius
     }
 
     /// A point of the surface under `ndc`, in render space, with the brush radius there in

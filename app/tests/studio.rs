@@ -319,7 +319,7 @@ fn files_chosen_together_open_the_mesh_and_resolve_what_it_refers_to_by_name() {
     let resolve = companion_resolver(vec![("Tex.PNG".into(), vec![1]), ("model.mtl".into(), vec![2])]);
     assert_eq!(resolve("model.mtl"), Some(vec![2]));
     assert_eq!(resolve("textures\\tex.png"), Some(vec![1]), "Windows path, other case");
-    assert_eq!(resolve("C:/art/My%20Files/tex.png"), Some(vec![1]));
+    assert_eq!(resolve("C:/art/My Files/tex.png"), Some(vec![1]), "a folder in the reference");
     assert_eq!(resolve("other.png"), None);
 }
 

@@ -10,25 +10,12 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
+use meshcolors::rng::SplitMix64;
+
 use meshcolors::atlas::{Atlas, AtlasLayout, LayoutOptions, TexelFormat, WeightPrecision, measure};
 use meshcolors::{
     DVec3, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16, SampleKey, faces_seeing, procedural,
 };
-
-/// `SplitMix64`, for reproducible colors and stamp positions.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f64(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn median_secs(runs: usize, mut f: impl FnMut()) -> f64 {
     let mut t: Vec<f64> = (0..runs)
@@ -98,9 +85,9 @@ fn main() {
     for (name, mesh, r) in &meshes {
         let uniform = vec![Resolution::from_segments(u64::from(*r)).unwrap(); mesh.face_count()];
         let l = AtlasLayout::new(mesh, &uniform, LayoutOptions::default()).unwrap();
-        let mut rng = Rng(7);
+        let mut rng = SplitMix64(7);
         let mixed: Vec<Resolution> =
-            (0..mesh.face_count()).map(|_| Resolution::from_log2((rng.next() % 5) as u8).unwrap()).collect();
+            (0..mesh.face_count()).map(|_| Resolution::from_log2((rng.next_u64() % 5) as u8).unwrap()).collect();
         let lm = AtlasLayout::new(mesh, &mixed, LayoutOptions::default()).unwrap();
         let pct = |n: usize| 100.0 * n as f64 / mesh.face_count() as f64;
         writeln!(
@@ -158,14 +145,14 @@ fn main() {
                 std::hint::black_box(&dst);
             });
             let texels = atlas.layout().texel_count() as f64;
-            let mut rng = Rng(11);
+            let mut rng = SplitMix64(11);
             let radius = 0.03 * bbox_diagonal(mesh);
             let (mut times, mut stamp_bytes, mut stamp_faces_n) = (Vec::new(), Vec::new(), Vec::new());
             for _ in 0..41 {
-                let f = (rng.next() % mesh.face_count() as u64) as usize;
+                let f = (rng.next_u64() % mesh.face_count() as u64) as usize;
                 let [a, b, c] = mesh.face_positions(f);
                 let faces = stamp_faces(mesh, (a + b + c) / 3.0, radius);
-                let color = LinearRgba::new(rng.f64(), rng.f64(), rng.f64(), 1.0);
+                let color = LinearRgba::new(rng.unit(), rng.unit(), rng.unit(), 1.0);
                 let start = Instant::now();
                 let (mut vs, mut es) = (Vec::new(), Vec::new());
                 for &f in &faces {
@@ -215,11 +202,11 @@ fn main() {
     writeln!(md, "| delta (texels) | padding 0 | padding 1 |\n|---|---|---|").unwrap();
     let mut noisy =
         MeshColors::<Rgba16>::new(bunny.clone(), Resolution::from_segments(8).unwrap(), LinearRgba::ZERO).unwrap();
-    let mut rng = Rng(3);
+    let mut rng = SplitMix64(3);
     let mut keys = Vec::new();
     noisy.for_each_key(|k| keys.push(k));
     for k in keys {
-        noisy.set(k, LinearRgba::new(rng.f64(), rng.f64(), rng.f64(), 1.0)).unwrap();
+        noisy.set(k, LinearRgba::new(rng.unit(), rng.unit(), rng.unit(), 1.0)).unwrap();
     }
     let noisy = MipChain::new(noisy).unwrap();
     for delta in [1e-4, 1e-3, 1.0 / 512.0, 0.01, 0.1, 0.49] {
@@ -246,11 +233,11 @@ fn main() {
             )
             .unwrap();
             if random {
-                let mut rng = Rng(5);
+                let mut rng = SplitMix64(5);
                 let mut keys = Vec::new();
                 colors.for_each_key(|k| keys.push(k));
                 for k in keys {
-                    colors.set(k, LinearRgba::new(rng.f64(), rng.f64(), rng.f64(), 1.0)).unwrap();
+                    colors.set(k, LinearRgba::new(rng.unit(), rng.unit(), rng.unit(), 1.0)).unwrap();
                 }
             } else {
                 colors

@@ -1,4 +1,4 @@
-//! [`MeshColors`]: the color samples of a mesh, on vertices, edges and faces (SPEC §1–2).
+//! [`MeshColors`]: the color samples of a mesh, on vertices, edges and faces (`core/docs/rules.md` §1–2).
 //!
 //! Storage: one sample per vertex; `R_e - 1` samples per edge in its canonical direction
 //! (lower vertex index to higher), where `R_e` is the minimum resolution of the edge's

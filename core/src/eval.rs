@@ -1,4 +1,4 @@
-//! The f64 reference evaluators (SPEC §3): nearest, linear, and atlas bilinear.
+//! The f64 reference evaluators (`core/docs/rules.md` §3): nearest, linear, and atlas bilinear.
 //!
 //! For a point with barycentric weights `(w0, w1, w2)` in a face of resolution `R`:
 //! `x = R w1`, `y = R w2`, cell `(a, b) = (floor x, floor y)` (clamped so the cell stays in
@@ -80,7 +80,7 @@ pub struct Cell {
     pub upper: bool,
 }
 
-/// Locates the cell of `bary` in a face of resolution `r` (SPEC §3, with clamping).
+/// Locates the cell of `bary` in a face of resolution `r` (`core/docs/rules.md` §3, with clamping).
 #[inline]
 pub fn locate(r: u32, bary: Barycentric) -> Cell {
     let rf = f64::from(r);
@@ -89,14 +89,10 @@ pub fn locate(r: u32, bary: Barycentric) -> Cell {
     let a = (x.floor() as u32).min(r - 1);
     #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "x, y in [0, r]")]
     let b = (y.floor() as u32).min(r - 1 - a);
-    let (mut s, mut t) = ((x - f64::from(a)).clamp(0.0, 1.0), (y - f64::from(b)).clamp(0.0, 1.0));
+    let (s, t) = ((x - f64::from(a)).clamp(0.0, 1.0), (y - f64::from(b)).clamp(0.0, 1.0));
+    // In the diagonal cell s + t <= 1 up to rounding (the weights sum to one): its lower
+    // triangle is the only one.
     let diagonal_cell = a + b == r - 1;
-    if diagonal_cell && s + t > 1.0 {
-        // Outside the face by rounding: project back onto the diagonal edge.
-        let sum = s + t;
-        s /= sum;
-        t /= sum;
-    }
     Cell { a, b, s, t, upper: !diagonal_cell && s + t > 1.0 }
 }
 

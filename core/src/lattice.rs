@@ -1,4 +1,4 @@
-//! The sample lattice of one face (SPEC §1) and its addressing.
+//! The sample lattice of one face (`core/docs/rules.md` §1) and its addressing.
 //!
 //! A face `(v0, v1, v2)` at resolution `R` has lattice points `(a, b)`, `a, b >= 0`,
 //! `a + b <= R`, at `v0 + (a/R)(v1 - v0) + (b/R)(v2 - v0)`; their barycentric weights are

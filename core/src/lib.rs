@@ -8,8 +8,9 @@
 //! It is pure Rust with no platform code and compiles to `wasm32-unknown-unknown`; it must
 //! never depend on wgpu, egui, eframe or winit (`scripts/check-core-purity.sh` checks).
 //!
-//! The rules it implements are written out in the project's `SPEC.md`; the math that is not
-//! obvious is in `core/docs/` and in the module docs beside the code.
+//! The rules it implements are written out in `core/docs/rules.md` (cited as
+//! `core/docs/rules.md` §N); the math that is not obvious is in the other `core/docs/` files
+//! and in the module docs beside the code.
 //!
 //! ## Conventions
 //!
@@ -44,6 +45,7 @@ pub mod paint;
 pub mod procedural;
 mod resample;
 mod resolution;
+pub mod rng;
 
 pub use color::{ColorStorage, LinearRgba, Rgba16, Rgba32F, Rgba64F, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
 pub use colors::{DEFAULT_SAMPLE_LIMIT, LatticeRef, MeshColors, SampleKey};

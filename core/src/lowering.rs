@@ -1,4 +1,4 @@
-//! Lowering face resolutions by one step (SPEC §2), keeping the mean and the range.
+//! Lowering face resolutions by one step (`core/docs/rules.md` §2), keeping the mean and the range.
 //!
 //! The old field is piecewise linear on each face's old lattice; the new one is a sum of the
 //! new samples' basis functions `φ_i` (the hats of the new lattices, edge points
@@ -14,7 +14,7 @@
 //!   was there; `Σ_i w_i L_i = Σ_k m_k f_k`, the integral of the old field, exactly. Its
 //!   weights can be negative: high-contrast paint can leave `[0, 1]`.
 //! * **Hat** `P_i = Σ_k m_k φ_i(x_k) f_k / w_i`: the area-weighted hat (on a regular lattice
-//!   SPEC §4's `(2c + Σ 6 neighbours) / 8`), positive weights, the same integral; it blurs a
+//!   the mipmap hat's `(2c + Σ 6 neighbours) / 8` (`core/docs/rules.md` §4)), positive weights, the same integral; it blurs a
 //!   field the new lattice holds, so refine/lower cycles would soften the paint each time.
 //! * **Limited lifting**: `L_i − P_i` is a sum of antisymmetric exchanges
 //!   `F_ij = Σ_k m_k φ_i φ_j (f_i − f_j)` between new samples that share a node

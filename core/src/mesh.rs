@@ -368,12 +368,9 @@ mod tests {
     fn edge_table_is_the_sorted_order() {
         let bunny = crate::assets::stanford_bunny();
         let mut faces = bunny.faces().to_vec();
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rng = crate::rng::XorShift64(0x9e37_79b9_7f4a_7c15);
         for i in (1..faces.len()).rev() {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            faces.swap(i, (state % (i as u64 + 1)) as usize);
+            faces.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
         }
         let [a, b, _] = faces[0];
         faces.push([b, a, faces[5][2]]);

@@ -1,4 +1,4 @@
-//! Mipmaps of mesh colors (SPEC §4): every level down to vertex colors.
+//! Mipmaps of mesh colors (`core/docs/rules.md` §4): every level down to vertex colors.
 //!
 //! Level `l` has face resolutions `max(R_f / 2^l, 1)`; its samples sit on the even lattice
 //! points of level `l-1` and are filtered from it with the linear hat of the triangle

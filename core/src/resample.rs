@@ -1,4 +1,4 @@
-//! Per-face resolution changes (SPEC §2): set, double, halve, and by texel density.
+//! Per-face resolution changes (`core/docs/rules.md` §2): set, double, halve, and by texel density.
 //!
 //! Raising a resolution samples the linear evaluator at the finer lattice. The finer
 //! triangle lattice refines every coarse sub-triangle, so the piecewise-linear color is

@@ -19,6 +19,9 @@ impl Resolution {
     pub const ONE: Self = Self(0);
     /// The largest supported resolution.
     pub const MAX: Self = Self(MAX_LOG2_RESOLUTION);
+    /// `R = 64`: the finest a stroke refines faces to unless told otherwise (the canvas's and
+    /// the studio's default adaptive cap).
+    pub const ADAPTIVE_CAP: Self = Self(6);
 
     /// The resolution `2^log2`, or an error beyond the maximum.
     pub fn from_log2(log2: u8) -> Result<Self, ColorsError> {

@@ -573,4 +573,97 @@ fn the_byte_budget_admits_exactly_its_bytes_for_kept_streamed_and_single_levels(
             assert!(tex.compact(bpp) == kept.level(0).compact(bpp), "level 0 differs from the kept atlas's");
         }
     }
+    // A level the layout lacks, and a layout made for another chain, are refused.
+    let levels = planned.level_count();
+    assert!(matches!(Atlas::level_texture(&chain, &planned, format, levels), Err(AtlasError::Mismatch { .. })));
+    let other = MipChain::new(support::random_colors::<Rgba16>(&mut Rng::new(3), procedural::icosphere(1), 0)).unwrap();
+    assert_ne!(other.level_count(), levels);
+    assert!(matches!(Atlas::level_texture(&other, &planned, format, 0), Err(AtlasError::Mismatch { .. })));
+}
+
+#[test]
+fn a_streamed_update_carries_each_rectangles_texels_at_its_offset() {
+    // The same edits on a kept and a streamed atlas: the streamed update's data holds, at each
+    // rectangle's offset, exactly the kept atlas's texels of that rectangle, row by row.
+    let mut rng = Rng::new(45);
+    let mut chain = chain(46, 2, 3);
+    let format = TexelFormat::Rgba16Float;
+    let bpp = format.bytes_per_texel();
+    let mut kept = Atlas::build(&chain, LayoutOptions::default(), format).unwrap();
+    let mut streamed = Atlas::build_streamed(&chain, LayoutOptions::default(), format).unwrap();
+    let mesh = chain.base().mesh().clone();
+    let mut keys = Vec::new();
+    chain.base().for_each_key(|k| keys.push(k));
+    let mut faces = Vec::new();
+    for _ in 0..12 {
+        let key = keys[rng.below(keys.len() as u64) as usize];
+        chain.base_mut().set(key, rng.color()).unwrap();
+        if let meshcolors::SampleKey::Face { face, .. } = key {
+            faces.push(face);
+        }
+    }
+    let (vs, es): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());
+    let dirty = faces_seeing(&mesh, &vs, &es, &faces);
+    let per_level = chain.update(&dirty).unwrap();
+    let from_kept = kept.update(&chain, &per_level).unwrap();
+    let update = streamed.update(&chain, &per_level).unwrap();
+    let key = |r: &meshcolors::atlas::DirtyRect| (r.level, r.page, r.y, r.x);
+    let (mut a, mut b) = (update.rects.clone(), from_kept.rects.clone());
+    a.sort_by_key(key);
+    b.sort_by_key(key);
+    assert_eq!(a, b, "the same rectangles");
+    assert!(update.rects.len() > 1, "several rectangles");
+    let offsets = update.offsets(format);
+    assert_eq!(offsets.len(), update.rects.len());
+    for (r, &at) in update.rects.iter().zip(&offsets) {
+        let tex = kept.level(r.level as usize);
+        let row = r.width as usize * bpp;
+        for y in 0..r.height {
+            let from = tex.offset(r.page, r.x, r.y + y, bpp);
+            let to = at + y as usize * row;
+            assert!(update.data[to..to + row] == tex.data[from..from + row], "rect {r:?} row {y}");
+        }
+    }
+    let last = update.rects.last().unwrap();
+    let end = offsets.last().unwrap() + (last.width * last.height) as usize * bpp;
+    assert_eq!(end, update.data.len(), "the rectangles fill the data");
+}
+
+#[test]
+fn every_texel_of_a_used_block_is_written_at_every_level() {
+    // Opaque colors: every texel a block holds (lattice values, extrapolated texels, gutter and
+    // the unused corner beyond an unpaired diagonal, all copies) has alpha 1; a texel left
+    // unwritten would read as 0.
+    let mut rng = Rng::new(52);
+    let mut colors = random_test_colors::<Rgba16>(&mut rng, 4, 3);
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    for k in keys {
+        let c = colors.get(k).unwrap();
+        colors.set(k, LinearRgba::new(c.0[0], c.0[1], c.0[2], 1.0)).unwrap();
+    }
+    let chain = MipChain::new(colors).unwrap();
+    let atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
+    let layout = atlas.layout();
+    let mut blocks: Vec<usize> = (0..layout.face_count()).map(|f| layout.face(f).block as usize).collect();
+    blocks.sort_unstable();
+    blocks.dedup();
+    let (mut checked, mut unwritten) = (0usize, 0usize);
+    for l in 0..layout.level_count() {
+        let tex = atlas.level(l);
+        for &b in &blocks {
+            let [x0, y0, size] = layout.block_rect(b, l);
+            let page = layout.blocks()[b].page;
+            for y in y0..y0 + size {
+                for x in x0..x0 + size {
+                    let at = tex.offset(page, x, y, 16) + 12;
+                    let alpha = f32::from_le_bytes(tex.data[at..at + 4].try_into().unwrap());
+                    unwritten += usize::from(alpha != 1.0);
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 100_000, "{checked}");
+    assert_eq!(unwritten, 0, "of {checked} texels");
 }

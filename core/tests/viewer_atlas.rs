@@ -407,3 +407,115 @@ fn unfolded_gutters_hold_the_neighbours_colors_where_the_surface_is_flat() {
     }
     assert!(checked > 200, "{checked}");
 }
+
+#[test]
+fn shelves_are_filled_before_the_next_row_of_their_class_begins() {
+    // Blocks go in rows of one class across the page: a row ends only where the next block of
+    // its class would not fit beside it (or the class changes), and rows never overlap. With
+    // small pages, no page is wider or taller than allowed.
+    let mut rng = Rng::new(19);
+    let colors = random_test_colors::<Rgba16>(&mut rng, 4, 3);
+    for max_page_size in [8192, 256] {
+        let options = ViewerAtlasOptions { max_page_size, ..ViewerAtlasOptions::default() };
+        let atlas = ViewerAtlas::build(&colors, &options).unwrap();
+        assert!(
+            atlas.page_sizes.iter().all(|&[w, h]| w <= max_page_size && h <= max_page_size),
+            "{:?}",
+            atlas.page_sizes
+        );
+        if max_page_size == 256 {
+            assert!(atlas.page_sizes.len() > 1, "the small pages spill");
+        }
+        check_shelves(&atlas);
+    }
+}
+
+fn check_shelves(atlas: &ViewerAtlas) {
+    // Every block inside its page, and no page taller than its lowest block needs (up to the
+    // viewer alignment, 2^VIEWER_ALIGN_LOG2).
+    let align = 1u32 << meshcolors::atlas::viewer::VIEWER_ALIGN_LOG2;
+    for (page, &[w, h]) in atlas.page_sizes.iter().enumerate() {
+        let on_page = atlas.face_blocks.iter().filter(|b| b[0] as usize == page);
+        let bottom = on_page.clone().map(|b| b[2] + b[3]).max().unwrap_or(0);
+        assert!(on_page.clone().all(|b| b[1] + b[3] <= w), "page {page}: a block beyond the width {w}");
+        assert!(bottom <= h && h < bottom + align, "page {page}: height {h} for blocks down to {bottom}");
+    }
+    let mut blocks: Vec<[u32; 4]> = atlas.face_blocks.clone();
+    blocks.sort_unstable_by_key(|&[page, x, y, _]| (page, y, x));
+    blocks.dedup();
+    let mut rows: Vec<Vec<[u32; 4]>> = Vec::new();
+    for b in blocks {
+        match rows.last_mut() {
+            Some(row) if row[0][0] == b[0] && row[0][2] == b[2] => row.push(b),
+            _ => rows.push(vec![b]),
+        }
+    }
+    assert!(rows.len() > 3, "{} rows", rows.len());
+    for pair in rows.windows(2) {
+        let (row, next) = (&pair[0], &pair[1]);
+        let [page, _, top, side] = row[0];
+        let width = atlas.page_sizes[page as usize][0];
+        for (i, b) in row.iter().enumerate() {
+            assert_eq!(b[3], side, "one class per row");
+            assert_eq!(b[1], i as u32 * side, "blocks side by side from the left");
+        }
+        if next[0][0] == page {
+            assert!(next[0][2] >= top + side, "rows overlap");
+            if next[0][3] == side {
+                let end = row.len() as u32 * side;
+                assert!(end + side > width, "row at {top} ended at {end} of {width} with room for another block");
+            }
+        }
+    }
+}
+
+#[test]
+fn extended_gutters_hold_each_faces_own_plane_beyond_its_edges() {
+    // Vertex colors: every face's field is one plane. The Extended gutter continues it, so
+    // every texel of a block outside its faces (except an unpaired face's extrapolated
+    // diagonal texels, checked elsewhere) holds the plane of the face on its side, clamped to
+    // [0, 1] and quantised once. Positions come from the face's corner texels (affine).
+    let mut rng = Rng::new(27);
+    let colors = squeezed(vertex_colored(support::bunny(), &mut rng));
+    let options = ViewerAtlasOptions { texel_density: Some(60.0), ..ViewerAtlasOptions::default() };
+    let atlas = ViewerAtlas::build(&colors, &options).unwrap();
+    let mesh = colors.mesh().clone();
+    let n = mesh.face_count();
+    let mut partner_of = std::collections::HashMap::new();
+    for f in 0..n {
+        partner_of.entry(atlas.face_blocks[f]).or_insert_with(Vec::new).push(f);
+    }
+    let (mut checked, mut worst) = (0usize, 0.0f64);
+    for f in (0..n).step_by(7) {
+        let t = corner_positions(&atlas, f);
+        let r = f64::from(atlas.export_resolutions[f].segments());
+        let paired = partner_of[&atlas.face_blocks[f]].len() == 2;
+        let right = (0..3).find(|&c| (t[(c + 1) % 3] - t[c]).dot(t[(c + 2) % 3] - t[c]).abs() < 1e-9).unwrap();
+        let v = mesh.faces()[f].map(|i| colors.vertex_samples()[i as usize].to_linear());
+        let [page, bx, by, side] = atlas.face_blocks[f];
+        let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+        let den = e1.x * e2.y - e1.y * e2.x;
+        for py in by..by + side {
+            for px in bx..bx + side {
+                let d = DVec2::new(f64::from(px), f64::from(py)) - t[0];
+                let w1 = (d.x * e2.y - d.y * e2.x) / den;
+                let w2 = (e1.x * d.y - e1.y * d.x) / den;
+                let w = [1.0 - w1 - w2, w1, w2];
+                if w.iter().all(|&x| x >= -1e-9) || (paired && w[right] < -1e-9) {
+                    continue; // the face's own texels, or the partner's side
+                }
+                let others = [(right + 1) % 3, (right + 2) % 3];
+                let c3 = (w[right] + 1.0 / r).abs() < 1e-9 && others.iter().all(|&o| w[o] >= 1.0 / r - 1e-9);
+                if !paired && c3 {
+                    continue;
+                }
+                let plane = v[0] * w[0] + v[1] * w[1] + v[2] * w[2];
+                let want = LinearRgba(plane.0.map(|x| x.clamp(0.0, 1.0)));
+                worst = worst.max(texel(&atlas, page, px, py).max_abs_diff(want));
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 10_000, "{checked}");
+    assert!(worst <= HALF_STEP + 1e-9, "{worst}");
+}

@@ -47,7 +47,7 @@ fn load_uri(uri: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<Vec<
         let (_, data) = rest.split_once(";base64,").ok_or_else(|| malformed("only base64 data URIs are supported"))?;
         return base64(data);
     }
-    let decoded = uri.replace("%20", " ");
+    let decoded = crate::uri::percent_decode(uri);
     resolve(&decoded).ok_or_else(|| IoError::Malformed {
         format: FORMAT,
         detail: format!("the file {decoded:?} it refers to is missing"),

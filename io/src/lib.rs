@@ -28,6 +28,7 @@ pub mod project;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod save;
 pub mod snapshot;
+mod uri;
 
 pub use error::IoError;
 pub use export::{

@@ -1,9 +1,6 @@
 //! The WGSL sources in `shaders/`, embedded so that every build (native and wasm) carries them.
 //! The mesh pipelines are `common.wgsl` followed by one path's file.
 
-/// Frame uniforms, vertex stage, level of detail, views and fragment entry points.
-pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
-
 /// The atlas pipeline: nearest, bilinear, trilinear and anisotropic filtering.
 pub const MESH_ATLAS: &str =
     concat!(include_str!("../../shaders/common.wgsl"), include_str!("../../shaders/mesh_atlas.wgsl"));

@@ -30,13 +30,8 @@ pub fn gpu() -> &'static GpuContext {
 /// A seeded xorshift64 generator (`x ^= x << 13; x ^= x >> 7; x ^= x << 17`): reproducible
 /// random resolutions and colors for the GPU tests.
 pub fn xorshift(seed: u64) -> impl FnMut() -> u64 {
-    let mut state = seed;
-    move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    }
+    let mut rng = meshcolors::rng::XorShift64(seed);
+    move || rng.next_u64()
 }
 
 /// Where tests write images: `$CARGO_TARGET_TMPDIR`-like folder under the target directory.

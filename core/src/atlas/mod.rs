@@ -1,4 +1,4 @@
-//! The hardware-filtered atlas (SPEC §5, the paper's contribution): mesh colors converted
+//! The hardware-filtered atlas (`core/docs/rules.md` §5, the paper's contribution): mesh colors converted
 //! into textures that ordinary GPU bilinear filtering samples exactly as the atlas-bilinear
 //! reference, one texture array per mip level, kept up to date block by block while painting.
 //!

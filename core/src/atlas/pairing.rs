@@ -1,4 +1,4 @@
-//! Pairing faces that share a diagonal (SPEC §5): a matching on the face adjacency graph.
+//! Pairing faces that share a diagonal (`core/docs/rules.md` §5): a matching on the face adjacency graph.
 //!
 //! Two faces can share one square atlas block along a diagonal when they share a manifold
 //! edge and have the same resolution. The matching is greedy by minimum degree (a face with
@@ -207,11 +207,8 @@ mod tests {
     fn no_augmenting_path_of_length_three_is_left() {
         // Mixed resolutions leave many faces with one or two candidates and a quarter to a
         // half of them unmatched; none of them may start an augmenting path.
-        let mut seed = 7u64;
-        let mut next = |classes: u64| {
-            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 33) % classes
-        };
+        let mut rng = crate::rng::SplitMix64(7);
+        let mut next = |classes: u64| rng.below(classes);
         let meshes = [procedural::icosphere(3), procedural::torus(24, 16, 1.0, 0.4), crate::assets::stanford_bunny()];
         for (m, mesh) in meshes.iter().enumerate() {
             for classes in [1, 2, 3] {

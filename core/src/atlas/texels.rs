@@ -278,3 +278,20 @@ pub(crate) fn c3_overflow<S: ColorStorage>(colors: &MeshColors<S>, face: usize, 
     }
     total
 }
+
+#[cfg(test)]
+mod tests {
+    use super::LevelTexture;
+
+    #[test]
+    fn an_allocation_grows_by_an_eighth_only_when_it_must_grow() {
+        let tex = LevelTexture::zeroed(8, 100, 1, 4).unwrap();
+        // Within the allocation: it stays.
+        assert_eq!(tex.allocation_for(8, 60, true), (8, 100));
+        // Taller: an eighth more rows than asked for with headroom, exactly the rows without.
+        assert_eq!(tex.allocation_for(8, 200, true), (8, 225));
+        assert_eq!(tex.allocation_for(8, 200, false), (8, 200));
+        // Wider only: the rows stay, the stride follows the width.
+        assert_eq!(tex.allocation_for(16, 90, true), (16, 100));
+    }
+}

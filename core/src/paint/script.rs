@@ -12,6 +12,7 @@ use glam::DVec3;
 use crate::color::LinearRgba;
 use crate::error::PaintError;
 use crate::resolution::Resolution;
+use crate::rng::SplitMix64;
 
 use super::brush::{BlendMode, Brush};
 use super::bvh::Ray;
@@ -81,40 +82,9 @@ impl Default for ScriptOptions {
     }
 }
 
-/// `SplitMix64`, so that a session depends on its seed only.
-#[derive(Debug, Clone)]
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    #[expect(clippy::cast_precision_loss, reason = "53 random bits")]
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// A uniformly random unit vector.
-    fn direction(&mut self) -> DVec3 {
-        let z = self.range(-1.0, 1.0);
-        let phi = self.range(0.0, std::f64::consts::TAU);
-        let s = (1.0 - z * z).max(0.0).sqrt();
-        DVec3::new(s * phi.cos(), s * phi.sin(), z)
-    }
-}
-
 /// The session of `options` on `canvas`'s mesh (picking only: the colors do not matter).
 pub fn painting_script(canvas: &Canvas, options: &ScriptOptions) -> Vec<ScriptStep> {
-    let mut rng = SplitMix(options.seed);
+    let mut rng = SplitMix64(options.seed);
     let (lo, hi) = canvas.mesh().bounding_box();
     let center = (lo + hi) * 0.5;
     let diag = lo.distance(hi).max(1e-12);

@@ -3,28 +3,26 @@
 
 use std::sync::Arc;
 
+use meshcolors::rng::SplitMix64;
 use meshcolors::{ColorStorage, DVec3, LinearRgba, Mesh, MeshColors, Resolution, SampleKey, procedural};
 
-/// `SplitMix64`: a tiny deterministic RNG, so every failure is reproducible from its seed.
-pub struct Rng(u64);
+/// The core's `SplitMix64` seeded from `seed` (mixed with the increment, so that nearby seeds
+/// start far apart), so every failure is reproducible from its seed.
+pub struct Rng(SplitMix64);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
+        Self(SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15))
     }
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in [0, 1).
     pub fn f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.unit()
     }
     pub fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n
+        self.0.below(n)
     }
     pub fn color(&mut self) -> LinearRgba {
         LinearRgba::new(self.f64(), self.f64(), self.f64(), self.f64())

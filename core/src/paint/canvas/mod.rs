@@ -188,7 +188,7 @@ impl Default for CanvasSettings {
     fn default() -> Self {
         Self {
             base_color: LinearRgba::new(1.0, 1.0, 1.0, 1.0),
-            adaptive_cap: Some(Resolution::from_log2(6).unwrap_or(Resolution::MAX)),
+            adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
             symmetry: Symmetry::default(),
             max_atlas_waste: 1.25,
         }
