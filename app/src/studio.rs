@@ -2,7 +2,6 @@
 //! painting through the core's [`Canvas`], undo, resolution operations, and the GPU work an
 //! edit leaves for the viewport. The egui layer only maps input to these calls.
 
-
 use anyhow::Context as _;
 use glam::{Vec2, Vec3};
 use meshcolors::atlas::{AtlasLimits, LayoutOptions, TexelFormat, TexelStore};

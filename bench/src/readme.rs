@@ -15,7 +15,7 @@ struct Block {
     make: fn(&Path) -> Result<String, String>,
 }
 
-const BLOCKS: [Block; 22] = [
+const BLOCKS: [Block; 23] = [
     Block { name: "render", make: render_summary },
     Block { name: "render-neighbours", make: render_neighbours },
     Block { name: "core", make: |d| markdown_table(d, "core.md", 0, |_| true) },
@@ -37,6 +37,7 @@ const BLOCKS: [Block; 22] = [
     Block { name: "criterion", make: |d| markdown_table(d, "criterion.md", 0, |_| true) },
     Block { name: "stress", make: stress_lines },
     Block { name: "fuzz", make: |d| markdown_table(d, "fuzz.md", 0, |_| true) },
+    Block { name: "cargo-fuzz", make: |d| markdown_table(d, "cargo-fuzz.md", 0, |_| true) },
     Block { name: "mutants", make: mutants_summary },
 ];
 
