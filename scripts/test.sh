@@ -20,7 +20,7 @@ step "GPU tests again with lavapipe's exact-weight sampler (GALLIVM_PERF=no_aos_
 GALLIVM_PERF=no_aos_sampling cargo test -p meshcolors-tests --locked --test precision --test filtering
 
 step "core purity (no wgpu/egui/eframe/winit under meshcolors)"
-bash scripts/check-core-purity.sh
+bash scripts/check-dependencies.sh
 
 step "the core builds for wasm32-unknown-unknown on its own"
 cargo build -p meshcolors --locked --release --target wasm32-unknown-unknown

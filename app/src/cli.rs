@@ -23,7 +23,6 @@ usage: meshcolor-studio                      open the painting window
        meshcolor-studio convert INPUT -o OUTPUT [options]
        meshcolor-studio render FILE -o IMAGE.png [options]
        meshcolor-studio ground-truth FILE --camera-json CAMERA.json -o IMAGE.png [options]
-       meshcolor-studio bench core|render|adaptive [--dragon PLY] [--out DIR]
        meshcolor-studio help
 
 FILE / INPUT: .ply, .obj, .gltf, .glb, a Meshcolor Studio project (.glb),
@@ -52,12 +51,8 @@ convert options:
                           and the 4D coordinates, for the three.js plugin in web/three/)
   --unlit                 mark the material KHR_materials_unlit
 
-bench options:
-  core                    import, mip chain, atlas build (vs memcpy), BVH, picking, stamps
-  render                  frame time against error of every filter, format and path (GPU)
-  adaptive                memory against error: uniform vs adaptive + optimise
-  --dragon PLY            also the Stanford dragon (scripts/fetch-dragon.sh prints its path)
-  --out DIR               write DIR/NAME.md and DIR/NAME.csv (default docs/bench)
+Benchmarks have their own binaries (cargo run --release -p meshcolors-bench --bin
+core_bench | render_bench | adaptive_bench ...; scripts/bench-all.sh runs them all).
 
 render options:
   -o IMAGE.png            the image
@@ -84,7 +79,6 @@ pub fn run(args: &[String]) -> i32 {
         Some("convert") => convert(&args[1..]),
         Some("render") => render(&args[1..]),
         Some("ground-truth") => ground_truth(&args[1..]),
-        Some("bench") => bench(&args[1..]),
         Some("help" | "--help" | "-h") => {
             print!("{USAGE}");
             return 0;
@@ -617,7 +611,7 @@ fn ground_truth(args: &[String]) -> anyhow::Result<()> {
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     // Rows handed out 8 at a time, so that every thread gets near and far parts.
     #[expect(clippy::cast_possible_truncation, reason = "a row of the image")]
-    let rows = meshcolors_bench::render_truth::parallel_map(height as usize, 8, |y| truth.rows(y as u32..y as u32 + 1))
+    let rows = meshcolors::ground_truth::parallel_map(height as usize, 8, |y| truth.rows(y as u32..y as u32 + 1))
         .ok_or_else(|| anyhow!("ground truth: a worker thread failed"))?;
     let mut rgba = Vec::with_capacity(width as usize * height as usize * 4);
     let mut covered = 0u64;
@@ -637,44 +631,5 @@ fn ground_truth(args: &[String]) -> anyhow::Result<()> {
         out.display(),
         t.elapsed().as_secs_f64()
     );
-    Ok(())
-}
-
-fn bench(args: &[String]) -> anyhow::Result<()> {
-    let args = Args::parse(args)?;
-    args.check_known(&["--dragon", "--out"])?;
-    let which = match args.positional.as_slice() {
-        [what] if ["core", "render", "adaptive"].contains(&what.as_str()) => what.clone(),
-        [other] => bail!("unknown benchmark {other:?} (available: core, render, adaptive)"),
-        _ => bail!("bench needs one benchmark name (available: core, render, adaptive)"),
-    };
-    if cfg!(debug_assertions) {
-        eprintln!("warning: a debug build; benchmark figures need --release");
-    }
-    let dragon = args.get("--dragon").map(PathBuf::from);
-    let out = PathBuf::from(args.get("--out").unwrap_or("docs/bench"));
-    let command = format!(
-        "meshcolor-studio bench {which}{}",
-        dragon.as_ref().map_or(String::new(), |_| " --dragon $(bash scripts/fetch-dragon.sh)".into())
-    );
-    let mut progress = |s: &str| eprintln!("bench {which}: {s}");
-    let report = match which.as_str() {
-        "core" => {
-            let rows = meshcolors_bench::core::run(dragon.as_deref(), &mut progress).map_err(|e| anyhow!(e))?;
-            meshcolors_bench::Report {
-                markdown: meshcolors_bench::core::markdown(&rows, &command),
-                csv: meshcolors_bench::core::csv(&rows),
-                plot: None,
-            }
-        }
-        "render" => {
-            meshcolors_bench::render::run(dragon.as_deref(), &command, &mut progress).map_err(|e| anyhow!(e))?
-        }
-        _ => meshcolors_bench::adaptive::run_bunny(&command),
-    };
-    print!("{}", report.markdown);
-    let written = report.write(&out, &which).map_err(|e| anyhow!(e))?;
-    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
-    eprintln!("wrote {}", names.join(", "));
     Ok(())
 }

@@ -229,8 +229,7 @@ pub fn equal_error_summary(rows: &[AdaptiveRow]) -> Option<String> {
 }
 
 /// The whole benchmark on the bundled bunny at the standard error bounds, with its header
-/// (machine, run time, `command`, what was measured): what `adaptive_bench` and
-/// `meshcolor-studio bench adaptive` both write.
+/// (machine, run time, `command`, what was measured): what `adaptive_bench` writes.
 pub fn run_bunny(command: &str) -> crate::Report {
     let mesh = Arc::new(meshcolors::assets::stanford_bunny());
     let t = std::time::Instant::now();

@@ -19,7 +19,7 @@
 
 use std::sync::Arc;
 
-use meshcolors::ground_truth::{GroundTruth, PinholeCamera, SurfaceFilter, TruthPixel};
+use meshcolors::ground_truth::{GroundTruth, PinholeCamera, SurfaceFilter, TruthPixel, parallel_map};
 use meshcolors::paint::{Bvh, Hit};
 use meshcolors::{ColorStorage, DVec3, Mesh, MeshColors};
 use meshcolors_render::Camera;
@@ -120,37 +120,6 @@ pub struct ViewTruth {
     /// The truth at each, with whether it is scored (fully covered and smooth) and the face
     /// its centre ray hits.
     pub truth: Vec<(TruthPixel, bool, u32)>,
-}
-
-/// Maps `f` over `0..n` on every core, in order, handing out `chunk` indices at a time;
-/// `None` if a worker panicked.
-pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, chunk: usize, f: F) -> Option<Vec<T>> {
-    let chunk = chunk.max(1);
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut parts: Vec<(usize, Vec<T>)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let start = next.fetch_add(chunk, std::sync::atomic::Ordering::Relaxed);
-                        if start >= n {
-                            break done;
-                        }
-                        done.push((start, (start..(start + chunk).min(n)).map(&f).collect::<Vec<T>>()));
-                    }
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| w.join().ok())
-            .collect::<Option<Vec<_>>>()
-            .map(|p| p.into_iter().flatten().collect())
-    })?;
-    parts.sort_by_key(|(start, _)| *start);
-    Some(parts.into_iter().flat_map(|(_, v)| v).collect())
 }
 
 /// Whether the pixel `(x, y)` lies on one smooth piece of surface (module doc).

@@ -6,7 +6,7 @@
 //! ([`Mesh`]), the samples ([`MeshColors`]), the f64 reference filters ([`Filter`]),
 //! mipmaps down to vertex colors ([`MipChain`]) and per-face resolution changes.
 //! It is pure Rust with no platform code and compiles to `wasm32-unknown-unknown`; it must
-//! never depend on wgpu, egui, eframe or winit (`scripts/check-core-purity.sh` checks).
+//! never depend on wgpu, egui, eframe or winit (`scripts/check-dependencies.sh` checks).
 //!
 //! The rules it implements are written out in `core/docs/rules.md` (cited as
 //! `core/docs/rules.md` §N); the math that is not obvious is in the other `core/docs/` files

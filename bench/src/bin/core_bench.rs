@@ -1,5 +1,5 @@
-//! The core benchmark without the app: `cargo run --release -p meshcolors-bench --bin core_bench -- [DRAGON.ply]`
-//! (the same as `meshcolor-studio bench core`). Prints Markdown, writes `docs/bench/core.md` and `core.csv`.
+//! The core benchmark: `cargo run --release -p meshcolors-bench --bin core_bench -- [DRAGON.ply]`.
+//! Prints Markdown, writes `docs/bench/core.md` and `core.csv`.
 #![expect(clippy::print_stdout, clippy::print_stderr, reason = "a benchmark prints its report")]
 
 fn main() {

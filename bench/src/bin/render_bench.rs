@@ -1,5 +1,5 @@
-//! The rendering benchmark: `cargo run --release -p meshcolors-bench --bin render_bench -- [DRAGON.ply]`
-//! (also `meshcolor-studio bench render`). Prints Markdown, writes `docs/bench/render.md`,
+//! The rendering benchmark: `cargo run --release -p meshcolors-bench --bin render_bench -- [DRAGON.ply]`.
+//! Prints Markdown, writes `docs/bench/render.md`,
 //! `render.csv` and `render.png` (`--plot-only` redraws the plot from the CSV). The environment
 //! variable `MESHCOLOR_RENDER_BENCH_ONLY=sub1,sub2` times only the modes whose names contain one,
 //! and `MESHCOLOR_RENDER_BENCH_FRAMES=N` times N frames per mode.
