@@ -19,7 +19,7 @@ cargo test --workspace --locked
 step "GPU tests again with lavapipe's exact-weight sampler (GALLIVM_PERF=no_aos_sampling)"
 GALLIVM_PERF=no_aos_sampling cargo test -p meshcolors-tests --locked --test precision --test filtering
 
-step "core purity (no wgpu/egui/eframe/winit under meshcolors)"
+step "dependency boundaries (core, io, render, app: scripts/check-dependencies.sh)"
 bash scripts/check-dependencies.sh
 
 step "the core builds for wasm32-unknown-unknown on its own"
