@@ -4,7 +4,7 @@
 
 use anyhow::Context as _;
 use glam::{Vec2, Vec3};
-use meshcolors::atlas::{AtlasLimits, LayoutOptions, TexelFormat, TexelStore};
+use meshcolors::atlas::{AtlasChange, AtlasLimits, LayoutOptions, TexelFormat, TexelStore};
 use meshcolors::paint::{BlendMode, Brush, Canvas, Edit, FillTarget, Ray, Symmetry};
 use meshcolors::{DVec3, LinearRgba, MeshColors, Resolution, Rgba16, linear_to_srgb, srgb_to_linear};
 use meshcolors_render::{FilterMode, ViewMode};
@@ -153,10 +153,16 @@ pub struct Stats {
 /// GPU work left by edits, for the viewport to apply.
 #[derive(Debug, Default)]
 pub struct GpuWork {
-    /// Edits since the last call, in order.
-    pub edits: Vec<Edit>,
-    /// The scene must be rebuilt (new mesh or new layout).
-    pub rebuild: bool,
+    /// The atlas's changes since the last call, in order (a new document is
+    /// [`AtlasChange::whole`]).
+    pub changes: Vec<AtlasChange>,
+}
+
+impl GpuWork {
+    /// Everything again: a new document.
+    fn whole() -> Self {
+        Self { changes: vec![AtlasChange::whole()] }
+    }
 }
 
 /// The application state.
@@ -253,7 +259,7 @@ impl Studio {
             symmetry: [false; 3],
             message: String::new(),
             center,
-            work: GpuWork { edits: Vec::new(), rebuild: true },
+            work: GpuWork::whole(),
             stroking: false,
             stroke_begun: false,
             stroke_height_px: 1.0,
@@ -289,7 +295,7 @@ impl Studio {
         studio.canvas.end_stroke()?;
         // The default scene's own strokes are not the user's to undo.
         studio.canvas.set_history(meshcolors::paint::History::default());
-        studio.work = GpuWork { edits: Vec::new(), rebuild: true };
+        studio.work = GpuWork::whole();
         Ok(studio)
     }
 
@@ -430,9 +436,8 @@ impl Studio {
             self.message.clone_from(w);
         }
         self.journal.mark_dirty(&edit.faces);
-        if !edit.faces.is_empty() || edit.relayout {
-            self.work.rebuild |= edit.relayout;
-            self.work.edits.push(edit);
+        if !edit.faces.is_empty() || edit.atlas.relayout {
+            self.work.changes.push(edit.atlas);
             self.revision += 1;
         }
     }
@@ -696,6 +701,11 @@ impl Studio {
         self.revision = revision;
         self.message = "optimise cancelled: the document is as it was".into();
         Ok(())
+    }
+
+    /// True when edits left GPU work since the last [`Studio::take_gpu_work`].
+    pub fn has_gpu_work(&self) -> bool {
+        !self.work.changes.is_empty()
     }
 
     /// GPU work since the last call.

@@ -1,8 +1,12 @@
-//! The one bridge between egui and the renderer: a paint callback that renders the scene
-//! into the viewport's offscreen target before egui's pass, then copies it in.
+//! The one bridge between egui and the renderer, the only module that names `egui_wgpu`:
+//! it installs the renderer in egui-wgpu's callback resources ([`install`]), brings the GPU
+//! scene up to date with the frame's atlas changes ([`sync`]) and adds the paint callback
+//! that renders the scene into the viewport's offscreen target before egui's pass, then
+//! copies it in ([`paint`]). [`choose_backends`] restricts the backends a new device may use.
 
 use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
-use meshcolors_render::{Blitter, Camera, GpuScene, MeshRenderer, RenderSettings, ViewTarget};
+use meshcolors::atlas::AtlasLimits;
+use meshcolors_render::{Blitter, Camera, GpuScene, MeshRenderer, RenderSettings, SceneSource, ViewTarget};
 
 use crate::studio::{GpuWork, Studio};
 
@@ -20,6 +24,57 @@ pub struct ViewportResources {
     target_format: wgpu::TextureFormat,
 }
 
+/// The device the app was installed on.
+#[derive(Debug, Clone)]
+pub struct InstalledDevice {
+    /// Atlas limits from the device's texture limits.
+    pub atlas_limits: AtlasLimits,
+    /// The backend's name (`Vulkan`, `Gl`, `BrowserWebGpu`, …).
+    pub backend: String,
+}
+
+/// Puts the renderer into `cc`'s egui-wgpu callback resources; `None` when eframe runs
+/// without wgpu.
+pub fn install(cc: &eframe::CreationContext<'_>) -> Option<InstalledDevice> {
+    let rs = cc.wgpu_render_state.as_ref()?;
+    let limits = rs.device.limits();
+    let atlas_limits = AtlasLimits {
+        max_page_size: limits.max_texture_dimension_2d.min(8192),
+        max_pages: limits.max_texture_array_layers.min(256),
+        max_bytes: 1 << 30,
+    };
+    rs.renderer.write().callback_resources.insert(ViewportResources::new(&rs.device, rs.target_format));
+    let info = rs.adapter.get_info();
+    log::info!("Meshcolor Studio on {} ({:?})", info.name, info.backend);
+    Some(InstalledDevice { atlas_limits, backend: format!("{:?}", info.backend) })
+}
+
+/// Restricts a new device to `backends` (eframe's default: every one the build has).
+pub fn choose_backends(config: &mut egui_wgpu::WgpuConfiguration, backends: wgpu::Backends) {
+    if let egui_wgpu::WgpuSetup::CreateNew(create) = &mut config.wgpu_setup {
+        create.instance_descriptor.backends = backends;
+    }
+}
+
+/// Applies the GPU work `studio`'s edits left this frame (nothing when there is none).
+/// Returns the atlas's bytes on the GPU when the scene was touched, or the error.
+pub fn sync(frame: &eframe::Frame, studio: &mut Studio) -> Option<anyhow::Result<u64>> {
+    let rs = frame.wgpu_render_state()?;
+    if !studio.has_gpu_work() {
+        return None;
+    }
+    let mut renderer = rs.renderer.write();
+    let res = renderer.callback_resources.get_mut::<ViewportResources>()?;
+    let work = studio.take_gpu_work();
+    Some(res.apply(&rs.device, &rs.queue, studio, &work).map(|_| res.atlas_bytes()))
+}
+
+/// Adds the draw of the scene with `camera` and `settings` at `size` physical pixels into
+/// `rect` of `ui`.
+pub fn paint(ui: &egui::Ui, rect: egui::Rect, camera: Camera, settings: RenderSettings, size: [u32; 2]) {
+    ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, ViewportCallback { camera, settings, size }));
+}
+
 impl ViewportResources {
     /// Creates the renderer for a surface of `target_format`.
     pub fn new(device: &wgpu::Device, target_format: wgpu::TextureFormat) -> Self {
@@ -32,7 +87,8 @@ impl ViewportResources {
         }
     }
 
-    /// Applies the GPU work the studio's edits left: rebuilds the scene or uploads changes.
+    /// Applies the GPU work the studio's edits left: the renderer builds the scene or
+    /// uploads the changes ([`MeshRenderer::sync`]). Returns the bytes sent.
     pub fn apply(
         &mut self,
         device: &wgpu::Device,
@@ -41,26 +97,24 @@ impl ViewportResources {
         work: &GpuWork,
     ) -> anyhow::Result<u64> {
         let canvas = &studio.canvas;
-        canvas.atlas().ok_or_else(|| anyhow::anyhow!("the canvas has no atlas"))?;
-        if work.rebuild || self.scene.is_none() {
-            let scene = self.renderer.create_canvas_scene(device, queue, canvas)?;
-            let bytes = scene.atlas.byte_size();
-            self.scene = Some(scene);
-            return Ok(bytes);
-        }
-        let mut bytes = 0;
-        if let Some(scene) = &mut self.scene {
-            for edit in &work.edits {
-                bytes += self.renderer.apply_edit(device, queue, scene, canvas, edit)?;
-            }
-        }
-        Ok(bytes)
+        let atlas = canvas.atlas().ok_or_else(|| anyhow::anyhow!("the canvas has no atlas"))?;
+        let source = SceneSource {
+            mesh: canvas.mesh(),
+            resolutions: canvas.colors().face_resolutions(),
+            atlas,
+            chain: Some(canvas.chain()),
+        };
+        Ok(self.renderer.sync(device, queue, &mut self.scene, &source, &work.changes)?)
     }
-}
 
-impl ViewportResources {
-    /// Renders the viewport as the app does (offscreen target, then the copy into a target
-    /// of the surface format) into an image: for tests and screenshots without a window.
+    /// Bytes of the atlas on the GPU (0 before the first scene).
+    pub fn atlas_bytes(&self) -> u64 {
+        self.scene.as_ref().map_or(0, |s| s.atlas.byte_size())
+    }
+
+    /// Renders the viewport as the app does (the display pass into an offscreen target, then
+    /// the copy into a texture of the surface format) into an image: for tests and
+    /// screenshots without a window.
     pub fn render_to_image(
         &mut self,
         ctx: &meshcolors_render::GpuContext,
@@ -71,51 +125,19 @@ impl ViewportResources {
         let scene = self.scene.as_ref().ok_or_else(|| anyhow::anyhow!("no scene"))?;
         let target = self.blitter.create_target(&ctx.device, size);
         self.renderer.prepare(&ctx.queue, scene, camera, settings, size);
-        let output = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("viewport image"),
-            size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: self.target_format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let view = output.create_view(&Default::default());
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         self.renderer.record(&ctx.device, &mut encoder, scene, &target, settings, BACKGROUND)?;
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("viewport image"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.blitter.draw(&ctx.device, &mut pass, &target, self.target_format);
-        }
         ctx.queue.submit([encoder.finish()]);
-        Ok(meshcolors_render::read_texture(ctx, &output, 4)?)
+        Ok(self.blitter.read_image(ctx, &target, self.target_format)?)
     }
 }
 
 /// One frame's draw of the viewport.
-pub struct ViewportCallback {
-    /// Camera.
-    pub camera: Camera,
-    /// Settings.
-    pub settings: RenderSettings,
+struct ViewportCallback {
+    camera: Camera,
+    settings: RenderSettings,
     /// Size in physical pixels.
-    pub size: [u32; 2],
+    size: [u32; 2],
 }
 
 impl CallbackTrait for ViewportCallback {

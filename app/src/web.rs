@@ -59,12 +59,10 @@ impl WebHandle {
     /// where the browser has it and WebGL2 otherwise.
     pub async fn start(&self, canvas: web_sys::HtmlCanvasElement, backend: String) -> Result<(), JsValue> {
         let mut options = eframe::WebOptions::default();
-        if let egui_wgpu::WgpuSetup::CreateNew(create) = &mut options.wgpu_options.wgpu_setup {
-            match backend.as_str() {
-                "webgl2" => create.instance_descriptor.backends = wgpu::Backends::GL,
-                "webgpu" => create.instance_descriptor.backends = wgpu::Backends::BROWSER_WEBGPU,
-                _ => {}
-            }
+        match backend.as_str() {
+            "webgl2" => crate::viewport::choose_backends(&mut options.wgpu_options, wgpu::Backends::GL),
+            "webgpu" => crate::viewport::choose_backends(&mut options.wgpu_options, wgpu::Backends::BROWSER_WEBGPU),
+            _ => {}
         }
         self.runner.start(canvas, options, Box::new(|cc| Ok(Box::new(StudioApp::new(cc))))).await
     }

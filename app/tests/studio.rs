@@ -33,7 +33,7 @@ fn the_default_scene_is_painted_and_starts_with_an_empty_history() {
     assert!(s.stats().faces > 3000);
     assert_eq!((s.stats().undo, s.stats().redo), (0, 0));
     let work = s.take_gpu_work();
-    assert!(work.rebuild, "the first frame uploads the scene");
+    assert!(work.changes.iter().any(|c| c.relayout), "the first frame uploads the whole scene");
     // Not a flat color: the pre-painted pattern varies over the surface.
     let colors = s.canvas.colors();
     let a = colors.eval(0, Barycentric::CENTROID, Filter::Linear).unwrap();
@@ -55,7 +55,7 @@ fn a_drag_paints_the_brush_color_and_undo_restores_it() {
     let green = meshcolor_studio::studio::srgb8_to_linear([20, 200, 30]);
     assert!((0..3).all(|c| (painted[c] - green.0[c]).abs() < 2e-3), "{painted:?} vs {green:?}");
     let work = s.take_gpu_work();
-    assert!(!work.edits.is_empty(), "the stroke left GPU work");
+    assert!(work.changes.iter().any(|c| c.update.is_some()), "the stroke left GPU work");
     assert_eq!(s.stats().undo, 1);
     assert_eq!(s.recent_colors[0], [20, 200, 30]);
     assert!(s.undo().unwrap());

@@ -84,11 +84,11 @@ pub fn stamp_times(
             let edit = canvas.stamp(hit.position, normal, 1.0).expect("stamp");
             let dt = start.elapsed().as_secs_f64();
             times.all.push(dt);
-            if edit.relayout {
+            if edit.atlas.relayout {
                 times.relayout.push(dt);
             } else if edit.resolution.is_some() {
                 times.refining.push(dt);
-            } else if let Some(u) = &edit.atlas {
+            } else if let Some(u) = &edit.atlas.update {
                 #[expect(clippy::cast_precision_loss, reason = "a byte count")]
                 times.bytes.push(u.bytes as f64);
             }

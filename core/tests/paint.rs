@@ -514,7 +514,7 @@ fn undo_and_redo_restore_every_state_bit_for_bit() {
     assert_eq!(c.history().undo_len(), 14);
     for i in (0..14).rev() {
         let edit = c.undo().unwrap().expect("an undo step");
-        assert!(!edit.faces.is_empty() || edit.relayout);
+        assert!(!edit.faces.is_empty() || edit.atlas.relayout);
         assert!(state(&c) == states[i], "undo to state {i} is not bit-identical");
     }
     assert!(c.undo().unwrap().is_none());
@@ -710,12 +710,12 @@ fn undoing_a_refining_stroke_restores_the_atlas_pairing() {
         let ended = c.end_stroke().unwrap();
         assert_ne!(atlas_frames(&c), before, "the stroke refined faces and moved them");
         if max_waste <= 1.0 {
-            assert!(ended.relayout, "the stroke compacts");
+            assert!(ended.atlas.relayout, "the stroke compacts");
             assert!((c.atlas().unwrap().waste_ratio() - 1.0).abs() < 1e-12, "a compacted atlas holds no free block");
         }
         c.settings.max_atlas_waste = undo_waste;
         let undone = c.undo().unwrap().unwrap();
-        assert_eq!(undone.relayout, undo_waste <= 1.0, "the undo compacts only with a threshold of 1");
+        assert_eq!(undone.atlas.relayout, undo_waste <= 1.0, "the undo compacts only with a threshold of 1");
         let after = atlas_frames(&c);
         let differing: Vec<_> =
             (0..before.len()).filter(|&f| after[f] != before[f]).map(|f| (f, before[f], after[f])).take(6).collect();

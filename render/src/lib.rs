@@ -29,6 +29,7 @@ mod pipeline;
 mod plain;
 mod present;
 mod probe;
+mod scene_update;
 pub mod shaders;
 mod software;
 
@@ -44,4 +45,5 @@ pub use pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, Re
 pub use plain::plain_mips;
 pub use present::{Blitter, ViewTarget};
 pub use probe::{SubTexelPrecision, measure_subtexel_precision};
+pub use scene_update::SceneSource;
 pub use software::{SoftwareData, software_data};

@@ -130,37 +130,51 @@ impl MeshRenderer {
     ) -> Result<(), RenderError> {
         let mut encoder =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("offscreen") });
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("offscreen"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: views.0,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: background[0],
-                            g: background[1],
-                            b: background[2],
-                            a: background[3],
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: views.1,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            let t = Target::Display { color: IMAGE_FORMAT, depth: Some(DEPTH_FORMAT) };
-            self.draw(&ctx.device, &mut pass, scene, filter, t)?;
-        }
+        self.record_display(&ctx.device, &mut encoder, scene, filter, views, background)?;
         ctx.queue.submit([encoder.finish()]);
         Ok(())
+    }
+
+    /// Records the display pass, the one every displayed image is drawn with (the app's
+    /// viewport, offscreen images, the benchmarks): `scene` (after [`MeshRenderer::prepare`])
+    /// drawn with `filter` into `views`, a color view of [`IMAGE_FORMAT`] and a depth view of
+    /// [`DEPTH_FORMAT`], cleared to `background` (linear).
+    pub fn record_display(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &GpuScene,
+        filter: FilterMode,
+        views: (&wgpu::TextureView, &wgpu::TextureView),
+        background: [f64; 4],
+    ) -> Result<(), RenderError> {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("display"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: views.0,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: background[0],
+                        g: background[1],
+                        b: background[2],
+                        a: background[3],
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: views.1,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let t = Target::Display { color: IMAGE_FORMAT, depth: Some(DEPTH_FORMAT) };
+        self.draw(device, &mut pass, scene, filter, t)
     }
 
     /// Renders the test capture of `scene`: raw filtered colors, coordinates and ids.

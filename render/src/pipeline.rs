@@ -12,6 +12,7 @@ use crate::atlas_gpu::{AtlasGpu, LEVEL_SLOTS};
 use crate::camera::Camera;
 use crate::error::RenderError;
 use crate::mesh_gpu::{AtlasVertex, MeshGpu};
+use crate::scene_update::SceneSource;
 use crate::shaders;
 
 /// How the atlas is filtered.
@@ -166,8 +167,8 @@ pub struct GpuScene {
     pub atlas: AtlasGpu,
     /// The vertices.
     pub mesh: MeshGpu,
-    uniform: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
+    pub(crate) uniform: wgpu::Buffer,
+    pub(crate) bind_group: wgpu::BindGroup,
     software: Option<wgpu::BindGroup>,
     plain: Option<wgpu::BindGroup>,
     face_count: u32,
@@ -371,39 +372,20 @@ impl MeshRenderer {
         mesh: &Mesh,
         res: &[meshcolors::Resolution],
     ) -> Result<GpuScene, RenderError> {
-        self.create_scene_with(device, queue, atlas, None, mesh, res)
+        self.create_scene_from(device, queue, &SceneSource { mesh, resolutions: res, atlas, chain: None })
     }
 
-    /// Puts a painting canvas's atlas (kept or streamed: a streamed atlas's levels are made
-    /// from the canvas's mip chain) and vertices on the GPU.
-    pub fn create_canvas_scene(
+    /// Puts `source`'s atlas (kept, or streamed: then its levels are made from the source's
+    /// mip chain) and vertices on the GPU.
+    pub fn create_scene_from(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        canvas: &meshcolors::paint::Canvas,
+        source: &SceneSource<'_>,
     ) -> Result<GpuScene, RenderError> {
-        let atlas = canvas.atlas().ok_or(RenderError::NotEnabled("the canvas's atlas"))?;
-        self.create_scene_with(
-            device,
-            queue,
-            atlas,
-            Some(canvas.chain()),
-            canvas.mesh(),
-            canvas.colors().face_resolutions(),
-        )
-    }
-
-    fn create_scene_with(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        atlas: &Atlas,
-        chain: Option<&meshcolors::MipChain<meshcolors::Rgba16>>,
-        mesh: &Mesh,
-        res: &[meshcolors::Resolution],
-    ) -> Result<GpuScene, RenderError> {
+        let SceneSource { mesh, resolutions, atlas, chain } = *source;
         let atlas_gpu = AtlasGpu::new(device, queue, atlas, chain)?;
-        let mesh_gpu = MeshGpu::new(device, mesh, atlas.layout(), res)?;
+        let mesh_gpu = MeshGpu::new(device, mesh, atlas.layout(), resolutions)?;
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("mesh colors frame"),
             size: size_of::<FrameUniform>() as u64,
@@ -415,7 +397,12 @@ impl MeshRenderer {
         Ok(GpuScene { atlas: atlas_gpu, mesh: mesh_gpu, uniform, bind_group, software: None, plain: None, face_count })
     }
 
-    fn atlas_bind_group(&self, device: &wgpu::Device, uniform: &wgpu::Buffer, atlas: &AtlasGpu) -> wgpu::BindGroup {
+    pub(crate) fn atlas_bind_group(
+        &self,
+        device: &wgpu::Device,
+        uniform: &wgpu::Buffer,
+        atlas: &AtlasGpu,
+    ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mesh colors atlas"),
             layout: &self.atlas.bind_layout,
@@ -425,52 +412,6 @@ impl MeshRenderer {
                 wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(atlas.view()) },
             ],
         })
-    }
-
-    /// Brings `scene` up to date with a painting edit of `canvas` (whose atlas must be
-    /// enabled): uploads the dirty rectangles and rewrites moved faces' vertices. When the
-    /// atlas outgrew the texture (more rows, pages or levels) a larger one takes its texels by
-    /// a GPU copy first; when it shrank (fewer levels) or was laid out again, everything is
-    /// uploaded again (and, after a new layout, the vertices rebuilt). Returns the bytes sent
-    /// from the CPU.
-    pub fn apply_edit(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &mut GpuScene,
-        canvas: &meshcolors::paint::Canvas,
-        edit: &meshcolors::paint::Edit,
-    ) -> Result<u64, RenderError> {
-        let atlas = canvas.atlas().ok_or(RenderError::NotEnabled("the canvas's atlas"))?;
-        let res = canvas.colors().face_resolutions();
-        if edit.relayout {
-            let fresh = self.create_canvas_scene(device, queue, canvas)?;
-            let bytes = fresh.atlas.byte_size() + u64::from(fresh.mesh.vertex_count) * size_of::<AtlasVertex>() as u64;
-            scene.atlas.destroy();
-            scene.mesh.vertices.destroy();
-            *scene = fresh;
-            return Ok(bytes);
-        }
-        let mut bytes = 0;
-        if !scene.atlas.fits(atlas) {
-            let replacement = if scene.atlas.can_grow_into(atlas) {
-                scene.atlas.grown(device, queue, atlas)?
-            } else {
-                let whole = AtlasGpu::new(device, queue, atlas, Some(canvas.chain()))?;
-                bytes += whole.byte_size();
-                whole
-            };
-            scene.atlas.destroy();
-            scene.atlas = replacement;
-            scene.bind_group = self.atlas_bind_group(device, &scene.uniform, &scene.atlas);
-        }
-        if let Some(u) = &edit.atlas {
-            bytes += scene.atlas.apply(queue, atlas, Some(canvas.chain()), u)?;
-        }
-        if !edit.moved.is_empty() {
-            bytes += scene.mesh.update_faces(queue, canvas.mesh(), atlas.layout(), res, &edit.moved)?;
-        }
-        Ok(bytes)
     }
 
     /// Writes the frame uniforms of `scene` for `camera` and `settings` at `size` pixels.

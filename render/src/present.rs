@@ -4,9 +4,10 @@
 use std::collections::HashMap;
 use std::sync::Mutex;
 
+use crate::context::GpuContext;
 use crate::error::RenderError;
-use crate::offscreen::IMAGE_FORMAT;
-use crate::pipeline::{DEPTH_FORMAT, GpuScene, MeshRenderer, RenderSettings, Target};
+use crate::offscreen::{IMAGE_FORMAT, Image, offscreen_target, read_back};
+use crate::pipeline::{DEPTH_FORMAT, GpuScene, MeshRenderer, RenderSettings};
 use crate::shaders;
 
 /// The offscreen target of a viewport.
@@ -164,8 +165,45 @@ impl Blitter {
     }
 }
 
+impl Blitter {
+    /// Copies `target` into a new texture of color `format` (as a window's surface would
+    /// receive it) and reads it back: the viewport's image without a window.
+    pub fn read_image(
+        &self,
+        ctx: &GpuContext,
+        target: &ViewTarget,
+        format: wgpu::TextureFormat,
+    ) -> Result<Image<[u8; 4]>, RenderError> {
+        let output = offscreen_target(ctx, format, target.size, "viewport image");
+        let view = output.create_view(&Default::default());
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("viewport image"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.draw(&ctx.device, &mut pass, target, format);
+        }
+        ctx.queue.submit([encoder.finish()]);
+        read_back(ctx, &output, 4)
+    }
+}
+
 impl MeshRenderer {
-    /// Records the draw of `scene` into `target` on `encoder` (after [`MeshRenderer::prepare`]).
+    /// Records the draw of `scene` into `target` on `encoder` (after [`MeshRenderer::prepare`]):
+    /// the display pass ([`MeshRenderer::record_display`]) into the target's views.
     pub fn record(
         &self,
         device: &wgpu::Device,
@@ -175,37 +213,6 @@ impl MeshRenderer {
         settings: &RenderSettings,
         background: [f64; 4],
     ) -> Result<(), RenderError> {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("viewport"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &target.color,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: background[0],
-                        g: background[1],
-                        b: background[2],
-                        a: background[3],
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &target.depth,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        self.draw(
-            device,
-            &mut pass,
-            scene,
-            settings.filter,
-            Target::Display { color: IMAGE_FORMAT, depth: Some(DEPTH_FORMAT) },
-        )
+        self.record_display(device, encoder, scene, settings.filter, (&target.color, &target.depth), background)
     }
 }

@@ -112,10 +112,10 @@ fn run_checked(canvas: &mut Canvas, steps: &[ScriptStep], full_check_every: usiz
         };
         // A stamp never lays the atlas out again; between steps the atlas may be compacted.
         assert!(
-            !edits.iter().any(|e| e.relayout && !e.stamps.is_empty()),
+            !edits.iter().any(|e| e.atlas.relayout && !e.stamps.is_empty()),
             "step {i}: a stamp laid the atlas out again"
         );
-        relayouts += edits.iter().filter(|e| e.relayout).count();
+        relayouts += edits.iter().filter(|e| e.atlas.relayout).count();
         warnings += edits.iter().filter(|e| e.warning.is_some()).count();
         let mut faces: Vec<u32> = edits.iter().flat_map(|e| e.faces.iter().copied()).collect();
         faces.sort_unstable();

@@ -7,8 +7,18 @@
 use meshcolors::atlas::{LayoutOptions, TexelFormat, TexelStore};
 use meshcolors::paint::{Brush, Canvas, Ray};
 use meshcolors::{DVec3, LinearRgba, MeshColors, Resolution, Rgba16};
-use meshcolors_render::{Camera, FilterMode, MeshRenderer, RenderSettings, bounds};
+use meshcolors_render::{Camera, FilterMode, MeshRenderer, RenderSettings, SceneSource, bounds};
 use meshcolors_tests::gpu;
+
+/// What the renderer draws `canvas` from (its atlas enabled).
+fn source(canvas: &Canvas) -> SceneSource<'_> {
+    SceneSource {
+        mesh: canvas.mesh(),
+        resolutions: canvas.colors().face_resolutions(),
+        atlas: canvas.atlas().expect("the atlas is enabled"),
+        chain: Some(canvas.chain()),
+    }
+}
 
 #[test]
 fn incremental_scene_updates_equal_a_fresh_scene() {
@@ -30,7 +40,7 @@ fn incremental_updates_equal_a_fresh_scene(store: TexelStore) {
     canvas.settings.adaptive_cap = Some(Resolution::from_segments(16).unwrap());
     canvas.enable_atlas_with(LayoutOptions::for_painting(), TexelFormat::Rgba16Float, store).unwrap();
     let renderer = MeshRenderer::new(&ctx.device);
-    let mut scene = renderer.create_canvas_scene(&ctx.device, &ctx.queue, &canvas).unwrap();
+    let mut scene = renderer.create_scene_from(&ctx.device, &ctx.queue, &source(&canvas)).unwrap();
     let (center, radius) = bounds(&mesh);
     let (mut sent, mut relayouts, mut moved, mut grown) = (0u64, 0, 0usize, 0);
     let brush = Brush {
@@ -48,23 +58,23 @@ fn incremental_updates_equal_a_fresh_scene(store: TexelStore) {
             let Some(hit) = canvas.pick(&Ray { origin, direction: DVec3::NEG_Z }) else { continue };
             let normal = canvas.surface_normal(hit.face, hit.bary);
             let edit = canvas.stamp(hit.position, normal, 1.0).unwrap();
-            relayouts += usize::from(edit.relayout);
-            moved += edit.moved.len();
+            relayouts += usize::from(edit.atlas.relayout);
+            moved += edit.atlas.moved.len();
             let size = scene.atlas.byte_size();
-            sent += renderer.apply_edit(&ctx.device, &ctx.queue, &mut scene, &canvas, &edit).unwrap();
+            sent += renderer.apply_change(&ctx.device, &ctx.queue, &mut scene, &source(&canvas), &edit.atlas).unwrap();
             grown += usize::from(scene.atlas.byte_size() != size);
         }
         canvas.end_stroke().unwrap();
     }
     let undo = canvas.undo().unwrap().unwrap();
-    sent += renderer.apply_edit(&ctx.device, &ctx.queue, &mut scene, &canvas, &undo).unwrap();
+    sent += renderer.apply_change(&ctx.device, &ctx.queue, &mut scene, &source(&canvas), &undo.atlas).unwrap();
     assert!(moved > 0, "the strokes refined faces");
     assert!(grown > 0, "the texture grew while painting");
     #[expect(clippy::cast_possible_truncation, reason = "render space")]
     let camera = Camera::framing(radius as f32, glam::Vec3::new(0.0, 0.0, 1.0));
     let settings = RenderSettings { filter: FilterMode::Trilinear, lighting: false, ..RenderSettings::default() };
     let a = renderer.capture(ctx, &scene, &camera, &settings, [160, 160]).unwrap();
-    let fresh = renderer.create_canvas_scene(&ctx.device, &ctx.queue, &canvas).unwrap();
+    let fresh = renderer.create_scene_from(&ctx.device, &ctx.queue, &source(&canvas)).unwrap();
     let b = renderer.capture(ctx, &fresh, &camera, &settings, [160, 160]).unwrap();
     assert!(a.ids.pixels == b.ids.pixels, "incremental vertices differ from fresh ones");
     assert!(a.coord.pixels == b.coord.pixels, "incremental atlas coordinates differ");

@@ -2,12 +2,10 @@
 
 use egui::{Key, Modifiers};
 use glam::Vec3;
-use meshcolors::atlas::AtlasLimits;
 use meshcolors::paint::BlendMode;
 
 use crate::files::FileState;
 use crate::studio::Studio;
-use crate::viewport::ViewportResources;
 
 mod documents;
 mod panels;
@@ -198,22 +196,13 @@ impl PendingFile {
 impl StudioApp {
     /// Creates the app with its default scene on `cc`'s wgpu device.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
-        let Some(rs) = cc.wgpu_render_state.as_ref() else {
+        let Some(device) = crate::viewport::install(cc) else {
             return Self::failed("this build needs a wgpu (WebGPU, WebGL2, Vulkan, Metal or DX12) device".into());
         };
-        let limits = rs.device.limits();
-        let atlas_limits = AtlasLimits {
-            max_page_size: limits.max_texture_dimension_2d.min(8192),
-            max_pages: limits.max_texture_array_layers.min(256),
-            max_bytes: 1 << 30,
-        };
-        rs.renderer.write().callback_resources.insert(ViewportResources::new(&rs.device, rs.target_format));
         // Dark by default, as Blender and Substance 3D Painter.
         cc.egui_ctx.set_theme(egui::ThemePreference::Dark);
-        let info = rs.adapter.get_info();
-        log::info!("Meshcolor Studio on {} ({:?})", info.name, info.backend);
-        let backend = format!("{:?}", info.backend);
-        match Studio::default_scene(atlas_limits) {
+        let backend = device.backend;
+        match Studio::default_scene(device.atlas_limits) {
             Ok(studio) => {
                 #[cfg_attr(target_arch = "wasm32", expect(unused_mut, reason = "recovery is the page's on the web"))]
                 let mut app =
@@ -426,7 +415,7 @@ mod tests {
 
     #[test]
     fn files_open_on_a_worker_thread_and_failures_keep_the_document() {
-        let limits = AtlasLimits::WEBGL2;
+        let limits = meshcolors::atlas::AtlasLimits::WEBGL2;
         let mut app =
             StudioApp { studio: Some(Studio::default_scene(limits).unwrap()), ..StudioApp::failed(String::new()) };
         let dir = std::env::temp_dir().join(format!("meshcolor-open-{}", std::process::id()));

@@ -2,7 +2,6 @@
 //! and the paint callback that draws the mesh.
 
 use crate::studio::Tool;
-use crate::viewport::{ViewportCallback, ViewportResources};
 use egui::{Color32, Key, Modifiers, PointerButton, Pos2, Sense, Stroke};
 use glam::{Vec2, Vec3};
 use meshcolors_render::{RenderSettings, ViewMode};
@@ -181,22 +180,18 @@ impl StudioApp {
             studio.message = format!("{e:#}");
         }
         // Upload what the edits changed, then draw.
-        if let Some(rs) = frame.wgpu_render_state() {
-            let work = studio.take_gpu_work();
-            if work.rebuild || !work.edits.is_empty() {
-                let upload_started = web_time::Instant::now();
-                let mut renderer = rs.renderer.write();
-                if let Some(res) = renderer.callback_resources.get_mut::<ViewportResources>() {
-                    if let Err(e) = res.apply(&rs.device, &rs.queue, studio, &work) {
-                        log::error!("{e:#}");
-                        studio.message = format!("{e:#}");
-                    }
-                    self.gpu_atlas_bytes = res.scene.as_ref().map_or(0, |s| s.atlas.byte_size());
+        let upload_started = web_time::Instant::now();
+        if let Some(synced) = crate::viewport::sync(frame, studio) {
+            match synced {
+                Ok(bytes) => self.gpu_atlas_bytes = bytes,
+                Err(e) => {
+                    log::error!("{e:#}");
+                    studio.message = format!("{e:#}");
                 }
-                if studio.is_stroking() && studio.revision() != revision_before {
-                    self.stroke_latency.record(input_started.elapsed().as_secs_f64() * 1e3);
-                    self.upload_latency.record(upload_started.elapsed().as_secs_f64() * 1e3);
-                }
+            }
+            if studio.is_stroking() && studio.revision() != revision_before {
+                self.stroke_latency.record(input_started.elapsed().as_secs_f64() * 1e3);
+                self.upload_latency.record(upload_started.elapsed().as_secs_f64() * 1e3);
             }
         }
         let settings = RenderSettings {
@@ -209,7 +204,7 @@ impl StudioApp {
         #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "pixel sizes")]
         let size = [(rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32];
         let camera = studio.camera.camera();
-        ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, ViewportCallback { camera, settings, size }));
+        crate::viewport::paint(ui, rect, camera, settings, size);
         self.drawn = true;
         // The brush cursor: a circle on the surface with the brush's radius, and its hard core.
         self.cursor = response.hover_pos().and_then(|p| studio.cursor(to_ndc(p), aspect, height));

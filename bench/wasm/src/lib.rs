@@ -87,7 +87,7 @@ pub fn stamps(n: u32) -> f64 {
         let normal = canvas.surface_normal(hit.face, hit.bary);
         if let Ok(edit) = canvas.stamp(hit.position, normal, 1.0) {
             #[expect(clippy::cast_precision_loss, reason = "a checksum")]
-            let b = edit.atlas.map_or(0, |u| u.data.len()) as f64;
+            let b = edit.atlas.update.map_or(0, |u| u.data.len()) as f64;
             bytes += b;
         }
     }

@@ -15,6 +15,7 @@
 //!
 //! The derivations are in `core/docs/atlas.md`.
 
+mod change;
 mod format;
 mod layout;
 pub mod measure;
@@ -23,6 +24,7 @@ mod sampler;
 mod texels;
 pub mod viewer;
 
+pub use change::AtlasChange;
 pub use format::TexelFormat;
 pub use layout::{
     AtlasBlock, AtlasLayout, AtlasLimits, CLASSES, Coord4, FacePlacement, GrowthMark, LayoutOptions, NO_FACE,

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
-use crate::atlas::{Atlas, AtlasUpdate, LayoutOptions, TexelFormat, TexelStore};
+use crate::atlas::{Atlas, AtlasChange, LayoutOptions, TexelFormat, TexelStore};
 use crate::color::{LinearRgba, Rgba16};
 use crate::colors::{MeshColors, SampleKey};
 use crate::error::PaintError;
@@ -101,13 +101,8 @@ pub struct StampRecord {
 pub struct Edit {
     /// Faces whose colors changed (sorted), at level 0.
     pub faces: Vec<u32>,
-    /// The atlas's dirty rectangles, when the atlas was updated in place.
-    pub atlas: Option<AtlasUpdate>,
-    /// True when the atlas was laid out again: upload it whole and rebuild the vertices.
-    pub relayout: bool,
-    /// Faces whose atlas coordinates changed (their vertices need rewriting); after a
-    /// relayout, every face.
-    pub moved: Vec<u32>,
+    /// What the atlas's renderer needs to follow: dirty rectangles, moved faces, a relayout.
+    pub atlas: AtlasChange,
     /// The resolution changes made, if any.
     pub resolution: Option<ResolutionReport>,
     /// The stamps applied (every mirror image), in order.
@@ -126,13 +121,7 @@ impl Edit {
         self.faces.extend(other.faces);
         self.faces.sort_unstable();
         self.faces.dedup();
-        self.relayout |= other.relayout;
-        self.moved.extend(other.moved);
-        self.moved.sort_unstable();
-        self.moved.dedup();
-        if let Some(u) = other.atlas {
-            self.atlas.get_or_insert_with(AtlasUpdate::default).append(u);
-        }
+        self.atlas.merge(other.atlas);
         if let Some(r) = other.resolution {
             // The first report is taken as it is (adding it to a copy of itself counted every
             // face twice); later ones add their counts and end at their sample count.

@@ -1,5 +1,6 @@
 //! Resolution changes of faces and the atlas that follows them (growing, compacting).
 
+use crate::atlas::AtlasChange;
 use crate::error::PaintError;
 use crate::mip::faces_seeing_resolution_change;
 use crate::paint::history::Snapshot;
@@ -17,9 +18,7 @@ impl Canvas {
         let Some((atlas, _, _)) = &mut self.atlas else { return Edit::default() };
         match atlas.compact(&self.chain, max_waste) {
             Ok(true) => {
-                #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-                let all: Vec<u32> = (0..self.chain.base().mesh().face_count() as u32).collect();
-                Edit { relayout: true, moved: all, ..Edit::default() }
+                Edit { atlas: AtlasChange::relayout_of(self.chain.base().mesh().face_count()), ..Edit::default() }
             }
             Ok(false) => Edit::default(),
             Err(e) => Edit { warning: Some(format!("the atlas could not be compacted ({e})")), ..Edit::default() },
@@ -29,7 +28,7 @@ impl Canvas {
     /// `edit` and, when the atlas was compacted after it, the relayout.
     pub(super) fn with_compaction(&mut self, mut edit: Edit) -> Edit {
         let compaction = self.compact_atlas();
-        if compaction.relayout || compaction.warning.is_some() {
+        if compaction.atlas.relayout || compaction.warning.is_some() {
             edit.merge(compaction);
         }
         edit

@@ -366,11 +366,9 @@ impl Canvas {
         if let Some((atlas, _, _)) = &mut self.atlas {
             if resolution.is_some() || levels_before != self.chain.level_count() {
                 let s = atlas.update_structure(&self.chain, changed, &per_level)?;
-                edit.relayout = s.relayout;
-                edit.moved = s.moved;
-                edit.atlas = (!s.relayout).then_some(s.update);
+                edit.atlas = s.into();
             } else {
-                edit.atlas = Some(atlas.update(&self.chain, &per_level)?);
+                edit.atlas.update = Some(atlas.update(&self.chain, &per_level)?);
             }
         }
         Ok(edit)

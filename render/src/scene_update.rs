@@ -1,0 +1,107 @@
+//! Keeping a [`GpuScene`] up to date with its atlas: the one place that decides between an
+//! incremental upload and a rebuild.
+
+use meshcolors::atlas::{Atlas, AtlasChange};
+use meshcolors::{Mesh, MipChain, Resolution, Rgba16};
+
+use crate::atlas_gpu::AtlasGpu;
+use crate::error::RenderError;
+use crate::mesh_gpu::AtlasVertex;
+use crate::pipeline::{GpuScene, MeshRenderer};
+
+/// What a scene is drawn from: the mesh, its faces' resolutions, the atlas and, for an atlas
+/// that streams its texels, the mip chain its new levels are made from.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneSource<'a> {
+    /// The mesh.
+    pub mesh: &'a Mesh,
+    /// Each face's resolution (what its vertices' spacing attribute is made from).
+    pub resolutions: &'a [Resolution],
+    /// The atlas as it is now.
+    pub atlas: &'a Atlas,
+    /// The mip chain of a streamed atlas (`None` for one that keeps its texels).
+    pub chain: Option<&'a MipChain<Rgba16>>,
+}
+
+impl MeshRenderer {
+    /// Brings `scene` up to date with `changes` of `source`'s atlas, applied in order: builds it
+    /// when there is none yet or a change is a relayout, and otherwise uploads the dirty
+    /// rectangles and rewrites moved faces' vertices ([`MeshRenderer::apply_change`]).
+    /// Returns the bytes sent from the CPU.
+    pub fn sync(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &mut Option<GpuScene>,
+        source: &SceneSource<'_>,
+        changes: &[AtlasChange],
+    ) -> Result<u64, RenderError> {
+        match scene {
+            Some(s) if !changes.iter().any(|c| c.relayout) => {
+                let mut bytes = 0;
+                for change in changes {
+                    bytes += self.apply_change(device, queue, s, source, change)?;
+                }
+                Ok(bytes)
+            }
+            _ => {
+                let fresh = self.create_scene_from(device, queue, source)?;
+                let bytes = whole_bytes(&fresh);
+                if let Some(old) = scene.replace(fresh) {
+                    old.atlas.destroy();
+                    old.mesh.vertices.destroy();
+                }
+                Ok(bytes)
+            }
+        }
+    }
+
+    /// Brings `scene` up to date with one `change` of `source`'s atlas: uploads the dirty
+    /// rectangles and rewrites moved faces' vertices. When the atlas outgrew the texture (more
+    /// rows, pages or levels) a larger one takes its texels by a GPU copy first; when it shrank
+    /// (fewer levels), everything is uploaded again; after a relayout the scene is built again.
+    /// Returns the bytes sent from the CPU.
+    pub fn apply_change(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &mut GpuScene,
+        source: &SceneSource<'_>,
+        change: &AtlasChange,
+    ) -> Result<u64, RenderError> {
+        let SceneSource { mesh, resolutions, atlas, chain } = *source;
+        if change.relayout {
+            let fresh = self.create_scene_from(device, queue, source)?;
+            let bytes = whole_bytes(&fresh);
+            scene.atlas.destroy();
+            scene.mesh.vertices.destroy();
+            *scene = fresh;
+            return Ok(bytes);
+        }
+        let mut bytes = 0;
+        if !scene.atlas.fits(atlas) {
+            let replacement = if scene.atlas.can_grow_into(atlas) {
+                scene.atlas.grown(device, queue, atlas)?
+            } else {
+                let whole = AtlasGpu::new(device, queue, atlas, chain)?;
+                bytes += whole.byte_size();
+                whole
+            };
+            scene.atlas.destroy();
+            scene.atlas = replacement;
+            scene.bind_group = self.atlas_bind_group(device, &scene.uniform, &scene.atlas);
+        }
+        if let Some(u) = &change.update {
+            bytes += scene.atlas.apply(queue, atlas, chain, u)?;
+        }
+        if !change.moved.is_empty() {
+            bytes += scene.mesh.update_faces(queue, mesh, atlas.layout(), resolutions, &change.moved)?;
+        }
+        Ok(bytes)
+    }
+}
+
+/// Bytes a scene built from scratch sent: its atlas and its vertices.
+fn whole_bytes(scene: &GpuScene) -> u64 {
+    scene.atlas.byte_size() + u64::from(scene.mesh.vertex_count) * size_of::<AtlasVertex>() as u64
+}
