@@ -409,21 +409,13 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
     let mut total = 0;
     for f in &files {
         let path = dir.join(&f.name);
-        meshcolors_io::save::save_atomic(&path, &f.bytes, &mut |_| test_delay())
+        meshcolors_io::save::save_atomic(&path, &f.bytes, &mut |_| crate::files::save_delay_for_tests())
             .with_context(|| format!("writing {}", path.display()))?;
         println!("wrote {} ({} bytes)", path.display(), f.bytes.len());
         total += f.bytes.len();
     }
     eprintln!("done: {} file(s), {total} bytes in {:.2} s", files.len(), t.elapsed().as_secs_f64());
     Ok(())
-}
-
-/// A test hook: `MESHCOLOR_TEST_SAVE_DELAY_MS` sleeps after every written chunk, so that a
-/// test can kill the process in the middle of a save.
-pub fn test_delay() {
-    if let Some(ms) = std::env::var("MESHCOLOR_TEST_SAVE_DELAY_MS").ok().and_then(|v| v.parse::<u64>().ok()) {
-        std::thread::sleep(std::time::Duration::from_millis(ms));
-    }
 }
 
 fn render(args: &[String]) -> anyhow::Result<()> {

@@ -144,7 +144,7 @@ impl FileState {
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-pub use native::*;
+pub use native::{RECENT_MAX, RecentFiles, recovery_path, save_delay_for_tests, write_file};
 
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
@@ -174,8 +174,17 @@ mod native {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
-        save_atomic(path, bytes, &mut |_| crate::cli::test_delay())
+        save_atomic(path, bytes, &mut |_| save_delay_for_tests())
             .with_context(|| format!("writing {}", path.display()))
+    }
+
+    /// A hook for tests: `MESHCOLOR_TEST_SAVE_DELAY_MS` sleeps after every written chunk, so
+    /// that a test can kill the process in the middle of a save. Every save of the app and
+    /// the CLI calls it.
+    pub fn save_delay_for_tests() {
+        if let Some(ms) = std::env::var("MESHCOLOR_TEST_SAVE_DELAY_MS").ok().and_then(|v| v.parse::<u64>().ok()) {
+            std::thread::sleep(std::time::Duration::from_millis(ms));
+        }
     }
 
     /// How many recent files the file bar lists.

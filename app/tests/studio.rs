@@ -5,6 +5,7 @@ use glam::Vec2;
 use meshcolor_studio::studio::{Studio, Tool};
 use meshcolor_studio::viewport::ViewportResources;
 use meshcolors::atlas::AtlasLimits;
+use meshcolors::lattice::lattice_points;
 use meshcolors::{Barycentric, Filter};
 
 fn studio() -> Studio {
@@ -205,13 +206,11 @@ fn changed_points(a: &meshcolors::MeshColors, b: &meshcolors::MeshColors) -> Vec
     for f in 0..mesh.face_count() {
         let r = b.face_resolution(f).segments();
         let [p0, p1, p2] = mesh.face_positions(f);
-        for j in 0..=r {
-            for i in 0..=r - j {
-                let was = a.eval(f, Barycentric::from_lattice(r, i, j), Filter::Linear).unwrap();
-                if was.max_abs_diff(b.lattice_value(f, i, j)) > 1e-4 {
-                    let (u, v) = (f64::from(i) / f64::from(r), f64::from(j) / f64::from(r));
-                    out.push(p0 + (p1 - p0) * u + (p2 - p0) * v);
-                }
+        for (i, j) in lattice_points(r) {
+            let was = a.eval(f, Barycentric::from_lattice(r, i, j), Filter::Linear).unwrap();
+            if was.max_abs_diff(b.lattice_value(f, i, j)) > 1e-4 {
+                let (u, v) = (f64::from(i) / f64::from(r), f64::from(j) / f64::from(r));
+                out.push(p0 + (p1 - p0) * u + (p2 - p0) * v);
             }
         }
     }

@@ -8,6 +8,7 @@
 //! moves (Rgba16, the surface integral from the geometry), what lowering a raise gives back,
 //! and the run time.
 
+use meshcolors::lattice::lattice_points;
 use std::fmt::Write as _;
 use std::sync::Arc;
 
@@ -82,13 +83,11 @@ fn painted(mesh: &Arc<Mesh>, res: &[Resolution], kind: usize) -> MeshColors<Rgba
     for f in 0..mesh.face_count() {
         let r = colors.face_resolution(f).segments();
         let [p0, p1, p2] = mesh.face_positions(f);
-        for b in 0..=r {
-            for a in 0..=r - b {
-                let (u, v) = (f64::from(a) / f64::from(r), f64::from(b) / f64::from(r));
-                let p = p0 + (p1 - p0) * u + (p2 - p0) * v;
-                // Points interpolated from a coarser edge have no sample of their own.
-                let _ = colors.set_lattice(f, a, b, paint(kind, p, diagonal, &mut rng));
-            }
+        for (a, b) in lattice_points(r) {
+            let (u, v) = (f64::from(a) / f64::from(r), f64::from(b) / f64::from(r));
+            let p = p0 + (p1 - p0) * u + (p2 - p0) * v;
+            // Points interpolated from a coarser edge have no sample of their own.
+            let _ = colors.set_lattice(f, a, b, paint(kind, p, diagonal, &mut rng));
         }
     }
     colors

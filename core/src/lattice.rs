@@ -81,6 +81,54 @@ pub const fn corner_point(r: u32, corner: u8) -> (u32, u32) {
     }
 }
 
+/// Every lattice point `(a, b)` of a face at resolution `r` (`a + b <= r`), row by row in
+/// `b`, then `a`: `(0, 0), (1, 0), …, (r, 0), (0, 1), …, (0, r)`.
+#[inline]
+pub fn lattice_points(r: u32) -> LatticePoints {
+    LatticePoints { r, a: 0, b: 0 }
+}
+
+/// The iterator of [`lattice_points`].
+#[derive(Debug, Clone)]
+pub struct LatticePoints {
+    r: u32,
+    a: u32,
+    /// `r + 1` once every point was visited.
+    b: u32,
+}
+
+impl Iterator for LatticePoints {
+    type Item = (u32, u32);
+
+    #[inline]
+    fn next(&mut self) -> Option<(u32, u32)> {
+        if self.b > self.r {
+            return None;
+        }
+        let point = (self.a, self.b);
+        if self.a + self.b == self.r {
+            (self.a, self.b) = (0, self.b + 1);
+        } else {
+            self.a += 1;
+        }
+        Some(point)
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = if self.b > self.r {
+            0
+        } else {
+            // Rows b+1..=r hold (r-b)(r-b+1)/2 points; this row has r-b-a+1 left.
+            let rows = u64::from(self.r - self.b);
+            rows * (rows + 1) / 2 + u64::from(self.r - self.b - self.a + 1)
+        };
+        let left = usize::try_from(left).unwrap_or(usize::MAX);
+        (left, Some(left))
+    }
+}
+
+impl ExactSizeIterator for LatticePoints {}
+
 /// Calls `visit(a, b, index)` for every interior point in index order.
 pub fn for_each_interior(r: u32, mut visit: impl FnMut(u32, u32, u32)) {
     let mut index = 0;
@@ -119,24 +167,40 @@ mod tests {
     }
 
     #[test]
+    fn lattice_points_visit_every_point_once_in_row_order() {
+        for r in [1u32, 2, 3, 5, 16, 64] {
+            let points: Vec<(u32, u32)> = lattice_points(r).collect();
+            assert_eq!(points.len() as u64, lattice_point_count(r));
+            assert_eq!(lattice_points(r).len() as u64, lattice_point_count(r));
+            assert!(points.windows(2).all(|w| (w[0].1, w[0].0) < (w[1].1, w[1].0)), "row by row in b, then a");
+            assert!(points.iter().all(|&(a, b)| a + b <= r));
+            assert_eq!((points[0], points[r as usize], *points.last().unwrap()), ((0, 0), (r, 0), (0, r)));
+            let mut it = lattice_points(r);
+            for seen in 0..points.len() {
+                assert_eq!(it.len(), points.len() - seen);
+                it.next();
+            }
+            assert_eq!((it.len(), it.next()), (0, None));
+        }
+    }
+
+    #[test]
     fn classification_counts_match_the_spec() {
         for k in 0..=6 {
             let r = 1u32 << k;
             let (mut corners, mut edges, mut interior) = (0, 0, 0);
-            for b in 0..=r {
-                for a in 0..=r - b {
-                    match classify(r, a, b) {
-                        LatticeSite::Corner(c) => {
-                            assert_eq!(corner_point(r, c), (a, b));
-                            corners += 1;
-                        }
-                        LatticeSite::Edge { edge, step } => {
-                            assert!((1..r).contains(&step));
-                            assert_eq!(edge_point(r, edge, step), (a, b));
-                            edges += 1;
-                        }
-                        LatticeSite::Interior(_) => interior += 1,
+            for (a, b) in lattice_points(r) {
+                match classify(r, a, b) {
+                    LatticeSite::Corner(c) => {
+                        assert_eq!(corner_point(r, c), (a, b));
+                        corners += 1;
                     }
+                    LatticeSite::Edge { edge, step } => {
+                        assert!((1..r).contains(&step));
+                        assert_eq!(edge_point(r, edge, step), (a, b));
+                        edges += 1;
+                    }
+                    LatticeSite::Interior(_) => interior += 1,
                 }
             }
             assert_eq!(corners, 3);

@@ -33,6 +33,7 @@
 //! hat, so that no exchange reaches a sample that does not change. The samples that change
 //! are the lowered faces' interiors, their edges' samples and their vertices.
 
+use crate::lattice::lattice_points;
 use std::collections::{BTreeSet, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -346,10 +347,8 @@ pub(crate) fn lower<S: ColorStorage>(src: &MeshColors<S>, batch: &[usize], filte
             }
         };
         if lowered {
-            for b in 0..=r {
-                for a in 0..=r - b {
-                    visit(a, b);
-                }
+            for (a, b) in lattice_points(r) {
+                visit(a, b);
             }
         } else {
             // In a face that keeps its resolution only boundary nodes can see a changed

@@ -3,6 +3,7 @@
 
 mod support;
 
+use meshcolors::lattice::lattice_points;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -30,19 +31,17 @@ fn uniform_resolution_every_lattice_point_has_exactly_one_sample() {
             for f in 0..mesh.face_count() {
                 let n = r.segments();
                 let mut in_face = std::collections::HashSet::new();
-                for b in 0..=n {
-                    for a in 0..=n - b {
-                        let LatticeRef::Stored(key) = colors.lattice_ref(f, a, b).unwrap() else {
-                            panic!("uniform resolution must never interpolate");
-                        };
-                        assert!(in_face.insert(key), "two lattice points of face {f} share {key:?}");
-                        // The sample sits where the lattice point is.
-                        let [p0, p1, p2] = mesh.face_positions(f);
-                        let rf = f64::from(n);
-                        let p = p0 + (p1 - p0) * (f64::from(a) / rf) + (p2 - p0) * (f64::from(b) / rf);
-                        assert!((sample_position(&colors, key) - p).length() < 1e-12);
-                        *hits.entry(key).or_default() += 1;
-                    }
+                for (a, b) in lattice_points(n) {
+                    let LatticeRef::Stored(key) = colors.lattice_ref(f, a, b).unwrap() else {
+                        panic!("uniform resolution must never interpolate");
+                    };
+                    assert!(in_face.insert(key), "two lattice points of face {f} share {key:?}");
+                    // The sample sits where the lattice point is.
+                    let [p0, p1, p2] = mesh.face_positions(f);
+                    let rf = f64::from(n);
+                    let p = p0 + (p1 - p0) * (f64::from(a) / rf) + (p2 - p0) * (f64::from(b) / rf);
+                    assert!((sample_position(&colors, key) - p).length() < 1e-12);
+                    *hits.entry(key).or_default() += 1;
                 }
             }
             let mut stored = 0u64;
@@ -76,32 +75,30 @@ fn mixed_resolutions_interpolate_only_on_finer_sides_of_coarser_edges() {
         }
         for f in 0..mesh.face_count().min(400) {
             let n = colors.face_resolution(f).segments();
-            for b in 0..=n {
-                for a in 0..=n - b {
-                    match colors.lattice_ref(f, a, b).unwrap() {
-                        LatticeRef::Stored(key) => {
-                            let [p0, p1, p2] = mesh.face_positions(f);
-                            let rf = f64::from(n);
-                            let p = p0 + (p1 - p0) * (f64::from(a) / rf) + (p2 - p0) * (f64::from(b) / rf);
-                            assert!((sample_position(&colors, key) - p).length() < 1e-9);
-                        }
-                        LatticeRef::Interpolated { lo, hi, t } => {
-                            assert!(t > 0.0 && t < 1.0);
-                            let lattice::LatticeSite::Edge { edge, .. } = lattice::classify(n, a, b) else {
-                                panic!("only edge points interpolate");
-                            };
-                            let e = mesh.face_edges(f)[edge as usize] as usize;
-                            assert!(colors.edge_resolution(e) < colors.face_resolution(f));
-                            let p = sample_position(&colors, lo).lerp(sample_position(&colors, hi), t);
-                            let [p0, p1, p2] = mesh.face_positions(f);
-                            let rf = f64::from(n);
-                            let q = p0 + (p1 - p0) * (f64::from(a) / rf) + (p2 - p0) * (f64::from(b) / rf);
-                            assert!((p - q).length() < 1e-9);
-                            assert_eq!(
-                                colors.set_lattice(f, a, b, LinearRgba::ZERO),
-                                Err(ColorsError::NotStored { face: f, a, b })
-                            );
-                        }
+            for (a, b) in lattice_points(n) {
+                match colors.lattice_ref(f, a, b).unwrap() {
+                    LatticeRef::Stored(key) => {
+                        let [p0, p1, p2] = mesh.face_positions(f);
+                        let rf = f64::from(n);
+                        let p = p0 + (p1 - p0) * (f64::from(a) / rf) + (p2 - p0) * (f64::from(b) / rf);
+                        assert!((sample_position(&colors, key) - p).length() < 1e-9);
+                    }
+                    LatticeRef::Interpolated { lo, hi, t } => {
+                        assert!(t > 0.0 && t < 1.0);
+                        let lattice::LatticeSite::Edge { edge, .. } = lattice::classify(n, a, b) else {
+                            panic!("only edge points interpolate");
+                        };
+                        let e = mesh.face_edges(f)[edge as usize] as usize;
+                        assert!(colors.edge_resolution(e) < colors.face_resolution(f));
+                        let p = sample_position(&colors, lo).lerp(sample_position(&colors, hi), t);
+                        let [p0, p1, p2] = mesh.face_positions(f);
+                        let rf = f64::from(n);
+                        let q = p0 + (p1 - p0) * (f64::from(a) / rf) + (p2 - p0) * (f64::from(b) / rf);
+                        assert!((p - q).length() < 1e-9);
+                        assert_eq!(
+                            colors.set_lattice(f, a, b, LinearRgba::ZERO),
+                            Err(ColorsError::NotStored { face: f, a, b })
+                        );
                     }
                 }
             }

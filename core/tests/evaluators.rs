@@ -4,6 +4,7 @@
 
 mod support;
 
+use meshcolors::lattice::lattice_points;
 use meshcolors::{AtlasFrame, Barycentric, Filter, LinearRgba, MeshColors, Rgba16, Rgba64F, diagonal_local_edge};
 use support::{Rng, bary_position, random_colors, random_test_colors};
 
@@ -33,19 +34,17 @@ fn every_filter_returns_the_stored_value_at_lattice_points() {
         for f in 0..colors.mesh().face_count().min(300) {
             let r = colors.face_resolution(f).segments();
             let frames = frames(&colors, f);
-            for b in 0..=r {
-                for a in 0..=r - b {
-                    let expected = colors.lattice_value(f, a, b);
-                    let bary = Barycentric::from_lattice(r, a, b);
-                    let mut filters = vec![Filter::Nearest, Filter::Linear];
-                    filters.extend(frames.iter().map(|&fr| Filter::AtlasBilinear(fr)));
-                    for filter in filters {
-                        let got = colors.eval(f, bary, filter).unwrap();
-                        assert!(
-                            got.max_abs_diff(expected) < 1e-12,
-                            "face {f} ({a},{b}) {filter:?}: {got:?} vs {expected:?}"
-                        );
-                    }
+            for (a, b) in lattice_points(r) {
+                let expected = colors.lattice_value(f, a, b);
+                let bary = Barycentric::from_lattice(r, a, b);
+                let mut filters = vec![Filter::Nearest, Filter::Linear];
+                filters.extend(frames.iter().map(|&fr| Filter::AtlasBilinear(fr)));
+                for filter in filters {
+                    let got = colors.eval(f, bary, filter).unwrap();
+                    assert!(
+                        got.max_abs_diff(expected) < 1e-12,
+                        "face {f} ({a},{b}) {filter:?}: {got:?} vs {expected:?}"
+                    );
                 }
             }
         }

@@ -3,6 +3,7 @@
 
 mod support;
 
+use meshcolors::lattice::lattice_points;
 use std::sync::Arc;
 
 use meshcolors::{
@@ -196,11 +197,9 @@ fn incremental_update_equals_a_full_rebuild() {
                 for f in 0..mesh.face_count() {
                     if per_level[l].binary_search(&(f as u32)).is_err() {
                         let r = a.face_resolution(f).segments();
-                        for bb in 0..=r {
-                            for aa in 0..=r - bb {
-                                let old = before.level(l).unwrap().lattice_value(f, aa, bb);
-                                assert_eq!(a.lattice_value(f, aa, bb), old, "level {l} face {f} changed unreported");
-                            }
+                        for (aa, bb) in lattice_points(r) {
+                            let old = before.level(l).unwrap().lattice_value(f, aa, bb);
+                            assert_eq!(a.lattice_value(f, aa, bb), old, "level {l} face {f} changed unreported");
                         }
                     }
                 }

@@ -3,6 +3,7 @@
 
 mod support;
 
+use meshcolors::lattice::lattice_points;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -120,8 +121,7 @@ fn a_stamp_changes_only_samples_within_its_radius() {
     // The edit names every face that sees a changed sample.
     for f in 0..before.mesh().face_count() {
         let r = before.face_resolution(f).segments();
-        let same =
-            (0..=r).all(|b| (0..=r - b).all(|a| before.lattice_value(f, a, b) == c.colors().lattice_value(f, a, b)));
+        let same = lattice_points(r).all(|(a, b)| before.lattice_value(f, a, b) == c.colors().lattice_value(f, a, b));
         assert!(same || edit.faces.binary_search(&(f as u32)).is_ok(), "face {f} changed but is not in the edit");
     }
 }
@@ -444,12 +444,10 @@ fn adaptive_refinement_is_exact_and_coarsening_stays_within_its_bound() {
     assert_eq!(report.faces_changed, coarsened, "{report:?}");
     for f in 0..original.mesh().face_count() {
         let r = original.face_resolution(f).segments();
-        for b in 0..=r {
-            for a in 0..=r - b {
-                let bary = Barycentric::from_lattice(r, a, b);
-                let d = original.eval_linear(f, bary).max_abs_diff(c.colors().eval_linear(f, bary));
-                assert!(d <= tol, "face {f} ({a}, {b}) moved by {d}");
-            }
+        for (a, b) in lattice_points(r) {
+            let bary = Barycentric::from_lattice(r, a, b);
+            let d = original.eval_linear(f, bary).max_abs_diff(c.colors().eval_linear(f, bary));
+            assert!(d <= tol, "face {f} ({a}, {b}) moved by {d}");
         }
     }
     // Undo brings back every sample.

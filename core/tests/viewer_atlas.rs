@@ -5,6 +5,7 @@
 
 mod support;
 
+use meshcolors::lattice::lattice_points;
 use std::sync::Arc;
 
 use glam::DVec2;
@@ -71,16 +72,14 @@ fn every_lattice_point_is_at_its_texel() {
                 assert!(r >= colors.face_resolution(f).segments());
                 let t = corner_positions(&atlas, f);
                 let [page, bx, by, side] = atlas.face_blocks[f];
-                for b in 0..=r {
-                    for a in 0..=r - b {
-                        let bary = Barycentric::from_lattice(r, a, b);
-                        let w = bary.weights();
-                        let p = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
-                        assert_eq!(p, p.round(), "face {f}: lattice ({a}, {b}) off the texel centres");
-                        assert!((bx..bx + side).contains(&(p.x as u32)) && (by..by + side).contains(&(p.y as u32)));
-                        let got = texel(&atlas, page, p.x as u32, p.y as u32);
-                        worst = worst.max(got.max_abs_diff(colors.eval_linear(f, bary)));
-                    }
+                for (a, b) in lattice_points(r) {
+                    let bary = Barycentric::from_lattice(r, a, b);
+                    let w = bary.weights();
+                    let p = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
+                    assert_eq!(p, p.round(), "face {f}: lattice ({a}, {b}) off the texel centres");
+                    assert!((bx..bx + side).contains(&(p.x as u32)) && (by..by + side).contains(&(p.y as u32)));
+                    let got = texel(&atlas, page, p.x as u32, p.y as u32);
+                    worst = worst.max(got.max_abs_diff(colors.eval_linear(f, bary)));
                 }
             }
             assert!(worst <= HALF_STEP, "kind {kind} {gutter:?}: {worst}");

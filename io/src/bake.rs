@@ -10,6 +10,7 @@
 //! Samples shared by several faces (vertices, edges) take the mean of what each face's
 //! source says: across a UV seam the two sides of the texture are averaged.
 
+use meshcolors::lattice::lattice_points;
 use meshcolors::{LatticeRef, LinearRgba, MeshColors, Rgba16, SampleKey};
 
 use crate::error::IoError;
@@ -78,61 +79,56 @@ pub fn bake(
             }
         });
         let rf = f64::from(r);
-        for b in 0..=r {
-            for a in 0..=r - b {
-                let color = if texture.is_none() && vertex_colors.is_none() && material.is_none() {
-                    fallback
-                } else {
-                    let w = [1.0 - f64::from(a + b) / rf, f64::from(a) / rf, f64::from(b) / rf];
-                    let mut c = factor;
-                    if let Some(vc) = vertex_colors {
-                        c = mul(c, weighted(&vc, w));
-                    }
-                    if let Some((tex, uv)) = texture {
-                        let t = if subsamples == 1 {
-                            report.texture_lookups += 1;
-                            tex.sample(interp_uv(uv, w))
-                        } else {
-                            let n = f64::from(subsamples);
-                            let mut acc = [0.0; 4];
-                            for i in 0..subsamples {
-                                for j in 0..subsamples {
-                                    // Offsets over the lattice cell around the point, in lattice steps.
-                                    let da = (f64::from(i) + 0.5) / n - 0.5;
-                                    let db = (f64::from(j) + 0.5) / n - 0.5;
-                                    let ws = clamp_bary([w[0] - (da + db) / rf, w[1] + da / rf, w[2] + db / rf]);
-                                    let s = tex.sample(interp_uv(uv, ws));
-                                    for (a, x) in acc.iter_mut().zip(s.0) {
-                                        *a += x;
-                                    }
+        for (a, b) in lattice_points(r) {
+            let color = if texture.is_none() && vertex_colors.is_none() && material.is_none() {
+                fallback
+            } else {
+                let w = [1.0 - f64::from(a + b) / rf, f64::from(a) / rf, f64::from(b) / rf];
+                let mut c = factor;
+                if let Some(vc) = vertex_colors {
+                    c = mul(c, weighted(&vc, w));
+                }
+                if let Some((tex, uv)) = texture {
+                    let t = if subsamples == 1 {
+                        report.texture_lookups += 1;
+                        tex.sample(interp_uv(uv, w))
+                    } else {
+                        let n = f64::from(subsamples);
+                        let mut acc = [0.0; 4];
+                        for i in 0..subsamples {
+                            for j in 0..subsamples {
+                                // Offsets over the lattice cell around the point, in lattice steps.
+                                let da = (f64::from(i) + 0.5) / n - 0.5;
+                                let db = (f64::from(j) + 0.5) / n - 0.5;
+                                let ws = clamp_bary([w[0] - (da + db) / rf, w[1] + da / rf, w[2] + db / rf]);
+                                let s = tex.sample(interp_uv(uv, ws));
+                                for (a, x) in acc.iter_mut().zip(s.0) {
+                                    *a += x;
                                 }
                             }
-                            report.texture_lookups += u64::from(subsamples * subsamples);
-                            LinearRgba(acc.map(|x| x / (n * n)))
-                        };
-                        c = mul(c, t);
-                    }
-                    c
-                };
-                if !color.is_finite() {
-                    return Err(IoError::Malformed {
-                        format: "bake",
-                        detail: format!("a non-finite color on face {f}"),
-                    });
+                        }
+                        report.texture_lookups += u64::from(subsamples * subsamples);
+                        LinearRgba(acc.map(|x| x / (n * n)))
+                    };
+                    c = mul(c, t);
                 }
-                let key = match colors.lattice_ref(f, a, b)? {
-                    LatticeRef::Stored(key) => key,
-                    LatticeRef::Interpolated { .. } => continue,
-                };
-                let slot = match key {
-                    SampleKey::Vertex(v) => &mut vertex_sums[v as usize],
-                    _ => sums.entry(key).or_insert(([0.0; 4], 0)),
-                };
-                for k in 0..4 {
-                    slot.0[k] += color.0[k];
-                }
-                slot.1 += 1;
+                c
+            };
+            if !color.is_finite() {
+                return Err(IoError::Malformed { format: "bake", detail: format!("a non-finite color on face {f}") });
             }
+            let key = match colors.lattice_ref(f, a, b)? {
+                LatticeRef::Stored(key) => key,
+                LatticeRef::Interpolated { .. } => continue,
+            };
+            let slot = match key {
+                SampleKey::Vertex(v) => &mut vertex_sums[v as usize],
+                _ => sums.entry(key).or_insert(([0.0; 4], 0)),
+            };
+            for k in 0..4 {
+                slot.0[k] += color.0[k];
+            }
+            slot.1 += 1;
         }
     }
     #[expect(clippy::cast_possible_truncation, reason = "vertex count < u32::MAX")]

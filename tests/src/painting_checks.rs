@@ -4,6 +4,7 @@
 //! from scratch, and opaque stamps left exactly their color within their hard core.
 
 use meshcolors::atlas::{Atlas, TexelFormat, WeightPrecision};
+use meshcolors::lattice::lattice_points;
 use meshcolors::paint::{Brush, Canvas, StampRecord};
 use meshcolors::{Barycentric, LatticeRef, MipChain};
 
@@ -32,21 +33,19 @@ pub fn atlas_matches_chain<S: meshcolors::ColorStorage>(
         let f = f as usize;
         for (l, colors) in chain.levels().iter().enumerate() {
             let r = colors.face_resolution(f).segments();
-            for b in 0..=r {
-                for a in 0..=r - b {
-                    let expected = colors.lattice_value(f, a, b);
-                    let actual = atlas.sample_face(f, Barycentric::from_lattice(r, a, b), l, WeightPrecision::Exact);
-                    for c in 0..4 {
-                        let d = (expected.0[c] - actual.0[c]).abs();
-                        if d.is_nan() || d > rounding_bound(format, expected.0[c]) {
-                            return Err(format!(
-                                "face {f} level {l} lattice ({a}, {b}) of R = {r}: the atlas shows {:?}, the samples hold {:?}",
-                                actual.0, expected.0
-                            ));
-                        }
+            for (a, b) in lattice_points(r) {
+                let expected = colors.lattice_value(f, a, b);
+                let actual = atlas.sample_face(f, Barycentric::from_lattice(r, a, b), l, WeightPrecision::Exact);
+                for c in 0..4 {
+                    let d = (expected.0[c] - actual.0[c]).abs();
+                    if d.is_nan() || d > rounding_bound(format, expected.0[c]) {
+                        return Err(format!(
+                            "face {f} level {l} lattice ({a}, {b}) of R = {r}: the atlas shows {:?}, the samples hold {:?}",
+                            actual.0, expected.0
+                        ));
                     }
-                    checked += 1;
                 }
+                checked += 1;
             }
         }
     }
@@ -97,30 +96,28 @@ pub fn opaque_stamps_landed(canvas: &Canvas, brush: &Brush, stamps: &[StampRecor
             let fu = f as usize;
             let r = colors.face_resolution(fu).segments();
             let [p0, p1, p2] = mesh.face_positions(fu);
-            for b in 0..=r {
-                for a in 0..=r - b {
-                    let Ok(LatticeRef::Stored(_)) = colors.lattice_ref(fu, a, b) else { continue };
-                    let bary = Barycentric::from_lattice(r, a, b);
-                    let w = bary.weights();
-                    let p = p0 * w[0] + p1 * w[1] + p2 * w[2];
-                    if p.distance(s.center) > core || canvas.surface_normal(f, bary).dot(s.normal) < 0.05 {
-                        continue;
-                    }
-                    let v = colors.lattice_value(fu, a, b);
-                    let d = v.max_abs_diff(brush.color);
-                    if d > 1.0 / 131_070.0 + 1e-12 {
-                        return Err(format!(
-                            "a stamp at {:?} (radius {:.3e}) left {:?} at face {f} lattice ({a}, {b}) of R = {r}, {:.3e} from its core, not its color {:?}",
-                            s.center,
-                            s.radius,
-                            v.0,
-                            p.distance(s.center),
-                            brush.color.0
-                        ));
-                    }
-                    seen = true;
-                    samples += 1;
+            for (a, b) in lattice_points(r) {
+                let Ok(LatticeRef::Stored(_)) = colors.lattice_ref(fu, a, b) else { continue };
+                let bary = Barycentric::from_lattice(r, a, b);
+                let w = bary.weights();
+                let p = p0 * w[0] + p1 * w[1] + p2 * w[2];
+                if p.distance(s.center) > core || canvas.surface_normal(f, bary).dot(s.normal) < 0.05 {
+                    continue;
                 }
+                let v = colors.lattice_value(fu, a, b);
+                let d = v.max_abs_diff(brush.color);
+                if d > 1.0 / 131_070.0 + 1e-12 {
+                    return Err(format!(
+                        "a stamp at {:?} (radius {:.3e}) left {:?} at face {f} lattice ({a}, {b}) of R = {r}, {:.3e} from its core, not its color {:?}",
+                        s.center,
+                        s.radius,
+                        v.0,
+                        p.distance(s.center),
+                        brush.color.0
+                    ));
+                }
+                seen = true;
+                samples += 1;
             }
         }
         stamps_seen += usize::from(seen);

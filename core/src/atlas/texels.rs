@@ -5,6 +5,7 @@
 use crate::color::{ColorStorage, LinearRgba};
 use crate::colors::MeshColors;
 use crate::error::AtlasError;
+use crate::lattice::lattice_points;
 
 use super::format::TexelFormat;
 use super::layout::{AtlasLayout, NO_FACE};
@@ -146,10 +147,8 @@ fn valid_texel(x: i64, y: i64, r: i64, paired: bool) -> (i64, i64) {
 /// The face's values in its frame at level resolution `r`, for `x + y <= r`, stored at
 /// `x + y * (r + 1)`.
 fn fill_face<S: ColorStorage>(colors: &MeshColors<S>, face: usize, corner: u8, r: u32, grid: &mut [LinearRgba]) {
-    for y in 0..=r {
-        for x in 0..=r - y {
-            grid[(x + y * (r + 1)) as usize] = colors.rotated_lattice_value(face, corner, x, y);
-        }
+    for (x, y) in lattice_points(r) {
+        grid[(x + y * (r + 1)) as usize] = colors.rotated_lattice_value(face, corner, x, y);
     }
 }
 

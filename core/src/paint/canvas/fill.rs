@@ -3,6 +3,7 @@
 use crate::color::LinearRgba;
 use crate::colors::LatticeRef;
 use crate::error::PaintError;
+use crate::lattice::lattice_points;
 use crate::paint::history::Snapshot;
 
 use super::{Canvas, Edit, FillTarget};
@@ -38,11 +39,9 @@ impl Canvas {
         };
         for &f in &faces {
             let r = self.chain.base().face_resolution(f as usize).segments();
-            for b in 0..=r {
-                for a in 0..=r - b {
-                    if let Ok(LatticeRef::Stored(k)) = self.chain.base().lattice_ref(f as usize, a, b) {
-                        keys.push(k);
-                    }
+            for (a, b) in lattice_points(r) {
+                if let Ok(LatticeRef::Stored(k)) = self.chain.base().lattice_ref(f as usize, a, b) {
+                    keys.push(k);
                 }
             }
         }

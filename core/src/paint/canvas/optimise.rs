@@ -17,6 +17,7 @@ use crate::color::Rgba16;
 use crate::colors::MeshColors;
 use crate::error::PaintError;
 use crate::eval::Barycentric;
+use crate::lattice::lattice_points;
 use crate::mip::faces_seeing_resolution_change;
 use crate::resample::ResolutionReport;
 use crate::resolution::Resolution;
@@ -248,15 +249,13 @@ fn coarsening_error(original: &MeshColors<Rgba16>, current: &MeshColors<Rgba16>,
         let cell = u64::from(current.face_resolution(f).segments());
         let near = |r: u32, a: u32, b: u32| near_change(r, a, b, f == face, cell, &edges, &vertices);
         let mut linear = 0.0f64;
-        for b in 0..=r {
-            for a in 0..=r - b {
-                if !near(r, a, b) {
-                    continue;
-                }
-                let bary = Barycentric::from_lattice(r, a, b);
-                linear = linear.max(original.lattice_value(f, a, b).max_abs_diff(current.eval_linear(f, bary)));
-                points += 1;
+        for (a, b) in lattice_points(r) {
+            if !near(r, a, b) {
+                continue;
             }
+            let bary = Barycentric::from_lattice(r, a, b);
+            linear = linear.max(original.lattice_value(f, a, b).max_abs_diff(current.eval_linear(f, bary)));
+            points += 1;
         }
         let (bilinear, cells) = if f != face && current.face_resolution(f).segments() == r {
             bilinear_term(current, Some(original), f, &near)

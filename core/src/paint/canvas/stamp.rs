@@ -4,6 +4,7 @@
 use crate::color::{ColorStorage, LinearRgba, Rgba16};
 use crate::colors::{LatticeRef, SampleKey};
 use crate::error::PaintError;
+use crate::lattice::lattice_points;
 use crate::mip::faces_seeing;
 use crate::paint::brush::{BlendMode, Brush};
 use crate::resample::ResolutionReport;
@@ -32,26 +33,23 @@ impl Canvas {
             let [p0, p1, p2] = mesh.face_positions(fu);
             let fv = mesh.faces()[fu];
             let rf = f64::from(r);
-            for b in 0..=r {
-                for a in 0..=r - b {
-                    let Ok(LatticeRef::Stored(key)) = colors.lattice_ref(fu, a, b) else { continue };
-                    let (wa, wb) = (f64::from(a) / rf, f64::from(b) / rf);
-                    let position = p0 + (p1 - p0) * wa + (p2 - p0) * wb;
-                    let d = position.distance(center);
-                    if d > radius {
+            for (a, b) in lattice_points(r) {
+                let Ok(LatticeRef::Stored(key)) = colors.lattice_ref(fu, a, b) else { continue };
+                let (wa, wb) = (f64::from(a) / rf, f64::from(b) / rf);
+                let position = p0 + (p1 - p0) * wa + (p2 - p0) * wb;
+                let d = position.distance(center);
+                if d > radius {
+                    continue;
+                }
+                if let Some(cutoff) = brush.normal_cutoff {
+                    let n = self.normals[fv[0] as usize] * (1.0 - wa - wb)
+                        + self.normals[fv[1] as usize] * wa
+                        + self.normals[fv[2] as usize] * wb;
+                    if n.try_normalize().unwrap_or(normal).dot(normal.try_normalize().unwrap_or(DVec3::Z)) < cutoff {
                         continue;
                     }
-                    if let Some(cutoff) = brush.normal_cutoff {
-                        let n = self.normals[fv[0] as usize] * (1.0 - wa - wb)
-                            + self.normals[fv[1] as usize] * wa
-                            + self.normals[fv[2] as usize] * wb;
-                        if n.try_normalize().unwrap_or(normal).dot(normal.try_normalize().unwrap_or(DVec3::Z)) < cutoff
-                        {
-                            continue;
-                        }
-                    }
-                    out.push(Under { key, position, strength: brush.falloff(d, radius) });
                 }
+                out.push(Under { key, position, strength: brush.falloff(d, radius) });
             }
         }
         out.sort_unstable_by_key(|u| u.key);
