@@ -322,7 +322,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
     if format == "project" && !binary {
         bail!("a project file is a .glb");
     }
-    let padding = args.number::<u32>("--padding")?.unwrap_or(meshcolors_io::export::DEFAULT_EXPORT_PADDING);
+    let padding = args.number::<u32>("--padding")?.unwrap_or(meshcolors_io::DEFAULT_EXPORT_PADDING);
     if padding > 64 {
         bail!("--padding {padding} is absurd (at most 64)");
     }
@@ -393,7 +393,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
                 if r.exact_levels > 0 {
                     eprintln!(
                         "exact filtering ({}): {} runtime atlas levels and the 4D coordinates",
-                        meshcolors_io::export::EXACT_FILTERING_EXTENSION,
+                        meshcolors_io::EXACT_FILTERING_EXTENSION,
                         r.exact_levels
                     );
                 }
@@ -409,7 +409,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
     let mut total = 0;
     for f in &files {
         let path = dir.join(&f.name);
-        meshcolors_io::save::save_atomic(&path, &f.bytes, &mut |_| crate::files::save_delay_for_tests())
+        meshcolors_io::save_atomic(&path, &f.bytes, &mut |_| crate::files::save_delay_for_tests())
             .with_context(|| format!("writing {}", path.display()))?;
         println!("wrote {} ({} bytes)", path.display(), f.bytes.len());
         total += f.bytes.len();
@@ -478,8 +478,8 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     let background = [0.02, 0.02, 0.025, 1.0];
     let image = renderer.render_image(&ctx, &scene, &camera, &settings, size, background)?;
     let bytes: Vec<u8> = image.pixels.iter().flatten().copied().collect();
-    let png = meshcolors_io::export::encode_png(image.width, image.height, &bytes)?;
-    meshcolors_io::save::save_atomic(&out, &png, &mut |_| {}).with_context(|| format!("writing {}", out.display()))?;
+    let png = meshcolors_io::encode_png(image.width, image.height, &bytes)?;
+    meshcolors_io::save_atomic(&out, &png, &mut |_| {}).with_context(|| format!("writing {}", out.display()))?;
     println!("wrote {} ({} x {}) in {:.2} s", out.display(), size[0], size[1], t.elapsed().as_secs_f64());
     if let Some(json_path) = args.get("--camera-json") {
         #[expect(clippy::cast_possible_truncation, reason = "f32 camera")]
@@ -616,8 +616,8 @@ fn ground_truth(args: &[String]) -> anyhow::Result<()> {
         rgba.push(255);
         covered += u64::from(p.coverage > 0.0);
     }
-    let png = meshcolors_io::export::encode_png(width, height, &rgba)?;
-    meshcolors_io::save::save_atomic(&out, &png, &mut |_| {}).with_context(|| format!("writing {}", out.display()))?;
+    let png = meshcolors_io::encode_png(width, height, &rgba)?;
+    meshcolors_io::save_atomic(&out, &png, &mut |_| {}).with_context(|| format!("writing {}", out.display()))?;
     println!(
         "wrote {} ({width} x {height}, {rays} x {rays} rays per pixel, {covered} pixels touch the mesh) in {:.2} s on {threads} threads",
         out.display(),

@@ -32,11 +32,11 @@ pub fn open(
     resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     options: &ImportOptions,
 ) -> Result<Document, meshcolors_io::IoError> {
-    if meshcolors_io::project::is_project(bytes) {
+    if meshcolors_io::is_project(bytes) {
         return Ok(Document { project: meshcolors_io::read_project(bytes)?, import: None });
     }
-    if meshcolors_io::snapshot::is_journal(bytes) {
-        return Ok(Document { project: meshcolors_io::snapshot::read_journal(bytes)?, import: None });
+    if meshcolors_io::is_journal(bytes) {
+        return Ok(Document { project: meshcolors_io::read_journal(bytes)?, import: None });
     }
     let (colors, report) = meshcolors_io::import_mesh(file_name, bytes, resolve, options)?;
     let project = Project {

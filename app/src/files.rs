@@ -1,7 +1,7 @@
 //! Files in the app: open, save the project, export glTF, autosave and recovery.
 //!
-//! Natively every save goes through [`meshcolors_io::save::save_atomic`] (temporary file,
-//! flush, rename), and autosave keeps a recovery journal ([`meshcolors_io::snapshot`]) every N
+//! Natively every save goes through [`meshcolors_io::save_atomic`] (temporary file,
+//! flush, rename), and autosave keeps a recovery journal ([`meshcolors_io::JournalWriter`]) every N
 //! minutes while there are unsaved changes: a base written atomically, then the faces changed
 //! since appended; the next start offers it. In the browser, saving and exporting are
 //! downloads, and the same journal's records live in `IndexedDB` (written by `index.html`
@@ -151,7 +151,7 @@ mod native {
     use std::path::{Path, PathBuf};
 
     use anyhow::Context as _;
-    use meshcolors_io::save::save_atomic;
+    use meshcolors_io::save_atomic;
 
     use super::FileState;
     use crate::studio::Studio;
@@ -174,8 +174,7 @@ mod native {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
-        save_atomic(path, bytes, &mut |_| save_delay_for_tests())
-            .with_context(|| format!("writing {}", path.display()))
+        save_atomic(path, bytes, &mut |_| save_delay_for_tests()).with_context(|| format!("writing {}", path.display()))
     }
 
     /// A hook for tests: `MESHCOLOR_TEST_SAVE_DELAY_MS` sleeps after every written chunk, so
@@ -250,7 +249,7 @@ mod native {
         pub fn check_recovery(&mut self) {
             let path = self.recovery();
             if let Some(dir) = path.parent() {
-                meshcolors_io::save::remove_stale_temps(dir);
+                meshcolors_io::remove_stale_temps(dir);
             }
             if path.is_file() {
                 self.recovery_offer = Some(path.display().to_string());

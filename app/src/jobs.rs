@@ -61,7 +61,7 @@ pub fn run(
                     &built
                 }
             };
-            Ok(meshcolors_io::export::export_gltf_of_chain_with(chain, project.name, options, progress)?.files)
+            Ok(meshcolors_io::export_gltf_of_chain_with(chain, project.name, options, progress)?.files)
         }
         JobKind::Save => {
             let bytes = meshcolors_io::write_project_ref_with(project, options, progress)?;
@@ -368,7 +368,7 @@ pub fn run_job_in_worker(
     let fail = |e: &dyn std::fmt::Display| JsValue::from_str(&e.to_string());
     let kind = JobKind::from_code(kind).ok_or_else(|| fail(&format!("unknown job {kind}")))?;
     let options = options_from_code(options).ok_or_else(|| fail(&format!("bad export options {options}")))?;
-    let mut project = meshcolors_io::snapshot::read_journal(journal).map_err(|e| fail(&e))?;
+    let mut project = meshcolors_io::read_journal(journal).map_err(|e| fail(&e))?;
     name.clone_into(&mut project.name);
     let mut last = (String::new(), -1.0);
     let mut report = Progress::new(|stage, fraction| {

@@ -200,7 +200,7 @@ pub struct Studio {
     limits: AtlasLimits,
     revision: u64,
     /// The recovery journal: what the next snapshot records.
-    journal: meshcolors_io::snapshot::JournalWriter,
+    journal: meshcolors_io::JournalWriter,
 }
 
 /// The atlas format the app renders with (signed, so extrapolated texels are exact).
@@ -344,7 +344,7 @@ impl Studio {
     /// The next record of the recovery journal (a base of the whole document first, then the
     /// faces changed since the record before; each record bounded in size, so writing one
     /// takes a few milliseconds even on a large mesh), or `None` when all is recorded.
-    pub fn snapshot_record(&mut self) -> anyhow::Result<Option<meshcolors_io::snapshot::SnapshotRecord>> {
+    pub fn snapshot_record(&mut self) -> anyhow::Result<Option<meshcolors_io::SnapshotRecord>> {
         if self.canvas.optimise_progress().is_some() {
             // Its samples are half lowered until it ends; the journal waits for the edit.
             return Ok(None);
@@ -354,10 +354,10 @@ impl Studio {
     }
 
     /// The whole document as one recovery journal (its records concatenated; what a Web
-    /// Worker is given to export or save it: `meshcolors_io::snapshot::read_journal` reads it).
+    /// Worker is given to export or save it: `meshcolors_io::read_journal` reads it).
     pub fn journal_bytes(&self) -> anyhow::Result<Vec<u8>> {
         let project = document_ref(&self.canvas, &self.name, false);
-        let records = meshcolors_io::snapshot::JournalWriter::new().drain(project).context("writing the document")?;
+        let records = meshcolors_io::JournalWriter::new().drain(project).context("writing the document")?;
         Ok(records.into_iter().flat_map(|r| r.bytes).collect())
     }
 
@@ -383,7 +383,7 @@ impl Studio {
         name: &str,
         options: &meshcolors_io::ExportOptions,
     ) -> anyhow::Result<meshcolors_io::Export> {
-        meshcolors_io::export::export_gltf_of_chain(self.canvas.chain(), name, options).context("exporting")
+        meshcolors_io::export_gltf_of_chain(self.canvas.chain(), name, options).context("exporting")
     }
 
     /// A counter that changes with every edit, undo and redo (for autosave and "unsaved" marks).
@@ -757,8 +757,8 @@ impl Studio {
 /// milliseconds on the 871k dragon under software rendering, where 1 MiB ones took up to
 /// 21 ms (`tests/browser/large.mjs`). The desktop appends to a file on a worker and keeps
 /// the default.
-fn new_journal() -> meshcolors_io::snapshot::JournalWriter {
-    let mut journal = meshcolors_io::snapshot::JournalWriter::new();
+fn new_journal() -> meshcolors_io::JournalWriter {
+    let mut journal = meshcolors_io::JournalWriter::new();
     if cfg!(target_arch = "wasm32") {
         journal.record_bytes = 1 << 18;
     }

@@ -96,7 +96,7 @@ pub fn scatter(
         root.present().map_err(err)?;
     }
     let rgba: Vec<u8> = buf.chunks_exact(3).flat_map(|c| [c[0], c[1], c[2], 255]).collect();
-    meshcolors_io::export::encode_png(size.0, size.1, &rgba).map_err(err)
+    meshcolors_io::encode_png(size.0, size.1, &rgba).map_err(err)
 }
 
 /// A short label of a rendering mode name.

@@ -27,7 +27,7 @@ impl Report {
         }
         for (file, bytes) in files {
             let path = dir.join(file);
-            meshcolors_io::save::save_atomic(&path, bytes, &mut |_| {})
+            meshcolors_io::save_atomic(&path, bytes, &mut |_| {})
                 .map_err(|e| format!("writing {}: {e}", path.display()))?;
             written.push(path);
         }

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use meshcolors::paint::Canvas;
 use meshcolors::paint::script::{ScriptOptions, painting_script, run_step};
-use meshcolors_io::snapshot::JournalWriter;
+use meshcolors_io::JournalWriter;
 use meshcolors_io::{ExportOptions, ProjectRef, write_project_ref};
 
 use crate::machine::percentile;

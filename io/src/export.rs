@@ -783,7 +783,7 @@ pub fn export_gltf(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOpti
     pack(parts, name, options.binary)
 }
 
-/// [`export_gltf`] from a mip chain at hand (see [`export_parts_of_chain`]).
+/// [`export_gltf`] from a mip chain at hand (nothing is filtered again).
 pub fn export_gltf_of_chain(chain: &MipChain<Rgba16>, name: &str, options: &ExportOptions) -> Result<Export, IoError> {
     export_gltf_of_chain_with(chain, name, options, &mut Progress::none())
 }

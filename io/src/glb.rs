@@ -16,8 +16,6 @@ const CHUNK_BIN: u32 = 0x004E_4942;
 /// glTF component types.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Component {
-    /// 5121.
-    U8,
     /// 5123.
     U16,
     /// 5125.
@@ -29,7 +27,6 @@ pub enum Component {
 impl Component {
     const fn code(self) -> u32 {
         match self {
-            Self::U8 => 5121,
             Self::U16 => 5123,
             Self::U32 => 5125,
             Self::F32 => 5126,

@@ -235,12 +235,6 @@ pub struct GltfOptions {
     pub mesh: Option<usize>,
 }
 
-/// The meshes of a glTF file: index, name and triangle count, for choosing one.
-pub fn gltf_meshes(bytes: &[u8]) -> Result<Vec<(usize, String)>, IoError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
-    Ok(gltf.document.meshes().map(|m| (m.index(), m.name().unwrap_or("").to_string())).collect())
-}
-
 /// Reads a glTF or GLB file, merging every mesh of its default scene; `resolve` returns the
 /// bytes of a file it refers to by relative URI.
 pub fn read_gltf(bytes: &[u8], resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<ImportedMesh, IoError> {

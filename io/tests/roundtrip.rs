@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use meshcolors::{ColorStorage as _, LinearRgba, MeshColors, Resolution, Rgba16};
-use meshcolors_io::export::{DEFAULT_EXPORT_PADDING, corner_bleed, export_atlas, image_size, mip_bleed};
+use meshcolors_io::{DEFAULT_EXPORT_PADDING, corner_bleed, export_atlas, image_size, mip_bleed};
 use meshcolors_io::{
     ExportContent, ExportOptions, ImportOptions, Project, ResolutionChoice, export_gltf, import_mesh, read_gltf,
     read_project, write_project,
@@ -171,7 +171,7 @@ fn the_png_holds_the_atlas_within_half_an_srgb_step() {
     let chain = meshcolors::MipChain::new(colors.clone()).unwrap();
     let options = ExportOptions::default();
     let atlas = export_atlas(&chain, &options).unwrap();
-    let png = meshcolors_io::export::level_png(&atlas, 0, 0).unwrap();
+    let png = meshcolors_io::level_png(&atlas, 0, 0).unwrap();
     let img = image::load_from_memory(&png).unwrap().to_rgba8();
     assert_eq!([img.width(), img.height()], image_size(atlas.layout(), 0));
     let tex = atlas.level(0);
@@ -331,11 +331,11 @@ fn the_bleed_model_matches_real_box_mips_and_bilinear_lookups() {
 
 #[test]
 fn the_exact_filtering_extension_carries_every_level_and_the_4d_coordinates() {
-    use meshcolors_io::export::{COORD_ATTRIBUTE, EXACT_FILTERING_EXTENSION, LOD_ATTRIBUTE};
+    use meshcolors_io::{COORD_ATTRIBUTE, EXACT_FILTERING_EXTENSION, LOD_ATTRIBUTE};
     let colors = painted_torus();
     let chain = meshcolors::MipChain::new(colors.clone()).unwrap();
     let export = export_gltf(&colors, "t", &ExportOptions::default()).unwrap();
-    let glb = meshcolors_io::glb::read_glb(&export.files[0].bytes).unwrap();
+    let glb = meshcolors_io::read_glb(&export.files[0].bytes).unwrap();
     let json = &glb.json;
     assert!(json["extensionsUsed"].as_array().unwrap().iter().any(|e| e == EXACT_FILTERING_EXTENSION));
     assert!(json["extensionsRequired"].is_null(), "the fallback works without it");
@@ -366,7 +366,7 @@ fn the_exact_filtering_extension_carries_every_level_and_the_4d_coordinates() {
     // Without it: no extension, no attributes, no level images.
     let plain =
         export_gltf(&colors, "t", &ExportOptions { exact_filtering: false, ..ExportOptions::default() }).unwrap();
-    let glb = meshcolors_io::glb::read_glb(&plain.files[0].bytes).unwrap();
+    let glb = meshcolors_io::read_glb(&plain.files[0].bytes).unwrap();
     assert!(glb.json["extensionsUsed"].is_null());
     assert!(glb.json["meshes"][0]["primitives"][0]["attributes"][COORD_ATTRIBUTE].is_null());
     assert!(plain.files[0].bytes.len() < export.files[0].bytes.len());

@@ -8,9 +8,9 @@ use std::sync::Arc;
 use meshcolors::paint::Canvas;
 use meshcolors::paint::script::{ScriptOptions, painting_script, run_step};
 use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
-use meshcolors_io::export::export_gltf_of_chain;
-use meshcolors_io::snapshot::{JournalWriter, SnapshotRecord, read_journal};
+use meshcolors_io::export_gltf_of_chain;
 use meshcolors_io::{ExportContent, ExportOptions, Project, ProjectRef, export_gltf, write_project_ref};
+use meshcolors_io::{JournalWriter, SnapshotRecord, read_journal};
 
 fn canvas() -> Canvas {
     let mesh = Arc::new(meshcolors::assets::stanford_bunny());

@@ -245,7 +245,7 @@ impl StudioApp {
     }
 
     /// Starts opening the file at `path` (with the files it refers to beside it) on a worker
-    /// thread; [`StudioApp::poll_opening`] installs it when it is ready. The current document
+    /// thread; `poll_opening` installs it when it is ready. The current document
     /// stays open and editable meanwhile; a second open while one runs is refused.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn open_path(&mut self, path: &std::path::Path) {

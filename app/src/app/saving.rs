@@ -6,7 +6,7 @@ use super::{JobTarget, StudioApp};
 impl StudioApp {
     /// The next record of the recovery journal, if any (the browser's page stores them in
     /// `IndexedDB` after strokes and on `pagehide`, one record per task).
-    pub fn snapshot_record(&mut self) -> Option<meshcolors_io::snapshot::SnapshotRecord> {
+    pub fn snapshot_record(&mut self) -> Option<meshcolors_io::SnapshotRecord> {
         let studio = self.studio.as_mut()?;
         match studio.snapshot_record() {
             Ok(r) => r,

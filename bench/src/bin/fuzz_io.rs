@@ -46,7 +46,7 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
     }
     let project = Project { colors, name: "p".into(), base_color: LinearRgba::ZERO, adaptive_cap: None };
     out.push(("project", meshcolors_io::write_project(&project, &ExportOptions::default()).expect("project")));
-    let mut journal = meshcolors_io::snapshot::JournalWriter::new();
+    let mut journal = meshcolors_io::JournalWriter::new();
     journal.record_bytes = 256;
     let records = journal.drain(project.as_ref()).expect("a journal");
     out.push(("snapshot", records.iter().flat_map(|r| r.bytes.iter().copied()).collect()));
@@ -137,7 +137,7 @@ fn main() {
             runs += 1;
             if !ok {
                 found += 1;
-                let name = format!("{target}-{:016x}.bin", meshcolors_io::project::fnv1a64(&input));
+                let name = format!("{target}-{:016x}.bin", meshcolors_io::fnv1a64(&input));
                 let _ = std::fs::create_dir_all(&out_dir);
                 let _ = std::fs::write(out_dir.join(&name), &input);
                 eprintln!("PANIC in {target}: input saved as io/tests/fuzz-regressions/{name}");
