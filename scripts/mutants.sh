@@ -2,7 +2,7 @@
 # Mutation checks that show the tests bite (issue 15). Two parts, each printing caught/missed:
 #
 #  1. cargo-mutants over the core's atlas, evaluation, mip and color storage code
-#     (core/src/atlas, eval.rs, mip.rs, colors.rs), time-boxed: MUTANTS_MINUTES (default 60)
+#     (core/src/atlas, eval.rs, mip.rs, mesh_colors.rs), time-boxed: MUTANTS_MINUTES (default 60)
 #     of wall time, each mutant's tests limited to MUTANT_TIMEOUT seconds (default 300).
 #     Results in target/mutants/mutants.out (caught.txt, missed.txt, timeout.txt); the
 #     summary per file in docs/bench/mutants-core.md.
@@ -110,7 +110,7 @@ run_core() {
   # cargo-mutants stops when the time box ends; what it finished is in its output folder.
   # In a random order (--shuffle), so that a time box that ends early still tests a sample of
   # every file rather than the first file's mutants only.
-  local files=(--file 'core/src/atlas/*.rs' --file core/src/eval.rs --file core/src/mip.rs --file core/src/colors.rs)
+  local files=(--file 'core/src/atlas/*.rs' --file core/src/eval.rs --file core/src/mip.rs --file core/src/mesh_colors.rs)
   total=$(cargo mutants -p meshcolors --list "${files[@]}" | wc -l)
   echo "cargo-mutants: $total mutants in these files; testing for ${minutes} min"
   timeout "${minutes}m" cargo mutants -p meshcolors --output "$out" --timeout "$per" --jobs 1 --shuffle \

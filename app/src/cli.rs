@@ -409,7 +409,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
     let mut total = 0;
     for f in &files {
         let path = dir.join(&f.name);
-        meshcolors_io::save_atomic(&path, &f.bytes, &mut |_| crate::files::save_delay_for_tests())
+        meshcolors_io::save_atomic(&path, &f.bytes, &mut |_| crate::storage::save_delay_for_tests())
             .with_context(|| format!("writing {}", path.display()))?;
         println!("wrote {} ({} bytes)", path.display(), f.bytes.len());
         total += f.bytes.len();

@@ -17,7 +17,7 @@ pub struct Document {
 /// `path/to/name.ext` → `name` (a project, `name.meshcolor.glb` → `name`).
 pub fn stem(file_name: &str) -> String {
     let base = file_name.rsplit(['/', '\\']).next().unwrap_or(file_name);
-    let suffix = crate::files::PROJECT_SUFFIX;
+    let suffix = crate::storage::PROJECT_SUFFIX;
     if base.len() > suffix.len() && base.to_ascii_lowercase().ends_with(suffix) {
         return base[..base.len() - suffix.len()].to_string();
     }

@@ -65,7 +65,7 @@ pub fn run(
         }
         JobKind::Save => {
             let bytes = meshcolors_io::write_project_ref_with(project, options, progress)?;
-            Ok(vec![ExportedFile { name: crate::files::project_file_name(project.name), bytes }])
+            Ok(vec![ExportedFile { name: crate::storage::project_file_name(project.name), bytes }])
         }
     }
 }
@@ -87,7 +87,7 @@ pub struct Job {
     pub kind: JobKind,
     /// The document revision it copied.
     pub revision: u64,
-    /// Which document it copied (see `StudioApp`'s document generation).
+    /// Which document it copied (see `EguiApp`'s document generation).
     pub generation: u64,
     /// When it started.
     pub started: web_time::Instant,
@@ -327,7 +327,7 @@ mod platform {
 use platform::Runner;
 
 /// The export options a worker is given, as text: the fields the app sets
-/// ([`crate::files::FileState::export_options`]); the rest are the defaults.
+/// ([`crate::storage::FileState::export_options`]); the rest are the defaults.
 #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code, reason = "the worker's (tested natively)"))]
 fn options_code(o: &ExportOptions) -> String {
     let content = match o.content {

@@ -10,7 +10,7 @@
 //! * [`viewport`]: the one egui↔wgpu bridge (an `egui_wgpu::CallbackTrait`);
 //! * [`camera`]: the orbit camera and its navigation;
 //! * [`document`]: opening any supported file, and the project file a save writes;
-//! * [`files`]: save, export, autosave and recovery;
+//! * [`storage`]: save, export, autosave and recovery;
 //! * [`jobs`], [`opening`]: export, save and opening beside the UI, with progress;
 //! * [`pen`]: pen pressure, tilt and coalesced samples from the page's pointer events;
 //! * `cli` (native): the command line (`info`, `convert`, `render`);
@@ -25,13 +25,13 @@ pub mod camera;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 pub mod document;
-pub mod files;
 pub mod jobs;
 pub mod opening;
 pub mod pen;
+pub mod storage;
 pub mod studio;
 pub mod viewport;
 #[cfg(target_arch = "wasm32")]
 mod web;
 
-pub use app::StudioApp;
+pub use app::EguiApp;

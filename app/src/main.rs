@@ -11,7 +11,7 @@ fn main() -> anyhow::Result<()> {
         viewport: egui::ViewportBuilder::default().with_title("Meshcolor Studio").with_inner_size([1280.0, 820.0]),
         ..Default::default()
     };
-    eframe::run_native("Meshcolor Studio", options, Box::new(|cc| Ok(Box::new(meshcolor_studio::StudioApp::new(cc)))))
+    eframe::run_native("Meshcolor Studio", options, Box::new(|cc| Ok(Box::new(meshcolor_studio::EguiApp::new(cc)))))
         .map_err(|e| anyhow::anyhow!("the window could not be opened: {e}"))
 }
 

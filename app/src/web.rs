@@ -2,7 +2,7 @@
 
 use eframe::wasm_bindgen::{self, prelude::*};
 
-use crate::StudioApp;
+use crate::EguiApp;
 
 /// One record of the recovery journal, for the page.
 #[wasm_bindgen]
@@ -64,7 +64,7 @@ impl WebHandle {
             "webgpu" => crate::viewport::choose_backends(&mut options.wgpu_options, wgpu::Backends::BROWSER_WEBGPU),
             _ => {}
         }
-        self.runner.start(canvas, options, Box::new(|cc| Ok(Box::new(StudioApp::new(cc))))).await
+        self.runner.start(canvas, options, Box::new(|cc| Ok(Box::new(EguiApp::new(cc))))).await
     }
 
     /// Stops the app.
@@ -89,7 +89,7 @@ impl WebHandle {
     /// the file being opened (`opening`: name, step, fraction; null when none), and the
     /// optimisation under way (`optimising`: pass, fraction, faces lowered; null when none).
     pub fn status(&self) -> String {
-        let Some(app) = self.runner.app_mut::<StudioApp>() else { return "{}".into() };
+        let Some(app) = self.runner.app_mut::<EguiApp>() else { return "{}".into() };
         let (drawn, backend) = (app.drawn, app.backend().to_string());
         let (rect, frame_ms) = app.viewport_and_frame_time();
         let viewport = if rect.is_finite() {
@@ -158,7 +158,7 @@ impl WebHandle {
 
     /// Sets the brush color (sRGB bytes) and radius in pixels (a hook for tests and scripts).
     pub fn set_brush(&self, r: u8, g: u8, b: u8, radius_px: f32) {
-        if let Some(mut app) = self.runner.app_mut::<StudioApp>()
+        if let Some(mut app) = self.runner.app_mut::<EguiApp>()
             && let Some(studio) = app.studio_mut()
         {
             studio.brush.color = [r, g, b];
@@ -174,7 +174,7 @@ impl WebHandle {
     /// primary button or the pen's tip is down. egui's own events carry none of this.
     #[expect(clippy::too_many_arguments, reason = "one Pointer Events sample, field by field")]
     pub fn pen_sample(&self, x: f32, y: f32, pressure: f32, tilt_x: f32, tilt_y: f32, pointer_type: &str, down: bool) {
-        if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
+        if let Some(mut app) = self.runner.app_mut::<EguiApp>() {
             app.pen.push(crate::pen::PenSample {
                 pos: [x, y],
                 pressure,
@@ -187,7 +187,7 @@ impl WebHandle {
 
     /// Forgets the stroke latency timings (a hook for benchmarks: time one stroke).
     pub fn clear_latency(&self) {
-        if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
+        if let Some(mut app) = self.runner.app_mut::<EguiApp>() {
             app.stroke_latency.clear();
             app.upload_latency.clear();
         }
@@ -195,7 +195,7 @@ impl WebHandle {
 
     /// Sets what pen pressure does to the brush and its curve's exponent (a hook for tests).
     pub fn set_pressure(&self, size: bool, opacity: bool, gamma: f32) {
-        if let Some(mut app) = self.runner.app_mut::<StudioApp>()
+        if let Some(mut app) = self.runner.app_mut::<EguiApp>()
             && let Some(studio) = app.studio_mut()
         {
             studio.brush.pressure_size = size;
@@ -209,7 +209,7 @@ impl WebHandle {
     /// older generations once a record says its generation is complete). Each call does a
     /// bounded amount of work: call it once per task.
     pub fn snapshot_record(&self) -> Option<SnapshotRecordJs> {
-        let r = self.runner.app_mut::<StudioApp>()?.snapshot_record()?;
+        let r = self.runner.app_mut::<EguiApp>()?.snapshot_record()?;
         Some(SnapshotRecordJs { generation: r.generation, index: r.index, complete: r.complete, bytes: r.bytes })
     }
 
@@ -218,7 +218,7 @@ impl WebHandle {
     /// false, rebuilt from a copy of the samples (what every snapshot did before the journal).
     pub fn project_file_len(&self, from_chain: bool) -> usize {
         self.runner
-            .app_mut::<StudioApp>()
+            .app_mut::<EguiApp>()
             .and_then(|a| a.studio().and_then(|s| s.project_file(from_chain).ok()))
             .map_or(0, |b| b.len())
     }
@@ -226,17 +226,17 @@ impl WebHandle {
     /// True when the document has changes that were not saved (downloaded as a project):
     /// the page offers its recovery journal on the next load only then.
     pub fn unsaved(&self) -> bool {
-        self.runner.app_mut::<StudioApp>().is_some_and(|a| a.studio().is_some_and(|s| a.files.unsaved(s)))
+        self.runner.app_mut::<EguiApp>().is_some_and(|a| a.studio().is_some_and(|s| a.files.unsaved(s)))
     }
 
     /// The current document's name.
     pub fn document_name(&self) -> String {
-        self.runner.app_mut::<StudioApp>().and_then(|a| a.studio().map(|s| s.name.clone())).unwrap_or_default()
+        self.runner.app_mut::<EguiApp>().and_then(|a| a.studio().map(|s| s.name.clone())).unwrap_or_default()
     }
 
     /// Doubles every face's resolution, as the panel's *refine all x2* does (a test hook).
     pub fn refine_all(&self) -> String {
-        let Some(mut app) = self.runner.app_mut::<StudioApp>() else { return "the app is not running".into() };
+        let Some(mut app) = self.runner.app_mut::<EguiApp>() else { return "the app is not running".into() };
         let Some(studio) = app.studio_mut() else { return "no document".into() };
         let r = studio.change_all_resolutions(true).err().map(|e| format!("{e:#}")).unwrap_or_default();
         app.request_repaint();
@@ -246,7 +246,7 @@ impl WebHandle {
     /// Starts *optimise* to `max_error` as the panel's button does (a test hook); it runs in
     /// slices between frames (`status().optimising`).
     pub fn optimise(&self, max_error: f64) -> String {
-        let Some(mut app) = self.runner.app_mut::<StudioApp>() else { return "the app is not running".into() };
+        let Some(mut app) = self.runner.app_mut::<EguiApp>() else { return "the app is not running".into() };
         let Some(studio) = app.studio_mut() else { return "no document".into() };
         let r = studio.begin_optimise(max_error).err().map(|e| format!("{e:#}")).unwrap_or_default();
         app.request_repaint();
@@ -258,7 +258,7 @@ impl WebHandle {
     /// logged and shown in the status bar). `recovered`: a recovery journal, which stays
     /// marked unsaved once open.
     pub fn open_file(&self, name: &str, bytes: Vec<u8>, recovered: bool) {
-        if let Some(mut app) = self.runner.app_mut::<StudioApp>() {
+        if let Some(mut app) = self.runner.app_mut::<EguiApp>() {
             app.open_in_background(name, bytes, Vec::new(), recovered);
             app.request_repaint();
         }
@@ -267,7 +267,7 @@ impl WebHandle {
     /// Opens a file's bytes (a mesh or a project, e.g. a recovery snapshot); returns an
     /// empty string on success, else the error. `recovered` marks the document unsaved.
     pub fn open_bytes(&self, name: &str, bytes: Vec<u8>, recovered: bool) -> String {
-        let Some(mut app) = self.runner.app_mut::<StudioApp>() else { return "the app is not running".into() };
+        let Some(mut app) = self.runner.app_mut::<EguiApp>() else { return "the app is not running".into() };
         app.open_bytes_as(name, Ok(bytes), &|_| None, recovered).unwrap_or_default()
     }
 }

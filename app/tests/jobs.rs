@@ -48,7 +48,7 @@ fn jobs_write_what_the_direct_calls_write_from_the_document_as_it_was() {
     assert_eq!(files, export.files, "the export job's files are the direct export's");
     let JobOutcome::Done(files) = wait(&mut saving) else { panic!("the save did not finish") };
     assert_eq!(files.len(), 1);
-    assert_eq!(files[0].name, meshcolor_studio::files::project_file_name(&s.name));
+    assert_eq!(files[0].name, meshcolor_studio::storage::project_file_name(&s.name));
     assert!(files[0].bytes == project, "the save job's project file is the one from before the second stroke");
     assert!(exporting.poll().is_none() && saving.poll().is_none(), "an outcome is told once");
 }

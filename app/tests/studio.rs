@@ -140,7 +140,7 @@ fn the_viewport_renders_headless_on_lavapipe() {
 
 #[test]
 fn autosave_writes_a_recovery_file_that_the_next_start_offers_and_saving_clears() {
-    use meshcolor_studio::files::FileState;
+    use meshcolor_studio::storage::FileState;
     let dir = std::env::temp_dir().join(format!("meshcolor-autosave-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let recovery = dir.join("recovery.mcsnap");
@@ -324,7 +324,7 @@ fn files_chosen_together_open_the_mesh_and_resolve_what_it_refers_to_by_name() {
 
 #[test]
 fn recent_files_are_kept_newest_first_once_each_and_read_back() {
-    use meshcolor_studio::files::{RECENT_MAX, RecentFiles};
+    use meshcolor_studio::storage::{RECENT_MAX, RecentFiles};
     let dir = std::env::temp_dir().join(format!("meshcolor-recent-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let file = dir.join("recent.txt");

@@ -2,7 +2,7 @@
 //! machine it ran on. Timings are medians of many repetitions.
 
 pub mod adaptive;
-pub mod core;
+pub mod core_bench;
 pub mod export_seams;
 pub mod lowering;
 pub mod machine;

@@ -15,9 +15,9 @@
 //!   `D = C00 + C11 - C10 - C01`, hence `|bilinear - linear| <= |D| / 4`.
 
 use crate::color::{ColorStorage, LinearRgba};
-use crate::colors::MeshColors;
 use crate::error::ColorsError;
 use crate::mesh::EdgeKind;
+use crate::mesh_colors::MeshColors;
 
 /// Barycentric weights `(w0, w1, w2)` of a point in a face, relative to its corners
 /// `(v0, v1, v2)`: finite, non-negative and summing to one.

@@ -25,8 +25,8 @@ use glam::DVec3;
 use thiserror::Error;
 
 use crate::color::ColorStorage;
-use crate::colors::MeshColors;
 use crate::eval::AtlasFrame;
+use crate::mesh_colors::MeshColors;
 use crate::paint::{Bvh, Ray};
 
 /// The most rays per pixel side (`n`), 64² rays per pixel.

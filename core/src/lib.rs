@@ -33,13 +33,13 @@
 pub mod assets;
 pub mod atlas;
 mod color;
-mod colors;
 mod error;
 mod eval;
 pub mod ground_truth;
 pub mod lattice;
 mod lowering;
 mod mesh;
+mod mesh_colors;
 mod mip;
 pub mod paint;
 pub mod procedural;
@@ -48,12 +48,12 @@ mod resolution;
 pub mod rng;
 
 pub use color::{ColorStorage, LinearRgba, Rgba16, Rgba32F, Rgba64F, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
-pub use colors::{DEFAULT_SAMPLE_LIMIT, LatticeRef, MeshColors, SampleKey};
 pub use error::{AtlasError, ColorsError, MeshError, PaintError};
 pub use eval::{AtlasFrame, Barycentric, Cell, Filter, diagonal_local_edge, locate, unrotate};
 pub use glam::DVec3;
 pub use lowering::LoweringFilter;
 pub use mesh::{EdgeKind, EdgeUse, Mesh};
+pub use mesh_colors::{DEFAULT_SAMPLE_LIMIT, LatticeRef, MeshColors, SampleKey};
 pub use mip::{MipChain, VertexRule, faces_seeing, faces_seeing_resolution_change};
 pub use resample::{ResolutionReport, resolutions_for_density};
 pub use resolution::{MAX_LOG2_RESOLUTION, MAX_RESOLUTION, Resolution};

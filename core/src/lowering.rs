@@ -38,8 +38,8 @@ use std::collections::{BTreeSet, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::color::{ColorStorage, LinearRgba};
-use crate::colors::{MeshColors, SampleKey};
 use crate::lattice::{LatticeSite, classify, corner_point, for_each_interior};
+use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::mip::faces_seeing;
 use crate::resolution::Resolution;
 

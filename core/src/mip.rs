@@ -18,11 +18,11 @@
 use glam::DVec3;
 
 use crate::color::{ColorStorage, LinearRgba};
-use crate::colors::MeshColors;
 use crate::error::ColorsError;
 use crate::eval::{Barycentric, Filter};
 use crate::lattice::{NEIGHBOUR_OFFSETS, edge_point, for_each_interior};
 use crate::mesh::{EdgeKind, EdgeUse, Mesh};
+use crate::mesh_colors::MeshColors;
 
 /// The cosine below which the two boundary edges at a vertex count as a straight
 /// continuation: the boundary turns by less than 30 degrees there.

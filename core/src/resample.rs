@@ -11,12 +11,12 @@
 use std::collections::{BTreeSet, HashMap};
 
 use crate::color::{ColorStorage, LinearRgba};
-use crate::colors::{MeshColors, SampleKey, check_budget};
 use crate::error::ColorsError;
 use crate::eval::Barycentric;
 use crate::lattice::{for_each_interior, interior_count};
 use crate::lowering::{LoweringFilter, lower};
 use crate::mesh::Mesh;
+use crate::mesh_colors::{MeshColors, SampleKey, check_budget};
 use crate::resolution::Resolution;
 
 /// What a resolution change did.

@@ -14,7 +14,7 @@ use meshcolors::lattice::lattice_points;
 use meshcolors::{LatticeRef, LinearRgba, MeshColors, Rgba16, SampleKey};
 
 use crate::error::IoError;
-use crate::imported::ImportedMesh;
+use crate::imported_mesh::ImportedMesh;
 
 /// Most sub-samples per axis of the texture box filter.
 const MAX_SUBSAMPLES: u32 = 8;

@@ -2,7 +2,7 @@
 //! regression test that replays saved crash inputs and the `replay` example, so that a saved
 //! input is replayed exactly as it was found.
 
-use crate::import::{ImportOptions, import_mesh};
+use crate::any_format::{ImportOptions, import_mesh};
 
 /// The fuzz targets: each reader that takes untrusted bytes.
 pub const TARGETS: [&str; 5] = ["ply", "obj", "gltf", "project", "snapshot"];

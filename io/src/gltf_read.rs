@@ -9,7 +9,7 @@ use gltf::accessor::{DataType, Dimensions};
 use gltf::texture::WrappingMode;
 
 use crate::error::IoError;
-use crate::imported::{FaceMaterial, ImportedMesh, Texture, Wrap};
+use crate::imported_mesh::{FaceMaterial, ImportedMesh, Texture, Wrap};
 
 const FORMAT: &str = "glTF";
 

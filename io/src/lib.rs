@@ -12,6 +12,7 @@
 //! Texture coordinates follow glTF: `(0, 0)` is the top-left corner of the image's first
 //! row (OBJ's `v` is flipped on import).
 
+mod any_format;
 mod bake;
 mod error;
 mod export;
@@ -19,8 +20,7 @@ pub mod fuzz;
 mod glb;
 mod gltf_read;
 mod handover;
-mod import;
-mod imported;
+mod imported_mesh;
 mod obj;
 mod ply;
 mod progress;
@@ -30,6 +30,7 @@ mod save;
 mod snapshot;
 mod uri;
 
+pub use any_format::{Format, ImportOptions, ImportReport, ResolutionChoice, import_mesh, read_any};
 pub use error::IoError;
 pub use export::{
     COORD_ATTRIBUTE, DEFAULT_EXPORT_PADDING, EXACT_FILTERING_EXTENSION, Export, ExportContent, ExportLayout,
@@ -39,8 +40,7 @@ pub use export::{
 pub use glb::{Glb, read_glb};
 pub use gltf_read::{GltfOptions, read_gltf, read_gltf_with};
 pub use handover::ProjectParts;
-pub use import::{Format, ImportOptions, ImportReport, ResolutionChoice, import_mesh, read_any};
-pub use imported::{FaceMaterial, ImportedMesh, Texture, Wrap};
+pub use imported_mesh::{FaceMaterial, ImportedMesh, Texture, Wrap};
 pub use obj::read_obj;
 pub use ply::read_ply;
 pub use progress::Progress;

@@ -17,7 +17,7 @@ use meshcolors::{DVec3, LinearRgba, srgb_to_linear};
 
 use crate::error::IoError;
 use crate::gltf_read::decode_texture;
-use crate::imported::{FaceMaterial, ImportedMesh};
+use crate::imported_mesh::{FaceMaterial, ImportedMesh};
 
 const FORMAT: &str = "OBJ";
 

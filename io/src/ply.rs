@@ -10,7 +10,7 @@
 use meshcolors::{DVec3, LinearRgba, srgb_to_linear};
 
 use crate::error::IoError;
-use crate::imported::ImportedMesh;
+use crate::imported_mesh::ImportedMesh;
 
 const FORMAT: &str = "PLY";
 

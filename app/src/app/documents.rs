@@ -5,9 +5,9 @@ use crate::studio::Studio;
 use egui::{Key, Modifiers};
 use meshcolors::atlas::AtlasLimits;
 
-use super::{PendingFile, PendingReplace, ReplaceChoice, StudioApp, dropped_name};
+use super::{EguiApp, PendingFile, PendingReplace, ReplaceChoice, dropped_name};
 
-impl StudioApp {
+impl EguiApp {
     /// Opens a file dropped on the window (natively at once; in the browser once it is read,
     /// with the other files dropped with it as what it refers to).
     pub(super) fn open_dropped_files(&mut self, ctx: &egui::Context) {
@@ -81,7 +81,7 @@ impl StudioApp {
         {
             let slot = std::sync::Arc::clone(&self.pending_open);
             let ctx = ctx.clone();
-            let r = crate::files::pick_files(move |files| {
+            let r = crate::storage::pick_files(move |files| {
                 *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = PendingFile::from_files(files);
                 ctx.request_repaint();
             });
@@ -102,7 +102,7 @@ impl StudioApp {
         self.open_bytes_as(name, bytes, resolve, false)
     }
 
-    /// [`StudioApp::open_bytes`]; `recovered` marks the document unsaved once it is open (a
+    /// [`EguiApp::open_bytes`]; `recovered` marks the document unsaved once it is open (a
     /// recovery journal, not a file of the user's).
     pub fn open_bytes_as(
         &mut self,
@@ -129,7 +129,7 @@ impl StudioApp {
     /// Makes an opened studio the document, or reports why opening failed (the current
     /// document stays open then). Returns the error message, if any.
     /// With unsaved changes in the current document, the opened one waits for the user's
-    /// answer ([`StudioApp::replace_window`]) instead.
+    /// answer ([`EguiApp::replace_window`]) instead.
     pub(super) fn install(
         &mut self,
         name: &str,

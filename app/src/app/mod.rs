@@ -4,7 +4,7 @@ use egui::{Key, Modifiers};
 use glam::Vec3;
 use meshcolors::paint::BlendMode;
 
-use crate::files::FileState;
+use crate::storage::FileState;
 use crate::studio::Studio;
 
 mod documents;
@@ -34,7 +34,7 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
 ];
 
 /// Meshcolor Studio.
-pub struct StudioApp {
+pub struct EguiApp {
     studio: Option<Studio>,
     error: Option<String>,
     show_help: bool,
@@ -61,7 +61,7 @@ pub struct StudioApp {
     /// The CPU time from reading a stroke's pointer input to submitting its atlas upload,
     /// per frame that painted (for the status and the browser tests).
     pub stroke_latency: LatencyStats,
-    /// Of [`StudioApp::stroke_latency`], the share from the edits taken to the upload
+    /// Of [`EguiApp::stroke_latency`], the share from the edits taken to the upload
     /// submitted (the renderer's; the rest is the core's painting).
     pub upload_latency: LatencyStats,
     /// The page's pointer samples pressed the primary button in the viewport (a press that
@@ -193,7 +193,7 @@ impl PendingFile {
     }
 }
 
-impl StudioApp {
+impl EguiApp {
     /// Creates the app with its default scene on `cc`'s wgpu device.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let Some(device) = crate::viewport::install(cc) else {
@@ -284,7 +284,7 @@ impl StudioApp {
     }
 }
 
-impl eframe::App for StudioApp {
+impl eframe::App for EguiApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         // The CPU time of the previous frame (the app's update and its rendering, not the
@@ -346,7 +346,7 @@ impl eframe::App for StudioApp {
     }
 }
 
-impl StudioApp {
+impl EguiApp {
     /// Runs the optimisation under way for about a frame's worth of work (so that the window
     /// keeps drawing) and shows how far it is, with Cancel (also Escape).
     fn run_optimisation(&mut self, ctx: &egui::Context) {
@@ -402,7 +402,7 @@ mod tests {
     use super::*;
 
     /// Polls until the worker has finished (at most 60 s).
-    fn wait(app: &mut StudioApp) -> Result<(), String> {
+    fn wait(app: &mut EguiApp) -> Result<(), String> {
         let start = std::time::Instant::now();
         loop {
             if let Some(done) = app.finish_opening() {
@@ -417,7 +417,7 @@ mod tests {
     fn files_open_on_a_worker_thread_and_failures_keep_the_document() {
         let limits = meshcolors::atlas::AtlasLimits::WEBGL2;
         let mut app =
-            StudioApp { studio: Some(Studio::default_scene(limits).unwrap()), ..StudioApp::failed(String::new()) };
+            EguiApp { studio: Some(Studio::default_scene(limits).unwrap()), ..EguiApp::failed(String::new()) };
         let dir = std::env::temp_dir().join(format!("meshcolor-open-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let torus = crate::document::builtin("torus").unwrap();

@@ -6,9 +6,9 @@ use egui::{Color32, Key, Modifiers, Sense, Vec2 as EVec2};
 use meshcolors::paint::BlendMode;
 use meshcolors_render::{FilterMode, ViewMode};
 
-use super::{StudioApp, blend_name};
+use super::{EguiApp, blend_name};
 
-impl StudioApp {
+impl EguiApp {
     pub(super) fn tool_panel(&mut self, ui: &mut egui::Ui) {
         let Some(studio) = &mut self.studio else { return };
         ui.heading("Tools");
@@ -333,7 +333,7 @@ impl StudioApp {
             egui::ComboBox::from_id_salt("export format").selected_text(self.files.export_format.name()).show_ui(
                 ui,
                 |ui| {
-                    for f in crate::files::ExportFormat::ALL {
+                    for f in crate::storage::ExportFormat::ALL {
                         ui.selectable_value(&mut self.files.export_format, f, f.name());
                     }
                 },

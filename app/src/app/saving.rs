@@ -1,9 +1,9 @@
 //! Saving and exporting beside the UI (jobs with progress and Cancel), where the files go,
 //! autosave and the recovery of unsaved work.
 
-use super::{JobTarget, StudioApp};
+use super::{EguiApp, JobTarget};
 
-impl StudioApp {
+impl EguiApp {
     /// The next record of the recovery journal, if any (the browser's page stores them in
     /// `IndexedDB` after strokes and on `pagehide`, one record per task).
     pub fn snapshot_record(&mut self) -> Option<meshcolors_io::SnapshotRecord> {
@@ -38,16 +38,15 @@ impl StudioApp {
     pub(super) fn save_then(&mut self, then_open: bool) {
         let Some(studio) = &self.studio else { return };
         #[cfg(not(target_arch = "wasm32"))]
-        let target = {
-            // The project goes beside the file in the file bar as `<stem>.meshcolor.glb` (never
-            // over an imported mesh or an export).
-            let typed = self.files.path.trim();
-            JobTarget::ProjectFile(std::path::PathBuf::from(crate::files::project_file_name(if typed.is_empty() {
-                &studio.name
-            } else {
-                typed
-            })))
-        };
+        let target =
+            {
+                // The project goes beside the file in the file bar as `<stem>.meshcolor.glb` (never
+                // over an imported mesh or an export).
+                let typed = self.files.path.trim();
+                JobTarget::ProjectFile(std::path::PathBuf::from(crate::storage::project_file_name(
+                    if typed.is_empty() { &studio.name } else { typed },
+                )))
+            };
         #[cfg(target_arch = "wasm32")]
         let target = JobTarget::Downloads;
         let target = if then_open { JobTarget::ThenOpen(Box::new(target)) } else { target };
@@ -143,7 +142,7 @@ impl StudioApp {
             JobTarget::Downloads => {
                 for f in files {
                     let mime = if f.name.ends_with(".png") { "image/png" } else { "model/gltf-binary" };
-                    crate::files::download(&f.name, &f.bytes, mime)
+                    crate::storage::download(&f.name, &f.bytes, mime)
                         .map_err(|e| anyhow::anyhow!("download failed: {e}"))?;
                 }
                 Ok(format!(
@@ -154,13 +153,13 @@ impl StudioApp {
             #[cfg(not(target_arch = "wasm32"))]
             JobTarget::ProjectFile(path) => {
                 let f = files.first().ok_or_else(|| anyhow::anyhow!("the save made no file"))?;
-                crate::files::write_file(path, &f.bytes)?;
+                crate::storage::write_file(path, &f.bytes)?;
                 Ok(format!("saved {} ({bytes} bytes)", path.display()))
             }
             #[cfg(not(target_arch = "wasm32"))]
             JobTarget::ExportFolder(dir) => {
                 for f in files {
-                    crate::files::write_file(&dir.join(&f.name), &f.bytes)?;
+                    crate::storage::write_file(&dir.join(&f.name), &f.bytes)?;
                 }
                 Ok(format!("exported {} file(s) ({bytes} bytes) to {}", files.len(), dir.display()))
             }
@@ -175,14 +174,14 @@ impl StudioApp {
         let typed = std::path::PathBuf::from(self.files.path.trim());
         let mut dialog = rfd::FileDialog::new()
             .set_title("Save the project")
-            .set_file_name(crate::files::project_file_name(&studio.name))
+            .set_file_name(crate::storage::project_file_name(&studio.name))
             .add_filter("Meshcolor project", &["glb"]);
         if let Some(dir) = typed.parent().filter(|d| d.is_dir()) {
             dialog = dialog.set_directory(dir);
         }
         let Some(mut path) = dialog.save_file() else { return };
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        path.set_file_name(crate::files::project_file_name(&name));
+        path.set_file_name(crate::storage::project_file_name(&name));
         self.files.path = path.display().to_string();
         self.save();
     }

@@ -6,9 +6,9 @@ use egui::{Color32, Key, Modifiers, PointerButton, Pos2, Sense, Stroke};
 use glam::{Vec2, Vec3};
 use meshcolors_render::{RenderSettings, ViewMode};
 
-use super::StudioApp;
+use super::EguiApp;
 
-impl StudioApp {
+impl EguiApp {
     pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
         let Some(studio) = &mut self.studio else { return };
         // Redo first: egui matches Ctrl + Z logically, ignoring an extra Shift, so the undo

@@ -4,7 +4,7 @@
 
 fn main() {
     let dragon = std::env::args().nth(1).map(std::path::PathBuf::from);
-    let rows = match meshcolors_bench::core::run(dragon.as_deref(), &mut |s| eprintln!("core bench: {s}")) {
+    let rows = match meshcolors_bench::core_bench::run(dragon.as_deref(), &mut |s| eprintln!("core bench: {s}")) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("core bench failed: {e}");
@@ -16,8 +16,8 @@ fn main() {
         dragon.as_ref().map_or(String::new(), |_| " -- $(bash scripts/fetch-dragon.sh)".into())
     );
     let report = meshcolors_bench::Report {
-        markdown: meshcolors_bench::core::markdown(&rows, &command),
-        csv: meshcolors_bench::core::csv(&rows),
+        markdown: meshcolors_bench::core_bench::markdown(&rows, &command),
+        csv: meshcolors_bench::core_bench::csv(&rows),
         plot: None,
     };
     print!("{}", report.markdown);

@@ -3,9 +3,9 @@
 //! a paired one, and the padding (each gutter texel is a copy of the nearest block texel).
 
 use crate::color::{ColorStorage, LinearRgba};
-use crate::colors::MeshColors;
 use crate::error::AtlasError;
 use crate::lattice::lattice_points;
+use crate::mesh_colors::MeshColors;
 
 use super::format::TexelFormat;
 use super::layout::{AtlasLayout, NO_FACE};

@@ -38,10 +38,10 @@
 use glam::{DVec2, DVec3};
 
 use crate::color::{ColorStorage, LinearRgba, linear_to_srgb8, srgb_to_linear};
-use crate::colors::MeshColors;
 use crate::error::AtlasError;
 use crate::eval::{AtlasFrame, Barycentric, locate};
 use crate::mesh::{EdgeKind, Mesh};
+use crate::mesh_colors::MeshColors;
 use crate::resolution::Resolution;
 
 use super::pairing::pair_faces;

@@ -4,8 +4,8 @@
 use std::collections::{HashMap, VecDeque};
 
 use crate::color::Rgba16;
-use crate::colors::{MeshColors, SampleKey};
 use crate::error::ColorsError;
+use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::resolution::Resolution;
 
 /// Default memory cap of the history: 256 MiB.

@@ -12,8 +12,8 @@
 use std::collections::HashSet;
 
 use crate::color::ColorStorage;
-use crate::colors::{LatticeRef, MeshColors, SampleKey};
 use crate::eval::{Barycentric, locate};
+use crate::mesh_colors::{LatticeRef, MeshColors, SampleKey};
 
 /// The stored samples of the region of `seed_face` around `seed` whose colors are within
 /// `tolerance` of the color at `seed` and connected to it; sorted. The nearest lattice point

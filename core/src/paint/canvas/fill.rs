@@ -1,9 +1,9 @@
 //! Filling a face, a region or the whole mesh with one color.
 
 use crate::color::LinearRgba;
-use crate::colors::LatticeRef;
 use crate::error::PaintError;
 use crate::lattice::lattice_points;
+use crate::mesh_colors::LatticeRef;
 use crate::paint::history::Snapshot;
 
 use super::{Canvas, Edit, FillTarget};

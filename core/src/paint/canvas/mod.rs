@@ -8,10 +8,10 @@ use glam::DVec3;
 
 use crate::atlas::{Atlas, AtlasChange, LayoutOptions, TexelFormat, TexelStore};
 use crate::color::{LinearRgba, Rgba16};
-use crate::colors::{MeshColors, SampleKey};
 use crate::error::PaintError;
 use crate::eval::{Barycentric, Filter};
 use crate::mesh::Mesh;
+use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::mip::MipChain;
 use crate::resample::ResolutionReport;
 use crate::resolution::Resolution;

@@ -14,10 +14,10 @@
 //! after), and the coarser mip levels a minified view blends in.
 
 use crate::color::Rgba16;
-use crate::colors::MeshColors;
 use crate::error::PaintError;
 use crate::eval::Barycentric;
 use crate::lattice::lattice_points;
+use crate::mesh_colors::MeshColors;
 use crate::mip::faces_seeing_resolution_change;
 use crate::resample::ResolutionReport;
 use crate::resolution::Resolution;

@@ -2,9 +2,9 @@
 //! (paint, blur, smudge) and the refresh of mips and atlas for what it changed.
 
 use crate::color::{ColorStorage, LinearRgba, Rgba16};
-use crate::colors::{LatticeRef, SampleKey};
 use crate::error::PaintError;
 use crate::lattice::lattice_points;
+use crate::mesh_colors::{LatticeRef, SampleKey};
 use crate::mip::faces_seeing;
 use crate::paint::brush::{BlendMode, Brush};
 use crate::resample::ResolutionReport;

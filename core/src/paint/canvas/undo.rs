@@ -1,8 +1,8 @@
 //! Undo and redo of the canvas history, with the atlas kept in step.
 
 use crate::color::Rgba16;
-use crate::colors::MeshColors;
 use crate::error::PaintError;
+use crate::mesh_colors::MeshColors;
 use crate::paint::history::History;
 use crate::resample::ResolutionReport;
 

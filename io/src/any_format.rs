@@ -8,7 +8,7 @@ use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
 use crate::bake::{BakeReport, bake, face_texel_extent};
 use crate::error::IoError;
 use crate::gltf_read::{GltfOptions, read_gltf_with};
-use crate::imported::ImportedMesh;
+use crate::imported_mesh::ImportedMesh;
 use crate::obj::read_obj_with;
 use crate::ply::read_ply;
 

@@ -1,11 +1,11 @@
-//! Files in the app: open, save the project, export glTF, autosave and recovery.
+//! Where the app's files go: open, save the project, export glTF, autosave and recovery.
 //!
 //! Natively every save goes through [`meshcolors_io::save_atomic`] (temporary file,
 //! flush, rename), and autosave keeps a recovery journal ([`meshcolors_io::JournalWriter`]) every N
 //! minutes while there are unsaved changes: a base written atomically, then the faces changed
 //! since appended; the next start offers it. In the browser, saving and exporting are
 //! downloads, and the same journal's records live in `IndexedDB` (written by `index.html`
-//! from [`crate::StudioApp::snapshot_record`], one short record at a time, after strokes and
+//! from [`crate::EguiApp::snapshot_record`], one short record at a time, after strokes and
 //! on `pagehide`).
 
 use meshcolors_io::{ExportContent, ExportOptions};
