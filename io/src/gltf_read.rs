@@ -256,30 +256,10 @@ pub fn read_gltf_with(
     };
     check_references(&json)?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
-    let mut buffers: Vec<Vec<u8>> = Vec::new();
-    for buffer in gltf.document.buffers() {
-        let data = match buffer.source() {
-            gltf::buffer::Source::Bin => {
-                gltf.blob.clone().ok_or_else(|| malformed("a GLB buffer without its binary chunk"))?
-            }
-            gltf::buffer::Source::Uri(uri) => load_uri(uri, resolve)?,
-        };
-        if data.len() < buffer.length() {
-            return Err(IoError::Truncated {
-                format: FORMAT,
-                detail: format!("buffer {} has {} of its {} bytes", buffer.index(), data.len(), buffer.length()),
-            });
-        }
-        buffers.push(data);
-    }
+    let buffers = load_buffers(&gltf, resolve)?;
     let scene =
         gltf.document.default_scene().or_else(|| gltf.document.scenes().next()).ok_or_else(|| malformed("no scene"))?;
-    let mut mesh = ImportedMesh::default();
-    let mut colors: Vec<LinearRgba> = Vec::new();
-    let mut any_color = false;
-    let mut uvs: Vec<[[f64; 2]; 3]> = Vec::new();
-    let mut materials: Vec<FaceMaterial> = Vec::new();
-    let mut texture_of_image: std::collections::HashMap<usize, u32> = std::collections::HashMap::new();
+    let mut merged = Merged::default();
     let mut stack: Vec<(gltf::Node<'_>, glam::DMat4)> = scene.nodes().map(|n| (n, glam::DMat4::IDENTITY)).collect();
     let mut visited = 0usize;
     while let Some((node, parent)) = stack.pop() {
@@ -296,152 +276,209 @@ pub fn read_gltf_with(
         if options.mesh.is_some_and(|m| m != gmesh.index()) {
             continue;
         }
-        let normal_matrix = glam::DMat3::from_mat4(world).inverse().transpose();
         for primitive in gmesh.primitives() {
             if primitive.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
-            let check = |semantic: &gltf::Semantic, what: &str, dims: &[Dimensions], types: &[DataType]| {
-                primitive.get(semantic).map_or(Ok(()), |a| check_accessor(&a, &buffers, what, dims, types))
-            };
-            check(&gltf::Semantic::Positions, "POSITION", &[Dimensions::Vec3], &[DataType::F32])?;
-            check(&gltf::Semantic::Normals, "NORMAL", &[Dimensions::Vec3], &[DataType::F32])?;
-            check(
-                &gltf::Semantic::Colors(0),
-                "COLOR_0",
-                &[Dimensions::Vec3, Dimensions::Vec4],
-                &[DataType::U8, DataType::U16, DataType::F32],
-            )?;
-            if let Some(a) = primitive.indices() {
-                check_accessor(
-                    &a,
-                    &buffers,
-                    "indices",
-                    &[Dimensions::Scalar],
-                    &[DataType::U8, DataType::U16, DataType::U32],
-                )?;
-            }
-            let pbr = primitive.material().pbr_metallic_roughness();
-            if let Some(info) = pbr.base_color_texture() {
-                check(
-                    &gltf::Semantic::TexCoords(info.tex_coord()),
-                    "TEXCOORD",
-                    &[Dimensions::Vec2],
-                    &[DataType::F32, DataType::U8, DataType::U16],
-                )?;
-            }
-            let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-            let positions: Vec<[f32; 3]> =
-                reader.read_positions().ok_or_else(|| malformed("a primitive without positions"))?.collect();
-            let base = u32::try_from(mesh.positions.len()).map_err(|_| malformed("too many vertices"))?;
-            for p in &positions {
-                mesh.positions.push(world.transform_point3(DVec3::new(
-                    f64::from(p[0]),
-                    f64::from(p[1]),
-                    f64::from(p[2]),
-                )));
-            }
-            let prim_colors: Option<Vec<[f32; 4]>> = reader.read_colors(0).map(|c| c.into_rgba_f32().collect());
-            match &prim_colors {
-                Some(c) if c.len() == positions.len() => {
-                    any_color = true;
-                    colors.extend(
-                        c.iter().map(|c| {
-                            LinearRgba::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]), f64::from(c[3]))
-                        }),
-                    );
-                }
-                _ => colors.extend(std::iter::repeat_n(LinearRgba::new(1.0, 1.0, 1.0, 1.0), positions.len())),
-            }
-            let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
-            match (&mut mesh.normals, normals) {
-                (Some(all), Some(n)) if n.len() == positions.len() => {
-                    all.extend(n.iter().map(|n| {
-                        (normal_matrix * DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2])))
-                            .normalize_or(DVec3::Z)
-                    }));
-                }
-                (None, Some(n)) if base == 0 && n.len() == positions.len() => {
-                    mesh.normals = Some(
-                        n.iter()
-                            .map(|n| {
-                                (normal_matrix * DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2])))
-                                    .normalize_or(DVec3::Z)
-                            })
-                            .collect(),
-                    );
-                }
-                _ => mesh.normals = None,
-            }
-            let count = u32::try_from(positions.len()).map_err(|_| malformed("too many vertices"))?;
-            let indices: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..count).collect(),
-            };
-            if !indices.len().is_multiple_of(3) {
-                return Err(malformed(format!("a triangle primitive has {} indices", indices.len())));
-            }
-            if let Some(&bad) = indices.iter().find(|&&i| i >= count) {
-                return Err(malformed(format!("index {bad} is beyond the primitive's {count} vertices")));
-            }
-            // Material: base color factor and texture (with its texture coordinate set).
-            let f = pbr.base_color_factor();
-            let factor = LinearRgba::new(f64::from(f[0]), f64::from(f[1]), f64::from(f[2]), f64::from(f[3]));
-            let mut texture = None;
-            let mut prim_uvs: Option<Vec<[f32; 2]>> = None;
-            if let Some(info) = pbr.base_color_texture() {
-                prim_uvs = reader.read_tex_coords(info.tex_coord()).map(|t| t.into_f32().collect());
-                let image = info.texture().source();
-                let id = if let Some(&id) = texture_of_image.get(&image.index()) {
-                    id
-                } else {
-                    let data = match image.source() {
-                        gltf::image::Source::View { view, .. } => {
-                            let b = buffers
-                                .get(view.buffer().index())
-                                .ok_or_else(|| malformed("an image in a missing buffer"))?;
-                            b.get(view.offset()..view.offset() + view.length())
-                                .ok_or_else(|| malformed("an image outside its buffer"))?
-                                .to_vec()
-                        }
-                        gltf::image::Source::Uri { uri, .. } => load_uri(uri, resolve)?,
-                    };
-                    let id = u32::try_from(mesh.textures.len()).map_err(|_| malformed("too many textures"))?;
-                    let mut decoded = decode_texture(&data)?;
-                    let sampler = info.texture().sampler();
-                    decoded.wrap = [sampler.wrap_s(), sampler.wrap_t()].map(|w| match w {
-                        WrappingMode::ClampToEdge => Wrap::Clamp,
-                        WrappingMode::MirroredRepeat => Wrap::Mirror,
-                        WrappingMode::Repeat => Wrap::Repeat,
-                    });
-                    mesh.textures.push(decoded);
-                    texture_of_image.insert(image.index(), id);
-                    id
-                };
-                texture = prim_uvs.as_ref().filter(|t| t.len() == positions.len()).map(|_| id);
-            }
-            for tri in indices.chunks_exact(3) {
-                mesh.faces.push([base + tri[0], base + tri[1], base + tri[2]]);
-                let uv = |i: u32| {
-                    prim_uvs
-                        .as_ref()
-                        .and_then(|t| t.get(i as usize))
-                        .map_or([0.0, 0.0], |t| [f64::from(t[0]), f64::from(t[1])])
-                };
-                uvs.push([uv(tri[0]), uv(tri[1]), uv(tri[2])]);
-                materials.push(FaceMaterial { factor, texture });
-            }
+            check_primitive_accessors(&primitive, &buffers)?;
+            merged.add_primitive(&primitive, world, &buffers, resolve)?;
         }
     }
-    if mesh.faces.is_empty() {
-        return Err(malformed("no triangles in the default scene"));
+    merged.finish()
+}
+
+/// Every buffer's bytes: the GLB's binary chunk or the file its URI names, at least as long
+/// as the buffer says.
+fn load_buffers(gltf: &gltf::Gltf, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<Vec<Vec<u8>>, IoError> {
+    let mut buffers: Vec<Vec<u8>> = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => {
+                gltf.blob.clone().ok_or_else(|| malformed("a GLB buffer without its binary chunk"))?
+            }
+            gltf::buffer::Source::Uri(uri) => load_uri(uri, resolve)?,
+        };
+        if data.len() < buffer.length() {
+            return Err(IoError::Truncated {
+                format: FORMAT,
+                detail: format!("buffer {} has {} of its {} bytes", buffer.index(), data.len(), buffer.length()),
+            });
+        }
+        buffers.push(data);
     }
-    if any_color {
-        mesh.colors = Some(colors);
+    Ok(buffers)
+}
+
+/// The accessors a triangle primitive is read from have the types glTF allows and lie inside
+/// their buffers (the reader would panic or read garbage otherwise).
+fn check_primitive_accessors(primitive: &gltf::Primitive<'_>, buffers: &[Vec<u8>]) -> Result<(), IoError> {
+    let check = |semantic: &gltf::Semantic, what: &str, dims: &[Dimensions], types: &[DataType]| {
+        primitive.get(semantic).map_or(Ok(()), |a| check_accessor(&a, buffers, what, dims, types))
+    };
+    check(&gltf::Semantic::Positions, "POSITION", &[Dimensions::Vec3], &[DataType::F32])?;
+    check(&gltf::Semantic::Normals, "NORMAL", &[Dimensions::Vec3], &[DataType::F32])?;
+    check(
+        &gltf::Semantic::Colors(0),
+        "COLOR_0",
+        &[Dimensions::Vec3, Dimensions::Vec4],
+        &[DataType::U8, DataType::U16, DataType::F32],
+    )?;
+    if let Some(a) = primitive.indices() {
+        check_accessor(&a, buffers, "indices", &[Dimensions::Scalar], &[DataType::U8, DataType::U16, DataType::U32])?;
     }
-    if materials.iter().any(|m| m.texture.is_some()) {
-        mesh.corner_uvs = Some(uvs);
+    if let Some(info) = primitive.material().pbr_metallic_roughness().base_color_texture() {
+        check(
+            &gltf::Semantic::TexCoords(info.tex_coord()),
+            "TEXCOORD",
+            &[Dimensions::Vec2],
+            &[DataType::F32, DataType::U8, DataType::U16],
+        )?;
     }
-    mesh.face_materials = Some(materials);
-    Ok(mesh)
+    Ok(())
+}
+
+/// The primitives read so far, merged into one mesh in world space.
+#[derive(Default)]
+struct Merged {
+    mesh: ImportedMesh,
+    /// Per vertex (white where a primitive has none).
+    colors: Vec<LinearRgba>,
+    /// Whether any primitive had `COLOR_0`.
+    any_color: bool,
+    /// Per face, its corners' base-color texture coordinates.
+    uvs: Vec<[[f64; 2]; 3]>,
+    /// Per face.
+    materials: Vec<FaceMaterial>,
+    /// glTF image index → index in `mesh.textures` (each image decoded once).
+    texture_of_image: std::collections::HashMap<usize, u32>,
+}
+
+impl Merged {
+    /// Adds a triangle primitive (its accessors checked) placed by `world`.
+    fn add_primitive(
+        &mut self,
+        primitive: &gltf::Primitive<'_>,
+        world: glam::DMat4,
+        buffers: &[Vec<u8>],
+        resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    ) -> Result<(), IoError> {
+        let normal_matrix = glam::DMat3::from_mat4(world).inverse().transpose();
+        let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+        let positions: Vec<[f32; 3]> =
+            reader.read_positions().ok_or_else(|| malformed("a primitive without positions"))?.collect();
+        let base = u32::try_from(self.mesh.positions.len()).map_err(|_| malformed("too many vertices"))?;
+        for p in &positions {
+            self.mesh.positions.push(world.transform_point3(DVec3::new(
+                f64::from(p[0]),
+                f64::from(p[1]),
+                f64::from(p[2]),
+            )));
+        }
+        let prim_colors: Option<Vec<[f32; 4]>> = reader.read_colors(0).map(|c| c.into_rgba_f32().collect());
+        match &prim_colors {
+            Some(c) if c.len() == positions.len() => {
+                self.any_color = true;
+                self.colors.extend(
+                    c.iter()
+                        .map(|c| LinearRgba::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]), f64::from(c[3]))),
+                );
+            }
+            _ => self.colors.extend(std::iter::repeat_n(LinearRgba::new(1.0, 1.0, 1.0, 1.0), positions.len())),
+        }
+        // Normals are kept only while every primitive has them.
+        let to_world = |n: &[f32; 3]| {
+            (normal_matrix * DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]))).normalize_or(DVec3::Z)
+        };
+        let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
+        match (&mut self.mesh.normals, normals) {
+            (Some(all), Some(n)) if n.len() == positions.len() => all.extend(n.iter().map(to_world)),
+            (None, Some(n)) if base == 0 && n.len() == positions.len() => {
+                self.mesh.normals = Some(n.iter().map(to_world).collect());
+            }
+            _ => self.mesh.normals = None,
+        }
+        let count = u32::try_from(positions.len()).map_err(|_| malformed("too many vertices"))?;
+        let indices: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..count).collect(),
+        };
+        if !indices.len().is_multiple_of(3) {
+            return Err(malformed(format!("a triangle primitive has {} indices", indices.len())));
+        }
+        if let Some(&bad) = indices.iter().find(|&&i| i >= count) {
+            return Err(malformed(format!("index {bad} is beyond the primitive's {count} vertices")));
+        }
+        // Material: base color factor and texture (with its texture coordinate set).
+        let pbr = primitive.material().pbr_metallic_roughness();
+        let f = pbr.base_color_factor();
+        let factor = LinearRgba::new(f64::from(f[0]), f64::from(f[1]), f64::from(f[2]), f64::from(f[3]));
+        let mut texture = None;
+        let mut prim_uvs: Option<Vec<[f32; 2]>> = None;
+        if let Some(info) = pbr.base_color_texture() {
+            prim_uvs = reader.read_tex_coords(info.tex_coord()).map(|t| t.into_f32().collect());
+            let id = self.texture_of(&info.texture(), buffers, resolve)?;
+            texture = prim_uvs.as_ref().filter(|t| t.len() == positions.len()).map(|_| id);
+        }
+        for tri in indices.chunks_exact(3) {
+            self.mesh.faces.push([base + tri[0], base + tri[1], base + tri[2]]);
+            let uv = |i: u32| {
+                prim_uvs
+                    .as_ref()
+                    .and_then(|t| t.get(i as usize))
+                    .map_or([0.0, 0.0], |t| [f64::from(t[0]), f64::from(t[1])])
+            };
+            self.uvs.push([uv(tri[0]), uv(tri[1]), uv(tri[2])]);
+            self.materials.push(FaceMaterial { factor, texture });
+        }
+        Ok(())
+    }
+
+    /// The index in `mesh.textures` of `texture`'s image, decoded (with the sampler's wrap
+    /// modes) the first time it is met.
+    fn texture_of(
+        &mut self,
+        texture: &gltf::Texture<'_>,
+        buffers: &[Vec<u8>],
+        resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    ) -> Result<u32, IoError> {
+        let image = texture.source();
+        if let Some(&id) = self.texture_of_image.get(&image.index()) {
+            return Ok(id);
+        }
+        let data = match image.source() {
+            gltf::image::Source::View { view, .. } => {
+                let b = buffers.get(view.buffer().index()).ok_or_else(|| malformed("an image in a missing buffer"))?;
+                b.get(view.offset()..view.offset() + view.length())
+                    .ok_or_else(|| malformed("an image outside its buffer"))?
+                    .to_vec()
+            }
+            gltf::image::Source::Uri { uri, .. } => load_uri(uri, resolve)?,
+        };
+        let id = u32::try_from(self.mesh.textures.len()).map_err(|_| malformed("too many textures"))?;
+        let mut decoded = decode_texture(&data)?;
+        let sampler = texture.sampler();
+        decoded.wrap = [sampler.wrap_s(), sampler.wrap_t()].map(|w| match w {
+            WrappingMode::ClampToEdge => Wrap::Clamp,
+            WrappingMode::MirroredRepeat => Wrap::Mirror,
+            WrappingMode::Repeat => Wrap::Repeat,
+        });
+        self.mesh.textures.push(decoded);
+        self.texture_of_image.insert(image.index(), id);
+        Ok(id)
+    }
+
+    /// The merged mesh (an error when no triangle was read).
+    fn finish(mut self) -> Result<ImportedMesh, IoError> {
+        if self.mesh.faces.is_empty() {
+            return Err(malformed("no triangles in the default scene"));
+        }
+        if self.any_color {
+            self.mesh.colors = Some(self.colors);
+        }
+        if self.materials.iter().any(|m| m.texture.is_some()) {
+            self.mesh.corner_uvs = Some(self.uvs);
+        }
+        self.mesh.face_materials = Some(self.materials);
+        Ok(self.mesh)
+    }
 }
