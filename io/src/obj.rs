@@ -179,178 +179,263 @@ pub fn read_obj(text: &str) -> Result<ImportedMesh, IoError> {
 /// found or read is skipped with a warning in [`ImportedMesh::warnings`]; a malformed line
 /// or an index beyond what the file defines is an error.
 pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<ImportedMesh, IoError> {
-    let mut mesh = ImportedMesh::default();
-    let mut materials: Vec<Material> = Vec::new();
-    let mut current: Option<usize> = None;
-    let mut face_material: Vec<Option<usize>> = Vec::new();
-    let mut face_has_uv: Vec<bool> = Vec::new();
-    let mut colors: Vec<LinearRgba> = Vec::new();
-    let mut any_color = false;
-    let mut uvs: Vec<[f64; 2]> = Vec::new();
-    let mut normals: Vec<DVec3> = Vec::new();
-    let mut corner_uvs: Vec<[[f64; 2]; 3]> = Vec::new();
-    let mut all_faces_have_uvs = true;
-    let mut vertex_normals: Vec<Option<DVec3>> = Vec::new();
-    let mut unknown_materials: Vec<String> = Vec::new();
-    // Faces whose texture coordinates / normals were dropped (the file defines none), with
-    // the first line.
-    let mut dropped_uvs: (usize, usize) = (0, 0);
-    let mut dropped_normals: (usize, usize) = (0, 0);
+    let mut obj = ObjState::new();
     for (n, raw) in text.lines().enumerate() {
         let line = n + 1;
         let content = raw.split('#').next().unwrap_or("");
         let mut words = content.split_whitespace();
         match words.next() {
-            Some("v") => {
-                let p = DVec3::new(
-                    number(line, words.next(), "x")?,
-                    number(line, words.next(), "y")?,
-                    number(line, words.next(), "z")?,
-                );
-                mesh.positions.push(p);
-                vertex_normals.push(None);
-                let rest: Vec<&str> = words.collect();
-                if rest.len() >= 3 {
-                    let c = [
-                        number(line, Some(rest[0]), "red")?,
-                        number(line, Some(rest[1]), "green")?,
-                        number(line, Some(rest[2]), "blue")?,
-                    ];
-                    colors.push(LinearRgba::new(srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]), 1.0));
-                    any_color = true;
-                } else {
-                    colors.push(LinearRgba::new(1.0, 1.0, 1.0, 1.0));
-                }
-            }
-            Some("mtllib") => {
-                let names: Vec<&str> = words.collect();
-                for (file, bytes) in mtllib_files(&names, resolve) {
-                    let Some(bytes) = bytes else {
-                        mesh.warnings.push(format!(
-                            "line {line}: the material file {file:?} is missing; its materials are the default"
-                        ));
-                        continue;
-                    };
-                    match read_mtl(&String::from_utf8_lossy(&bytes), &file) {
-                        Ok(list) => materials.extend(list),
-                        Err(e) => mesh.warnings.push(format!(
-                            "line {line}: the material file {file:?} could not be read ({e}); its materials are the default"
-                        )),
-                    }
-                }
-            }
-            Some("usemtl") => {
-                let name = words.collect::<Vec<_>>().join(" ");
-                current = materials.iter().position(|m| m.name == name);
-                if current.is_none() && !unknown_materials.contains(&name) {
-                    mesh.warnings.push(format!("line {line}: material {name:?} is not defined; the default is used"));
-                    unknown_materials.push(name);
-                }
-            }
-            Some("vt") => uvs.push([
+            Some("v") => obj.vertex(line, words)?,
+            Some("mtllib") => obj.mtllib(line, &words.collect::<Vec<_>>(), resolve),
+            Some("usemtl") => obj.usemtl(line, words.collect::<Vec<_>>().join(" ")),
+            Some("vt") => obj.uvs.push([
                 number(line, words.next(), "u")?,
                 words.next().map_or(Ok(0.0), |w| number(line, Some(w), "v"))?,
             ]),
-            Some("vn") => normals.push(DVec3::new(
+            Some("vn") => obj.normals.push(DVec3::new(
                 number(line, words.next(), "x")?,
                 number(line, words.next(), "y")?,
                 number(line, words.next(), "z")?,
             )),
-            Some("f") => {
-                let mut poly: Vec<(u32, Option<u32>)> = Vec::new();
-                let (mut uv_dropped, mut normal_dropped) = (false, false);
-                for w in words {
-                    let mut parts = w.split('/');
-                    let v = index(line, parts.next().unwrap_or(""), mesh.positions.len(), "vertex")?;
-                    let vt = match parts.next() {
-                        Some("") | None => None,
-                        // None defined at all: drop the attribute (a writer's habit), with a warning.
-                        Some(_) if uvs.is_empty() => {
-                            uv_dropped = true;
-                            None
-                        }
-                        Some(t) => Some(index(line, t, uvs.len(), "texture coordinate")?),
-                    };
-                    if let Some(vn) = parts.next().filter(|s| !s.is_empty()) {
-                        if normals.is_empty() {
-                            normal_dropped = true;
-                        } else {
-                            let k = index(line, vn, normals.len(), "normal")?;
-                            vertex_normals[v as usize].get_or_insert(normals[k as usize]);
-                        }
-                    }
-                    poly.push((v, vt));
-                }
-                for (dropped, happened) in [(&mut dropped_uvs, uv_dropped), (&mut dropped_normals, normal_dropped)] {
-                    if happened {
-                        if dropped.0 == 0 {
-                            dropped.1 = line;
-                        }
-                        dropped.0 += 1;
-                    }
-                }
-                if poly.len() < 3 {
-                    return Err(malformed(line, format!("a face needs three vertices, this one has {}", poly.len())));
-                }
-                for i in 1..poly.len() - 1 {
-                    let corners = [poly[0], poly[i], poly[i + 1]];
-                    mesh.faces.push(corners.map(|c| c.0));
-                    face_material.push(current);
-                    if corners.iter().all(|c| c.1.is_some()) {
-                        corner_uvs.push(corners.map(|c| uvs[c.1.unwrap_or(0) as usize]));
-                        face_has_uv.push(true);
-                    } else {
-                        face_has_uv.push(false);
-                        all_faces_have_uvs = false;
-                        corner_uvs.push([[0.0; 2]; 3]);
-                    }
-                }
-            }
+            Some("f") => obj.face(line, words)?,
             _ => {}
         }
     }
-    if mesh.positions.is_empty() {
-        return Err(IoError::Malformed { format: FORMAT, detail: "no vertices".into() });
-    }
-    for ((count, first), what) in [(dropped_uvs, "texture coordinates"), (dropped_normals, "normals")] {
-        if count > 0 {
-            mesh.warnings.push(format!(
-                "{count} faces (the first on line {first}) reference {what}, and the file defines none: dropped"
-            ));
+    obj.finish(resolve)
+}
+
+/// What an OBJ file has said so far, line by line.
+struct ObjState {
+    mesh: ImportedMesh,
+    materials: Vec<Material>,
+    /// The material `usemtl` chose (`None`: undefined or none yet).
+    current: Option<usize>,
+    /// Per face.
+    face_material: Vec<Option<usize>>,
+    /// Per face: whether all its corners have texture coordinates.
+    face_has_uv: Vec<bool>,
+    /// Per vertex (white where a `v` line has none).
+    colors: Vec<LinearRgba>,
+    any_color: bool,
+    /// `vt` and `vn` lines.
+    uvs: Vec<[f64; 2]>,
+    normals: Vec<DVec3>,
+    /// Per face, its corners' texture coordinates (zero where it has none).
+    corner_uvs: Vec<[[f64; 2]; 3]>,
+    all_faces_have_uvs: bool,
+    /// Per vertex: the first normal a face gave it.
+    vertex_normals: Vec<Option<DVec3>>,
+    /// `usemtl` names not defined (warned about once each).
+    unknown_materials: Vec<String>,
+    /// Faces whose texture coordinates / normals were dropped (the file defines none), with
+    /// the first line.
+    dropped_uvs: (usize, usize),
+    dropped_normals: (usize, usize),
+}
+
+impl ObjState {
+    fn new() -> Self {
+        Self {
+            mesh: ImportedMesh::default(),
+            materials: Vec::new(),
+            current: None,
+            face_material: Vec::new(),
+            face_has_uv: Vec::new(),
+            colors: Vec::new(),
+            any_color: false,
+            uvs: Vec::new(),
+            normals: Vec::new(),
+            corner_uvs: Vec::new(),
+            all_faces_have_uvs: true,
+            vertex_normals: Vec::new(),
+            unknown_materials: Vec::new(),
+            dropped_uvs: (0, 0),
+            dropped_normals: (0, 0),
         }
     }
-    if any_color {
-        mesh.colors = Some(colors);
+
+    /// A `v` line: a position, and an sRGB color when three more numbers follow.
+    fn vertex(&mut self, line: usize, mut words: std::str::SplitWhitespace<'_>) -> Result<(), IoError> {
+        let p = DVec3::new(
+            number(line, words.next(), "x")?,
+            number(line, words.next(), "y")?,
+            number(line, words.next(), "z")?,
+        );
+        self.mesh.positions.push(p);
+        self.vertex_normals.push(None);
+        let rest: Vec<&str> = words.collect();
+        if rest.len() >= 3 {
+            let c = [
+                number(line, Some(rest[0]), "red")?,
+                number(line, Some(rest[1]), "green")?,
+                number(line, Some(rest[2]), "blue")?,
+            ];
+            self.colors.push(LinearRgba::new(srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]), 1.0));
+            self.any_color = true;
+        } else {
+            self.colors.push(LinearRgba::new(1.0, 1.0, 1.0, 1.0));
+        }
+        Ok(())
     }
-    if vertex_normals.iter().all(Option::is_some) && !vertex_normals.is_empty() {
-        mesh.normals = Some(vertex_normals.into_iter().map(|n| n.unwrap_or(DVec3::Z)).collect());
+
+    /// A `mtllib` line: the materials of the files it names (a missing or unreadable file is
+    /// a warning, its materials the default).
+    fn mtllib(&mut self, line: usize, names: &[&str], resolve: &dyn Fn(&str) -> Option<Vec<u8>>) {
+        for (file, bytes) in mtllib_files(names, resolve) {
+            let Some(bytes) = bytes else {
+                self.mesh
+                    .warnings
+                    .push(format!("line {line}: the material file {file:?} is missing; its materials are the default"));
+                continue;
+            };
+            match read_mtl(&String::from_utf8_lossy(&bytes), &file) {
+                Ok(list) => self.materials.extend(list),
+                Err(e) => self.mesh.warnings.push(format!(
+                    "line {line}: the material file {file:?} could not be read ({e}); its materials are the default"
+                )),
+            }
+        }
     }
-    // Materials: textures are decoded once each; faces without a material are white.
-    if !materials.is_empty() {
-        let mut texture_ids: Vec<Option<u32>> = Vec::with_capacity(materials.len());
-        for m in &materials {
-            let used = |i: usize| face_material.contains(&Some(i));
-            let index_of = texture_ids.len();
+
+    /// A `usemtl` line: the material of the faces that follow.
+    fn usemtl(&mut self, line: usize, name: String) {
+        self.current = self.materials.iter().position(|m| m.name == name);
+        if self.current.is_none() && !self.unknown_materials.contains(&name) {
+            self.mesh.warnings.push(format!("line {line}: material {name:?} is not defined; the default is used"));
+            self.unknown_materials.push(name);
+        }
+    }
+
+    /// An `f` line: a polygon of `v`, `v/vt`, `v//vn` or `v/vt/vn` corners, fan-triangulated.
+    fn face(&mut self, line: usize, words: std::str::SplitWhitespace<'_>) -> Result<(), IoError> {
+        let mut poly: Vec<(u32, Option<u32>)> = Vec::new();
+        let (mut uv_dropped, mut normal_dropped) = (false, false);
+        for w in words {
+            let mut parts = w.split('/');
+            let v = index(line, parts.next().unwrap_or(""), self.mesh.positions.len(), "vertex")?;
+            let vt = match parts.next() {
+                Some("") | None => None,
+                // None defined at all: drop the attribute (a writer's habit), with a warning.
+                Some(_) if self.uvs.is_empty() => {
+                    uv_dropped = true;
+                    None
+                }
+                Some(t) => Some(index(line, t, self.uvs.len(), "texture coordinate")?),
+            };
+            if let Some(vn) = parts.next().filter(|s| !s.is_empty()) {
+                if self.normals.is_empty() {
+                    normal_dropped = true;
+                } else {
+                    let k = index(line, vn, self.normals.len(), "normal")?;
+                    self.vertex_normals[v as usize].get_or_insert(self.normals[k as usize]);
+                }
+            }
+            poly.push((v, vt));
+        }
+        for (dropped, happened) in [(&mut self.dropped_uvs, uv_dropped), (&mut self.dropped_normals, normal_dropped)] {
+            if happened {
+                if dropped.0 == 0 {
+                    dropped.1 = line;
+                }
+                dropped.0 += 1;
+            }
+        }
+        if poly.len() < 3 {
+            return Err(malformed(line, format!("a face needs three vertices, this one has {}", poly.len())));
+        }
+        for i in 1..poly.len() - 1 {
+            let corners = [poly[0], poly[i], poly[i + 1]];
+            self.mesh.faces.push(corners.map(|c| c.0));
+            self.face_material.push(self.current);
+            if corners.iter().all(|c| c.1.is_some()) {
+                self.corner_uvs.push(corners.map(|c| self.uvs[c.1.unwrap_or(0) as usize]));
+                self.face_has_uv.push(true);
+            } else {
+                self.face_has_uv.push(false);
+                self.all_faces_have_uvs = false;
+                self.corner_uvs.push([[0.0; 2]; 3]);
+            }
+        }
+        Ok(())
+    }
+
+    /// The mesh: warnings for what was dropped, colors and normals where every vertex has
+    /// them, the materials' textures decoded, texture coordinates flipped to glTF's origin.
+    fn finish(mut self, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<ImportedMesh, IoError> {
+        if self.mesh.positions.is_empty() {
+            return Err(IoError::Malformed { format: FORMAT, detail: "no vertices".into() });
+        }
+        for ((count, first), what) in [(self.dropped_uvs, "texture coordinates"), (self.dropped_normals, "normals")] {
+            if count > 0 {
+                self.mesh.warnings.push(format!(
+                    "{count} faces (the first on line {first}) reference {what}, and the file defines none: dropped"
+                ));
+            }
+        }
+        if self.any_color {
+            self.mesh.colors = Some(std::mem::take(&mut self.colors));
+        }
+        if self.vertex_normals.iter().all(Option::is_some) && !self.vertex_normals.is_empty() {
+            self.mesh.normals = Some(self.vertex_normals.iter().map(|n| n.unwrap_or(DVec3::Z)).collect());
+        }
+        // Materials: textures are decoded once each; faces without a material are white.
+        if !self.materials.is_empty() {
+            let texture_ids = self.material_textures(resolve)?;
+            let white = FaceMaterial { factor: LinearRgba::new(1.0, 1.0, 1.0, 1.0), texture: None };
+            let materials = &self.materials;
+            self.mesh.face_materials = Some(
+                self.face_material
+                    .iter()
+                    .zip(&self.face_has_uv)
+                    .map(|(m, &has_uv)| {
+                        m.map_or(white, |i| FaceMaterial {
+                            factor: materials[i].factor,
+                            // A textured face without coordinates cannot be baked: it keeps the factor.
+                            texture: texture_ids[i].filter(|_| has_uv),
+                        })
+                    })
+                    .collect(),
+            );
+        }
+        let textured = self.mesh.face_materials.as_ref().is_some_and(|m| m.iter().any(|f| f.texture.is_some()));
+        if (self.all_faces_have_uvs || textured) && !self.mesh.faces.is_empty() {
+            // OBJ's v runs up from the image's bottom row; the glTF convention runs down.
+            for c in &mut self.corner_uvs {
+                for uv in c.iter_mut() {
+                    uv[1] = 1.0 - uv[1];
+                }
+            }
+            self.mesh.corner_uvs = Some(self.corner_uvs);
+        }
+        Ok(self.mesh)
+    }
+
+    /// Per material, its texture's index in `mesh.textures`: decoded where a face uses the
+    /// material and the file is found and readable (a warning otherwise, the material's `Kd`
+    /// used instead).
+    fn material_textures(&mut self, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<Vec<Option<u32>>, IoError> {
+        let mut texture_ids: Vec<Option<u32>> = Vec::with_capacity(self.materials.len());
+        for (i, m) in self.materials.iter().enumerate() {
             let id = match &m.texture {
-                Some(written) if used(index_of) => {
+                Some(written) if self.face_material.contains(&Some(i)) => {
                     let candidates = texture_candidates(&m.file, written);
                     let found = candidates.iter().find_map(|c| resolve(c).map(|b| (c.clone(), b)));
                     match found.map(|(c, bytes)| (c, decode_texture(&bytes))) {
                         Some((_, Ok(texture))) => {
-                            let id =
-                                u32::try_from(mesh.textures.len()).map_err(|_| malformed(0, "too many textures"))?;
-                            mesh.textures.push(texture);
+                            let id = u32::try_from(self.mesh.textures.len())
+                                .map_err(|_| malformed(0, "too many textures"))?;
+                            self.mesh.textures.push(texture);
                             Some(id)
                         }
                         Some((c, Err(e))) => {
-                            mesh.warnings.push(format!(
+                            self.mesh.warnings.push(format!(
                                 "the texture {c:?} of material {:?} could not be read ({e}); its Kd is used",
                                 m.name
                             ));
                             None
                         }
                         None => {
-                            mesh.warnings.push(format!(
+                            self.mesh.warnings.push(format!(
                                 "the texture {written:?} of material {:?} is missing (looked for {}); its Kd is used",
                                 m.name,
                                 candidates.join(", ")
@@ -363,30 +448,6 @@ pub fn read_obj_with(text: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> R
             };
             texture_ids.push(id);
         }
-        let white = FaceMaterial { factor: LinearRgba::new(1.0, 1.0, 1.0, 1.0), texture: None };
-        mesh.face_materials = Some(
-            face_material
-                .iter()
-                .zip(&face_has_uv)
-                .map(|(m, &has_uv)| {
-                    m.map_or(white, |i| FaceMaterial {
-                        factor: materials[i].factor,
-                        // A textured face without coordinates cannot be baked: it keeps the factor.
-                        texture: texture_ids[i].filter(|_| has_uv),
-                    })
-                })
-                .collect(),
-        );
+        Ok(texture_ids)
     }
-    let textured = mesh.face_materials.as_ref().is_some_and(|m| m.iter().any(|f| f.texture.is_some()));
-    if (all_faces_have_uvs || textured) && !mesh.faces.is_empty() {
-        // OBJ's v runs up from the image's bottom row; the glTF convention runs down.
-        for c in &mut corner_uvs {
-            for uv in c.iter_mut() {
-                uv[1] = 1.0 - uv[1];
-            }
-        }
-        mesh.corner_uvs = Some(corner_uvs);
-    }
-    Ok(mesh)
 }
