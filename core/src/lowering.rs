@@ -251,153 +251,19 @@ pub(crate) fn lower<S: ColorStorage>(src: &MeshColors<S>, batch: &[usize], filte
         targets.edges.insert(e, re);
     }
     let vertices: BTreeSet<u32> = batch.iter().flat_map(|&f| mesh.faces()[f]).collect();
-
-    // The samples that change, with the old value where each sits.
-    let mut index: IntMap<SampleKey, usize> = IntMap::default();
-    let mut acc: Vec<Accumulator> = Vec::new();
-    let mut add = |key: SampleKey, old: LinearRgba| {
-        index.insert(key, acc.len());
-        acc.push(Accumulator {
-            old,
-            weight: 0.0,
-            active_weight: 0.0,
-            active_sum: LinearRgba::ZERO,
-            lo: old.0,
-            hi: old.0,
-        });
-    };
-    for &v in &vertices {
-        add(SampleKey::Vertex(v), src.stored(SampleKey::Vertex(v)).to_linear());
-    }
-    for &e in &touched {
-        let (old, new) = (src.edge_resolution(e).segments(), targets.edge(e).segments());
-        for i in 1..new {
-            #[expect(clippy::cast_possible_truncation, reason = "edge count < u32::MAX")]
-            add(SampleKey::Edge { edge: e as u32, index: i }, src.edge_point_value(e, i * (old / new)));
-        }
-    }
-    for &f in batch {
-        for_each_interior(targets.face(f).segments(), |a, b, i| {
-            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
-            add(SampleKey::Face { face: f as u32, index: i }, src.lattice_value(f, 2 * a, 2 * b));
-        });
-    }
+    let changed = Changed::of(&targets, batch, &touched, &vertices);
 
     // Visit every node whose new basis involves a changed sample.
     let vertex_list: Vec<u32> = vertices.iter().copied().collect();
     let edge_list: Vec<u32> = touched.iter().map(|&e| e as u32).collect();
     #[expect(clippy::cast_possible_truncation, reason = "face index")]
     let batch_u32: Vec<u32> = batch.iter().map(|&f| f as u32).collect();
-    let mut pair_list: Vec<((usize, usize), f64)> = Vec::new();
-    let mut nodes: Vec<Node> = Vec::new();
+    let mut gather = Gather { targets: &targets, changed, nodes: Vec::new(), pair_list: Vec::new() };
     for g in faces_seeing(mesh, &vertex_list, &edge_list, &batch_u32) {
-        let g = g as usize;
-        let lowered = targets.faces.contains_key(&g);
-        let r = src.face_resolution(g).segments();
-        let [p0, p1, p2] = mesh.face_positions(g);
-        let cell_mass = 0.5 * (p1 - p0).cross(p2 - p0).length() / (3.0 * f64::from(r) * f64::from(r));
-        let mut visit = |a: u32, b: u32| {
-            let site = classify(r, a, b);
-            let (touches, active) = match site {
-                LatticeSite::Corner(_) => (1.0, lowered),
-                LatticeSite::Interior(_) => (6.0, lowered),
-                LatticeSite::Edge { edge: local, .. } => {
-                    let e = mesh.face_edges(g)[local as usize] as usize;
-                    (3.0, lowered || targets.edge(e) < src.edge_resolution(e))
-                }
-            };
-            let basis = targets.node_basis(g, a, b);
-            let mut found = [(0usize, 0.0f64); 4];
-            let mut n = 0;
-            for (k, w) in basis.iter() {
-                if let Some(&i) = index.get(&k) {
-                    found[n] = (i, w);
-                    n += 1;
-                }
-            }
-            if n == 0 {
-                return;
-            }
-            let ids = &found[..n];
-            let mass = cell_mass * touches;
-            let value = active.then(|| src.lattice_value(g, a, b));
-            for &(i, w) in ids {
-                let s = &mut acc[i];
-                s.weight += mass * w;
-                if let Some(v) = value {
-                    s.active_weight += mass * w;
-                    s.active_sum += v * (mass * w);
-                    for c in 0..4 {
-                        s.lo[c] = s.lo[c].min(v.0[c]);
-                        s.hi[c] = s.hi[c].max(v.0[c]);
-                    }
-                }
-            }
-            // The detail: the old value less the new interpolation of the old values.
-            let detail = value.map_or(LinearRgba::ZERO, |v| ids.iter().fold(v, |d, &(i, w)| d - acc[i].old * w));
-            nodes.push(Node { mass, ids: found, len: n, detail });
-            if value.is_some() {
-                debug_assert_eq!(ids.len(), basis.len, "an active node involves only changed samples");
-                for (x, &(i, wi)) in ids.iter().enumerate() {
-                    for &(j, wj) in &ids[x + 1..] {
-                        let key = if i < j { (i, j) } else { (j, i) };
-                        pair_list.push((key, mass * wi * wj));
-                    }
-                }
-            }
-        };
-        if lowered {
-            for (a, b) in lattice_points(r) {
-                visit(a, b);
-            }
-        } else {
-            // In a face that keeps its resolution only boundary nodes can see a changed
-            // sample: every node of a rewritten edge, and on its other edges the nodes within
-            // one edge step of a rewritten vertex.
-            let own = mesh.face_edges(g);
-            for c in 0..3u8 {
-                let (a, b) = corner_point(r, c);
-                visit(a, b);
-            }
-            for l in 0..3u8 {
-                let e = own[l as usize] as usize;
-                let point = |step: u32| match l {
-                    0 => (step, 0),
-                    1 => (r - step, step),
-                    _ => (0, r - step),
-                };
-                if targets.edges.contains_key(&e) {
-                    for step in 1..r {
-                        let (a, b) = point(step);
-                        visit(a, b);
-                    }
-                    continue;
-                }
-                let m = r / src.edge_resolution(e).segments();
-                let [start, end] = [mesh.faces()[g][l as usize], mesh.faces()[g][(l as usize + 1) % 3]];
-                for step in 1..r {
-                    let near_start = step < m && vertices.contains(&start);
-                    let near_end = r - step < m && vertices.contains(&end);
-                    if near_start || near_end {
-                        let (a, b) = point(step);
-                        visit(a, b);
-                    }
-                }
-            }
-        }
+        gather.face(g as usize, &vertices);
     }
-
-    // Merge each pair's shares in a fixed order, so that the result does not depend on a
-    // hash map's order.
-    pair_list.sort_unstable_by_key(|&(key, _)| key);
-    let mut pairs: Vec<((usize, usize), f64)> = Vec::with_capacity(pair_list.len());
-    for (key, c) in pair_list {
-        match pairs.last_mut() {
-            Some(last) if last.0 == key => last.1 += c,
-            _ => pairs.push((key, c)),
-        }
-    }
-    let values = solve(&acc, &pairs, &nodes, filter, S::ROUND_TRIP_ERROR);
+    let Gather { changed: Changed { index, acc }, nodes, pair_list, .. } = gather;
+    let values = solve(&acc, &merge_pairs(pair_list), &nodes, filter, S::ROUND_TRIP_ERROR);
     let value_of = |key: SampleKey| values[index[&key]];
     let faces = batch
         .iter()
@@ -420,6 +286,184 @@ pub(crate) fn lower<S: ColorStorage>(src: &MeshColors<S>, batch: &[usize], filte
         .collect();
     let vertices = vertices.iter().map(|&v| (v, value_of(SampleKey::Vertex(v)))).collect();
     Lowered { faces, edges, vertices }
+}
+
+/// The samples that change, each with the old value where it sits, and their sums.
+struct Changed {
+    /// Sample → its accumulator.
+    index: IntMap<SampleKey, usize>,
+    acc: Vec<Accumulator>,
+}
+
+impl Changed {
+    /// The vertices, the rewritten edges' samples and the lowered faces' interior samples.
+    fn of<S: ColorStorage>(
+        targets: &Targets<'_, S>,
+        batch: &[usize],
+        touched: &BTreeSet<usize>,
+        vertices: &BTreeSet<u32>,
+    ) -> Self {
+        let src = targets.src;
+        let mut changed = Self { index: IntMap::default(), acc: Vec::new() };
+        for &v in vertices {
+            changed.add(SampleKey::Vertex(v), src.stored(SampleKey::Vertex(v)).to_linear());
+        }
+        for &e in touched {
+            let (old, new) = (src.edge_resolution(e).segments(), targets.edge(e).segments());
+            for i in 1..new {
+                #[expect(clippy::cast_possible_truncation, reason = "edge count < u32::MAX")]
+                changed.add(SampleKey::Edge { edge: e as u32, index: i }, src.edge_point_value(e, i * (old / new)));
+            }
+        }
+        for &f in batch {
+            for_each_interior(targets.face(f).segments(), |a, b, i| {
+                #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+                changed.add(SampleKey::Face { face: f as u32, index: i }, src.lattice_value(f, 2 * a, 2 * b));
+            });
+        }
+        changed
+    }
+
+    fn add(&mut self, key: SampleKey, old: LinearRgba) {
+        self.index.insert(key, self.acc.len());
+        self.acc.push(Accumulator {
+            old,
+            weight: 0.0,
+            active_weight: 0.0,
+            active_sum: LinearRgba::ZERO,
+            lo: old.0,
+            hi: old.0,
+        });
+    }
+}
+
+/// The lattice nodes that see a changed sample: their masses and old values into the
+/// changed samples' sums, their details, and the pairs' shared masses.
+struct Gather<'a, 't, S: ColorStorage> {
+    targets: &'t Targets<'a, S>,
+    changed: Changed,
+    nodes: Vec<Node>,
+    /// Per pair of changed samples (in either order, repeated), a share of mass.
+    pair_list: Vec<((usize, usize), f64)>,
+}
+
+impl<S: ColorStorage> Gather<'_, '_, S> {
+    /// The nodes of face `g` that can see a changed sample (`vertices`: the rewritten ones).
+    fn face(&mut self, g: usize, vertices: &BTreeSet<u32>) {
+        let (src, mesh) = (self.targets.src, self.targets.src.mesh());
+        let lowered = self.targets.faces.contains_key(&g);
+        let r = src.face_resolution(g).segments();
+        let [p0, p1, p2] = mesh.face_positions(g);
+        let cell_mass = 0.5 * (p1 - p0).cross(p2 - p0).length() / (3.0 * f64::from(r) * f64::from(r));
+        if lowered {
+            for (a, b) in lattice_points(r) {
+                self.node(g, a, b, cell_mass);
+            }
+            return;
+        }
+        // In a face that keeps its resolution only boundary nodes can see a changed sample:
+        // every node of a rewritten edge, and on its other edges the nodes within one edge
+        // step of a rewritten vertex.
+        let own = mesh.face_edges(g);
+        for c in 0..3u8 {
+            let (a, b) = corner_point(r, c);
+            self.node(g, a, b, cell_mass);
+        }
+        for l in 0..3u8 {
+            let e = own[l as usize] as usize;
+            let point = |step: u32| match l {
+                0 => (step, 0),
+                1 => (r - step, step),
+                _ => (0, r - step),
+            };
+            if self.targets.edges.contains_key(&e) {
+                for step in 1..r {
+                    let (a, b) = point(step);
+                    self.node(g, a, b, cell_mass);
+                }
+                continue;
+            }
+            let m = r / src.edge_resolution(e).segments();
+            let [start, end] = [mesh.faces()[g][l as usize], mesh.faces()[g][(l as usize + 1) % 3]];
+            for step in 1..r {
+                let near_start = step < m && vertices.contains(&start);
+                let near_end = r - step < m && vertices.contains(&end);
+                if near_start || near_end {
+                    let (a, b) = point(step);
+                    self.node(g, a, b, cell_mass);
+                }
+            }
+        }
+    }
+
+    /// Node `(a, b)` of face `g`, whose lattice cells have mass `cell_mass` each.
+    fn node(&mut self, g: usize, a: u32, b: u32, cell_mass: f64) {
+        let (targets, src) = (self.targets, self.targets.src);
+        let lowered = targets.faces.contains_key(&g);
+        let r = src.face_resolution(g).segments();
+        let (touches, active) = match classify(r, a, b) {
+            LatticeSite::Corner(_) => (1.0, lowered),
+            LatticeSite::Interior(_) => (6.0, lowered),
+            LatticeSite::Edge { edge: local, .. } => {
+                let e = src.mesh().face_edges(g)[local as usize] as usize;
+                (3.0, lowered || targets.edge(e) < src.edge_resolution(e))
+            }
+        };
+        let basis = targets.node_basis(g, a, b);
+        let mut found = [(0usize, 0.0f64); 4];
+        let mut n = 0;
+        for (k, w) in basis.iter() {
+            if let Some(&i) = self.changed.index.get(&k) {
+                found[n] = (i, w);
+                n += 1;
+            }
+        }
+        if n == 0 {
+            return;
+        }
+        let ids = &found[..n];
+        let mass = cell_mass * touches;
+        let value = active.then(|| src.lattice_value(g, a, b));
+        let acc = &mut self.changed.acc;
+        for &(i, w) in ids {
+            let s = &mut acc[i];
+            s.weight += mass * w;
+            if let Some(v) = value {
+                s.active_weight += mass * w;
+                s.active_sum += v * (mass * w);
+                for c in 0..4 {
+                    s.lo[c] = s.lo[c].min(v.0[c]);
+                    s.hi[c] = s.hi[c].max(v.0[c]);
+                }
+            }
+        }
+        // The detail: the old value less the new interpolation of the old values.
+        let detail = value.map_or(LinearRgba::ZERO, |v| ids.iter().fold(v, |d, &(i, w)| d - acc[i].old * w));
+        self.nodes.push(Node { mass, ids: found, len: n, detail });
+        if value.is_some() {
+            debug_assert_eq!(ids.len(), basis.len, "an active node involves only changed samples");
+            for (x, &(i, wi)) in ids.iter().enumerate() {
+                for &(j, wj) in &ids[x + 1..] {
+                    let key = if i < j { (i, j) } else { (j, i) };
+                    self.pair_list.push((key, mass * wi * wj));
+                }
+            }
+        }
+    }
+}
+
+/// Each pair's shares summed, merged in a fixed order so that the result does not depend on a
+/// hash map's order.
+fn merge_pairs(mut pair_list: Vec<((usize, usize), f64)>) -> Vec<((usize, usize), f64)> {
+    pair_list.sort_unstable_by_key(|&(key, _)| key);
+    let mut pairs: Vec<((usize, usize), f64)> = Vec::with_capacity(pair_list.len());
+    for (key, c) in pair_list {
+        match pairs.last_mut() {
+            Some(last) if last.0 == key => last.1 += c,
+            _ => pairs.push((key, c)),
+        }
+    }
+    pairs
 }
 
 /// The new values from the accumulated sums: the hat, the lifting, or the limited lifting.
