@@ -264,82 +264,9 @@ impl ViewerAtlas {
             });
         }
         let (res, density) = export_resolutions(colors, options)?;
-        // Blocks: (class resolution, face A, face B or NONE, A's frame corner).
-        let mut blocks: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(mesh.face_count());
-        let mut paired_faces = 0;
-        match field {
-            Field::Linear => {
-                let partners = pair_faces(mesh, &res);
-                for f in 0..mesh.face_count() {
-                    let r = res[f].segments();
-                    match partners[f] {
-                        Some(p) if (p.face as usize) > f => {
-                            paired_faces += 2;
-                            blocks.push((r, f as u32, p.face, (p.local_edge + 2) % 3));
-                        }
-                        Some(_) => {}
-                        None => blocks.push((r, f as u32, NONE, best_unpaired_corner(colors, f, r))),
-                    }
-                }
-            }
-            Field::Atlas(frames) => {
-                for (f, frame) in frames.iter().enumerate() {
-                    let r = res[f].segments();
-                    match frame.partner {
-                        Some(p) if res[p as usize] == res[f] => {
-                            if p as usize > f {
-                                paired_faces += 2;
-                                blocks.push((r, f as u32, p, frame.corner));
-                            }
-                        }
-                        _ => blocks.push((r, f as u32, NONE, frame.corner)),
-                    }
-                }
-            }
-        }
-        // Finest class first: coarser blocks start at multiples of the finer ones' alignment.
-        blocks.sort_by_key(|b| (std::cmp::Reverse(b.0), b.1));
+        let (blocks, paired_faces) = viewer_blocks(colors, &res, field);
         let geometry = |r: u32| ViewerClass::new(r, options.min_block_texels);
-        let area: u64 = blocks.iter().map(|b| u64::from(geometry(b.0).side).pow(2)).sum();
-        let widest = blocks.iter().map(|b| geometry(b.0).side).max().unwrap_or(1);
-        let align = 1u32 << VIEWER_ALIGN_LOG2;
-        if widest > options.max_page_size {
-            return Err(AtlasError::BlockTooLarge { block_size: widest, max_page_size: options.max_page_size });
-        }
-        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a page side < 2^32")]
-        let width = ((area as f64).sqrt().ceil() as u32)
-            .max(widest)
-            .div_ceil(align)
-            .saturating_mul(align)
-            .min(options.max_page_size / align * align);
-        // Placement: shelves of one class, page after page.
-        let mut origin = Vec::with_capacity(blocks.len()); // (page, x, y)
-        let mut page_heights = vec![0u32];
-        let (mut x, mut y, mut page) = (0u32, 0u32, 0u32);
-        let mut row_class = u32::MAX;
-        for b in &blocks {
-            let g = geometry(b.0);
-            if b.0 != row_class || x + g.side > width {
-                if row_class != u32::MAX {
-                    y += geometry(row_class).side;
-                }
-                x = 0;
-                row_class = b.0;
-                if y + g.side > options.max_page_size {
-                    page += 1;
-                    if page >= options.max_pages {
-                        return Err(AtlasError::TooManyPages { max_pages: options.max_pages });
-                    }
-                    page_heights.push(0);
-                    y = 0;
-                }
-            }
-            origin.push((page, x, y));
-            page_heights[page as usize] = page_heights[page as usize].max(y + g.side);
-            x += g.side;
-        }
-        let page_sizes: Vec<[u32; 2]> =
-            page_heights.iter().map(|&h| [width, h.max(1).div_ceil(align) * align]).collect();
+        let (origin, page_sizes) = place_shelves(&blocks, options, &geometry)?;
         let mut pages = Vec::with_capacity(page_sizes.len());
         for [w, h] in &page_sizes {
             let len = *w as usize * *h as usize * 4;
@@ -396,6 +323,108 @@ impl ViewerAtlas {
         }
         Ok(out)
     }
+}
+
+/// One block of a viewer atlas: (class resolution, face A, face B or [`NONE`], A's frame
+/// corner).
+type ViewerBlock = (u32, u32, u32, u8);
+
+/// The blocks at export resolutions `res`, finest class first (coarser blocks then start at
+/// multiples of the finer ones' alignment), and how many faces share a block with a partner.
+/// The linear field pairs faces of equal resolution itself; the atlas field keeps the
+/// runtime frames' pairs where both faces have the same export resolution.
+fn viewer_blocks<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    res: &[Resolution],
+    field: Field<'_>,
+) -> (Vec<ViewerBlock>, usize) {
+    let mesh = colors.mesh();
+    let mut blocks: Vec<ViewerBlock> = Vec::with_capacity(mesh.face_count());
+    let mut paired_faces = 0;
+    match field {
+        Field::Linear => {
+            let partners = pair_faces(mesh, res);
+            for f in 0..mesh.face_count() {
+                let r = res[f].segments();
+                match partners[f] {
+                    Some(p) if (p.face as usize) > f => {
+                        paired_faces += 2;
+                        blocks.push((r, f as u32, p.face, (p.local_edge + 2) % 3));
+                    }
+                    Some(_) => {}
+                    None => blocks.push((r, f as u32, NONE, best_unpaired_corner(colors, f, r))),
+                }
+            }
+        }
+        Field::Atlas(frames) => {
+            for (f, frame) in frames.iter().enumerate() {
+                let r = res[f].segments();
+                match frame.partner {
+                    Some(p) if res[p as usize] == res[f] => {
+                        if p as usize > f {
+                            paired_faces += 2;
+                            blocks.push((r, f as u32, p, frame.corner));
+                        }
+                    }
+                    _ => blocks.push((r, f as u32, NONE, frame.corner)),
+                }
+            }
+        }
+    }
+    blocks.sort_by_key(|b| (std::cmp::Reverse(b.0), b.1));
+    (blocks, paired_faces)
+}
+
+/// Where a block is: (page, x, y) of its top-left texel.
+type BlockOrigin = (u32, u32, u32);
+
+/// Shelf placement: rows of one class, page after page, in a width near the square root of
+/// the blocks' area (aligned, within the page limit). Per block its (page, x, y), and the
+/// pages' sizes (heights aligned too).
+fn place_shelves(
+    blocks: &[ViewerBlock],
+    options: &ViewerAtlasOptions,
+    geometry: &dyn Fn(u32) -> ViewerClass,
+) -> Result<(Vec<BlockOrigin>, Vec<[u32; 2]>), AtlasError> {
+    let area: u64 = blocks.iter().map(|b| u64::from(geometry(b.0).side).pow(2)).sum();
+    let widest = blocks.iter().map(|b| geometry(b.0).side).max().unwrap_or(1);
+    let align = 1u32 << VIEWER_ALIGN_LOG2;
+    if widest > options.max_page_size {
+        return Err(AtlasError::BlockTooLarge { block_size: widest, max_page_size: options.max_page_size });
+    }
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a page side < 2^32")]
+    let width = ((area as f64).sqrt().ceil() as u32)
+        .max(widest)
+        .div_ceil(align)
+        .saturating_mul(align)
+        .min(options.max_page_size / align * align);
+    let mut origin: Vec<BlockOrigin> = Vec::with_capacity(blocks.len());
+    let mut page_heights = vec![0u32];
+    let (mut x, mut y, mut page) = (0u32, 0u32, 0u32);
+    let mut row_class = u32::MAX;
+    for b in blocks {
+        let g = geometry(b.0);
+        if b.0 != row_class || x + g.side > width {
+            if row_class != u32::MAX {
+                y += geometry(row_class).side;
+            }
+            x = 0;
+            row_class = b.0;
+            if y + g.side > options.max_page_size {
+                page += 1;
+                if page >= options.max_pages {
+                    return Err(AtlasError::TooManyPages { max_pages: options.max_pages });
+                }
+                page_heights.push(0);
+                y = 0;
+            }
+        }
+        origin.push((page, x, y));
+        page_heights[page as usize] = page_heights[page as usize].max(y + g.side);
+        x += g.side;
+    }
+    let page_sizes = page_heights.iter().map(|&h| [width, h.max(1).div_ceil(align) * align]).collect();
+    Ok((origin, page_sizes))
 }
 
 /// No partner.
