@@ -47,6 +47,132 @@ pub struct Mesh {
     vertex_edge_list: Vec<u32>,
 }
 
+/// The checks of [`Mesh::with_normals`]: faces present, sizes within the index range, finite
+/// positions and normals (one per position), indices in range, no face repeating a vertex.
+fn validate(positions: &[DVec3], normals: Option<&[DVec3]>, faces: &[[u32; 3]]) -> Result<(), MeshError> {
+    const LIMIT: usize = (u32::MAX / 4) as usize;
+    if faces.is_empty() {
+        return Err(MeshError::NoFaces);
+    }
+    if positions.len() > LIMIT {
+        return Err(MeshError::TooLarge { what: "vertex", count: positions.len(), limit: LIMIT });
+    }
+    if faces.len() > LIMIT {
+        return Err(MeshError::TooLarge { what: "face", count: faces.len(), limit: LIMIT });
+    }
+    if let Some((vertex, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(MeshError::NonFinitePosition { vertex, position: p.to_array() });
+    }
+    if let Some(normals) = normals {
+        if normals.len() != positions.len() {
+            return Err(MeshError::NormalCountMismatch { normals: normals.len(), vertices: positions.len() });
+        }
+        if let Some((vertex, n)) = normals.iter().enumerate().find(|(_, n)| !n.is_finite()) {
+            return Err(MeshError::NonFiniteNormal { vertex, normal: n.to_array() });
+        }
+    }
+    for (face, f) in faces.iter().enumerate() {
+        for &index in f {
+            if index as usize >= positions.len() {
+                return Err(MeshError::IndexOutOfRange { face, index, vertex_count: positions.len() });
+            }
+        }
+        if f[0] == f[1] || f[0] == f[2] {
+            return Err(MeshError::RepeatedVertex { face, vertex: f[0] });
+        }
+        if f[1] == f[2] {
+            return Err(MeshError::RepeatedVertex { face, vertex: f[1] });
+        }
+    }
+    Ok(())
+}
+
+/// The edges of a validated face list and their uses, as [`Mesh`] stores them.
+struct EdgeTable {
+    edges: Vec<[u32; 2]>,
+    face_edges: Vec<[u32; 3]>,
+    edge_use_start: Vec<u32>,
+    edge_uses: Vec<EdgeUse>,
+}
+
+impl EdgeTable {
+    /// Every (lo, hi, face, local) ordered by (lo, hi, face, local), equal keys grouped into
+    /// one edge. A counting sort by `lo` (stable, so each bucket keeps face order), then each
+    /// small bucket sorted by `hi` (stable): the order of a full sort, in linear time.
+    fn build(vertex_count: usize, faces: &[[u32; 3]]) -> Self {
+        let mut lo_start = vec![0u32; vertex_count + 1];
+        for f in faces {
+            for local in 0..3 {
+                let (p, q) = (f[local], f[(local + 1) % 3]);
+                lo_start[p.min(q) as usize + 1] += 1;
+            }
+        }
+        for v in 0..vertex_count {
+            lo_start[v + 1] += lo_start[v];
+        }
+        let mut next = lo_start.clone();
+        let mut uses: Vec<(u32, u32, EdgeUse)> = vec![(0, 0, EdgeUse { face: 0, local_edge: 0 }); faces.len() * 3];
+        for (face, f) in faces.iter().enumerate() {
+            for local in 0..3u8 {
+                let (p, q) = (f[local as usize], f[(local as usize + 1) % 3]);
+                let slot = &mut next[p.min(q) as usize];
+                #[expect(clippy::cast_possible_truncation, reason = "face count checked by validate")]
+                {
+                    uses[*slot as usize] = (p.min(q), p.max(q), EdgeUse { face: face as u32, local_edge: local });
+                }
+                *slot += 1;
+            }
+        }
+        for v in 0..vertex_count {
+            uses[lo_start[v] as usize..lo_start[v + 1] as usize].sort_by_key(|&(_, hi, _)| hi);
+        }
+        let mut table = Self {
+            edges: Vec::new(),
+            face_edges: vec![[0u32; 3]; faces.len()],
+            edge_use_start: Vec::new(),
+            edge_uses: Vec::with_capacity(uses.len()),
+        };
+        for (i, &(lo, hi, u)) in uses.iter().enumerate() {
+            if i == 0 || (uses[i - 1].0, uses[i - 1].1) != (lo, hi) {
+                #[expect(clippy::cast_possible_truncation, reason = "at most 3 * face count < u32::MAX")]
+                table.edge_use_start.push(table.edge_uses.len() as u32);
+                table.edges.push([lo, hi]);
+            }
+            #[expect(clippy::cast_possible_truncation, reason = "edge count <= 3 * face count")]
+            let edge = (table.edges.len() - 1) as u32;
+            table.face_edges[u.face as usize][u.local_edge as usize] = edge;
+            table.edge_uses.push(u);
+        }
+        #[expect(clippy::cast_possible_truncation, reason = "at most 3 * face count < u32::MAX")]
+        table.edge_use_start.push(table.edge_uses.len() as u32);
+        table
+    }
+}
+
+/// Vertex-to-edge adjacency (CSR): per vertex the start of its run, and the runs.
+fn vertex_edges(vertex_count: usize, edges: &[[u32; 2]]) -> (Vec<u32>, Vec<u32>) {
+    let mut vertex_edge_start = vec![0u32; vertex_count + 1];
+    for e in edges {
+        vertex_edge_start[e[0] as usize + 1] += 1;
+        vertex_edge_start[e[1] as usize + 1] += 1;
+    }
+    for v in 0..vertex_count {
+        vertex_edge_start[v + 1] += vertex_edge_start[v];
+    }
+    let mut fill = vertex_edge_start.clone();
+    let mut vertex_edge_list = vec![0u32; edges.len() * 2];
+    for (ei, e) in edges.iter().enumerate() {
+        for &v in e {
+            #[expect(clippy::cast_possible_truncation, reason = "edge count < u32::MAX")]
+            {
+                vertex_edge_list[fill[v as usize] as usize] = ei as u32;
+            }
+            fill[v as usize] += 1;
+        }
+    }
+    (vertex_edge_start, vertex_edge_list)
+}
+
 impl Mesh {
     /// A mesh from positions and counter-clockwise faces. Rejects non-finite positions,
     /// out-of-range indices and faces that repeat a vertex; keeps zero-area faces.
@@ -60,109 +186,9 @@ impl Mesh {
         normals: Option<Vec<DVec3>>,
         faces: Vec<[u32; 3]>,
     ) -> Result<Self, MeshError> {
-        const LIMIT: usize = (u32::MAX / 4) as usize;
-        if faces.is_empty() {
-            return Err(MeshError::NoFaces);
-        }
-        if positions.len() > LIMIT {
-            return Err(MeshError::TooLarge { what: "vertex", count: positions.len(), limit: LIMIT });
-        }
-        if faces.len() > LIMIT {
-            return Err(MeshError::TooLarge { what: "face", count: faces.len(), limit: LIMIT });
-        }
-        if let Some((vertex, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(MeshError::NonFinitePosition { vertex, position: p.to_array() });
-        }
-        if let Some(normals) = &normals {
-            if normals.len() != positions.len() {
-                return Err(MeshError::NormalCountMismatch { normals: normals.len(), vertices: positions.len() });
-            }
-            if let Some((vertex, n)) = normals.iter().enumerate().find(|(_, n)| !n.is_finite()) {
-                return Err(MeshError::NonFiniteNormal { vertex, normal: n.to_array() });
-            }
-        }
-        for (face, f) in faces.iter().enumerate() {
-            for &index in f {
-                if index as usize >= positions.len() {
-                    return Err(MeshError::IndexOutOfRange { face, index, vertex_count: positions.len() });
-                }
-            }
-            if f[0] == f[1] || f[0] == f[2] {
-                return Err(MeshError::RepeatedVertex { face, vertex: f[0] });
-            }
-            if f[1] == f[2] {
-                return Err(MeshError::RepeatedVertex { face, vertex: f[1] });
-            }
-        }
-
-        // Edge table: every (lo, hi, face, local) ordered by (lo, hi, face, local), equal keys
-        // grouped. A counting sort by `lo` (stable, so each bucket keeps face order), then each
-        // small bucket sorted by `hi` (stable): the order of a full sort, in linear time.
-        let mut lo_start = vec![0u32; positions.len() + 1];
-        for f in &faces {
-            for local in 0..3 {
-                let (p, q) = (f[local], f[(local + 1) % 3]);
-                lo_start[p.min(q) as usize + 1] += 1;
-            }
-        }
-        for v in 0..positions.len() {
-            lo_start[v + 1] += lo_start[v];
-        }
-        let mut next = lo_start.clone();
-        let mut uses: Vec<(u32, u32, EdgeUse)> = vec![(0, 0, EdgeUse { face: 0, local_edge: 0 }); faces.len() * 3];
-        for (face, f) in faces.iter().enumerate() {
-            for local in 0..3u8 {
-                let (p, q) = (f[local as usize], f[(local as usize + 1) % 3]);
-                let slot = &mut next[p.min(q) as usize];
-                #[expect(clippy::cast_possible_truncation, reason = "face count checked above")]
-                {
-                    uses[*slot as usize] = (p.min(q), p.max(q), EdgeUse { face: face as u32, local_edge: local });
-                }
-                *slot += 1;
-            }
-        }
-        for v in 0..positions.len() {
-            uses[lo_start[v] as usize..lo_start[v + 1] as usize].sort_by_key(|&(_, hi, _)| hi);
-        }
-        let mut edges = Vec::new();
-        let mut edge_use_start = Vec::new();
-        let mut edge_uses = Vec::with_capacity(uses.len());
-        let mut face_edges = vec![[0u32; 3]; faces.len()];
-        for (i, &(lo, hi, u)) in uses.iter().enumerate() {
-            if i == 0 || (uses[i - 1].0, uses[i - 1].1) != (lo, hi) {
-                #[expect(clippy::cast_possible_truncation, reason = "at most 3 * face count < u32::MAX")]
-                edge_use_start.push(edge_uses.len() as u32);
-                edges.push([lo, hi]);
-            }
-            #[expect(clippy::cast_possible_truncation, reason = "edge count <= 3 * face count")]
-            let edge = (edges.len() - 1) as u32;
-            face_edges[u.face as usize][u.local_edge as usize] = edge;
-            edge_uses.push(u);
-        }
-        #[expect(clippy::cast_possible_truncation, reason = "at most 3 * face count < u32::MAX")]
-        edge_use_start.push(edge_uses.len() as u32);
-
-        // Vertex-to-edge adjacency (CSR).
-        let mut vertex_edge_start = vec![0u32; positions.len() + 1];
-        for e in &edges {
-            vertex_edge_start[e[0] as usize + 1] += 1;
-            vertex_edge_start[e[1] as usize + 1] += 1;
-        }
-        for v in 0..positions.len() {
-            vertex_edge_start[v + 1] += vertex_edge_start[v];
-        }
-        let mut fill = vertex_edge_start.clone();
-        let mut vertex_edge_list = vec![0u32; edges.len() * 2];
-        for (ei, e) in edges.iter().enumerate() {
-            for &v in e {
-                #[expect(clippy::cast_possible_truncation, reason = "edge count < u32::MAX")]
-                {
-                    vertex_edge_list[fill[v as usize] as usize] = ei as u32;
-                }
-                fill[v as usize] += 1;
-            }
-        }
-
+        validate(&positions, normals.as_deref(), &faces)?;
+        let EdgeTable { edges, face_edges, edge_use_start, edge_uses } = EdgeTable::build(positions.len(), &faces);
+        let (vertex_edge_start, vertex_edge_list) = vertex_edges(positions.len(), &edges);
         Ok(Self {
             positions,
             normals,
