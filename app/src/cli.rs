@@ -312,6 +312,37 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         _ => bail!("the output must be a .glb or a .gltf file, got {}", out.display()),
     };
     let format = args.get("--format").unwrap_or("atlas");
+    let options = export_options(&args, format, binary)?;
+    let doc = load(&input, &import_options(&args)?)?;
+    let t = Instant::now();
+    eprintln!("building the atlas and writing {}", out.display());
+    let dir = out.parent().map(Path::to_path_buf).unwrap_or_default();
+    let name = document::stem(&out.to_string_lossy());
+    let files = if format == "project" {
+        let doc = Document { project: meshcolors_io::Project { name: name.clone(), ..doc.project }, ..doc };
+        vec![meshcolors_io::ExportedFile { name: format!("{name}.glb"), bytes: doc.project_bytes()? }]
+    } else {
+        let export = meshcolors_io::export_gltf(&doc.project.colors, &name, &options)?;
+        if matches!(options.content, ExportContent::Atlas { .. }) {
+            print_atlas_report(&export.report, doc.project.colors.mesh().face_count());
+        }
+        export.files
+    };
+    let mut total = 0;
+    for f in &files {
+        let path = dir.join(&f.name);
+        meshcolors_io::save_atomic(&path, &f.bytes, &mut |_| crate::storage::save_delay_for_tests())
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {} ({} bytes)", path.display(), f.bytes.len());
+        total += f.bytes.len();
+    }
+    eprintln!("done: {} file(s), {total} bytes in {:.2} s", files.len(), t.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// The export options `convert`'s arguments ask for (`format`: atlas, vertex-colors, plain or
+/// project; `binary`: a `.glb`), each checked with a message that says what is wrong.
+fn export_options(args: &Args, format: &str, binary: bool) -> anyhow::Result<ExportOptions> {
     let level = args.number::<usize>("--level")?.unwrap_or(0);
     let content = match format {
         "atlas" | "project" => ExportContent::Atlas { level },
@@ -349,7 +380,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         "runtime" => ExportLayout::Runtime,
         other => bail!("--layout {other:?}: expected viewer or runtime"),
     };
-    let options = ExportOptions {
+    Ok(ExportOptions {
         content,
         layout,
         padding,
@@ -358,64 +389,44 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         binary,
         unlit: args.has("--unlit"),
         ..ExportOptions::default()
-    };
-    let doc = load(&input, &import_options(&args)?)?;
-    let t = Instant::now();
-    eprintln!("building the atlas and writing {}", out.display());
-    let dir = out.parent().map(Path::to_path_buf).unwrap_or_default();
-    let name = document::stem(&out.to_string_lossy());
-    let files = if format == "project" {
-        let doc = Document { project: meshcolors_io::Project { name: name.clone(), ..doc.project }, ..doc };
-        vec![meshcolors_io::ExportedFile { name: format!("{name}.glb"), bytes: doc.project_bytes()? }]
-    } else {
-        let export = meshcolors_io::export_gltf(&doc.project.colors, &name, &options)?;
-        let r = &export.report;
-        if matches!(content, ExportContent::Atlas { .. }) {
-            if let Some(v) = &r.viewer {
-                eprintln!(
-                    "viewer atlas: {} page(s), {} texels ({:.2}x the runtime layout's {} page(s) of {} x {}), {} vertices; \
-                     small faces at {:.4} samples per unit; {} of {} faces paired; {} extrapolated texels clamped",
-                    r.pages,
-                    v.texels,
-                    v.texels as f64 / r.runtime_texels.max(1) as f64,
-                    r.runtime_texels / (u64::from(r.runtime_image_size[0]) * u64::from(r.runtime_image_size[1])).max(1),
-                    r.runtime_image_size[0],
-                    r.runtime_image_size[1],
-                    r.vertices,
-                    v.texel_density,
-                    v.paired_faces,
-                    doc.project.colors.mesh().face_count(),
-                    v.clamped_texels
-                );
-                for line in v.lines() {
-                    eprintln!("  {line}");
-                }
-                if r.exact_levels > 0 {
-                    eprintln!(
-                        "exact filtering ({}): {} runtime atlas levels and the 4D coordinates",
-                        meshcolors_io::EXACT_FILTERING_EXTENSION,
-                        r.exact_levels
-                    );
-                }
-            } else {
-                eprintln!(
-                    "atlas: {} page(s) of {} x {}, {} vertices; viewer mips without bleeding: {} (foreign weight per mip: {:?})",
-                    r.pages, r.image_size[0], r.image_size[1], r.vertices, r.protected_levels, r.bleed
-                );
-            }
+    })
+}
+
+/// An atlas export's figures on stderr: the viewer atlas's pages, texels, pairing and classes,
+/// or the runtime atlas's pages and viewer-mip bleeding.
+fn print_atlas_report(r: &meshcolors_io::ExportReport, face_count: usize) {
+    if let Some(v) = &r.viewer {
+        eprintln!(
+            "viewer atlas: {} page(s), {} texels ({:.2}x the runtime layout's {} page(s) of {} x {}), {} vertices; \
+             small faces at {:.4} samples per unit; {} of {} faces paired; {} extrapolated texels clamped",
+            r.pages,
+            v.texels,
+            v.texels as f64 / r.runtime_texels.max(1) as f64,
+            r.runtime_texels / (u64::from(r.runtime_image_size[0]) * u64::from(r.runtime_image_size[1])).max(1),
+            r.runtime_image_size[0],
+            r.runtime_image_size[1],
+            r.vertices,
+            v.texel_density,
+            v.paired_faces,
+            face_count,
+            v.clamped_texels
+        );
+        for line in v.lines() {
+            eprintln!("  {line}");
         }
-        export.files
-    };
-    let mut total = 0;
-    for f in &files {
-        let path = dir.join(&f.name);
-        meshcolors_io::save_atomic(&path, &f.bytes, &mut |_| crate::storage::save_delay_for_tests())
-            .with_context(|| format!("writing {}", path.display()))?;
-        println!("wrote {} ({} bytes)", path.display(), f.bytes.len());
-        total += f.bytes.len();
+        if r.exact_levels > 0 {
+            eprintln!(
+                "exact filtering ({}): {} runtime atlas levels and the 4D coordinates",
+                meshcolors_io::EXACT_FILTERING_EXTENSION,
+                r.exact_levels
+            );
+        }
+    } else {
+        eprintln!(
+            "atlas: {} page(s) of {} x {}, {} vertices; viewer mips without bleeding: {} (foreign weight per mip: {:?})",
+            r.pages, r.image_size[0], r.image_size[1], r.vertices, r.protected_levels, r.bleed
+        );
     }
-    eprintln!("done: {} file(s), {total} bytes in {:.2} s", files.len(), t.elapsed().as_secs_f64());
-    Ok(())
 }
 
 fn render(args: &[String]) -> anyhow::Result<()> {
