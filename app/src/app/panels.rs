@@ -269,44 +269,7 @@ impl EguiApp {
                 self.choose_file_to_open(ui.ctx());
             }
             #[cfg(not(target_arch = "wasm32"))]
-            {
-                let mut reopen = None;
-                ui.add_enabled_ui(!self.files.recent.paths.is_empty(), |ui| {
-                    ui.menu_button("Recent", |ui| {
-                        for p in &self.files.recent.paths {
-                            let name = p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
-                            if ui.button(name).on_hover_text(p.display().to_string()).clicked() {
-                                reopen = Some(p.clone());
-                                ui.close();
-                            }
-                        }
-                    })
-                    .response
-                    .on_hover_text("files opened and saved lately");
-                });
-                if let Some(p) = reopen {
-                    if p.is_file() {
-                        self.open_path(&p);
-                    } else {
-                        let r = self.files.recent.remove(&p);
-                        self.report(r.and(Err::<(), _>(anyhow::anyhow!(
-                            "{} is gone (taken off the recent files)",
-                            p.display()
-                        ))));
-                    }
-                }
-                ui.label("File:");
-                ui.add(
-                    egui::TextEdit::singleline(&mut self.files.path)
-                        .desired_width(260.0)
-                        .hint_text("path of a mesh or project"),
-                )
-                .on_hover_text("where Save project and Export write (beside this file)");
-                if ui.button("Open path").on_hover_text("open the path typed here").clicked() {
-                    let path = std::path::PathBuf::from(self.files.path.trim());
-                    self.open_path(&path);
-                }
-            }
+            self.recent_and_path(ui);
             if ui
                 .button("Save project")
                 .on_hover_text("Ctrl + S: the lossless project, <name>.meshcolor.glb (opens again here)")
@@ -356,5 +319,46 @@ impl EguiApp {
                 ui.colored_label(Color32::from_rgb(230, 180, 80), "unsaved changes");
             }
         });
+    }
+
+    /// The desktop's part of the file bar: the recent files and the typed path.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn recent_and_path(&mut self, ui: &mut egui::Ui) {
+        let mut reopen = None;
+        ui.add_enabled_ui(!self.files.recent.paths.is_empty(), |ui| {
+            ui.menu_button("Recent", |ui| {
+                for p in &self.files.recent.paths {
+                    let name =
+                        p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned());
+                    if ui.button(name).on_hover_text(p.display().to_string()).clicked() {
+                        reopen = Some(p.clone());
+                        ui.close();
+                    }
+                }
+            })
+            .response
+            .on_hover_text("files opened and saved lately");
+        });
+        if let Some(p) = reopen {
+            if p.is_file() {
+                self.open_path(&p);
+            } else {
+                let r = self.files.recent.remove(&p);
+                self.report(
+                    r.and(Err::<(), _>(anyhow::anyhow!("{} is gone (taken off the recent files)", p.display()))),
+                );
+            }
+        }
+        ui.label("File:");
+        ui.add(
+            egui::TextEdit::singleline(&mut self.files.path)
+                .desired_width(260.0)
+                .hint_text("path of a mesh or project"),
+        )
+        .on_hover_text("where Save project and Export write (beside this file)");
+        if ui.button("Open path").on_hover_text("open the path typed here").clicked() {
+            let path = std::path::PathBuf::from(self.files.path.trim());
+            self.open_path(&path);
+        }
     }
 }
