@@ -14,7 +14,7 @@ use meshcolors::lattice::lattice_points;
 use meshcolors::{LatticeRef, LinearRgba, MeshColors, Rgba16, SampleKey};
 
 use crate::error::IoError;
-use crate::imported_mesh::ImportedMesh;
+use crate::imported_mesh::{ImportedMesh, Texture};
 
 /// Most sub-samples per axis of the texture box filter.
 const MAX_SUBSAMPLES: u32 = 8;
@@ -68,16 +68,7 @@ pub fn bake(
         if texture.is_some() {
             report.textured_faces += 1;
         }
-        let subsamples = face_texel_extent(source, f).map_or(1, |texels| {
-            let per_segment = texels / f64::from(r);
-            if per_segment > 1.5 {
-                #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 1..=8")]
-                let n = per_segment.ceil().clamp(1.0, f64::from(MAX_SUBSAMPLES)) as u32;
-                n
-            } else {
-                1
-            }
-        });
+        let subsamples = subsamples(source, f, r);
         let rf = f64::from(r);
         for (a, b) in lattice_points(r) {
             let color = if texture.is_none() && vertex_colors.is_none() && material.is_none() {
@@ -89,28 +80,8 @@ pub fn bake(
                     c = mul(c, weighted(&vc, w));
                 }
                 if let Some((tex, uv)) = texture {
-                    let t = if subsamples == 1 {
-                        report.texture_lookups += 1;
-                        tex.sample(interp_uv(uv, w))
-                    } else {
-                        let n = f64::from(subsamples);
-                        let mut acc = [0.0; 4];
-                        for i in 0..subsamples {
-                            for j in 0..subsamples {
-                                // Offsets over the lattice cell around the point, in lattice steps.
-                                let da = (f64::from(i) + 0.5) / n - 0.5;
-                                let db = (f64::from(j) + 0.5) / n - 0.5;
-                                let ws = clamp_bary([w[0] - (da + db) / rf, w[1] + da / rf, w[2] + db / rf]);
-                                let s = tex.sample(interp_uv(uv, ws));
-                                for (a, x) in acc.iter_mut().zip(s.0) {
-                                    *a += x;
-                                }
-                            }
-                        }
-                        report.texture_lookups += u64::from(subsamples * subsamples);
-                        LinearRgba(acc.map(|x| x / (n * n)))
-                    };
-                    c = mul(c, t);
+                    report.texture_lookups += u64::from(subsamples * subsamples);
+                    c = mul(c, texture_at(tex, uv, w, rf, subsamples));
                 }
                 c
             };
@@ -140,6 +111,46 @@ pub fn bake(
         }
     }
     Ok(report)
+}
+
+/// How many subsamples per lattice step (squared) a face's texture lookups take: enough that
+/// every texel under the face is seen (its texel extent over `r` segments), 1 to
+/// [`MAX_SUBSAMPLES`].
+fn subsamples(source: &ImportedMesh, f: usize, r: u32) -> u32 {
+    face_texel_extent(source, f).map_or(1, |texels| {
+        let per_segment = texels / f64::from(r);
+        if per_segment > 1.5 {
+            #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 1..=8")]
+            let n = per_segment.ceil().clamp(1.0, f64::from(MAX_SUBSAMPLES)) as u32;
+            n
+        } else {
+            1
+        }
+    })
+}
+
+/// The texture at the lattice point of barycentric weights `w` (a face of `rf` segments with
+/// corner coordinates `uv`): one lookup, or the mean of `n × n` over the lattice cell around
+/// the point.
+fn texture_at(tex: &Texture, uv: &[[f64; 2]; 3], w: [f64; 3], rf: f64, subsamples: u32) -> LinearRgba {
+    if subsamples == 1 {
+        return tex.sample(interp_uv(uv, w));
+    }
+    let n = f64::from(subsamples);
+    let mut acc = [0.0; 4];
+    for i in 0..subsamples {
+        for j in 0..subsamples {
+            // Offsets over the lattice cell around the point, in lattice steps.
+            let da = (f64::from(i) + 0.5) / n - 0.5;
+            let db = (f64::from(j) + 0.5) / n - 0.5;
+            let ws = clamp_bary([w[0] - (da + db) / rf, w[1] + da / rf, w[2] + db / rf]);
+            let s = tex.sample(interp_uv(uv, ws));
+            for (a, x) in acc.iter_mut().zip(s.0) {
+                *a += x;
+            }
+        }
+    }
+    LinearRgba(acc.map(|x| x / (n * n)))
 }
 
 fn mul(a: LinearRgba, b: LinearRgba) -> LinearRgba {
