@@ -98,6 +98,16 @@ impl Default for FileState {
 }
 
 impl FileState {
+    /// At start: on the desktop, looks for a recovery file an earlier session left and reads
+    /// the recent files; in the browser the page offers its own recovery (nothing here).
+    pub fn restore_session(&mut self) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            self.check_recovery();
+            self.load_recent();
+        }
+    }
+
     /// Forgets the revisions of the previous document (after opening another).
     pub fn opened(&mut self) {
         self.saved_revision = 0;

@@ -352,3 +352,53 @@ impl EguiApp {
         }
     }
 }
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::super::EguiApp;
+    use crate::studio::Studio;
+
+    /// Polls until the worker has finished (at most 60 s).
+    fn wait(app: &mut EguiApp) -> Result<(), String> {
+        let start = std::time::Instant::now();
+        loop {
+            if let Some(done) = app.finish_opening() {
+                return done;
+            }
+            assert!(start.elapsed().as_secs() < 60, "opening did not finish");
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
+
+    #[test]
+    fn files_open_on_a_worker_thread_and_failures_keep_the_document() {
+        let limits = meshcolors::atlas::AtlasLimits::WEBGL2;
+        let mut app =
+            EguiApp { studio: Some(Studio::default_scene(limits).unwrap()), ..EguiApp::failed(String::new()) };
+        let dir = std::env::temp_dir().join(format!("meshcolor-open-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let torus = crate::document::builtin("torus").unwrap();
+        let path = dir.join("torus.glb");
+        std::fs::write(&path, torus.project_bytes().unwrap()).unwrap();
+
+        app.open_path(&path);
+        assert!(app.opening.is_some(), "the open runs in the background");
+        // A second open while the first runs is refused, not queued.
+        app.open_path(&dir.join("other.glb"));
+        assert_eq!(wait(&mut app), Ok(()));
+        let studio = app.studio.as_ref().unwrap();
+        assert_eq!(studio.name, "torus");
+        assert_eq!(studio.canvas.colors().mesh().face_count(), torus.project.colors.mesh().face_count());
+        assert_eq!(app.files.path, path.display().to_string());
+
+        // A broken file: an error naming it, and the torus stays open.
+        let broken = dir.join("broken.glb");
+        std::fs::write(&broken, b"glTF\x02\x00\x00\x00garbage").unwrap();
+        app.open_path(&broken);
+        let error = wait(&mut app).unwrap_err();
+        assert!(error.contains("broken.glb"), "{error}");
+        assert_eq!(app.studio.as_ref().unwrap().name, "torus");
+        assert!(app.opening.is_none());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -8,9 +8,12 @@ use crate::storage::FileState;
 use crate::studio::Studio;
 
 mod documents;
+mod frame;
 mod panels;
 mod saving;
 mod view;
+
+use saving::JobTarget;
 
 /// Keyboard shortcuts, listed in the help window.
 pub const SHORTCUTS: &[(&str, &str)] = &[
@@ -77,34 +80,6 @@ pub struct EguiApp {
     generation: u64,
     /// The UI's context (a job asks it for a repaint when it has news).
     ctx: egui::Context,
-}
-
-/// Where a finished job's files go.
-#[derive(Debug, Clone)]
-enum JobTarget {
-    /// Downloads (browser).
-    #[cfg(target_arch = "wasm32")]
-    Downloads,
-    /// The project file at this path (desktop).
-    #[cfg(not(target_arch = "wasm32"))]
-    ProjectFile(std::path::PathBuf),
-    /// The export's files in this folder (desktop).
-    #[cfg(not(target_arch = "wasm32"))]
-    ExportFolder(std::path::PathBuf),
-    /// The save "Save, then open" asked for: once it went through, the waiting document opens.
-    ThenOpen(Box<JobTarget>),
-}
-
-impl JobTarget {
-    /// The project file this target writes (none for downloads and export folders).
-    fn project_path(&self) -> Option<&std::path::Path> {
-        match self {
-            #[cfg(not(target_arch = "wasm32"))]
-            JobTarget::ProjectFile(path) => Some(path),
-            JobTarget::ThenOpen(t) => t.project_path(),
-            _ => None,
-        }
-    }
 }
 
 /// An opened document waiting to replace one with unsaved changes.
@@ -204,14 +179,10 @@ impl EguiApp {
         let backend = device.backend;
         match Studio::default_scene(device.atlas_limits) {
             Ok(studio) => {
-                #[cfg_attr(target_arch = "wasm32", expect(unused_mut, reason = "recovery is the page's on the web"))]
                 let mut app =
                     Self { studio: Some(studio), backend, ctx: cc.egui_ctx.clone(), ..Self::failed(String::new()) }
                         .ok();
-                #[cfg(not(target_arch = "wasm32"))]
-                app.files.check_recovery();
-                #[cfg(not(target_arch = "wasm32"))]
-                app.files.load_recent();
+                app.files.restore_session();
                 app
             }
             Err(e) => Self::failed(format!("could not create the default scene: {e:#}")),
@@ -284,68 +255,6 @@ impl EguiApp {
     }
 }
 
-impl eframe::App for EguiApp {
-    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        let ctx = ui.ctx().clone();
-        // The CPU time of the previous frame (the app's update and its rendering, not the
-        // idle time between frames), smoothed.
-        if let Some(seconds) = frame.info().cpu_usage {
-            let ms = seconds * 1e3;
-            self.frame_ms = if self.frame_ms == 0.0 { ms } else { 0.9 * self.frame_ms + 0.1 * ms };
-        }
-        if let Some(error) = &self.error {
-            egui::CentralPanel::default().show(ui, |ui| {
-                ui.heading("Meshcolor Studio could not start");
-                ui.label(error);
-            });
-            return;
-        }
-        self.open_dropped_files(&ctx);
-        self.poll_opening(&ctx);
-        self.shortcuts(&ctx);
-        #[cfg(not(target_arch = "wasm32"))]
-        self.autosave(&ctx, ctx.input(|i| i.time));
-        egui::Panel::top("file").show(ui, |ui| self.file_bar(ui));
-        self.recovery_window(&ctx);
-        self.replace_window(&ctx);
-        self.finish_job();
-        self.run_optimisation(&ctx);
-        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
-        if self.job.is_some() {
-            egui::Panel::bottom("job").show(ui, |ui| self.job_panel(ui));
-        }
-        egui::Panel::left("tools").resizable(false).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| self.tool_panel(ui));
-        });
-        egui::Panel::right("resolution").resizable(false).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                self.resolution_panel(ui);
-                ui.separator();
-                self.history_panel(ui);
-            });
-        });
-        egui::CentralPanel::no_frame().show(ui, |ui| self.viewport(ui, frame));
-        let mut open = self.show_help;
-        egui::Window::new("Shortcuts").open(&mut open).collapsible(false).show(&ctx, |ui| {
-            egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
-                for (keys, what) in SHORTCUTS {
-                    ui.label(*keys);
-                    ui.label(*what);
-                    ui.end_row();
-                }
-            });
-            ui.label("Open a mesh or project: drop a .ply, .obj, .gltf or .glb file on the window, or type its path in the file bar (desktop).");
-            ui.label("Ctrl + S saves the project (desktop: to the path in the file bar; browser: a download).");
-        });
-        self.show_help = open;
-    }
-
-    #[cfg(target_arch = "wasm32")]
-    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
-        Some(&mut *self)
-    }
-}
-
 impl EguiApp {
     /// Runs the optimisation under way for about a frame's worth of work (so that the window
     /// keeps drawing) and shows how far it is, with Cancel (also Escape).
@@ -394,54 +303,5 @@ impl EguiApp {
     /// Asks for a frame (after a change from outside the UI, such as the page's test hooks).
     pub fn request_repaint(&self) {
         self.ctx.request_repaint();
-    }
-}
-
-#[cfg(all(test, not(target_arch = "wasm32")))]
-mod tests {
-    use super::*;
-
-    /// Polls until the worker has finished (at most 60 s).
-    fn wait(app: &mut EguiApp) -> Result<(), String> {
-        let start = std::time::Instant::now();
-        loop {
-            if let Some(done) = app.finish_opening() {
-                return done;
-            }
-            assert!(start.elapsed().as_secs() < 60, "opening did not finish");
-            std::thread::sleep(std::time::Duration::from_millis(10));
-        }
-    }
-
-    #[test]
-    fn files_open_on_a_worker_thread_and_failures_keep_the_document() {
-        let limits = meshcolors::atlas::AtlasLimits::WEBGL2;
-        let mut app =
-            EguiApp { studio: Some(Studio::default_scene(limits).unwrap()), ..EguiApp::failed(String::new()) };
-        let dir = std::env::temp_dir().join(format!("meshcolor-open-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let torus = crate::document::builtin("torus").unwrap();
-        let path = dir.join("torus.glb");
-        std::fs::write(&path, torus.project_bytes().unwrap()).unwrap();
-
-        app.open_path(&path);
-        assert!(app.opening.is_some(), "the open runs in the background");
-        // A second open while the first runs is refused, not queued.
-        app.open_path(&dir.join("other.glb"));
-        assert_eq!(wait(&mut app), Ok(()));
-        let studio = app.studio.as_ref().unwrap();
-        assert_eq!(studio.name, "torus");
-        assert_eq!(studio.canvas.colors().mesh().face_count(), torus.project.colors.mesh().face_count());
-        assert_eq!(app.files.path, path.display().to_string());
-
-        // A broken file: an error naming it, and the torus stays open.
-        let broken = dir.join("broken.glb");
-        std::fs::write(&broken, b"glTF\x02\x00\x00\x00garbage").unwrap();
-        app.open_path(&broken);
-        let error = wait(&mut app).unwrap_err();
-        assert!(error.contains("broken.glb"), "{error}");
-        assert_eq!(app.studio.as_ref().unwrap().name, "torus");
-        assert!(app.opening.is_none());
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

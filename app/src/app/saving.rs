@@ -1,7 +1,35 @@
 //! Saving and exporting beside the UI (jobs with progress and Cancel), where the files go,
 //! autosave and the recovery of unsaved work.
 
-use super::{EguiApp, JobTarget};
+use super::EguiApp;
+
+/// Where a finished job's files go.
+#[derive(Debug, Clone)]
+pub(super) enum JobTarget {
+    /// Downloads (browser).
+    #[cfg(target_arch = "wasm32")]
+    Downloads,
+    /// The project file at this path (desktop).
+    #[cfg(not(target_arch = "wasm32"))]
+    ProjectFile(std::path::PathBuf),
+    /// The export's files in this folder (desktop).
+    #[cfg(not(target_arch = "wasm32"))]
+    ExportFolder(std::path::PathBuf),
+    /// The save "Save, then open" asked for: once it went through, the waiting document opens.
+    ThenOpen(Box<JobTarget>),
+}
+
+impl JobTarget {
+    /// The project file this target writes (none for downloads and export folders).
+    pub(super) fn project_path(&self) -> Option<&std::path::Path> {
+        match self {
+            #[cfg(not(target_arch = "wasm32"))]
+            JobTarget::ProjectFile(path) => Some(path),
+            JobTarget::ThenOpen(t) => t.project_path(),
+            _ => None,
+        }
+    }
+}
 
 impl EguiApp {
     /// The next record of the recovery journal, if any (the browser's page stores them in
@@ -17,6 +45,12 @@ impl EguiApp {
         }
     }
 
+    /// Browser: nothing here, the page keeps the recovery journal in `IndexedDB`.
+    #[cfg(target_arch = "wasm32")]
+    pub(super) fn autosave(&mut self, _ctx: &egui::Context, _now: f64) {}
+
+    /// Desktop: writes the recovery journal when the interval has passed, and asks for a
+    /// repaint when the next one is due.
     #[cfg(not(target_arch = "wasm32"))]
     pub(super) fn autosave(&mut self, ctx: &egui::Context, now: f64) {
         let Some(studio) = &mut self.studio else { return };
