@@ -110,7 +110,7 @@ run_core() {
   # cargo-mutants stops when the time box ends; what it finished is in its output folder.
   # In a random order (--shuffle), so that a time box that ends early still tests a sample of
   # every file rather than the first file's mutants only.
-  local files=(--file 'core/src/atlas/*.rs' --file core/src/eval.rs --file core/src/mip.rs --file core/src/mesh_colors.rs)
+  local files=(--file 'core/src/atlas/**/*.rs' --file core/src/eval.rs --file core/src/mip.rs --file core/src/mesh_colors.rs)
   total=$(cargo mutants -p meshcolors --list "${files[@]}" | wc -l)
   echo "cargo-mutants: $total mutants in these files; testing for ${minutes} min"
   timeout "${minutes}m" cargo mutants -p meshcolors --output "$out" --timeout "$per" --jobs 1 --shuffle \
