@@ -1,4 +1,5 @@
-//! Bands: runs of rows of one class's blocks on one page, and where a new band goes.
+//! Bands: runs of rows of one class's blocks on one page, where a new band goes, and the
+//! packing of a fresh layout's classes into bands at a page width.
 //!
 //! A band's top at level `l` is `scaled_y / 2^min(l, k) + offset_y` (`scaled_y` divisible by
 //! `2^k`), so every block in it keeps the 4D coordinate form. Bands never overlap at any
@@ -9,7 +10,8 @@
 //! summed over the levels; after finer classes that is the exact stack of
 //! `core/docs/atlas.md` (no gap at its own levels), so a fresh layout is the static one.
 
-use super::{CLASSES, block_size};
+use super::{AtlasLimits, CLASSES, LayoutOptions, block_size};
+use crate::error::AtlasError;
 
 /// One run of rows of blocks of class `log2` on page `page`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -102,6 +104,77 @@ pub(super) fn place_band(
     let fit = max_height.saturating_sub(top0) / block_size(k, 0, pad);
     let rows = rows.min(fit);
     (rows > 0).then_some(Band { page, log2: k, scaled_y, offset_y, rows, cols, slots: 0 })
+}
+
+/// The bands, page count and page width a fresh layout of `counts` blocks per class has:
+/// one roughly square page when everything fits, else full-size pages; classes stacked from
+/// the finest, each continued on a new page when the page is full.
+pub(super) fn pack_classes(
+    counts: &[u64; CLASSES],
+    options: &LayoutOptions,
+) -> Result<(Vec<Band>, u32, u32), AtlasError> {
+    let (l, pad) = (options.limits, options.padding);
+    let classes = || (0..CLASSES).rev().filter(|&k| counts[k] > 0);
+    #[expect(clippy::cast_possible_truncation, reason = "k < CLASSES")]
+    let side = |k: usize| block_size(k as u8, 0, pad);
+    let largest = classes().map(side).max().unwrap_or(1);
+    if largest > l.max_page_size {
+        return Err(AtlasError::BlockTooLarge { block_size: largest, max_page_size: l.max_page_size });
+    }
+    let area: u64 = classes().map(|k| counts[k] * u64::from(side(k)).pow(2)).sum();
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, clippy::cast_precision_loss, reason = "texels")]
+    let mut width = ((area as f64).sqrt().ceil() as u32).max(largest).max(options.min_page_width).min(l.max_page_size);
+    loop {
+        match pack_at_width(counts, width, l, pad) {
+            Ok((bands, pages)) => {
+                let height = page_heights(&bands, 0, pad)[0];
+                if (pages == 1 && height <= width.saturating_add(width / 2)) || width == l.max_page_size {
+                    return Ok((bands, pages, width));
+                }
+            }
+            Err(e) if width == l.max_page_size => return Err(e),
+            Err(_) => {}
+        }
+        width = (width + width / 8 + 8).min(l.max_page_size);
+    }
+}
+
+/// Bands of `counts` blocks per class at page width `width`, finest class first.
+fn pack_at_width(
+    counts: &[u64; CLASSES],
+    width: u32,
+    limits: AtlasLimits,
+    pad: u32,
+) -> Result<(Vec<Band>, u32), AtlasError> {
+    let mut bands: Vec<Band> = Vec::new();
+    let mut page = 0u32;
+    for k in (0..CLASSES).rev() {
+        #[expect(clippy::cast_possible_truncation, reason = "k < CLASSES")]
+        let class = k as u8;
+        let mut left = counts[k];
+        let s0 = block_size(class, 0, pad);
+        let cols = width / s0;
+        if left > 0 && cols == 0 {
+            return Err(AtlasError::BlockTooLarge { block_size: s0, max_page_size: width });
+        }
+        while left > 0 {
+            let rows_wanted = u32::try_from(left.div_ceil(u64::from(cols))).unwrap_or(u32::MAX);
+            let Some(mut band) = place_band(&bands, page, class, rows_wanted, cols, pad, limits.max_page_size) else {
+                page += 1;
+                if page >= limits.max_pages {
+                    return Err(AtlasError::TooManyPages { max_pages: limits.max_pages });
+                }
+                continue;
+            };
+            let take = left.min(u64::from(band.rows) * u64::from(cols));
+            let take32 = u32::try_from(take).map_err(|_| AtlasError::TooManyBlocks)?;
+            band.slots = take32;
+            band.rows = take32.div_ceil(cols);
+            bands.push(band);
+            left -= take;
+        }
+    }
+    Ok((bands, page + 1))
 }
 
 #[cfg(test)]
