@@ -35,13 +35,7 @@ impl Canvas {
     /// Moves the stroke to `position` on the surface (normal `normal`, pen `pressure` in
     /// [0, 1]), placing stamps every `spacing * radius` along the way.
     pub fn stroke_to(&mut self, position: DVec3, normal: DVec3, pressure: f64) -> Result<Edit, PaintError> {
-        if !(position.is_finite() && normal.is_finite()) {
-            return Err(PaintError::InvalidInput("a non-finite stroke position or normal"));
-        }
-        if !pressure.is_finite() {
-            return Err(PaintError::InvalidInput("a non-finite pen pressure"));
-        }
-        let pressure = pressure.clamp(0.0, 1.0);
+        let pressure = pen_input(position, normal, pressure, "a non-finite stroke position or normal")?;
         let mut st = self.stroke.take().ok_or(PaintError::NoStroke)?;
         // Lazy mouse: the brush follows the pointer on a string of length `stabilizer`.
         let target = match st.stabilized {
@@ -100,16 +94,22 @@ impl Canvas {
     /// One stamp at `center` within the current stroke (also how a click paints).
     pub fn stamp(&mut self, center: DVec3, normal: DVec3, pressure: f64) -> Result<Edit, PaintError> {
         self.check_not_optimising()?;
-        if !(center.is_finite() && normal.is_finite()) {
-            return Err(PaintError::InvalidInput("a non-finite stamp position or normal"));
-        }
-        if !pressure.is_finite() {
-            return Err(PaintError::InvalidInput("a non-finite pen pressure"));
-        }
-        let pressure = pressure.clamp(0.0, 1.0);
+        let pressure = pen_input(center, normal, pressure, "a non-finite stamp position or normal")?;
         let mut st = self.stroke.take().ok_or(PaintError::NoStroke)?;
         let result = self.apply_stamp(&mut st, center, normal, pressure);
         self.stroke = Some(st);
         result
     }
+}
+
+/// A pen sample's check: a finite point and normal (else `point_error`) and a finite pressure,
+/// which comes back clamped to [0, 1].
+fn pen_input(point: DVec3, normal: DVec3, pressure: f64, point_error: &'static str) -> Result<f64, PaintError> {
+    if !(point.is_finite() && normal.is_finite()) {
+        return Err(PaintError::InvalidInput(point_error));
+    }
+    if !pressure.is_finite() {
+        return Err(PaintError::InvalidInput("a non-finite pen pressure"));
+    }
+    Ok(pressure.clamp(0.0, 1.0))
 }
