@@ -37,6 +37,7 @@ mod error;
 mod eval;
 pub mod ground_truth;
 pub mod lattice;
+pub mod layers;
 mod lowering;
 mod mesh;
 mod mesh_colors;
