@@ -32,6 +32,7 @@
 
 pub mod assets;
 pub mod atlas;
+pub mod brdf;
 mod color;
 mod error;
 mod eval;
