@@ -22,6 +22,22 @@ pub enum BlendMode {
 impl BlendMode {
     /// Every mode.
     pub const ALL: [Self; 5] = [Self::Normal, Self::Multiply, Self::Erase, Self::Blur, Self::Smudge];
+
+    /// A sample's new value when a stamp of `color` covers it by `k` (opacity times the
+    /// stroke's coverage, 0 to 1), from its value `orig` before the stroke: Normal mixes
+    /// towards `color`, Multiply multiplies by the color mixed from white, Erase mixes towards
+    /// the canvas's `base` color. Blur and Smudge get their color from the neighbourhood
+    /// instead (the canvas's stamp computes it); here they mix like Erase.
+    pub fn apply(self, orig: LinearRgba, color: LinearRgba, base: LinearRgba, k: f64) -> LinearRgba {
+        match self {
+            Self::Normal => orig.lerp(color, k),
+            Self::Multiply => {
+                let m = LinearRgba::new(1.0, 1.0, 1.0, 1.0).lerp(color, k);
+                LinearRgba([orig.0[0] * m.0[0], orig.0[1] * m.0[1], orig.0[2] * m.0[2], orig.0[3] * m.0[3]])
+            }
+            Self::Erase | Self::Blur | Self::Smudge => orig.lerp(base, k),
+        }
+    }
 }
 
 /// A brush, in world units.

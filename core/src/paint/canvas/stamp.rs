@@ -218,15 +218,7 @@ impl Canvas {
             entry.1 += (1.0 - entry.1) * a;
             let (orig, coverage) = (entry.0.to_linear(), entry.1);
             let k = brush.opacity * coverage;
-            let value = match brush.mode {
-                BlendMode::Normal => orig.lerp(brush.color, k),
-                BlendMode::Multiply => {
-                    let m = LinearRgba::new(1.0, 1.0, 1.0, 1.0).lerp(brush.color, k);
-                    LinearRgba([orig.0[0] * m.0[0], orig.0[1] * m.0[1], orig.0[2] * m.0[2], orig.0[3] * m.0[3]])
-                }
-                _ => orig.lerp(self.settings.base_color, k),
-            };
-            out.push((u.key, value));
+            out.push((u.key, brush.mode.apply(orig, brush.color, self.settings.base_color, k)));
         }
         Ok(out)
     }
