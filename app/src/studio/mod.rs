@@ -366,19 +366,19 @@ impl Studio {
                 (f, if up { r.doubled().unwrap_or(r) } else { r.halved() })
             })
             .collect();
-        let edit = self.canvas.set_resolutions(&targets)?;
-        self.message = edit.resolution.map_or_else(String::new, |r| {
-            format!("{} faces changed, {} -> {} samples", r.faces_changed, r.samples_before, r.samples_after)
-        });
-        self.push(edit);
-        Ok(())
+        self.set_resolutions(&targets)
     }
 
     /// Sets every face's resolution from a texel density (samples per world unit).
     pub fn apply_texel_density(&mut self, density: f64) -> anyhow::Result<()> {
         let res = meshcolors::resolutions_for_density(self.canvas.mesh(), density)?;
         let targets: Vec<(usize, Resolution)> = res.into_iter().enumerate().collect();
-        let edit = self.canvas.set_resolutions(&targets)?;
+        self.set_resolutions(&targets)
+    }
+
+    /// Sets the resolutions of `targets` as one undo step and says how many faces changed.
+    fn set_resolutions(&mut self, targets: &[(usize, Resolution)]) -> anyhow::Result<()> {
+        let edit = self.canvas.set_resolutions(targets)?;
         self.message = edit.resolution.map_or_else(String::new, |r| {
             format!("{} faces changed, {} -> {} samples", r.faces_changed, r.samples_before, r.samples_after)
         });
