@@ -271,3 +271,46 @@ pub enum PaintError {
     #[error(transparent)]
     Atlas(#[from] AtlasError),
 }
+
+/// Why an operation on the layer stack failed. The stack is left as it was.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LayerError {
+    /// No layer has this id.
+    #[error("there is no layer {id}")]
+    UnknownLayer {
+        /// The id asked for.
+        id: u32,
+    },
+    /// An opacity or a mask value outside [0, 1], or not a number.
+    #[error("{what} must be in [0, 1], not {value}")]
+    OutOfRange {
+        /// What the value was for.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A material value outside [0, 1] or not finite.
+    #[error("a material value is outside [0, 1] or not a number")]
+    InvalidMaterial,
+    /// Merge down on the lowest layer of its group.
+    #[error("layer {id} is the lowest of its group: there is nothing to merge it into")]
+    NothingBelow {
+        /// The layer.
+        id: u32,
+    },
+    /// Merge down with a hidden layer (it would merge what is not shown).
+    #[error("layer {id} is hidden: show it before merging")]
+    Hidden {
+        /// The hidden layer.
+        id: u32,
+    },
+    /// A move into a layer that is not a group, or into the moved group itself.
+    #[error("layer {id} cannot hold the moved layer")]
+    NotAGroup {
+        /// The layer named as the new parent.
+        id: u32,
+    },
+    /// An error of the mesh colors.
+    #[error(transparent)]
+    Colors(#[from] ColorsError),
+}

@@ -50,7 +50,7 @@ mod resolution;
 pub mod rng;
 
 pub use color::{ColorStorage, LinearRgba, Rgba16, Rgba32F, Rgba64F, linear_to_srgb, linear_to_srgb8, srgb_to_linear};
-pub use error::{AtlasError, ColorsError, MeshError, PaintError};
+pub use error::{AtlasError, ColorsError, LayerError, MeshError, PaintError};
 pub use eval::{AtlasFrame, Barycentric, Cell, Filter, diagonal_local_edge, locate, unrotate};
 pub use glam::DVec3;
 pub use lowering::LoweringFilter;

@@ -1,7 +1,20 @@
-//! Layers: a stack of paint and fill layers over the mesh colors, each with a blend mode,
-//! an opacity and a mask, composited into what the atlas shows. This module starts with the
-//! blend modes ([`LayerBlend`]); the rules are in `core/docs/layers.md`.
+//! Layers: a stack of paint, fill and group layers over a base material, each with a blend
+//! mode, an opacity, its channels and a mask, composited into the samples the atlas shows.
+//! The rules are in `core/docs/layers.md`.
+//!
+//! - [`LayerBlend`]: the blend modes, in linear light.
+//! - [`Channel`], [`ChannelSet`], [`Material`]: the material channels and one value of each.
+//! - [`SparseSamples`]: one channel of one layer, stored only where it was written.
+//! - [`Layer`], [`Mask`]: one layer; [`LayerStack`]: the stack and its operations.
 
 mod blend;
+mod channel;
+mod layer;
+mod sparse;
+mod stack;
 
 pub use blend::{LUMINANCE, LayerBlend};
+pub use channel::{Channel, ChannelSet, Material};
+pub use layer::{Layer, LayerContent, LayerId, Mask, PaintChannels, blend_for, composite_over};
+pub use sparse::{SparseSamples, element_keys};
+pub use stack::LayerStack;

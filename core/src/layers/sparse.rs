@@ -1,0 +1,368 @@
+//! [`SparseSamples`]: one channel of one layer (or one mask), stored only on the vertices,
+//! edges and faces it was written on (`core/docs/layers.md`, "Sparse storage").
+//!
+//! Everything never written holds the store's *clear* value (transparent for a layer, white
+//! or black for a mask), at whatever resolution the document has there. A written element
+//! keeps the resolution it was written at: when the document later refines or coarsens the
+//! face, reads interpolate the element linearly at the document's lattice points (a raise
+//! reads exactly what the element showed), and the next write brings the element to the
+//! document's resolution first. Edge samples are stored once per edge, in its canonical
+//! direction, as in [`MeshColors`]; both faces of an edge read them, so a layer has no seams.
+
+use std::collections::HashMap;
+
+use crate::color::{ColorStorage, LinearRgba, Rgba16};
+use crate::error::ColorsError;
+use crate::lattice::{LatticeSite, classify, for_each_interior, interior_count};
+use crate::mesh::Mesh;
+use crate::mesh_colors::{MeshColors, SampleKey};
+use crate::resolution::Resolution;
+
+/// Where one written edge's or face's samples sit in the arena, and at which resolution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Block {
+    start: u32,
+    res: Resolution,
+}
+
+/// The samples of one channel on the elements written so far.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SparseSamples {
+    clear: Rgba16,
+    vertices: HashMap<u32, Rgba16>,
+    edges: HashMap<u32, Block>,
+    faces: HashMap<u32, Block>,
+    arena: Vec<Rgba16>,
+    /// Arena samples no block points at any more (left by resolution changes).
+    garbage: usize,
+}
+
+impl SparseSamples {
+    /// An empty store whose unwritten samples read `clear`.
+    pub fn new(clear: LinearRgba) -> Self {
+        Self {
+            clear: Rgba16::from_linear(clear),
+            vertices: HashMap::new(),
+            edges: HashMap::new(),
+            faces: HashMap::new(),
+            arena: Vec::new(),
+            garbage: 0,
+        }
+    }
+
+    /// An empty store of transparent samples (a layer's channel).
+    pub fn transparent() -> Self {
+        Self::new(LinearRgba::ZERO)
+    }
+
+    /// What an unwritten sample reads.
+    pub fn clear_value(&self) -> LinearRgba {
+        self.clear.to_linear()
+    }
+
+    /// Whether nothing was written.
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty() && self.edges.is_empty() && self.faces.is_empty()
+    }
+
+    /// Samples held (vertices, and edge and face samples in use).
+    pub fn sample_count(&self) -> u64 {
+        (self.vertices.len() + self.arena.len() - self.garbage) as u64
+    }
+
+    /// Bytes allocated: the arena and the three maps at their capacity (a map entry costs
+    /// its key and value plus one control byte).
+    pub fn heap_bytes(&self) -> u64 {
+        let map = |cap: usize, entry: usize| (cap * (entry + 1)) as u64;
+        map(self.vertices.capacity(), size_of::<(u32, Rgba16)>())
+            + map(self.edges.capacity(), size_of::<(u32, Block)>())
+            + map(self.faces.capacity(), size_of::<(u32, Block)>())
+            + (self.arena.capacity() * size_of::<Rgba16>()) as u64
+    }
+
+    /// The sorted faces that see a written element: whose colors this store can change.
+    pub fn touched_faces(&self, mesh: &Mesh) -> Vec<u32> {
+        let vs: Vec<u32> = self.vertices.keys().copied().collect();
+        let es: Vec<u32> = self.edges.keys().copied().collect();
+        let fs: Vec<u32> = self.faces.keys().copied().collect();
+        crate::mip::faces_seeing(mesh, &vs, &es, &fs)
+    }
+
+    /// The value at the stored sample `key` of `document` (whose resolutions say where the
+    /// sample lies).
+    pub fn get<S: ColorStorage>(&self, document: &MeshColors<S>, key: SampleKey) -> LinearRgba {
+        let mesh = document.mesh();
+        match key {
+            SampleKey::Vertex(v) => self.vertex(v),
+            SampleKey::Edge { edge, index } => {
+                let r = document.edge_resolution(edge as usize);
+                match self.edges.get(&edge) {
+                    Some(b) if b.res == r => self.arena[(b.start + index - 1) as usize].to_linear(),
+                    _ => self.edge_at(mesh, edge, f64::from(index) / f64::from(r.segments()), r),
+                }
+            }
+            SampleKey::Face { face, index } => {
+                let r = document.face_resolution(face as usize);
+                match self.faces.get(&face) {
+                    None => self.clear.to_linear(),
+                    Some(b) if b.res == r => self.arena[(b.start + index) as usize].to_linear(),
+                    Some(_) => {
+                        let (a, b) = interior_point(r.segments(), index);
+                        let rf = f64::from(r.segments());
+                        self.face_at(document, face, f64::from(a) / rf, f64::from(b) / rf)
+                    }
+                }
+            }
+        }
+    }
+
+    /// Writes `value` at the stored sample `key` of `document`, first bringing the element
+    /// that owns it to the document's resolution there.
+    pub fn set<S: ColorStorage>(
+        &mut self,
+        document: &MeshColors<S>,
+        key: SampleKey,
+        value: LinearRgba,
+    ) -> Result<(), ColorsError> {
+        document.check_key(key)?;
+        if !value.is_finite() {
+            return Err(ColorsError::NonFiniteColor { color: value.0 });
+        }
+        let stored = Rgba16::from_linear(value);
+        match key {
+            SampleKey::Vertex(v) => {
+                self.vertices.insert(v, stored);
+            }
+            SampleKey::Edge { edge, index } => {
+                let start = self.edge_block(document, edge);
+                self.arena[(start + index - 1) as usize] = stored;
+            }
+            SampleKey::Face { face, index } => {
+                let start = self.face_block(document, face);
+                self.arena[(start + index) as usize] = stored;
+            }
+        }
+        self.compact_if_wasteful();
+        Ok(())
+    }
+
+    /// Writes `value` on every sample of `faces` (with their edges and vertices).
+    pub fn fill_faces<S: ColorStorage>(
+        &mut self,
+        document: &MeshColors<S>,
+        faces: &[u32],
+        value: LinearRgba,
+    ) -> Result<(), ColorsError> {
+        for key in element_keys(document, faces)? {
+            self.set(document, key, value)?;
+        }
+        Ok(())
+    }
+
+    /// The value of vertex `v`.
+    fn vertex(&self, v: u32) -> LinearRgba {
+        self.vertices.get(&v).copied().unwrap_or(self.clear).to_linear()
+    }
+
+    /// The value on edge `edge` at `t` in [0, 1] from its lower vertex; an unwritten edge
+    /// is clear at the document's resolution `document_res`.
+    fn edge_at(&self, mesh: &Mesh, edge: u32, t: f64, document_res: Resolution) -> LinearRgba {
+        let [lo, hi] = mesh.edges()[edge as usize];
+        let block = self.edges.get(&edge);
+        let r = block.map_or(document_res, |b| b.res).segments();
+        let point = |k: u32| {
+            if k == 0 {
+                self.vertex(lo)
+            } else if k == r {
+                self.vertex(hi)
+            } else {
+                block.map_or(self.clear, |b| self.arena[(b.start + k - 1) as usize]).to_linear()
+            }
+        };
+        let x = t * f64::from(r);
+        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0 <= x <= r")]
+        let i = (x.floor() as u32).min(r - 1);
+        let frac = x - f64::from(i);
+        if frac == 0.0 { point(i) } else { point(i).lerp(point(i + 1), frac) }
+    }
+
+    /// The value of lattice point `(a, b)` of `face` at resolution `r`, the face's own samples
+    /// being `own` (`None`: clear).
+    fn lattice<S: ColorStorage>(
+        &self,
+        document: &MeshColors<S>,
+        face: u32,
+        r: u32,
+        (a, b): (u32, u32),
+        own: Option<Block>,
+    ) -> LinearRgba {
+        let mesh = document.mesh();
+        let fu = face as usize;
+        match classify(r, a, b) {
+            LatticeSite::Corner(c) => self.vertex(mesh.faces()[fu][c as usize]),
+            LatticeSite::Edge { edge: local, step } => {
+                let edge = mesh.face_edges(fu)[local as usize];
+                let canonical = if mesh.is_forward(fu, local) { step } else { r - step };
+                let t = f64::from(canonical) / f64::from(r);
+                self.edge_at(mesh, edge, t, document.edge_resolution(edge as usize))
+            }
+            LatticeSite::Interior(i) => own.map_or(self.clear, |o| self.arena[(o.start + i) as usize]).to_linear(),
+        }
+    }
+
+    /// The linear filter of `face`'s samples at barycentric weights `(1 - wa - wb, wa, wb)`.
+    fn face_at<S: ColorStorage>(&self, document: &MeshColors<S>, face: u32, wa: f64, wb: f64) -> LinearRgba {
+        let own = self.faces.get(&face).copied();
+        let r = own.map_or(document.face_resolution(face as usize), |o| o.res).segments();
+        let rf = f64::from(r);
+        let (x, y) = (wa * rf, wb * rf);
+        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0 <= x, y <= r")]
+        let (i, j) = (x.floor() as u32, y.floor() as u32);
+        let (fx, fy) = (x - f64::from(i), y - f64::from(j));
+        let at = |p: (u32, u32)| self.lattice(document, face, r, p, own);
+        if fx == 0.0 && fy == 0.0 {
+            at((i, j))
+        } else if fx + fy <= 1.0 {
+            at((i, j)) * (1.0 - fx - fy) + at((i + 1, j)) * fx + at((i, j + 1)) * fy
+        } else {
+            let (gx, gy) = (1.0 - fx, 1.0 - fy);
+            at((i + 1, j + 1)) * (1.0 - gx - gy) + at((i, j + 1)) * gx + at((i + 1, j)) * gy
+        }
+    }
+
+    /// The arena start of `edge`'s samples at the document's resolution, made so if needed.
+    fn edge_block<S: ColorStorage>(&mut self, document: &MeshColors<S>, edge: u32) -> u32 {
+        let r = document.edge_resolution(edge as usize);
+        let old = self.edges.get(&edge).copied();
+        if let Some(b) = old
+            && b.res == r
+        {
+            return b.start;
+        }
+        let rs = r.segments();
+        let values: Vec<Rgba16> = (1..rs)
+            .map(|k| Rgba16::from_linear(self.edge_at(document.mesh(), edge, f64::from(k) / f64::from(rs), r)))
+            .collect();
+        let start = self.append(&values);
+        if let Some(b) = old {
+            self.garbage += (b.res.segments() - 1) as usize;
+        }
+        self.edges.insert(edge, Block { start, res: r });
+        start
+    }
+
+    /// The arena start of `face`'s interior samples at the document's resolution.
+    fn face_block<S: ColorStorage>(&mut self, document: &MeshColors<S>, face: u32) -> u32 {
+        let r = document.face_resolution(face as usize);
+        let old = self.faces.get(&face).copied();
+        if let Some(b) = old
+            && b.res == r
+        {
+            return b.start;
+        }
+        let rs = r.segments();
+        let rf = f64::from(rs);
+        let mut values = Vec::with_capacity(interior_count(rs) as usize);
+        for_each_interior(rs, |a, b, _| {
+            let v = if old.is_some() {
+                self.face_at(document, face, f64::from(a) / rf, f64::from(b) / rf)
+            } else {
+                self.clear.to_linear()
+            };
+            values.push(Rgba16::from_linear(v));
+        });
+        let start = self.append(&values);
+        if let Some(b) = old {
+            self.garbage += interior_count(b.res.segments()) as usize;
+        }
+        self.faces.insert(face, Block { start, res: r });
+        start
+    }
+
+    fn append(&mut self, values: &[Rgba16]) -> u32 {
+        #[expect(clippy::cast_possible_truncation, reason = "the document's sample budget is below u32::MAX")]
+        let start = self.arena.len() as u32;
+        self.arena.extend_from_slice(values);
+        start
+    }
+
+    /// Rewrites the arena without garbage once garbage is most of it.
+    fn compact_if_wasteful(&mut self) {
+        if self.garbage < 4096 || self.garbage * 2 < self.arena.len() {
+            return;
+        }
+        let mut arena = Vec::with_capacity(self.arena.len() - self.garbage);
+        for (blocks, len) in
+            [(&mut self.edges, (|r: u32| r - 1) as fn(u32) -> u32), (&mut self.faces, interior_count as fn(u32) -> u32)]
+        {
+            for b in blocks.values_mut() {
+                let n = len(b.res.segments()) as usize;
+                #[expect(clippy::cast_possible_truncation, reason = "smaller than the old arena")]
+                let start = arena.len() as u32;
+                arena.extend_from_slice(&self.arena[b.start as usize..b.start as usize + n]);
+                b.start = start;
+            }
+        }
+        self.arena = arena;
+        self.garbage = 0;
+    }
+}
+
+/// Every stored sample key of `faces` in `document` (their vertices, edges and interiors),
+/// each once.
+pub fn element_keys<S: ColorStorage>(document: &MeshColors<S>, faces: &[u32]) -> Result<Vec<SampleKey>, ColorsError> {
+    let mesh = document.mesh();
+    let (mut vs, mut es) = (Vec::with_capacity(faces.len() * 3), Vec::with_capacity(faces.len() * 3));
+    let mut keys = Vec::new();
+    for &f in faces {
+        document.check_face(f as usize)?;
+        vs.extend(mesh.faces()[f as usize]);
+        es.extend(mesh.face_edges(f as usize));
+        keys.extend(
+            (0..interior_count(document.face_resolution(f as usize).segments()))
+                .map(|index| SampleKey::Face { face: f, index }),
+        );
+    }
+    vs.sort_unstable();
+    vs.dedup();
+    es.sort_unstable();
+    es.dedup();
+    keys.extend(vs.into_iter().map(SampleKey::Vertex));
+    for edge in es {
+        keys.extend(
+            (1..document.edge_resolution(edge as usize).segments()).map(|index| SampleKey::Edge { edge, index }),
+        );
+    }
+    keys.sort_unstable();
+    keys.dedup();
+    Ok(keys)
+}
+
+/// The lattice point `(a, b)` of interior sample `index` at resolution `r`.
+fn interior_point(r: u32, index: u32) -> (u32, u32) {
+    let mut first = 0;
+    for b in 1..r.saturating_sub(1) {
+        let row = r - 1 - b;
+        if index < first + row {
+            return (index - first + 1, b);
+        }
+        first += row;
+    }
+    (1, 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::interior_index;
+
+    #[test]
+    fn interior_points_invert_the_numbering() {
+        for r in [3, 4, 8, 16, 64] {
+            for_each_interior(r, |a, b, index| {
+                assert_eq!(interior_point(r, index), (a, b));
+                assert_eq!(interior_index(r, a, b), index);
+            });
+        }
+    }
+}
