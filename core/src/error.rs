@@ -270,6 +270,13 @@ pub enum PaintError {
     /// An error of the atlas.
     #[error(transparent)]
     Atlas(#[from] AtlasError),
+    /// An error of the layer stack.
+    #[error(transparent)]
+    Layer(#[from] LayerError),
+    /// A layer operation on a canvas without layers, or painting on a layer that is not a
+    /// paint layer.
+    #[error("{0}")]
+    Layers(&'static str),
 }
 
 /// Why an operation on the layer stack failed. The stack is left as it was.

@@ -82,6 +82,15 @@ impl PaintChannels {
         self.stores[channel.index()].get_or_insert_with(|| Box::new(SparseSamples::transparent()))
     }
 
+    /// Forgets the channels that hold nothing (as if never written).
+    pub fn drop_empty(&mut self) {
+        for store in &mut self.stores {
+            if store.as_ref().is_some_and(|s| s.is_empty()) {
+                *store = None;
+            }
+        }
+    }
+
     /// Bytes allocated by every channel.
     pub fn heap_bytes(&self) -> u64 {
         self.stores.iter().flatten().map(|s| s.heap_bytes()).sum()
@@ -146,6 +155,17 @@ impl Layer {
             mask: None,
             content,
         }
+    }
+
+    /// The layer's settings without its samples: an empty content of the same kind (a
+    /// fill keeps its material) and no mask.
+    pub(super) fn clone_settings(&self) -> Self {
+        let content = match &self.content {
+            LayerContent::Group(_) => LayerContent::Group(Vec::new()),
+            LayerContent::Fill(m) => LayerContent::Fill(*m),
+            LayerContent::Paint(_) => LayerContent::Paint(PaintChannels::default()),
+        };
+        Self { name: self.name.clone(), mask: None, content, ..*self }
     }
 
     /// The layer's id.

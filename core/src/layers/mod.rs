@@ -6,15 +6,18 @@
 //! - [`Channel`], [`ChannelSet`], [`Material`]: the material channels and one value of each.
 //! - [`SparseSamples`]: one channel of one layer, stored only where it was written.
 //! - [`Layer`], [`Mask`]: one layer; [`LayerStack`]: the stack and its operations.
+//! - [`LayerUndo`]: before-images of written elements and of the stack, for undo.
 
 mod blend;
 mod channel;
 mod layer;
 mod sparse;
 mod stack;
+mod undo;
 
 pub use blend::{LUMINANCE, LayerBlend};
 pub use channel::{Channel, ChannelSet, Material};
 pub use layer::{Layer, LayerContent, LayerId, Mask, PaintChannels, blend_for, composite_over};
 pub use sparse::{SparseSamples, element_keys};
 pub use stack::LayerStack;
+pub use undo::{LayerUndo, StackSnapshot, StoreSnapshot};

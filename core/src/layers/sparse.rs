@@ -159,6 +159,57 @@ impl SparseSamples {
         Ok(())
     }
 
+    /// The stored sample of vertex `v`, if written.
+    pub(super) fn vertex_sample(&self, v: u32) -> Option<Rgba16> {
+        self.vertices.get(&v).copied()
+    }
+
+    /// Edge `e`'s resolution and samples, if written.
+    pub(super) fn edge_element(&self, e: u32) -> Option<(Resolution, Vec<Rgba16>)> {
+        self.edges.get(&e).map(|b| (b.res, self.block_samples(*b, b.res.segments() - 1).to_vec()))
+    }
+
+    /// Face `f`'s resolution and interior samples, if written.
+    pub(super) fn face_element(&self, f: u32) -> Option<(Resolution, Vec<Rgba16>)> {
+        self.faces.get(&f).map(|b| (b.res, self.block_samples(*b, interior_count(b.res.segments())).to_vec()))
+    }
+
+    /// Sets (or, with `None`, forgets) vertex `v`'s sample.
+    pub(super) fn put_vertex(&mut self, v: u32, sample: Option<Rgba16>) {
+        match sample {
+            Some(s) => self.vertices.insert(v, s),
+            None => self.vertices.remove(&v),
+        };
+    }
+
+    /// Sets (or forgets) edge `e`'s element.
+    pub(super) fn put_edge(&mut self, e: u32, element: Option<&(Resolution, Vec<Rgba16>)>) {
+        if let Some(old) = self.edges.remove(&e) {
+            self.garbage += (old.res.segments() - 1) as usize;
+        }
+        if let Some((res, samples)) = element {
+            let start = self.append(samples);
+            self.edges.insert(e, Block { start, res: *res });
+        }
+        self.compact_if_wasteful();
+    }
+
+    /// Sets (or forgets) face `f`'s element.
+    pub(super) fn put_face(&mut self, f: u32, element: Option<&(Resolution, Vec<Rgba16>)>) {
+        if let Some(old) = self.faces.remove(&f) {
+            self.garbage += interior_count(old.res.segments()) as usize;
+        }
+        if let Some((res, samples)) = element {
+            let start = self.append(samples);
+            self.faces.insert(f, Block { start, res: *res });
+        }
+        self.compact_if_wasteful();
+    }
+
+    fn block_samples(&self, b: Block, len: u32) -> &[Rgba16] {
+        &self.arena[b.start as usize..(b.start + len) as usize]
+    }
+
     /// The value of vertex `v`.
     fn vertex(&self, v: u32) -> LinearRgba {
         self.vertices.get(&v).copied().unwrap_or(self.clear).to_linear()

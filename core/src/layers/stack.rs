@@ -262,6 +262,22 @@ impl LayerStack {
         self.layers.iter().map(Layer::heap_bytes).sum()
     }
 
+    /// The id the next new layer gets.
+    pub(super) fn next_id(&self) -> u32 {
+        self.next_id
+    }
+
+    /// The top-level layers, to rebuild (undo).
+    pub(super) fn layers_mut(&mut self) -> &mut Vec<Layer> {
+        &mut self.layers
+    }
+
+    /// Sets the base and the next id (undo).
+    pub(super) fn restore_header(&mut self, base: Material, next_id: u32) {
+        self.base = base;
+        self.next_id = next_id;
+    }
+
     fn fresh_id(&mut self) -> LayerId {
         let id = LayerId(self.next_id);
         self.next_id += 1;

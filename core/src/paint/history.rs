@@ -5,24 +5,27 @@ use std::collections::{HashMap, VecDeque};
 
 use crate::color::Rgba16;
 use crate::error::ColorsError;
+use crate::layers::{LayerStack, LayerUndo};
 use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::resolution::Resolution;
 
 /// Default memory cap of the history: 256 MiB.
 pub const DEFAULT_HISTORY_BYTES: u64 = 256 << 20;
 
-/// Before-images of mesh color elements.
+/// Before-images of mesh color elements, and of the layers when the canvas has them.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Snapshot {
     vertices: HashMap<u32, Rgba16>,
     edges: HashMap<u32, (Resolution, Vec<Rgba16>)>,
     faces: HashMap<u32, (Resolution, Vec<Rgba16>)>,
+    /// What the step changed in the layer stack.
+    pub layers: LayerUndo,
 }
 
 impl Snapshot {
     /// True when nothing was recorded.
     pub fn is_empty(&self) -> bool {
-        self.vertices.is_empty() && self.edges.is_empty() && self.faces.is_empty()
+        self.vertices.is_empty() && self.edges.is_empty() && self.faces.is_empty() && self.layers.is_empty()
     }
 
     /// Records the element that owns `key` unless it is recorded already.
@@ -67,11 +70,15 @@ impl Snapshot {
         let samples: usize = self.edges.values().map(|e| e.1.len()).sum::<usize>()
             + self.faces.values().map(|f| f.1.len()).sum::<usize>();
         (samples * 8 + self.vertices.len() * 16 + (self.edges.len() + self.faces.len()) * 48) as u64
+            + self.layers.bytes()
     }
 
-    /// The current state of the same elements.
-    pub fn capture_same(&self, colors: &MeshColors<Rgba16>) -> Self {
+    /// The current state of the same elements (and of the same parts of `stack`).
+    pub fn capture_same(&self, colors: &MeshColors<Rgba16>, stack: Option<&LayerStack>) -> Self {
         let mut out = Self::default();
+        if let Some(stack) = stack {
+            out.layers = self.layers.capture_same(stack);
+        }
         for &v in self.vertices.keys() {
             out.vertices.insert(v, colors.vertex_samples()[v as usize]);
         }
@@ -84,8 +91,31 @@ impl Snapshot {
         out
     }
 
-    /// Writes the recorded state back. Returns whether any resolution changed, and the
-    /// faces that see a restored element.
+    /// Writes the recorded state back (the layers' part into `stack`). Returns whether any
+    /// resolution changed, and the faces that see a restored element or whose composite the
+    /// layers' part changed.
+    pub fn restore_with(
+        &self,
+        colors: &mut MeshColors<Rgba16>,
+        stack: Option<&mut LayerStack>,
+    ) -> Result<(bool, Vec<u32>), ColorsError> {
+        let (changed, mut faces) = self.restore(colors)?;
+        if let Some(stack) = stack {
+            self.layers.restore(stack);
+            faces.extend(&self.layers.faces);
+            let mesh = colors.mesh();
+            for snap in self.layers.stores.values() {
+                let (vs, es, fs) = snap.elements();
+                faces.extend(crate::mip::faces_seeing(mesh, &vs, &es, &fs));
+            }
+            faces.sort_unstable();
+            faces.dedup();
+        }
+        Ok((changed, faces))
+    }
+
+    /// Writes the recorded mesh color elements back. Returns whether any resolution changed,
+    /// and the faces that see a restored element.
     pub fn restore(&self, colors: &mut MeshColors<Rgba16>) -> Result<(bool, Vec<u32>), ColorsError> {
         let mesh = colors.mesh().clone();
         let resolutions_changed = self.faces.iter().any(|(&f, (r, _))| colors.face_resolution(f as usize) != *r)
@@ -184,6 +214,13 @@ impl History {
         self.redo.iter().rev().map(|e| e.label)
     }
 
+    /// Forgets every step (the canvas's document changed shape: layers were turned on).
+    pub fn clear(&mut self) {
+        self.undo.clear();
+        self.redo.clear();
+        self.bytes = 0;
+    }
+
     /// Records a finished step; clears the redo stack; drops the oldest steps over the cap.
     pub fn push(&mut self, label: &'static str, before: Snapshot) {
         if before.is_empty() {
@@ -201,21 +238,30 @@ impl History {
         }
     }
 
-    /// Reverts the last step on `colors`; returns (resolutions changed, faces changed).
-    pub fn undo(&mut self, colors: &mut MeshColors<Rgba16>) -> Result<Option<(bool, Vec<u32>)>, ColorsError> {
+    /// Reverts the last step on `colors` (and `stack`); returns (resolutions changed, faces
+    /// changed).
+    pub fn undo(
+        &mut self,
+        colors: &mut MeshColors<Rgba16>,
+        stack: Option<&mut LayerStack>,
+    ) -> Result<Option<(bool, Vec<u32>)>, ColorsError> {
         let Some(entry) = self.undo.pop_back() else { return Ok(None) };
-        let after = Entry::new(entry.label, entry.before.capture_same(colors));
-        let result = entry.before.restore(colors)?;
+        let after = Entry::new(entry.label, entry.before.capture_same(colors, stack.as_deref()));
+        let result = entry.before.restore_with(colors, stack)?;
         self.bytes = self.bytes - entry.bytes + after.bytes;
         self.redo.push(after);
         Ok(Some(result))
     }
 
     /// Re-applies the last undone step.
-    pub fn redo(&mut self, colors: &mut MeshColors<Rgba16>) -> Result<Option<(bool, Vec<u32>)>, ColorsError> {
+    pub fn redo(
+        &mut self,
+        colors: &mut MeshColors<Rgba16>,
+        stack: Option<&mut LayerStack>,
+    ) -> Result<Option<(bool, Vec<u32>)>, ColorsError> {
         let Some(entry) = self.redo.pop() else { return Ok(None) };
-        let before = Entry::new(entry.label, entry.before.capture_same(colors));
-        let result = entry.before.restore(colors)?;
+        let before = Entry::new(entry.label, entry.before.capture_same(colors, stack.as_deref()));
+        let result = entry.before.restore_with(colors, stack)?;
         self.bytes = self.bytes - entry.bytes + before.bytes;
         self.undo.push_back(before);
         Ok(Some(result))

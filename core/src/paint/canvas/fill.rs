@@ -3,7 +3,9 @@
 use crate::color::LinearRgba;
 use crate::error::PaintError;
 use crate::lattice::lattice_points;
+use crate::layers::Channel;
 use crate::mesh_colors::LatticeRef;
+use crate::paint::brush::BlendMode;
 use crate::paint::history::Snapshot;
 
 use super::{Canvas, Edit, FillTarget};
@@ -50,6 +52,12 @@ impl Canvas {
         let _ = self.end_stroke()?;
         let mut before = Snapshot::default();
         for &k in &keys {
+            if self.layers.is_some() {
+                let current = self.layer_value(Channel::BaseColor, k);
+                let value = BlendMode::Normal.apply_on_layer(current, color, opacity);
+                self.layer_write(&mut before, None, Channel::BaseColor, k, value)?;
+                continue;
+            }
             before.record_key(self.chain.base(), k);
             let current = self.chain.base().get(k)?;
             self.chain.base_mut().set(k, current.lerp(color, opacity))?;

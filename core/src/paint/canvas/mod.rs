@@ -10,6 +10,7 @@ use crate::atlas::{Atlas, AtlasChange, LayoutOptions, TexelFormat, TexelStore};
 use crate::color::{LinearRgba, Rgba16};
 use crate::error::PaintError;
 use crate::eval::{Barycentric, Filter};
+use crate::layers::{Channel, ChannelSet, LayerId, LayerStack, Material};
 use crate::mesh::Mesh;
 use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::mip::MipChain;
@@ -21,6 +22,7 @@ use super::bvh::{Bvh, Hit, Ray};
 use super::history::{History, Snapshot};
 
 mod fill;
+mod layered;
 mod optimise;
 mod resolution;
 mod stamp;
@@ -171,6 +173,11 @@ pub struct CanvasSettings {
     /// are repacked between steps (resolution changes leave blocks free; the memory benchmark
     /// shows the effect).
     pub max_atlas_waste: f64,
+    /// The channels a stroke paints on a layer (with layers on); the brush's color is the
+    /// base color, `paint_material` gives the other channels' values.
+    pub paint_channels: ChannelSet,
+    /// The values a stroke paints on the channels other than the base color.
+    pub paint_material: Material,
 }
 
 impl Default for CanvasSettings {
@@ -180,6 +187,8 @@ impl Default for CanvasSettings {
             adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
             symmetry: Symmetry::default(),
             max_atlas_waste: 1.25,
+            paint_channels: ChannelSet::only(Channel::BaseColor),
+            paint_material: Material::default(),
         }
     }
 }
@@ -190,6 +199,8 @@ struct StrokeState {
     brush: Brush,
     /// Per sample touched by this stroke: its value before the stroke and the coverage so far.
     touched: HashMap<SampleKey, (Rgba16, f64)>,
+    /// With layers on, per channel and sample: the active layer's value before the stroke.
+    layer_before: HashMap<(Channel, SampleKey), Rgba16>,
     before: Snapshot,
     last: Option<DVec3>,
     /// Distance walked since the last stamp.
@@ -219,6 +230,13 @@ struct StampUndo {
     refined: Vec<u32>,
 }
 
+/// The layer stack and the layer strokes paint on.
+#[derive(Debug, Clone)]
+struct Layers {
+    stack: LayerStack,
+    active: LayerId,
+}
+
 /// The painting engine.
 #[derive(Debug)]
 pub struct Canvas {
@@ -230,6 +248,9 @@ pub struct Canvas {
     stroke: Option<StrokeState>,
     /// An optimisation under way ([`Canvas::begin_optimise`]).
     optimising: Option<Box<optimise::Optimisation>>,
+    /// The layer stack, once layers are on ([`Canvas::enable_layers`]): then the mesh colors
+    /// are its composite and strokes paint on the active layer.
+    layers: Option<Box<Layers>>,
     /// Options (base color, adaptive resolution, symmetry).
     pub settings: CanvasSettings,
 }
@@ -249,6 +270,7 @@ impl Canvas {
             history: History::default(),
             stroke: None,
             optimising: None,
+            layers: None,
             settings,
         })
     }

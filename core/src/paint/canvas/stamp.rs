@@ -4,6 +4,7 @@
 use crate::color::{ColorStorage, LinearRgba, Rgba16};
 use crate::error::PaintError;
 use crate::lattice::lattice_points;
+use crate::layers::Channel;
 use crate::mesh_colors::{LatticeRef, SampleKey};
 use crate::mip::faces_seeing;
 use crate::paint::brush::{BlendMode, Brush};
@@ -118,7 +119,8 @@ impl Canvas {
                     };
                 }
                 st.smudge = smudge_before;
-                let (_, mut faces) = undo.before.restore(self.chain.base_mut())?;
+                let stack = self.layers.as_deref_mut().map(|l| &mut l.stack);
+                let (_, mut faces) = undo.before.restore_with(self.chain.base_mut(), stack)?;
                 faces.extend(&undo.refined);
                 faces.sort_unstable();
                 faces.dedup();
@@ -164,6 +166,28 @@ impl Canvas {
                 refined.extend(faces);
             }
             let under = self.samples_under(&faces, c, n, radius, &brush);
+            if self.layers.is_some() {
+                let updates: Vec<(Channel, SampleKey, LinearRgba)> = match brush.mode {
+                    BlendMode::Normal | BlendMode::Multiply | BlendMode::Erase => {
+                        self.layer_blend_updates(st, &under, alpha, undo.as_deref_mut())
+                    }
+                    BlendMode::Blur => self
+                        .blur_updates(&brush, &under, c, n, radius, alpha)?
+                        .into_iter()
+                        .map(|(k, v)| (Channel::BaseColor, k, v))
+                        .collect(),
+                    BlendMode::Smudge => self
+                        .smudge_updates(st, image, &under, c, radius, alpha)?
+                        .into_iter()
+                        .map(|(k, v)| (Channel::BaseColor, k, v))
+                        .collect(),
+                };
+                for (channel, key, value) in updates {
+                    self.layer_write(&mut st.before, undo.as_deref_mut().map(|u| &mut u.before), channel, key, value)?;
+                    changed.push(key);
+                }
+                continue;
+            }
             let updates = match brush.mode {
                 BlendMode::Normal | BlendMode::Multiply | BlendMode::Erase => {
                     self.blend_updates(st, &under, alpha, undo.as_deref_mut())?
@@ -243,7 +267,6 @@ impl Canvas {
         );
         let reach = radius / 4.0;
         let grid = SpatialHash::new(&wide, reach);
-        let colors = self.chain.base();
         let mut updates = Vec::with_capacity(under.len());
         for u in under {
             let a = brush.flow * u.strength * alpha;
@@ -252,11 +275,11 @@ impl Canvas {
             }
             let (mut sum, mut count) = (LinearRgba::ZERO, 0.0);
             grid.for_each_near(u.position, reach, |i| {
-                sum += colors.get(wide[i].key).unwrap_or(LinearRgba::ZERO);
+                sum += self.paint_target_value(wide[i].key).unwrap_or(LinearRgba::ZERO);
                 count += 1.0;
             });
             if count > 1.0 {
-                let current = colors.get(u.key)?;
+                let current = self.paint_target_value(u.key)?;
                 updates.push((u.key, current.lerp(sum * (1.0 / count), a)));
             }
         }
@@ -280,7 +303,6 @@ impl Canvas {
         alpha: f64,
     ) -> Result<Vec<(SampleKey, LinearRgba)>, PaintError> {
         let brush = st.brush;
-        let colors = self.chain.base();
         if st.smudge.len() <= image {
             st.smudge.resize(image + 1, None);
         }
@@ -288,7 +310,7 @@ impl Canvas {
         let mut updates = Vec::new();
         let mut picture = Vec::with_capacity(under.len());
         for u in under {
-            let current = colors.get(u.key)?;
+            let current = self.paint_target_value(u.key)?;
             let offset = u.position - c;
             let Some(from) = carried.as_ref().and_then(|p| p.at(offset)) else {
                 picture.push((offset, current));
@@ -350,6 +372,7 @@ impl Canvas {
         if faces.is_empty() {
             return Ok(Edit::default());
         }
+        self.composite(&faces)?;
         let levels_before = self.chain.level_count();
         let per_level = self.chain.update(&faces)?;
         let mut edit = Edit { faces, resolution, ..Edit::default() };

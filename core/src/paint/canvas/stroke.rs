@@ -22,6 +22,7 @@ impl Canvas {
         self.stroke = Some(StrokeState {
             brush,
             touched: HashMap::new(),
+            layer_before: HashMap::new(),
             before: Snapshot::default(),
             last: None,
             carry: 0.0,

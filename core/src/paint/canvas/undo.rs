@@ -2,6 +2,7 @@
 
 use crate::color::Rgba16;
 use crate::error::PaintError;
+use crate::layers::LayerStack;
 use crate::mesh_colors::MeshColors;
 use crate::paint::history::History;
 use crate::resample::ResolutionReport;
@@ -23,13 +24,17 @@ impl Canvas {
     pub(super) fn step_history(&mut self, undo: bool) -> Result<Option<Edit>, PaintError> {
         self.check_not_optimising()?;
         let _ = self.end_stroke()?;
-        let step = |h: &mut History, colors: &mut MeshColors<Rgba16>, back: bool| {
-            if back { h.undo(colors) } else { h.redo(colors) }
+        let step = |h: &mut History, colors: &mut MeshColors<Rgba16>, stack: Option<&mut LayerStack>, back: bool| {
+            if back { h.undo(colors, stack) } else { h.redo(colors, stack) }
         };
-        let Some((res, faces)) = step(&mut self.history, self.chain.base_mut(), undo)? else { return Ok(None) };
+        let stack = self.layers.as_deref_mut().map(|l| &mut l.stack);
+        let Some((res, faces)) = step(&mut self.history, self.chain.base_mut(), stack, undo)? else { return Ok(None) };
+        self.keep_active_layer();
         match self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces) {
             Err(PaintError::Atlas(e)) => {
-                if let Some((res, back)) = step(&mut self.history, self.chain.base_mut(), !undo)? {
+                let stack = self.layers.as_deref_mut().map(|l| &mut l.stack);
+                if let Some((res, back)) = step(&mut self.history, self.chain.base_mut(), stack, !undo)? {
+                    self.keep_active_layer();
                     self.refresh(back.clone(), res.then(ResolutionReport::default), &back)?;
                 }
                 Err(PaintError::Atlas(e))

@@ -1,0 +1,388 @@
+//! The canvas with layers on: the mesh colors are the composite of the stack after every
+//! step, strokes and fills land on the active layer only, turning layers on changes no
+//! sample, hiding the painted layer gives back exactly what was under it, and undo/redo of
+//! strokes, fills, resolution changes and every stack operation restore each state (the
+//! composite bit for bit, every layer's settings and values); the atlas follows.
+
+mod support;
+
+use std::sync::Arc;
+
+use meshcolors::layers::{Channel, ChannelSet, LayerBlend, LayerId, LayerStack};
+use meshcolors::paint::{BlendMode, Brush, Canvas, FillTarget, Ray};
+use meshcolors::{ColorStorage, DVec3, LinearRgba, MeshColors, PaintError, Resolution, Rgba16, SampleKey, procedural};
+use support::Rng;
+
+fn sphere_canvas() -> Canvas {
+    let mesh = Arc::new(procedural::icosphere(3));
+    let mut rng = Rng::new(3);
+    let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_log2(2).unwrap(), LinearRgba::ZERO).unwrap();
+    // High contrast: a random opaque color per sample.
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    for k in keys {
+        let mut c = rng.color();
+        c.0[3] = 1.0;
+        colors.set(k, c).unwrap();
+    }
+    let mut canvas = Canvas::new(colors).unwrap();
+    canvas.settings.adaptive_cap = Some(Resolution::from_log2(4).unwrap());
+    canvas
+}
+
+fn display(c: &Canvas) -> (Vec<(SampleKey, Rgba16)>, Vec<Resolution>) {
+    let colors = c.colors();
+    let mut out = Vec::new();
+    colors.for_each_key(|k| out.push((k, Rgba16::from_linear(colors.get(k).unwrap()))));
+    (out, colors.face_resolutions().to_vec())
+}
+
+/// Every layer's settings, and its values on every channel at every sample of the document.
+fn layers_state(c: &Canvas) -> Vec<String> {
+    let stack = c.layers().expect("layers on");
+    let colors = c.colors();
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    stack
+        .all_layers()
+        .into_iter()
+        .map(|l| {
+            let mut s = format!("{:?} {} {} {} {:?} {:?}", l.id(), l.name, l.visible, l.opacity(), l.blend, l.channels);
+            if let Some(p) = l.paint() {
+                for ch in Channel::ALL {
+                    if let Some(store) = p.get(ch) {
+                        // A digest of the values (FNV-1a), so that a failure prints one line per layer.
+                        let mut hash = 0xcbf2_9ce4_8422_2325_u64;
+                        for &k in &keys {
+                            for q in Rgba16::from_linear(store.get(colors, k)).0 {
+                                hash = (hash ^ u64::from(q)).wrapping_mul(0x0100_0000_01b3);
+                            }
+                        }
+                        s.push_str(&format!(" {ch:?}:{hash:016x}"));
+                    }
+                }
+            }
+            s
+        })
+        .collect()
+}
+
+/// The mesh colors are the composite of the stack, sample by sample.
+fn assert_composite(c: &Canvas, stack: &LayerStack, when: &str) {
+    let colors = c.colors();
+    colors.for_each_key(|k| {
+        let want = Rgba16::from_linear(stack.value_at(colors, Channel::BaseColor, k));
+        assert_eq!(Rgba16::from_linear(colors.get(k).unwrap()), want, "{when}: {k:?}");
+    });
+}
+
+fn stroke(c: &mut Canvas, rng: &mut Rng, brush: Brush) {
+    c.begin_stroke(brush, 0.0).unwrap();
+    let start = DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, 1.0).normalize();
+    for i in 0..6 {
+        let p = (start + DVec3::new(0.08 * f64::from(i), 0.05 * f64::from(i), 0.0)).normalize() * 3.0;
+        if let Some(h) = c.pick(&Ray { origin: p, direction: -p }) {
+            c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+        }
+    }
+    c.end_stroke().unwrap();
+}
+
+#[test]
+fn turning_layers_on_changes_no_sample_and_clears_the_history() {
+    let mut c = sphere_canvas();
+    let mut rng = Rng::new(1);
+    stroke(&mut c, &mut rng, Brush { radius: 0.3, ..Brush::default() });
+    assert_eq!(c.history().undo_len(), 1);
+    let before = display(&c);
+    let background = c.enable_layers().unwrap();
+    assert_eq!(display(&c), before);
+    assert_eq!(c.active_layer(), Some(background));
+    assert_eq!(c.history().undo_len(), 0);
+    assert!(matches!(c.enable_layers(), Err(PaintError::Layers(_))));
+    assert_composite(&c, c.layers().unwrap(), "on");
+}
+
+#[test]
+fn painting_on_a_second_layer_leaves_the_first_and_hiding_it_gives_the_first_back() {
+    let mut c = sphere_canvas();
+    let background = c.enable_layers().unwrap();
+    let original = display(&c);
+    let original_layers = layers_state(&c);
+    let background_paint = c.layers().unwrap().layer(background).unwrap().paint().cloned();
+    let (_, top) = c.add_paint_layer("top").unwrap();
+    assert_eq!(c.active_layer(), Some(top));
+    let mut rng = Rng::new(2);
+    for mode in [BlendMode::Normal, BlendMode::Multiply, BlendMode::Normal] {
+        let brush = Brush { radius: 0.35, mode, color: LinearRgba::new(0.1, 0.9, 0.2, 1.0), ..Brush::default() };
+        stroke(&mut c, &mut rng, brush);
+    }
+    assert_composite(&c, c.layers().unwrap(), "painted");
+    assert_ne!(display(&c).0, original.0, "the stroke shows");
+    // Nothing was written on the background: its store is exactly as it was.
+    assert_eq!(c.layers().unwrap().layer(background).unwrap().paint(), background_paint.as_ref());
+    // Hidden, the top layer leaves exactly the background (refined faces read it linearly:
+    // compare with a composite of the background alone).
+    c.change_layer(top, "hide", |l, _| {
+        l.visible = false;
+        Ok(())
+    })
+    .unwrap();
+    let mut alone = c.layers().unwrap().clone();
+    alone.remove(top).unwrap();
+    assert_composite(&c, &alone, "hidden");
+    // Undo shows it again; undoing the strokes and the new layer gives the original back.
+    c.undo().unwrap().unwrap();
+    assert!(c.layers().unwrap().layer(top).unwrap().visible);
+    assert_composite(&c, c.layers().unwrap(), "shown");
+    for _ in 0..3 {
+        c.undo().unwrap().unwrap();
+    }
+    c.undo().unwrap().unwrap();
+    assert_eq!(display(&c), original);
+    assert_eq!(layers_state(&c), original_layers);
+    assert_eq!(c.active_layer(), Some(background), "the active layer falls back when its layer goes");
+}
+
+#[test]
+fn erasing_a_layer_fully_shows_what_is_below() {
+    let mut c = sphere_canvas();
+    c.settings.adaptive_cap = None;
+    c.enable_layers().unwrap();
+    let original = display(&c);
+    c.add_paint_layer("top").unwrap();
+    let hard = Brush { radius: 0.4, hardness: 1.0, flow: 1.0, opacity: 1.0, ..Brush::default() };
+    let mut rng = Rng::new(4);
+    stroke(&mut c, &mut rng, hard);
+    assert_ne!(display(&c), original);
+    let mut rng = Rng::new(4);
+    stroke(&mut c, &mut rng, Brush { mode: BlendMode::Erase, ..hard });
+    assert_eq!(display(&c), original);
+}
+
+#[test]
+fn a_stroke_paints_only_the_chosen_channels() {
+    let mut c = sphere_canvas();
+    c.settings.adaptive_cap = None;
+    c.enable_layers().unwrap();
+    let (_, top) = c.add_paint_layer("rough").unwrap();
+    let original = display(&c);
+    c.settings.paint_channels = ChannelSet::only(Channel::Roughness).with(Channel::Metallic, true);
+    c.settings.paint_material.roughness = 0.9;
+    c.settings.paint_material.metallic = 1.0;
+    let mut rng = Rng::new(5);
+    stroke(&mut c, &mut rng, Brush { radius: 0.3, hardness: 1.0, flow: 1.0, ..Brush::default() });
+    // The base color composite (the mesh colors) is the same; roughness and metallic changed.
+    assert_eq!(display(&c), original);
+    assert_composite(&c, c.layers().unwrap(), "channels");
+    let layer = c.layers().unwrap().layer(top).unwrap();
+    let paint = layer.paint().unwrap();
+    assert!(paint.get(Channel::BaseColor).is_none());
+    let rough = paint.get(Channel::Roughness).unwrap();
+    assert!(!rough.is_empty());
+    let stack = c.layers().unwrap();
+    let colors = c.colors();
+    let mut raised = 0;
+    colors.for_each_key(|k| {
+        let r = stack.value_at(colors, Channel::Roughness, k).0[0];
+        // Between the base and the painted value, to one Rgba16 rounding.
+        assert!((0.5 - 1e-9..=0.9 + 0.5 / 65535.0 + 1e-9).contains(&r), "{r}");
+        if r > 0.89 {
+            raised += 1;
+        }
+    });
+    assert!(raised > 10, "{raised} samples painted rough");
+}
+
+/// Random strokes (every blend mode), fills, resolution changes and stack operations, then
+/// undo to every state and redo to every state: the mesh colors bit for bit, the layers'
+/// settings and values as read at every sample; the composite holds after every step.
+#[test]
+fn undo_and_redo_restore_every_layered_state() {
+    let mut c = sphere_canvas();
+    c.enable_atlas(meshcolors::atlas::LayoutOptions::for_painting(), meshcolors::atlas::TexelFormat::Rgba8Unorm)
+        .unwrap();
+    let background = c.enable_layers().unwrap();
+    let mut rng = Rng::new(7);
+    let mut states = vec![(display(&c), layers_state(&c))];
+    let mut ids: Vec<LayerId> = vec![background];
+    let steps = 24;
+    for step in 0..steps {
+        match step % 8 {
+            0 | 3 | 6 => {
+                let brush = Brush {
+                    radius: 0.2 + 0.3 * rng.f64(),
+                    hardness: rng.f64(),
+                    flow: 0.3 + 0.7 * rng.f64(),
+                    opacity: rng.f64(),
+                    mode: BlendMode::ALL[rng.below(5) as usize],
+                    color: rng.color(),
+                    normal_cutoff: None,
+                    ..Brush::default()
+                };
+                stroke(&mut c, &mut rng, brush);
+            }
+            1 => {
+                let (_, id) = c.add_paint_layer(&format!("layer {step}")).unwrap();
+                ids.push(id);
+            }
+            2 => {
+                let id = ids[rng.below(ids.len() as u64) as usize];
+                let blend = LayerBlend::ALL[rng.below(20) as usize];
+                let opacity = rng.f64();
+                let visible = rng.below(3) != 0;
+                c.change_layer(id, "layer settings", |l, _| {
+                    l.blend = blend;
+                    l.visible = visible;
+                    l.set_opacity(opacity)
+                })
+                .unwrap();
+            }
+            4 => {
+                c.fill(
+                    FillTarget::Region { face: rng.below(300) as u32, bary: rng.bary(), tolerance: 0.2 },
+                    rng.color(),
+                    rng.f64(),
+                )
+                .unwrap();
+            }
+            5 => {
+                let n = c.colors().mesh().face_count() as u64;
+                let t: Vec<(usize, Resolution)> = (0..30)
+                    .map(|_| (rng.below(n) as usize, Resolution::from_log2(rng.below(5) as u8).unwrap()))
+                    .collect();
+                c.set_resolutions(&t).unwrap();
+            }
+            _ => {
+                let id = ids[rng.below(ids.len() as u64) as usize];
+                match step % 3 {
+                    0 => {
+                        let (_, copy) = c.duplicate_layer(id).unwrap();
+                        ids.push(copy);
+                    }
+                    1 => {
+                        c.move_layer(id, None, 0).unwrap();
+                    }
+                    _ => {
+                        // Merge down needs both visible; show them first (its own step).
+                        let stack = c.layers().unwrap();
+                        if stack.layers().first().is_some_and(|l| l.id() != id) {
+                            for l in stack.layers().iter().map(meshcolors::layers::Layer::id).collect::<Vec<_>>() {
+                                c.change_layer(l, "show", |l, _| {
+                                    l.visible = true;
+                                    Ok(())
+                                })
+                                .unwrap();
+                                states.push((display(&c), layers_state(&c)));
+                            }
+                            let (_, merged) = c.merge_layer_down(id).unwrap();
+                            ids.retain(|&i| c.layers().unwrap().layer(i).is_ok());
+                            ids.push(merged);
+                        } else {
+                            c.move_layer(id, None, 1).unwrap();
+                        }
+                    }
+                }
+            }
+        }
+        assert_composite(&c, c.layers().unwrap(), &format!("step {step}"));
+        states.push((display(&c), layers_state(&c)));
+    }
+    let n = states.len() - 1;
+    assert_eq!(c.history().undo_len(), n);
+    for i in (0..n).rev() {
+        c.undo().unwrap().expect("an undo step");
+        assert!(display(&c) == states[i].0, "undo to state {i}: the composite differs");
+        assert_eq!(layers_state(&c), states[i].1, "undo to state {i}: the layers differ");
+    }
+    assert!(c.undo().unwrap().is_none());
+    for (i, expected) in states.iter().enumerate().skip(1) {
+        c.redo().unwrap().expect("a redo step");
+        assert!(display(&c) == expected.0, "redo to state {i}: the composite differs");
+        assert_eq!(layers_state(&c), expected.1, "redo to state {i}: the layers differ");
+    }
+    let atlas = c.atlas().unwrap().clone();
+    let mut fresh = atlas.clone();
+    fresh.rebuild_texels(c.chain()).unwrap();
+    for l in 0..atlas.levels().len() {
+        assert!(atlas.level(l).data == fresh.level(l).data, "atlas level {l} out of date");
+    }
+}
+
+#[test]
+fn layer_operations_refuse_what_makes_no_sense() {
+    let mut c = sphere_canvas();
+    assert!(matches!(c.add_paint_layer("x"), Err(PaintError::Layers(_))));
+    let background = c.enable_layers().unwrap();
+    assert!(matches!(c.remove_layer(background), Err(PaintError::Layers(_))));
+    assert!(matches!(c.merge_layer_down(background), Err(PaintError::Layer(_))));
+    let before = layers_state(&c);
+    let steps = c.history().undo_len();
+    assert!(
+        c.change_layer(background, "bad", |l, _| {
+            l.visible = false;
+            l.set_opacity(f64::NAN)
+        })
+        .is_err()
+    );
+    assert_eq!(layers_state(&c), before, "a refused change leaves the stack as it was");
+    assert_eq!(c.history().undo_len(), steps);
+    let (_, fill) = c.add_fill_layer("fill", meshcolors::layers::Material::default(), true).unwrap();
+    assert!(matches!(c.set_active_layer(fill), Err(PaintError::Layers(_))));
+}
+
+/// A Normal stroke on an empty layer over the colors shows what the same stroke painted on
+/// the colors themselves shows (source-over of the brush color at the stroke's coverage is
+/// the mix by that coverage), refinements included: to two `Rgba16` roundings (the layer's
+/// sample and the composite's).
+#[test]
+fn a_stroke_on_a_layer_shows_what_the_same_stroke_on_the_colors_shows() {
+    for (seed, mode) in [(11, BlendMode::Normal), (12, BlendMode::Normal), (13, BlendMode::Erase)] {
+        let mut plain = sphere_canvas();
+        let mut layered = sphere_canvas();
+        layered.enable_layers().unwrap();
+        if mode == BlendMode::Erase {
+            // Erase on a layer takes the layer's own paint away: paint it first, the same way
+            // on both (the plain canvas erases back to the colors it had with a base of them).
+            let brush = Brush { radius: 0.45, hardness: 0.3, flow: 0.6, ..Brush::default() };
+            layered.add_paint_layer("top").unwrap();
+            stroke(&mut layered, &mut Rng::new(seed), brush);
+            layered.set_active_layer(layered.layers().unwrap().layers()[1].id()).unwrap();
+            let erase = Brush {
+                mode: BlendMode::Erase,
+                radius: 0.6,
+                hardness: 1.0,
+                flow: 1.0,
+                opacity: 1.0,
+                ..Brush::default()
+            };
+            stroke(&mut layered, &mut Rng::new(seed), erase);
+            // Fully erased where it was painted: the plain, unpainted sphere (at the refined
+            // resolutions, which the plain canvas reaches with the same strokes).
+            stroke(&mut plain, &mut Rng::new(seed), Brush { flow: 0.0, ..brush });
+            stroke(&mut plain, &mut Rng::new(seed), Brush { flow: 0.0, ..erase });
+        } else {
+            let brush = Brush {
+                radius: 0.4,
+                hardness: 0.2,
+                flow: 0.4,
+                opacity: 0.9,
+                color: LinearRgba::new(0.9, 0.8, 0.1, 1.0),
+                ..Brush::default()
+            };
+            layered.add_paint_layer("top").unwrap();
+            stroke(&mut plain, &mut Rng::new(seed), brush);
+            stroke(&mut layered, &mut Rng::new(seed), brush);
+        }
+        let (a, b) = (display(&plain), display(&layered));
+        assert_eq!(a.1, b.1, "{mode:?}: the same refinements");
+        let mut worst = 0u16;
+        for ((ka, va), (kb, vb)) in a.0.iter().zip(&b.0) {
+            assert_eq!(ka, kb);
+            for i in 0..4 {
+                worst = worst.max(va.0[i].abs_diff(vb.0[i]));
+            }
+        }
+        assert!(worst <= 2, "{mode:?}: {worst} steps apart");
+    }
+}
