@@ -4,6 +4,7 @@
 pub mod adaptive;
 pub mod core_bench;
 pub mod export_seams;
+pub mod layers;
 pub mod lowering;
 pub mod machine;
 pub mod memory;
