@@ -44,6 +44,7 @@ pub fn open(
         name: stem(file_name),
         base_color: options.base_color,
         adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
+        layers: None,
     };
     Ok(Document { project, import: Some(report) })
 }
@@ -128,6 +129,7 @@ pub fn builtin(name: &str) -> Option<Document> {
             name: name.to_string(),
             base_color: LinearRgba::new(0.8, 0.8, 0.8, 1.0),
             adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
+            layers: None,
         },
         import: None,
     })

@@ -159,6 +159,7 @@ mod platform {
         ) -> Result<Self, String> {
             let chain = studio.canvas.chain().clone();
             let (base_color, adaptive_cap) = (studio.canvas.settings.base_color, studio.canvas.settings.adaptive_cap);
+            let layers = studio.canvas.layers().cloned().zip(studio.canvas.active_layer());
             let progress = Arc::new(Mutex::new(("starting".to_string(), 0.0)));
             let cancel = Arc::new(AtomicBool::new(false));
             let (send, done) = mpsc::channel();
@@ -166,8 +167,14 @@ mod platform {
             std::thread::Builder::new()
                 .name(format!("{} {name}", kind.code()))
                 .spawn(move || {
-                    let project =
-                        ProjectRef { colors: chain.base(), chain: Some(&chain), name: &name, base_color, adaptive_cap };
+                    let project = ProjectRef {
+                        colors: chain.base(),
+                        chain: Some(&chain),
+                        name: &name,
+                        base_color,
+                        adaptive_cap,
+                        layers: layers.as_ref().map(|(stack, active)| (stack, *active)),
+                    };
                     let mut report = Progress::new(|stage, fraction| {
                         *p.lock().unwrap_or_else(PoisonError::into_inner) = (stage.to_string(), fraction);
                         repaint();

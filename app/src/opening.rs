@@ -6,6 +6,7 @@
 //! open and editable, and the UI shows the step and can cancel.
 
 use meshcolors::atlas::AtlasLimits;
+use meshcolors::layers::{LayerId, LayerStack};
 use meshcolors::paint::Canvas;
 use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
 use meshcolors_io::{ImportReport, ProjectParts};
@@ -54,6 +55,8 @@ pub struct StudioBuild {
     name: String,
     base_color: LinearRgba,
     adaptive_cap: Option<Resolution>,
+    /// The layer stack and its active layer, when the document has layers.
+    layers: Option<(LayerStack, LayerId)>,
     message: String,
     limits: AtlasLimits,
 }
@@ -68,6 +71,7 @@ impl StudioBuild {
             name: project.name,
             base_color: project.base_color,
             adaptive_cap: project.adaptive_cap,
+            layers: project.layers,
             message,
             limits,
         }
@@ -81,6 +85,7 @@ impl StudioBuild {
             stage: BuildStage::Parts(parts),
             name,
             adaptive_cap,
+            layers: None,
             message,
             limits,
         }
@@ -104,7 +109,11 @@ impl StudioBuild {
                 Ok(None)
             }
             BuildStage::Colors(colors) => {
-                self.stage = BuildStage::Canvas(Box::new(Studio::prepare_canvas(colors)?));
+                let mut canvas = Studio::prepare_canvas(colors)?;
+                if let Some((stack, active)) = self.layers.take() {
+                    canvas.install_layers(stack, active).map_err(|e| anyhow::anyhow!("opening {}: {e}", self.name))?;
+                }
+                self.stage = BuildStage::Canvas(Box::new(canvas));
                 Ok(None)
             }
             BuildStage::Canvas(canvas) => {
@@ -496,6 +505,12 @@ pub fn open_in_worker(
     let resolve = crate::document::companion_resolver(others);
     let doc = crate::document::open(name, bytes, &resolve, &meshcolors_io::ImportOptions::default())
         .map_err(|e| JsValue::from_str(&format!("opening {name}: {e}")))?;
+    if doc.project.layers.is_some() {
+        // The hand-over carries flat arrays of one layer; dropping the stack would lose work.
+        return Err(JsValue::from_str(&format!(
+            "opening {name}: the project has layers, which the browser build does not open yet (other viewers show its composite)"
+        )));
+    }
     report("handing the document over", 0.9);
     let message = doc.import.as_ref().map(|r| import_message(&doc.project.name, r)).unwrap_or_default();
     let parts = ProjectParts::of(&doc.project);

@@ -44,6 +44,7 @@ fn project(canvas: &Canvas, with_chain: bool) -> ProjectRef<'_> {
         name: "document",
         base_color: canvas.settings.base_color,
         adaptive_cap: canvas.settings.adaptive_cap,
+        layers: None,
     }
 }
 

@@ -112,6 +112,6 @@ impl ProjectParts {
             return Err(bad("the base color is not finite".into()));
         }
         let adaptive_cap = self.adaptive_cap.map(Resolution::from_log2).transpose()?;
-        Ok(Project { colors, name: self.name, base_color, adaptive_cap })
+        Ok(Project { colors, name: self.name, base_color, adaptive_cap, layers: None })
     }
 }

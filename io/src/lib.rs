@@ -25,6 +25,7 @@ mod obj;
 mod ply;
 mod progress;
 mod project;
+mod project_layers;
 #[cfg(not(target_arch = "wasm32"))]
 mod save;
 mod snapshot;

@@ -1,14 +1,14 @@
 //! The project file: one `.glb` that is a standard glTF (the atlas export, which any viewer
 //! shows) and, in the root extension `MESHCOLOR_document`, the lossless document.
 //!
-//! ## `MESHCOLOR_document`, version 1
+//! ## `MESHCOLOR_document`, versions 1 and 2
 //!
 //! The extension object sits in the root's `extensions` (and in `extensionsUsed`, not in
 //! `extensionsRequired`: viewers ignore it). Its fields:
 //!
 //! | field | meaning |
 //! |---|---|
-//! | `version` | `1` |
+//! | `version` | `1`, or `2` when the document has layers (a build that reads only version 1 refuses it rather than drop the layers) |
 //! | `name` | the document's name |
 //! | `vertexCount`, `faceCount`, `sampleCount` | sizes, checked on load |
 //! | `positions` | buffer view: `vertexCount × 3` f64, little-endian (the exact positions) |
@@ -19,12 +19,14 @@
 //! | `samplesFnv1a` | FNV-1a 64 of the `samples` bytes, hex |
 //! | `atlas` | the exported atlas: `level`, `padding`, `imageSize`, and `coords`, a buffer view of `faceCount × 3` corners × `[scaledX, scaledY, offsetX, offsetY, page]` u32: each corner's 4D coordinate (texel-centre units; at level `l` the texel is `scaled >> min(l, k) + offset`) |
 //! | `settings` | `baseColor` (linear RGBA), `adaptiveCap` (log2 or null) |
+//! | `layers` | version 2: the layer stack (`samples` above is then its composite), see `project_layers.rs` |
 //!
 //! Opening reads only the extension (the glTF part is for other programs), so the samples
 //! come back bit for bit.
 
 use std::sync::Arc;
 
+use meshcolors::layers::{LayerId, LayerStack};
 use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, MipChain, Resolution, Rgba16};
 use serde_json::{Value, json};
 
@@ -35,8 +37,9 @@ use crate::progress::Progress;
 
 /// The extension's name.
 pub const EXTENSION: &str = "MESHCOLOR_document";
-/// The version this build writes and reads.
-pub const VERSION: u64 = 1;
+/// The newest version this build writes and reads (it reads 1 too, and writes 1 for a
+/// document without layers).
+pub const VERSION: u64 = 2;
 
 const FORMAT: &str = "project";
 
@@ -51,6 +54,9 @@ pub struct Project {
     pub base_color: LinearRgba,
     /// The adaptive-resolution cap, if any.
     pub adaptive_cap: Option<Resolution>,
+    /// The layer stack and the layer strokes paint on, when layers are on (`colors` is then
+    /// the stack's composite).
+    pub layers: Option<(LayerStack, LayerId)>,
 }
 
 /// 64-bit FNV-1a.
@@ -102,6 +108,8 @@ pub struct ProjectRef<'a> {
     pub base_color: LinearRgba,
     /// The adaptive-resolution cap, if any.
     pub adaptive_cap: Option<Resolution>,
+    /// The layer stack and the active layer, when layers are on.
+    pub layers: Option<(&'a LayerStack, LayerId)>,
 }
 
 impl Project {
@@ -113,6 +121,7 @@ impl Project {
             name: &self.name,
             base_color: self.base_color,
             adaptive_cap: self.adaptive_cap,
+            layers: self.layers.as_ref().map(|(s, a)| (s, *a)),
         }
     }
 }
@@ -181,8 +190,9 @@ pub fn write_project_ref_with(
         }
     }
     let coords = b.view(&coords, Target::None);
+    let layers = project.layers.map(|(stack, active)| crate::project_layers::write_layers(stack, active, b));
     let mut doc = json!({
-        "version": VERSION,
+        "version": if layers.is_some() { VERSION } else { 1 },
         "name": project.name,
         "vertexCount": mesh.vertex_count(),
         "faceCount": mesh.face_count(),
@@ -200,6 +210,9 @@ pub fn write_project_ref_with(
     });
     if let Some(n) = normals {
         doc["normals"] = json!(n);
+    }
+    if let Some(l) = layers {
+        doc["layers"] = l;
     }
     let root = &mut parts.json;
     root["extensions"] = json!({ EXTENSION: doc });
@@ -235,7 +248,7 @@ pub fn read_project(bytes: &[u8]) -> Result<Project, IoError> {
         return Err(malformed(format!("a GLB without the {EXTENSION} extension (not a Meshcolor Studio project)")));
     }
     let version = doc["version"].as_u64().ok_or_else(|| malformed("no version"))?;
-    if version != VERSION {
+    if !(1..=VERSION).contains(&version) {
         return Err(IoError::Unsupported {
             format: FORMAT,
             detail: format!("document version {version} (this build reads version {VERSION})"),
@@ -310,5 +323,12 @@ pub fn read_project(bytes: &[u8]) -> Result<Project, IoError> {
     let adaptive_cap =
         settings["adaptiveCap"].as_u64().and_then(|k| u8::try_from(k).ok()).map(Resolution::from_log2).transpose()?;
     let name = doc["name"].as_str().unwrap_or("untitled").to_string();
-    Ok(Project { colors, name, base_color, adaptive_cap })
+    let layers = if version >= 2 && !doc["layers"].is_null() {
+        let l = &doc["layers"];
+        let samples = glb.view(count(l, "samples")?)?;
+        Some(crate::project_layers::read_layers(l, samples, &mesh)?)
+    } else {
+        None
+    };
+    Ok(Project { colors, name, base_color, adaptive_cap, layers })
 }

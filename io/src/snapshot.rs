@@ -571,5 +571,5 @@ pub fn read_journal(bytes: &[u8]) -> Result<Project, IoError> {
         return Err(malformed(format!("the journal never recorded face {face}: its base is incomplete")));
     }
     colors.check_structure()?;
-    Ok(Project { colors, name, base_color: settings.0, adaptive_cap: settings.1 })
+    Ok(Project { colors, name, base_color: settings.0, adaptive_cap: settings.1, layers: None })
 }

@@ -30,6 +30,7 @@ fn painted() -> Project {
         name: "bunny".into(),
         base_color: LinearRgba::new(0.2, 0.3, 0.4, 1.0),
         adaptive_cap: c.settings.adaptive_cap,
+        layers: None,
     }
 }
 

@@ -40,6 +40,7 @@ fn project_round_trip_is_bit_identical() {
         name: "torus".into(),
         base_color: LinearRgba::new(0.1, 0.2, 0.3, 1.0),
         adaptive_cap: Resolution::from_segments(64).ok(),
+        layers: None,
     };
     let bytes = write_project(&project, &ExportOptions::default()).unwrap();
     let back = read_project(&bytes).unwrap();
@@ -65,8 +66,13 @@ fn project_round_trip_is_bit_identical() {
 
 #[test]
 fn a_damaged_project_is_refused_with_a_reason() {
-    let project =
-        Project { colors: painted_torus(), name: "t".into(), base_color: LinearRgba::ZERO, adaptive_cap: None };
+    let project = Project {
+        colors: painted_torus(),
+        name: "t".into(),
+        base_color: LinearRgba::ZERO,
+        adaptive_cap: None,
+        layers: None,
+    };
     let bytes = write_project(&project, &ExportOptions::default()).unwrap();
     // Flip one byte in the middle of the binary chunk's samples: the checksum catches it
     // (or the structure check does, if the byte is elsewhere).

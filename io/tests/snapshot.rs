@@ -30,6 +30,7 @@ fn project(c: &Canvas) -> ProjectRef<'_> {
         name: "bunny",
         base_color: c.settings.base_color,
         adaptive_cap: c.settings.adaptive_cap,
+        layers: None,
     }
 }
 

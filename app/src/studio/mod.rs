@@ -494,5 +494,6 @@ fn document_ref<'a>(canvas: &'a Canvas, name: &'a str, with_chain: bool) -> mesh
         name,
         base_color: canvas.settings.base_color,
         adaptive_cap: canvas.settings.adaptive_cap,
+        layers: canvas.layers().zip(canvas.active_layer()),
     }
 }

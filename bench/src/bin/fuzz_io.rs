@@ -44,7 +44,7 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
             .expect("export");
         out.push(("gltf", e.files[0].bytes.clone()));
     }
-    let project = Project { colors, name: "p".into(), base_color: LinearRgba::ZERO, adaptive_cap: None };
+    let project = Project { colors, name: "p".into(), base_color: LinearRgba::ZERO, adaptive_cap: None, layers: None };
     out.push(("project", meshcolors_io::write_project(&project, &ExportOptions::default()).expect("project")));
     let mut journal = meshcolors_io::JournalWriter::new();
     journal.record_bytes = 256;

@@ -128,6 +128,11 @@ impl LayerBlend {
         !matches!(self, Self::Hue | Self::Saturation | Self::Color | Self::Luminosity)
     }
 
+    /// The mode called `name` ([`LayerBlend::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|b| b.name() == name)
+    }
+
     /// The separable blend `B(cb, cs)` of one channel, backdrop `cb` and source `cs` in
     /// [0, 1]. A non-separable mode on one channel is [`LayerBlend::Normal`] (`cs`): a
     /// scalar has no hue or saturation.

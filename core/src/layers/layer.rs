@@ -157,6 +157,17 @@ impl Layer {
         }
     }
 
+    /// A layer read back from a file: `id`, `name` and `content`, visible, opaque, Normal,
+    /// every channel (the caller sets the rest with the setters).
+    pub fn from_parts(id: LayerId, name: String, content: LayerContent) -> Self {
+        Self::new(id, name, content)
+    }
+
+    /// The channel opacities, in [`Channel::ALL`] order.
+    pub fn channel_opacities(&self) -> [f64; Channel::COUNT] {
+        self.channel_opacity
+    }
+
     /// The layer's settings without its samples: an empty content of the same kind (a
     /// fill keeps its material) and no mask.
     pub(super) fn clone_settings(&self) -> Self {

@@ -359,6 +359,109 @@ impl SparseSamples {
     }
 }
 
+impl SparseSamples {
+    /// The store as bytes, little-endian, deterministic (elements in index order): the
+    /// clear value (4 × u16); the vertex count (u32) and per vertex its index (u32) and sample
+    /// (4 × u16); the edge count and per edge its index, `log2 R` (u8) and its `R - 1` samples;
+    /// the face count and per face its index, `log2 R` and its interior samples. Garbage is
+    /// not written.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(
+            16 + self.sample_count() as usize * 8 + (self.vertices.len() + self.edges.len() + self.faces.len()) * 5,
+        );
+        let put = |out: &mut Vec<u8>, s: Rgba16| {
+            for c in s.0 {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
+        };
+        put(&mut out, self.clear);
+        let mut vertices: Vec<(u32, Rgba16)> = self.vertices.iter().map(|(&v, &s)| (v, s)).collect();
+        vertices.sort_unstable_by_key(|x| x.0);
+        #[expect(clippy::cast_possible_truncation, reason = "element counts < u32::MAX")]
+        out.extend_from_slice(&(vertices.len() as u32).to_le_bytes());
+        for (v, s) in vertices {
+            out.extend_from_slice(&v.to_le_bytes());
+            put(&mut out, s);
+        }
+        for (blocks, len) in
+            [(&self.edges, (|r: u32| r - 1) as fn(u32) -> u32), (&self.faces, interior_count as fn(u32) -> u32)]
+        {
+            let mut ids: Vec<(u32, Block)> = blocks.iter().map(|(&i, &b)| (i, b)).collect();
+            ids.sort_unstable_by_key(|x| x.0);
+            #[expect(clippy::cast_possible_truncation, reason = "element counts < u32::MAX")]
+            out.extend_from_slice(&(ids.len() as u32).to_le_bytes());
+            for (i, b) in ids {
+                out.extend_from_slice(&i.to_le_bytes());
+                out.push(b.res.log2());
+                for &s in self.block_samples(b, len(b.res.segments())) {
+                    put(&mut out, s);
+                }
+            }
+        }
+        out
+    }
+
+    /// Reads [`SparseSamples::to_bytes`] back for `mesh`: every index must be in range,
+    /// every resolution valid, every element once, and nothing may follow.
+    pub fn from_bytes(bytes: &[u8], mesh: &Mesh) -> Result<Self, String> {
+        let mut at = 0usize;
+        let mut take = |n: usize| -> Result<&[u8], String> {
+            let end = at.checked_add(n).filter(|&e| e <= bytes.len()).ok_or("the layer samples end early")?;
+            let s = &bytes[at..end];
+            at = end;
+            Ok(s)
+        };
+        fn u32_of(b: &[u8]) -> u32 {
+            u32::from_le_bytes([b[0], b[1], b[2], b[3]])
+        }
+        fn sample(b: &[u8]) -> Rgba16 {
+            Rgba16(std::array::from_fn(|i| u16::from_le_bytes([b[2 * i], b[2 * i + 1]])))
+        }
+        let clear = sample(take(8)?);
+        let mut store = Self {
+            clear,
+            vertices: HashMap::new(),
+            edges: HashMap::new(),
+            faces: HashMap::new(),
+            arena: Vec::new(),
+            garbage: 0,
+        };
+        let vertex_count = u32_of(take(4)?);
+        for _ in 0..vertex_count {
+            let v = u32_of(take(4)?);
+            if v as usize >= mesh.vertex_count() {
+                return Err(format!("layer vertex {v} is out of range"));
+            }
+            if store.vertices.insert(v, sample(take(8)?)).is_some() {
+                return Err(format!("layer vertex {v} is stored twice"));
+            }
+        }
+        for (is_edge, limit) in [(true, mesh.edge_count()), (false, mesh.face_count())] {
+            let count = u32_of(take(4)?);
+            for _ in 0..count {
+                let i = u32_of(take(4)?);
+                let what = if is_edge { "edge" } else { "face" };
+                if i as usize >= limit {
+                    return Err(format!("layer {what} {i} is out of range"));
+                }
+                let res = Resolution::from_log2(take(1)?[0]).map_err(|e| e.to_string())?;
+                let n = if is_edge { res.segments() - 1 } else { interior_count(res.segments()) } as usize;
+                let raw = take(n.checked_mul(8).ok_or("a layer element is too large")?)?;
+                let values: Vec<Rgba16> = raw.chunks_exact(8).map(sample).collect();
+                let start = store.append(&values);
+                let map = if is_edge { &mut store.edges } else { &mut store.faces };
+                if map.insert(i, Block { start, res }).is_some() {
+                    return Err(format!("layer {what} {i} is stored twice"));
+                }
+            }
+        }
+        if at != bytes.len() {
+            return Err(format!("{} bytes follow the layer samples", bytes.len() - at));
+        }
+        Ok(store)
+    }
+}
+
 /// Every stored sample key of `faces` in `document` (their vertices, edges and interiors),
 /// each once.
 pub fn element_keys<S: ColorStorage>(document: &MeshColors<S>, faces: &[u32]) -> Result<Vec<SampleKey>, ColorsError> {

@@ -34,6 +34,26 @@ impl LayerStack {
         Ok(Self { base, ..Self::default() })
     }
 
+    /// A stack read back from a file: `layers` over `base`, new layers numbered from
+    /// `next_id`. Ids must be unique and below `next_id`.
+    pub fn from_parts(base: Material, layers: Vec<Layer>, next_id: u32) -> Result<Self, LayerError> {
+        let mut stack = Self::new(base)?;
+        stack.layers = layers;
+        stack.next_id = next_id;
+        let mut ids: Vec<u32> = stack.all_layers().iter().map(|l| l.id().0).collect();
+        ids.sort_unstable();
+        let repeated = ids.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
+        if let Some(id) = repeated.or_else(|| ids.last().copied().filter(|&m| m >= next_id)) {
+            return Err(LayerError::UnknownLayer { id });
+        }
+        Ok(stack)
+    }
+
+    /// The id the next new layer gets.
+    pub fn next_layer_id(&self) -> u32 {
+        self.next_id
+    }
+
     /// The material under every layer.
     pub fn base(&self) -> &Material {
         &self.base

@@ -39,6 +39,24 @@ impl Canvas {
         Ok(background)
     }
 
+    /// Turns layers on with `stack` (read from a file), strokes painting on `active` (or, if
+    /// that is not a paint layer, the topmost one); the mesh colors become its composite,
+    /// every face composited. The history is forgotten. A stack without a paint layer is an
+    /// error, and then nothing changes.
+    pub fn install_layers(&mut self, stack: LayerStack, active: LayerId) -> Result<Edit, PaintError> {
+        self.check_not_optimising()?;
+        let _ = self.end_stroke()?;
+        let active = match stack.layer(active) {
+            Ok(l) if l.paint().is_some() => active,
+            _ => topmost_paint(stack.layers()).ok_or(PaintError::Layers("the layer stack has no paint layer"))?,
+        };
+        self.layers = Some(Box::new(Layers { stack, active }));
+        self.history.clear();
+        #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+        let all: Vec<u32> = (0..self.mesh().face_count() as u32).collect();
+        self.refresh(all, None, &[])
+    }
+
     /// The layer stack, when layers are on.
     pub fn layers(&self) -> Option<&LayerStack> {
         self.layers.as_deref().map(|l| &l.stack)
@@ -120,6 +138,17 @@ impl Canvas {
             }
             id = Some(new);
             stack.affected_faces(new, document.mesh())
+        })?;
+        Ok((edit, id.expect("set by the operation")))
+    }
+
+    /// Adds an empty group above the active layer (at the active layer's level).
+    pub fn add_group_layer(&mut self, name: &str) -> Result<(Edit, LayerId), PaintError> {
+        let above = self.active_layer();
+        let mut id = None;
+        let edit = self.layer_operation("add group", &[], |stack, _| {
+            id = Some(stack.add_group(name, above)?);
+            Ok(Vec::new())
         })?;
         Ok((edit, id.expect("set by the operation")))
     }

@@ -1,0 +1,232 @@
+//! The layer stack in the project file (`MESHCOLOR_document` version 2): the stack's shape and
+//! settings as JSON, every sparse store's bytes ([`SparseSamples::to_bytes`]) in one buffer
+//! view with its FNV-1a checksum. Read back, the stack is the one written, bit for bit.
+//!
+//! ```text
+//! "layers": {
+//!   "base": { "baseColor": [r, g, b, a], "roughness", "metallic", "emissive": [r, g, b], "height" },
+//!   "nextId": 7, "active": 3,
+//!   "samples": <buffer view>, "samplesFnv1a": "…",
+//!   "stack": [ {                       // bottom to top
+//!     "id", "name", "visible", "opacity", "blend": "multiply", "channels": <bits, base color = 1>,
+//!     "channelOpacity": [5 numbers],
+//!     "kind": "paint" | "fill" | "group",
+//!     "stores": { "baseColor": [offset, length], … }    // paint: byte ranges in `samples`
+//!     "material": { … }                                  // fill
+//!     "layers": [ … ]                                    // group
+//!     "mask": { "inverted", "enabled", "store": [offset, length] }   // optional
+//!   } ]
+//! }
+//! ```
+
+use meshcolors::Mesh;
+use meshcolors::layers::{
+    Channel, ChannelSet, Layer, LayerBlend, LayerContent, LayerId, LayerStack, Mask, Material, PaintChannels,
+    SparseSamples,
+};
+use serde_json::{Value, json};
+
+use crate::error::IoError;
+use crate::glb::{GltfBuilder, Target};
+use crate::project::fnv1a64;
+
+fn malformed(detail: impl Into<String>) -> IoError {
+    IoError::Malformed { format: "project", detail: detail.into() }
+}
+
+/// The key of a channel in `stores`.
+fn channel_key(channel: Channel) -> &'static str {
+    match channel {
+        Channel::BaseColor => "baseColor",
+        Channel::Roughness => "roughness",
+        Channel::Metallic => "metallic",
+        Channel::Emissive => "emissive",
+        Channel::Height => "height",
+    }
+}
+
+fn material_json(m: &Material) -> Value {
+    json!({
+        "baseColor": m.base_color.0,
+        "roughness": m.roughness,
+        "metallic": m.metallic,
+        "emissive": m.emissive,
+        "height": m.height,
+    })
+}
+
+fn read_material(v: &Value) -> Result<Material, IoError> {
+    let num = |x: &Value| x.as_f64().ok_or_else(|| malformed("a material value is not a number"));
+    let arr = |x: &Value, n: usize| -> Result<Vec<f64>, IoError> {
+        let a =
+            x.as_array().filter(|a| a.len() == n).ok_or_else(|| malformed("a material color has the wrong length"))?;
+        a.iter().map(num).collect()
+    };
+    let b = arr(&v["baseColor"], 4)?;
+    let e = arr(&v["emissive"], 3)?;
+    let m = Material {
+        base_color: meshcolors::LinearRgba::new(b[0], b[1], b[2], b[3]),
+        roughness: num(&v["roughness"])?,
+        metallic: num(&v["metallic"])?,
+        emissive: [e[0], e[1], e[2]],
+        height: num(&v["height"])?,
+    };
+    if m.is_valid() { Ok(m) } else { Err(malformed("a material value is outside [0, 1]")) }
+}
+
+/// Writes `stack` (strokes painting on `active`) into `builder`; returns the `layers` object.
+pub fn write_layers(stack: &LayerStack, active: LayerId, builder: &mut GltfBuilder) -> Value {
+    let mut bytes = Vec::new();
+    let mut store_ref = |s: &SparseSamples| {
+        let b = s.to_bytes();
+        let r = json!([bytes.len(), b.len()]);
+        bytes.extend_from_slice(&b);
+        r
+    };
+    fn layer_json(l: &Layer, store_ref: &mut dyn FnMut(&SparseSamples) -> Value) -> Value {
+        let mut v = json!({
+            "id": l.id().0,
+            "name": l.name,
+            "visible": l.visible,
+            "opacity": l.opacity(),
+            "blend": l.blend.name(),
+            "channels": Channel::ALL.iter().filter(|&&c| l.channels.contains(c)).map(|&c| 1u32 << c.index()).sum::<u32>(),
+            "channelOpacity": l.channel_opacities(),
+        });
+        match &l.content {
+            LayerContent::Paint(p) => {
+                v["kind"] = json!("paint");
+                let mut stores = serde_json::Map::new();
+                for c in Channel::ALL {
+                    if let Some(s) = p.get(c) {
+                        stores.insert(channel_key(c).to_owned(), store_ref(s));
+                    }
+                }
+                v["stores"] = Value::Object(stores);
+            }
+            LayerContent::Fill(m) => {
+                v["kind"] = json!("fill");
+                v["material"] = material_json(m);
+            }
+            LayerContent::Group(children) => {
+                v["kind"] = json!("group");
+                v["layers"] = Value::Array(children.iter().map(|c| layer_json(c, store_ref)).collect());
+            }
+        }
+        if let Some(m) = &l.mask {
+            v["mask"] = json!({ "inverted": m.inverted, "enabled": m.enabled, "store": store_ref(&m.samples) });
+        }
+        v
+    }
+    let layers: Vec<Value> = stack.layers().iter().map(|l| layer_json(l, &mut store_ref)).collect();
+    let hash = fnv1a64(&bytes);
+    let view = builder.view(&bytes, Target::None);
+    json!({
+        "base": material_json(stack.base()),
+        "nextId": stack.next_layer_id(),
+        "active": active.0,
+        "samples": view,
+        "samplesFnv1a": format!("{hash:016x}"),
+        "stack": layers,
+    })
+}
+
+/// Reads the `layers` object written by [`write_layers`], its samples being `samples`.
+pub fn read_layers(v: &Value, samples: &[u8], mesh: &Mesh) -> Result<(LayerStack, LayerId), IoError> {
+    let hash = format!("{:016x}", fnv1a64(samples));
+    if v["samplesFnv1a"].as_str() != Some(hash.as_str()) {
+        return Err(malformed(format!(
+            "the layers' checksum is {hash}, the file says {} (the file is damaged)",
+            v["samplesFnv1a"]
+        )));
+    }
+    let store = |r: &Value| -> Result<SparseSamples, IoError> {
+        let a = r
+            .as_array()
+            .filter(|a| a.len() == 2)
+            .ok_or_else(|| malformed("a layer store reference is not [offset, length]"))?;
+        let at = |i: usize| {
+            a[i].as_u64()
+                .and_then(|x| usize::try_from(x).ok())
+                .ok_or_else(|| malformed("a layer store offset is not a number"))
+        };
+        let (offset, len) = (at(0)?, at(1)?);
+        let bytes = offset
+            .checked_add(len)
+            .and_then(|end| samples.get(offset..end))
+            .ok_or_else(|| malformed("a layer store lies outside its buffer"))?;
+        SparseSamples::from_bytes(bytes, mesh).map_err(malformed)
+    };
+    fn read_list(
+        list: &Value,
+        store: &dyn Fn(&Value) -> Result<SparseSamples, IoError>,
+        depth: usize,
+    ) -> Result<Vec<Layer>, IoError> {
+        if depth > 64 {
+            return Err(malformed("layer groups nest deeper than 64"));
+        }
+        let list = list.as_array().ok_or_else(|| malformed("a layer list is not an array"))?;
+        list.iter().map(|l| read_layer(l, store, depth)).collect()
+    }
+    fn read_layer(
+        l: &Value,
+        store: &dyn Fn(&Value) -> Result<SparseSamples, IoError>,
+        depth: usize,
+    ) -> Result<Layer, IoError> {
+        let id = l["id"].as_u64().and_then(|x| u32::try_from(x).ok()).ok_or_else(|| malformed("a layer has no id"))?;
+        let name = l["name"].as_str().unwrap_or("layer").to_owned();
+        let content = match l["kind"].as_str() {
+            Some("paint") => {
+                let mut paint = PaintChannels::default();
+                let stores = l["stores"].as_object().ok_or_else(|| malformed("a paint layer has no stores"))?;
+                for c in Channel::ALL {
+                    if let Some(r) = stores.get(channel_key(c)) {
+                        *paint.get_mut(c) = store(r)?;
+                    }
+                }
+                LayerContent::Paint(paint)
+            }
+            Some("fill") => LayerContent::Fill(read_material(&l["material"])?),
+            Some("group") => LayerContent::Group(read_list(&l["layers"], store, depth + 1)?),
+            other => return Err(malformed(format!("a layer of kind {other:?}"))),
+        };
+        let mut layer = Layer::from_parts(LayerId(id), name, content);
+        layer.visible = l["visible"].as_bool().unwrap_or(true);
+        let bad = |e: meshcolors::LayerError| malformed(e.to_string());
+        layer.set_opacity(l["opacity"].as_f64().unwrap_or(f64::NAN)).map_err(bad)?;
+        let blend = l["blend"].as_str().unwrap_or("");
+        layer.blend =
+            LayerBlend::from_name(blend).ok_or_else(|| malformed(format!("an unknown blend mode {blend:?}")))?;
+        let bits = l["channels"].as_u64().ok_or_else(|| malformed("a layer has no channels"))?;
+        layer.channels =
+            Channel::ALL.iter().fold(ChannelSet::NONE, |set, &c| set.with(c, bits & (1 << c.index()) != 0));
+        let opacities = l["channelOpacity"]
+            .as_array()
+            .filter(|a| a.len() == Channel::COUNT)
+            .ok_or_else(|| malformed("a layer's channel opacities are missing"))?;
+        for (c, o) in Channel::ALL.iter().zip(opacities) {
+            layer.set_channel_opacity(*c, o.as_f64().unwrap_or(f64::NAN)).map_err(bad)?;
+        }
+        if !l["mask"].is_null() {
+            let m = &l["mask"];
+            layer.mask = Some(Mask {
+                samples: store(&m["store"])?,
+                inverted: m["inverted"].as_bool().unwrap_or(false),
+                enabled: m["enabled"].as_bool().unwrap_or(true),
+            });
+        }
+        Ok(layer)
+    }
+    let layers = read_list(&v["stack"], &store, 0)?;
+    let next_id = v["nextId"]
+        .as_u64()
+        .and_then(|x| u32::try_from(x).ok())
+        .ok_or_else(|| malformed("the layers have no nextId"))?;
+    let stack = LayerStack::from_parts(read_material(&v["base"])?, layers, next_id)
+        .map_err(|e| malformed(format!("the layer ids: {e}")))?;
+    let active = v["active"]
+        .as_u64()
+        .and_then(|x| u32::try_from(x).ok())
+        .ok_or_else(|| malformed("the layers have no active layer"))?;
+    Ok((stack, LayerId(active)))
+}
