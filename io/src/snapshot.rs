@@ -16,7 +16,7 @@
 //! | 3 normals | first vertex u32, count u32, `count × 3` f64 |
 //! | 4 faces | first face u32, count u32, `count × 3` u32 vertex indices |
 //! | 5 vertex samples | first vertex u32, count u32, `count × 4` u16 ([`Rgba16`] channels) |
-//! | 6 elements | settings (base color 4 × f64, adaptive cap log2 u8 or 255), face count u32, per face: index u32, log2 R u8, its interior samples; edge count u32, per edge: index u32, log2 R u8, its samples; vertex count u32, per vertex: index u32, sample |
+//! | 6 elements | settings (base color 4 × f64, adaptive cap log2 u8 or 255), face count u32, per face: index u32, log2 R u8, its interior samples; edge count u32, per edge: index u32, log2 R u8, its samples; vertex count u32, per vertex: index u32, sample; then, with layers, the byte 1, the stack's shape (JSON length u32 and text: every layer's settings, its stores by their clear values, `project_layers::shape_json`) and per store (layer id u32, tag u8: channel or 5 for the mask) the same faces, edges and vertices, each with a presence byte and, when present, its log2 R and samples |
 //!
 //! A *base* is a header, the positions, normals and faces of the mesh, every vertex's sample
 //! and elements records over every face (each record bounded in size). Later records are
@@ -28,6 +28,7 @@
 
 use std::sync::Arc;
 
+use meshcolors::layers::{LayerId, LayerStack};
 use meshcolors::{DVec3, LinearRgba, Mesh, MeshColors, Resolution, Rgba16};
 
 use crate::error::IoError;
@@ -232,12 +233,13 @@ impl JournalWriter {
             (bytes, consistent)
         } else if !self.dirty.is_empty() {
             let colors = project.colors;
+            let weight = layer_weight(project);
             let mut faces = Vec::new();
             let mut budget = 0usize;
             while budget < self.record_bytes && !self.dirty.is_empty() {
                 let f = self.dirty.take(1)[0];
                 if (f as usize) < colors.mesh().face_count() {
-                    budget += 64 + 8 * colors.face_samples(f as usize).len();
+                    budget += weight * (64 + 8 * colors.face_samples(f as usize).len());
                     faces.push(f);
                 }
             }
@@ -325,8 +327,9 @@ impl JournalWriter {
             BaseStep::Elements(start) => {
                 let mut end = start;
                 let mut budget = 0usize;
+                let weight = layer_weight(project);
                 while end < f && budget < self.record_bytes {
-                    budget += 64 + 8 * colors.face_samples(end).len();
+                    budget += weight * (64 + 8 * colors.face_samples(end).len());
                     end += 1;
                 }
                 #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
@@ -336,6 +339,12 @@ impl JournalWriter {
             }
         }
     }
+}
+
+/// How many stores an elements record writes per face: the mesh colors and, with layers,
+/// every layer's store (a record's faces are chosen by this weight times their size).
+fn layer_weight(project: ProjectRef<'_>) -> usize {
+    1 + project.layers.map_or(0, |(stack, _)| crate::project_layers::stores(stack).len())
 }
 
 /// An elements record of `faces` with their edges and vertices, and the settings.
@@ -372,7 +381,105 @@ fn elements_record(project: ProjectRef<'_>, faces: &[u32]) -> Vec<u8> {
         put_u32(&mut p, v as usize);
         put_samples(&mut p, &colors.vertex_samples()[v as usize..=v as usize]);
     }
+    if let Some((stack, active)) = project.layers {
+        put_layers(&mut p, stack, active, faces, &edges, &vertices);
+    }
     record(KIND_ELEMENTS, &p)
+}
+
+/// The layers' section of an elements record: a 1, the stack's shape (JSON, length-prefixed)
+/// and, per store, its elements on `faces`, `edges` and `vertices`, each present or not.
+fn put_layers(p: &mut Vec<u8>, stack: &LayerStack, active: LayerId, faces: &[u32], edges: &[u32], vertices: &[u32]) {
+    p.push(1);
+    let shape = crate::project_layers::shape_json(stack, active).to_string();
+    put_u32(p, shape.len());
+    p.extend_from_slice(shape.as_bytes());
+    let stores = crate::project_layers::stores(stack);
+    put_u32(p, stores.len());
+    let put_element = |p: &mut Vec<u8>, element: Option<(Resolution, Vec<Rgba16>)>| match element {
+        None => p.push(0),
+        Some((r, samples)) => {
+            p.push(1);
+            p.push(r.log2());
+            put_samples(p, &samples);
+        }
+    };
+    for (id, tag, store) in stores {
+        put_u32(p, id.0 as usize);
+        p.push(tag);
+        put_u32(p, faces.len());
+        for &f in faces {
+            put_u32(p, f as usize);
+            put_element(p, store.face_element(f));
+        }
+        put_u32(p, edges.len());
+        for &e in edges {
+            put_u32(p, e as usize);
+            put_element(p, store.edge_element(e));
+        }
+        put_u32(p, vertices.len());
+        for &v in vertices {
+            put_u32(p, v as usize);
+            match store.vertex_sample(v) {
+                None => p.push(0),
+                Some(s) => {
+                    p.push(1);
+                    put_samples(p, &[s]);
+                }
+            }
+        }
+    }
+}
+
+/// Reads an elements record's layers' section into `layers`.
+fn read_layers_section(
+    p: &mut Payload<'_>,
+    mesh: &Mesh,
+    layers: &mut Option<(LayerStack, LayerId)>,
+) -> Result<(), IoError> {
+    if p.u8()? != 1 {
+        return Err(malformed("an elements record with an unknown section"));
+    }
+    let len = p.u32()?;
+    let shape: serde_json::Value =
+        serde_json::from_slice(p.take(len)?).map_err(|e| malformed(format!("the layers' shape: {e}")))?;
+    let (mut stack, active) = crate::project_layers::apply_shape(&shape, layers.as_mut().map(|(s, _)| s))?;
+    let bad = |e: String| malformed(e);
+    for _ in 0..p.u32()? {
+        let id = LayerId(u32::try_from(p.u32()?).map_err(|_| malformed("a layer id"))?);
+        let tag = p.u8()?;
+        let store = crate::project_layers::store_mut(&mut stack, id, tag)
+            .ok_or_else(|| malformed(format!("elements of store {tag} of layer {}, which the shape lacks", id.0)))?;
+        let element = |p: &mut Payload<'_>, edge: bool| -> Result<Option<(Resolution, Vec<Rgba16>)>, IoError> {
+            if p.u8()? == 0 {
+                return Ok(None);
+            }
+            let r = Resolution::from_log2(p.u8()?)?;
+            let n = if edge {
+                (r.segments() - 1) as usize
+            } else {
+                meshcolors::lattice::interior_count(r.segments()) as usize
+            };
+            Ok(Some((r, p.samples(n)?)))
+        };
+        for _ in 0..p.u32()? {
+            let f = u32::try_from(p.u32()?).map_err(|_| malformed("a face index"))?;
+            let e = element(p, false)?;
+            store.install_face(mesh, f, e.as_ref()).map_err(bad)?;
+        }
+        for _ in 0..p.u32()? {
+            let index = u32::try_from(p.u32()?).map_err(|_| malformed("an edge index"))?;
+            let e = element(p, true)?;
+            store.install_edge(mesh, index, e.as_ref()).map_err(bad)?;
+        }
+        for _ in 0..p.u32()? {
+            let v = u32::try_from(p.u32()?).map_err(|_| malformed("a vertex index"))?;
+            let s = if p.u8()? == 0 { None } else { Some(p.samples(1)?[0]) };
+            store.install_vertex(mesh, v, s).map_err(bad)?;
+        }
+    }
+    *layers = Some((stack, active));
+    Ok(())
 }
 
 /// A reader over one record's payload.
@@ -530,6 +637,7 @@ pub fn read_journal(bytes: &[u8]) -> Result<Project, IoError> {
     let mut colors = MeshColors::<Rgba16>::new(mesh.clone(), Resolution::ONE, LinearRgba::ZERO)?;
     let mut settings = (LinearRgba::new(1.0, 1.0, 1.0, 1.0), None);
     let mut face_seen = vec![false; f];
+    let mut layers = None;
     for (kind, payload) in it {
         let mut p = Payload { bytes: payload, at: 0 };
         match kind {
@@ -563,6 +671,9 @@ pub fn read_journal(bytes: &[u8]) -> Result<Project, IoError> {
                     vertex_samples.push((vertex, p.samples(1)?[0]));
                 }
                 colors.replace_elements(face_blocks, edge_blocks, &vertex_samples)?;
+                if p.at < p.bytes.len() {
+                    read_layers_section(&mut p, &mesh, &mut layers)?;
+                }
             }
             other => return Err(malformed(format!("a record of kind {other} after the mesh"))),
         }
@@ -571,5 +682,5 @@ pub fn read_journal(bytes: &[u8]) -> Result<Project, IoError> {
         return Err(malformed(format!("the journal never recorded face {face}: its base is incomplete")));
     }
     colors.check_structure()?;
-    Ok(Project { colors, name, base_color: settings.0, adaptive_cap: settings.1, layers: None })
+    Ok(Project { colors, name, base_color: settings.0, adaptive_cap: settings.1, layers })
 }

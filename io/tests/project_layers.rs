@@ -184,3 +184,69 @@ fn damaged_layers_are_refused_with_a_reason() {
     let e = read_project(&damaged).unwrap_err().to_string();
     assert!(e.contains("layers' checksum"), "{e}");
 }
+
+/// The recovery journal of a layered document: its base restores the stack, and the records
+/// after each step (a stroke on a layer, a new layer, a setting, a removal, a merge) restore
+/// the stack as it is then, and the colors bit for bit.
+#[test]
+fn the_recovery_journal_restores_the_stack_after_every_step() {
+    use meshcolors_io::{JournalWriter, ProjectRef, read_journal};
+    let mut c = layered();
+    let mut writer = JournalWriter::new();
+    writer.record_bytes = 4096;
+    fn project(c: &Canvas) -> ProjectRef<'_> {
+        ProjectRef {
+            colors: c.colors(),
+            chain: None,
+            name: "layers",
+            base_color: c.settings.base_color,
+            adaptive_cap: c.settings.adaptive_cap,
+            layers: c.layers().zip(c.active_layer()),
+        }
+    }
+    let mut journal = Vec::new();
+    let mut check = |c: &Canvas, writer: &mut JournalWriter, what: &str| {
+        for r in writer.drain(project(c)).unwrap() {
+            journal.extend_from_slice(&r.bytes);
+        }
+        let back = read_journal(&journal).unwrap();
+        let (stack, active) = back.layers.expect("layers");
+        assert_eq!(Some(active), c.active_layer(), "{what}");
+        assert_eq!(describe(&stack, &back.colors), describe(c.layers().unwrap(), c.colors()), "{what}");
+        let mut keys = Vec::new();
+        c.colors().for_each_key(|k| keys.push(k));
+        assert!(keys.iter().all(|&k| back.colors.get(k).unwrap() == c.colors().get(k).unwrap()), "{what}");
+    };
+    check(&c, &mut writer, "the base");
+    let top = c.active_layer().unwrap();
+    let edit = {
+        c.begin_stroke(Brush { radius: 0.3, color: LinearRgba::new(0.2, 0.9, 0.9, 1.0), ..Brush::default() }, 0.0)
+            .unwrap();
+        let p = DVec3::new(0.5, -0.2, 1.0).normalize() * 3.0;
+        let h = c.pick(&Ray { origin: p, direction: -p }).unwrap();
+        let e = c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+        c.end_stroke().unwrap();
+        e
+    };
+    writer.mark_dirty(&edit.faces);
+    check(&c, &mut writer, "a stroke");
+    let (edit, _) = c.add_paint_layer("new").unwrap();
+    writer.mark_dirty(&edit.faces);
+    check(&c, &mut writer, "an empty layer");
+    let edit = c
+        .change_layer(top, "rename", |l, _| {
+            l.name = "renamed".into();
+            l.visible = false;
+            Ok(())
+        })
+        .unwrap();
+    writer.mark_dirty(&edit.faces);
+    check(&c, &mut writer, "settings");
+    let edit = c.remove_layer(top).unwrap();
+    writer.mark_dirty(&edit.faces);
+    check(&c, &mut writer, "a removal");
+    let below = c.layers().unwrap().layers()[1].id();
+    let (edit, _) = c.merge_layer_down(below).unwrap();
+    writer.mark_dirty(&edit.faces);
+    check(&c, &mut writer, "a merge");
+}

@@ -160,17 +160,17 @@ impl SparseSamples {
     }
 
     /// The stored sample of vertex `v`, if written.
-    pub(super) fn vertex_sample(&self, v: u32) -> Option<Rgba16> {
+    pub fn vertex_sample(&self, v: u32) -> Option<Rgba16> {
         self.vertices.get(&v).copied()
     }
 
     /// Edge `e`'s resolution and samples, if written.
-    pub(super) fn edge_element(&self, e: u32) -> Option<(Resolution, Vec<Rgba16>)> {
+    pub fn edge_element(&self, e: u32) -> Option<(Resolution, Vec<Rgba16>)> {
         self.edges.get(&e).map(|b| (b.res, self.block_samples(*b, b.res.segments() - 1).to_vec()))
     }
 
     /// Face `f`'s resolution and interior samples, if written.
-    pub(super) fn face_element(&self, f: u32) -> Option<(Resolution, Vec<Rgba16>)> {
+    pub fn face_element(&self, f: u32) -> Option<(Resolution, Vec<Rgba16>)> {
         self.faces.get(&f).map(|b| (b.res, self.block_samples(*b, interior_count(b.res.segments())).to_vec()))
     }
 
@@ -182,7 +182,7 @@ impl SparseSamples {
         };
     }
 
-    /// Sets (or forgets) edge `e`'s element.
+    /// Sets (or forgets) edge `e`'s element; `samples` must hold `R - 1` samples.
     pub(super) fn put_edge(&mut self, e: u32, element: Option<&(Resolution, Vec<Rgba16>)>) {
         if let Some(old) = self.edges.remove(&e) {
             self.garbage += (old.res.segments() - 1) as usize;
@@ -194,7 +194,7 @@ impl SparseSamples {
         self.compact_if_wasteful();
     }
 
-    /// Sets (or forgets) face `f`'s element.
+    /// Sets (or forgets) face `f`'s element; `samples` must hold the interior count of `R`.
     pub(super) fn put_face(&mut self, f: u32, element: Option<&(Resolution, Vec<Rgba16>)>) {
         if let Some(old) = self.faces.remove(&f) {
             self.garbage += interior_count(old.res.segments()) as usize;
@@ -204,6 +204,50 @@ impl SparseSamples {
             self.faces.insert(f, Block { start, res: *res });
         }
         self.compact_if_wasteful();
+    }
+
+    /// Sets (or, with `None`, forgets) vertex `v`'s sample, read from a file: `v` must be a
+    /// vertex of `mesh`.
+    pub fn install_vertex(&mut self, mesh: &Mesh, v: u32, sample: Option<Rgba16>) -> Result<(), String> {
+        if v as usize >= mesh.vertex_count() {
+            return Err(format!("layer vertex {v} is out of range"));
+        }
+        self.put_vertex(v, sample);
+        Ok(())
+    }
+
+    /// Sets (or forgets) edge `e`'s element, read from a file: `e` must be an edge of `mesh`
+    /// and the samples `R - 1`.
+    pub fn install_edge(
+        &mut self,
+        mesh: &Mesh,
+        e: u32,
+        element: Option<&(Resolution, Vec<Rgba16>)>,
+    ) -> Result<(), String> {
+        if e as usize >= mesh.edge_count()
+            || element.as_ref().is_some_and(|(r, s)| s.len() != (r.segments() - 1) as usize)
+        {
+            return Err(format!("layer edge {e} is out of range or has the wrong number of samples"));
+        }
+        self.put_edge(e, element);
+        Ok(())
+    }
+
+    /// Sets (or forgets) face `f`'s element, read from a file: `f` must be a face of `mesh`
+    /// and the samples its interior count.
+    pub fn install_face(
+        &mut self,
+        mesh: &Mesh,
+        f: u32,
+        element: Option<&(Resolution, Vec<Rgba16>)>,
+    ) -> Result<(), String> {
+        if f as usize >= mesh.face_count()
+            || element.as_ref().is_some_and(|(r, s)| s.len() != interior_count(r.segments()) as usize)
+        {
+            return Err(format!("layer face {f} is out of range or has the wrong number of samples"));
+        }
+        self.put_face(f, element);
+        Ok(())
     }
 
     fn block_samples(&self, b: Block, len: u32) -> &[Rgba16] {

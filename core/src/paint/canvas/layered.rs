@@ -101,6 +101,12 @@ impl Canvas {
         };
         faces.sort_unstable();
         faces.dedup();
+        if faces.is_empty() && self.mesh().face_count() > 0 {
+            // The stack changed where nothing shows (an empty layer, a group): one face still
+            // goes out with the edit, so that whatever follows the edits (the recovery
+            // journal) hears of it.
+            faces.push(0);
+        }
         self.keep_active_layer();
         let mut before = Snapshot::default();
         before.layers = LayerUndo { stack: Some(snapshot), faces: faces.clone(), ..LayerUndo::default() };
