@@ -105,6 +105,7 @@ impl StudioBuild {
         match std::mem::replace(&mut self.stage, BuildStage::Done) {
             BuildStage::Parts(parts) => {
                 let project = parts.into_project().map_err(|e| anyhow::anyhow!("opening {}: {e}", self.name))?;
+                self.layers = project.layers;
                 self.stage = BuildStage::Colors(project.colors);
                 Ok(None)
             }
@@ -344,6 +345,16 @@ mod platform {
                 <[f64; 4]>::try_from(c.as_slice()).map_err(|_| missing("four base color channels"))?
             },
             adaptive_cap: field(parts, "adaptiveCap").as_f64().and_then(|k| u8::try_from(k as i64).ok()),
+            layers: match field(parts, "layers").as_string() {
+                None => None,
+                Some(json) => Some((
+                    json,
+                    field(parts, "layerSamples")
+                        .dyn_into::<js_sys::Uint8Array>()
+                        .map_err(|_| missing("layer samples"))?
+                        .to_vec(),
+                )),
+            },
         };
         Ok((parts_out, field(parts, "message").as_string().unwrap_or_default()))
     }
@@ -505,12 +516,6 @@ pub fn open_in_worker(
     let resolve = crate::document::companion_resolver(others);
     let doc = crate::document::open(name, bytes, &resolve, &meshcolors_io::ImportOptions::default())
         .map_err(|e| JsValue::from_str(&format!("opening {name}: {e}")))?;
-    if doc.project.layers.is_some() {
-        // The hand-over carries flat arrays of one layer; dropping the stack would lose work.
-        return Err(JsValue::from_str(&format!(
-            "opening {name}: the project has layers, which the browser build does not open yet (other viewers show its composite)"
-        )));
-    }
     report("handing the document over", 0.9);
     let message = doc.import.as_ref().map(|r| import_message(&doc.project.name, r)).unwrap_or_default();
     let parts = ProjectParts::of(&doc.project);
@@ -526,6 +531,10 @@ pub fn open_in_worker(
     set("name", &JsValue::from_str(&parts.name));
     if let Some(k) = parts.adaptive_cap {
         set("adaptiveCap", &JsValue::from(k));
+    }
+    if let Some((json, bytes)) = &parts.layers {
+        set("layers", &JsValue::from_str(json));
+        set("layerSamples", &js_sys::Uint8Array::from(bytes.as_slice()));
     }
     set("message", &JsValue::from_str(&message));
     Ok(out)

@@ -34,6 +34,9 @@ pub struct ProjectParts {
     pub base_color: [f64; 4],
     /// The adaptive-resolution cap as `log2 R`, if any.
     pub adaptive_cap: Option<u8>,
+    /// The layer stack, when the document has one: its JSON (as in the project file) and the
+    /// bytes of its stores.
+    pub layers: Option<(String, Vec<u8>)>,
 }
 
 impl ProjectParts {
@@ -60,6 +63,10 @@ impl ProjectParts {
             name: project.name.clone(),
             base_color: project.base_color.0,
             adaptive_cap: project.adaptive_cap.map(Resolution::log2),
+            layers: project.layers.as_ref().map(|(stack, active)| {
+                let (json, bytes) = crate::project_layers::layers_with_bytes(stack, *active);
+                (json.to_string(), bytes)
+            }),
         }
     }
 
@@ -112,6 +119,14 @@ impl ProjectParts {
             return Err(bad("the base color is not finite".into()));
         }
         let adaptive_cap = self.adaptive_cap.map(Resolution::from_log2).transpose()?;
-        Ok(Project { colors, name: self.name, base_color, adaptive_cap, layers: None })
+        let layers = match &self.layers {
+            None => None,
+            Some((json, bytes)) => {
+                let v: serde_json::Value = serde_json::from_str(json)
+                    .map_err(|e| IoError::Malformed { format: "hand-over", detail: format!("the layers: {e}") })?;
+                Some(crate::project_layers::read_layers(&v, bytes, &mesh)?)
+            }
+        };
+        Ok(Project { colors, name: self.name, base_color, adaptive_cap, layers })
     }
 }

@@ -202,8 +202,8 @@ fn stack_from_json(v: &Value, store: &mut StoreIn<'_>) -> Result<(LayerStack, La
     Ok((stack, LayerId(active)))
 }
 
-/// Writes `stack` (strokes painting on `active`) into `builder`; returns the `layers` object.
-pub fn write_layers(stack: &LayerStack, active: LayerId, builder: &mut GltfBuilder) -> Value {
+/// The `layers` object without its `samples` view, and the stores' bytes it refers to.
+pub fn layers_with_bytes(stack: &LayerStack, active: LayerId) -> (Value, Vec<u8>) {
     let mut bytes = Vec::new();
     let mut v = stack_json(stack, active, &mut |_, _, s| {
         let b = s.to_bytes();
@@ -211,9 +211,14 @@ pub fn write_layers(stack: &LayerStack, active: LayerId, builder: &mut GltfBuild
         bytes.extend_from_slice(&b);
         r
     });
-    let hash = fnv1a64(&bytes);
+    v["samplesFnv1a"] = json!(format!("{:016x}", fnv1a64(&bytes)));
+    (v, bytes)
+}
+
+/// Writes `stack` (strokes painting on `active`) into `builder`; returns the `layers` object.
+pub fn write_layers(stack: &LayerStack, active: LayerId, builder: &mut GltfBuilder) -> Value {
+    let (mut v, bytes) = layers_with_bytes(stack, active);
     v["samples"] = json!(builder.view(&bytes, Target::None));
-    v["samplesFnv1a"] = json!(format!("{hash:016x}"));
     v
 }
 

@@ -250,3 +250,19 @@ fn the_recovery_journal_restores_the_stack_after_every_step() {
     writer.mark_dirty(&edit.faces);
     check(&c, &mut writer, "a merge");
 }
+
+/// The browser's hand-over between its import worker and its page carries the stack too.
+#[test]
+fn the_hand_over_carries_the_stack() {
+    let c = layered();
+    let project = project_of(&c);
+    let back = meshcolors_io::ProjectParts::of(&project).into_project().unwrap();
+    let (stack, active) = back.layers.expect("layers");
+    assert_eq!(Some(active), c.active_layer());
+    assert_eq!(describe(&stack, &back.colors), describe(c.layers().unwrap(), c.colors()));
+    let mut parts = meshcolors_io::ProjectParts::of(&project);
+    if let Some((_, bytes)) = &mut parts.layers {
+        bytes[30] ^= 1;
+    }
+    assert!(parts.into_project().unwrap_err().to_string().contains("checksum"));
+}
