@@ -37,6 +37,8 @@ impl eframe::App for EguiApp {
         });
         egui::Panel::right("resolution").resizable(false).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
+                self.layers_panel(ui);
+                ui.separator();
                 self.resolution_panel(ui);
                 ui.separator();
                 self.history_panel(ui);

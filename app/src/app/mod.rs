@@ -9,6 +9,7 @@ use crate::studio::Studio;
 
 mod documents;
 mod frame;
+mod layers_panel;
 mod panels;
 mod saving;
 mod view;
@@ -39,6 +40,8 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
 /// Meshcolor Studio.
 pub struct EguiApp {
     studio: Option<Studio>,
+    /// The layer opacity slider being dragged (one undo step when it is let go).
+    layer_opacity_drag: Option<(meshcolors::layers::LayerId, f64)>,
     error: Option<String>,
     show_help: bool,
     density: f64,
@@ -212,6 +215,7 @@ impl EguiApp {
             opening: None,
             drawn: false,
             gpu_atlas_bytes: 0,
+            layer_opacity_drag: None,
             files: FileState::default(),
         }
     }

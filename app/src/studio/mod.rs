@@ -10,9 +10,11 @@ use meshcolors::{DVec3, LinearRgba, MeshColors, Resolution, Rgba16, linear_to_sr
 
 use crate::camera::OrbitCamera;
 
+mod layers;
 mod settings;
 mod stroke;
 
+pub use layers::LayerAction;
 pub use settings::{BrushSettings, Tool, ViewSettings};
 
 /// Figures for the status bar.
@@ -71,6 +73,8 @@ pub struct Studio {
     pub symmetry: [bool; 3],
     /// A message for the status bar (last error or result).
     pub message: String,
+    /// The layer the layer panel shows the settings of (with layers on).
+    pub selected_layer: Option<meshcolors::layers::LayerId>,
     center: DVec3,
     work: GpuWork,
     /// The primary button is down with a brush tool: a stroke is armed, and begun at the
@@ -134,6 +138,7 @@ impl Studio {
             .context("building the atlas")?;
         #[expect(clippy::cast_possible_truncation, reason = "render space")]
         let camera = OrbitCamera::framing(radius as f32);
+        let selected_layer = canvas.active_layer();
         Ok(Self {
             canvas,
             name: name.to_string(),
@@ -144,6 +149,7 @@ impl Studio {
             recent_colors: vec![[210, 40, 40], [40, 90, 200], [250, 200, 40], [30, 30, 30], [245, 245, 245]],
             symmetry: [false; 3],
             message: String::new(),
+            selected_layer,
             center,
             work: GpuWork::whole(),
             stroking: false,

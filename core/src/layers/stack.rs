@@ -102,6 +102,15 @@ impl LayerStack {
         Ok(&mut container_mut(&mut self.layers, parents)[last])
     }
 
+    /// Where layer `id` is: its group (`None`: the top level), its index there (0 is the
+    /// bottom) and the number of layers there.
+    pub fn position(&self, id: LayerId) -> Result<(Option<LayerId>, usize, usize), LayerError> {
+        let path = self.path(id)?;
+        let (&last, parents) = path.split_last().expect("a path is never empty");
+        let parent = parents.split_last().map(|(&p, grand)| container(&self.layers, grand)[p].id());
+        Ok((parent, last, container(&self.layers, parents).len()))
+    }
+
     /// Adds an empty paint layer above `above` (in its group), or on top of the stack.
     pub fn add_paint(&mut self, name: &str, above: Option<LayerId>) -> Result<LayerId, LayerError> {
         self.add(name, LayerContent::Paint(PaintChannels::default()), above)
