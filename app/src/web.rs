@@ -136,7 +136,7 @@ impl WebHandle {
                     |(name, step, fraction)| format!("{{\"name\":{name:?},\"step\":{step:?},\"fraction\":{fraction}}}"),
                 );
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"opening\":{opening},\"optimising\":{optimising},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"opening\":{opening},\"optimising\":{optimising},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"layers\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
                     st.faces,
                     st.samples,
                     st.sample_bytes,
@@ -145,6 +145,7 @@ impl WebHandle {
                     st.levels,
                     st.undo,
                     st.redo,
+                    st.layers,
                     b.color[0],
                     b.color[1],
                     b.color[2],

@@ -94,6 +94,7 @@ pub fn static_row(document: &str, colors: &MeshColors<Rgba16>) -> MemoryRow {
             mip_chain: chain.coarse_heap_bytes(),
             atlas: atlas.allocated_bytes(),
             history: 0,
+            layers: 0,
         },
         // As `info` counts it: one copy of the texels (here the CPU atlas's), none on a GPU.
         gpu: 0,

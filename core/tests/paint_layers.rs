@@ -118,6 +118,10 @@ fn painting_on_a_second_layer_leaves_the_first_and_hiding_it_gives_the_first_bac
         stroke(&mut c, &mut rng, brush);
     }
     assert_composite(&c, c.layers().unwrap(), "painted");
+    // The canvas counts the stack's memory.
+    let memory = c.memory();
+    assert!(memory.layers > 0 && memory.layers == c.layers().unwrap().heap_bytes());
+    assert!(memory.total() >= memory.samples + memory.layers);
     assert_ne!(display(&c).0, original.0, "the stroke shows");
     // Nothing was written on the background: its store is exactly as it was.
     assert_eq!(c.layers().unwrap().layer(background).unwrap().paint(), background_paint.as_ref());

@@ -8,7 +8,9 @@
 // Export glTF download differently named files, after which a reload offers no recovery; a
 // file dropped on unsaved work asks first and keeps the brush; undoing every stroke gives back
 // the picture pixel for pixel and redoing them the painted one; Open… (Ctrl+O) opens an OBJ
-// chosen with its .mtl in the file chooser, the Open… button a PLY; and the console has no errors.
+// chosen with its .mtl in the file chooser, the Open… button a PLY; a dab on a second layer
+// (Ctrl + Shift + N) shows, hiding the layer (Ctrl + ,) gives the picture back and showing it
+// brings the dab back; and the console has no errors.
 // Writes screenshots and a JSON summary to target/test-output/.
 //
 // Usage: node e2e.mjs [webgpu] [webgl2]   (both by default). Needs web/pkg (scripts/build-web.sh).
@@ -436,6 +438,43 @@ for (const mode of modes) {
     await until((s) => s.undo === 0 || s.redo === 1, "undo after optimise");
     if ((await status()).samples !== refined.samples) throw new Error("undoing optimise did not bring the samples back");
     summary[mode] = { ...summary[mode], optimise_ms: optimiseMs, optimise_longest_frame_gap_ms: optimiseGap, optimise_samples: `${refined.samples} -> ${s.samples}` };
+    stage = "layers";
+    // Ctrl + Shift + N turns layers on (the colors become the Background, the history starts
+    // again) and adds a layer; a dab paints on it; Ctrl + , hides it (the picture before the
+    // dab comes back) and shows it again.
+    await page.keyboard.press("Control+Shift+N");
+    await until((s) => s.layers === 2 && s.undo === 1, "Ctrl + Shift + N adds a second layer");
+    await settle();
+    const beforeLayer = await shot("layers-before");
+    let spot = null;
+    for (let yy = vy + vh * 0.35; yy < vy + vh * 0.65 && !spot; yy += 6) {
+      for (let x = vx + vw * 0.3; x < vx + vw * 0.7; x += 6) {
+        let all = true;
+        for (let dy = -20; dy <= 20 && all; dy += 5) for (let dx = -20; dx <= 20 && all; dx += 5) if (near(pixel(beforeLayer, x + dx, yy + dy), background, 12) || isMagenta(pixel(beforeLayer, x + dx, yy + dy))) all = false;
+        if (all) { spot = [x, yy]; break; }
+      }
+    }
+    if (!spot) throw new Error("no mesh 40 px wide near the middle of the view for the layer dab");
+    const [lx, ly] = spot;
+    await page.evaluate(() => window.meshcolor.set_brush(230, 0, 230, 24));
+    await page.mouse.click(lx, ly);
+    await until((s) => s.undo === 2, "a dab on the second layer");
+    await settle();
+    const onLayer = await shot("layers-painted");
+    if (!isMagenta(pixel(onLayer, lx, ly))) throw new Error(`the dab on the second layer does not show: ${pixel(onLayer, lx, ly)}`);
+    await page.keyboard.press("Control+Comma");
+    await until((s) => s.undo === 3, "Ctrl + , hides the layer");
+    await settle();
+    const hidden = await shot("layers-hidden");
+    let off = 0;
+    for (let dy = -12; dy <= 12; dy += 4) for (let dx = -12; dx <= 12; dx += 4) if (!near(pixel(hidden, lx + dx, ly + dy), pixel(beforeLayer, lx + dx, ly + dy), 10)) off++;
+    if (off > 0) throw new Error(`hiding the layer did not give the picture back: ${off} of 49 pixels differ`);
+    await page.keyboard.press("Control+Comma");
+    await until((s) => s.undo === 4, "Ctrl + , shows the layer again");
+    await settle();
+    if (!isMagenta(pixel(await shot("layers-shown"), lx, ly))) throw new Error("showing the layer again did not bring the dab back");
+    s = await status();
+    summary[mode] = { ...summary[mode], layers: s.layers };
     if (errors.length) throw new Error(`console errors: ${errors.join(" | ")}`);
     frameTimes.sort((a, b) => a - b);
     s = await status();

@@ -30,6 +30,8 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Ctrl + S", "save the project (<name>.meshcolor.glb)"),
     ("Ctrl + Shift + S", "save the project as (desktop)"),
     ("Ctrl + Shift + E", "export glTF"),
+    ("Ctrl + Shift + N", "new paint layer (turns layers on)"),
+    ("Ctrl + ,", "show or hide the selected layer"),
     ("B E R S G I", "paint, erase, blur, smudge, fill, eyedropper"),
     ("[ and ]", "brush smaller / larger"),
     ("W", "wireframe"),

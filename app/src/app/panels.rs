@@ -226,6 +226,10 @@ impl EguiApp {
                 s.undo,
                 s.redo
             ));
+            if s.layers > 0 {
+                ui.separator();
+                ui.label(format!("{} layers, {:.2} MiB", s.layers, mib(s.layer_bytes)));
+            }
             if !studio.message.is_empty() {
                 ui.separator();
                 ui.label(&studio.message);

@@ -22,6 +22,28 @@ impl EguiApp {
                 i.consume_key(Modifiers::COMMAND, Key::Z),
             )
         });
+        // Photoshop's and Substance's: a new layer, and show or hide the selected one.
+        let (new_layer, toggle_layer) = ctx.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::N),
+                i.consume_key(Modifiers::COMMAND, Key::Comma),
+            )
+        });
+        if new_layer || toggle_layer {
+            let action = if new_layer {
+                Some(crate::studio::LayerAction::AddPaint)
+            } else {
+                studio.selected_layer.and_then(|id| {
+                    let visible = studio.canvas.layers()?.layer(id).ok()?.visible;
+                    Some(crate::studio::LayerAction::SetVisible(id, !visible))
+                })
+            };
+            if let Some(a) = action {
+                let r = studio.layer_action(a);
+                self.report(r);
+            }
+            return;
+        }
         if ctx.egui_wants_keyboard_input() {
             return;
         }

@@ -36,6 +36,10 @@ pub struct Stats {
     pub undo: usize,
     /// Redo steps.
     pub redo: usize,
+    /// Layers in the stack (0: layers off).
+    pub layers: usize,
+    /// Bytes of the layers' samples and masks.
+    pub layer_bytes: u64,
 }
 
 /// GPU work left by edits, for the viewport to apply.
@@ -474,6 +478,8 @@ impl Studio {
             levels: self.canvas.chain().level_count(),
             undo: self.canvas.history().undo_len(),
             redo: self.canvas.history().redo_len(),
+            layers: self.canvas.layers().map_or(0, |s| s.all_layers().len()),
+            layer_bytes: self.canvas.memory().layers,
         }
     }
 }

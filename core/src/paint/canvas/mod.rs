@@ -150,12 +150,14 @@ pub struct CanvasMemory {
     pub atlas: u64,
     /// Undo and redo steps.
     pub history: u64,
+    /// The layer stack's samples and masks (0 with layers off).
+    pub layers: u64,
 }
 
 impl CanvasMemory {
     /// The sum of the parts.
     pub fn total(&self) -> u64 {
-        self.samples + self.mip_chain + self.atlas + self.history
+        self.samples + self.mip_chain + self.atlas + self.history + self.layers
     }
 }
 
@@ -324,6 +326,7 @@ impl Canvas {
             mip_chain: self.chain.coarse_heap_bytes(),
             atlas: self.atlas.as_ref().map_or(0, |(a, _, _)| a.allocated_bytes()),
             history: self.history.bytes(),
+            layers: self.layers.as_deref().map_or(0, |l| l.stack.heap_bytes()),
         }
     }
 
