@@ -272,14 +272,7 @@ pub fn apply_shape(v: &Value, mut previous: Option<&mut LayerStack>) -> Result<(
 
 /// Takes store `tag` of layer `id` out of `stack`, if it has one.
 fn take_store(stack: &mut LayerStack, id: LayerId, tag: u8) -> Option<SparseSamples> {
-    let layer = stack.layer_mut(id).ok()?;
-    if tag == MASK_TAG {
-        return layer.mask.as_mut().map(|m| std::mem::replace(&mut m.samples, SparseSamples::transparent()));
-    }
-    let channel = *Channel::ALL.get(tag as usize)?;
-    let paint = layer.paint_mut()?;
-    paint.get(channel)?;
-    Some(std::mem::replace(paint.get_mut(channel), SparseSamples::transparent()))
+    store_mut(stack, id, tag).map(|s| std::mem::replace(s, SparseSamples::transparent()))
 }
 
 /// The store `tag` of layer `id` in `stack`.

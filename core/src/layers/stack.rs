@@ -291,11 +291,6 @@ impl LayerStack {
         self.layers.iter().map(Layer::heap_bytes).sum()
     }
 
-    /// The id the next new layer gets.
-    pub(super) fn next_id(&self) -> u32 {
-        self.next_id
-    }
-
     /// The top-level layers, to rebuild (undo).
     pub(super) fn layers_mut(&mut self) -> &mut Vec<Layer> {
         &mut self.layers

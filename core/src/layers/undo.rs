@@ -114,7 +114,7 @@ impl StackSnapshot {
                 keep_samples(layer, &mut samples);
             }
         }
-        Self { base: *stack.base(), next_id: stack.next_id(), shape: shape(stack.layers()), samples }
+        Self { base: *stack.base(), next_id: stack.next_layer_id(), shape: shape(stack.layers()), samples }
     }
 
     /// The present state to go back to after restoring `self`: the present shape, and the
@@ -130,7 +130,7 @@ impl StackSnapshot {
                 samples.insert(id, own_samples(layer));
             }
         }
-        Self { base: *stack.base(), next_id: stack.next_id(), shape: shape(stack.layers()), samples }
+        Self { base: *stack.base(), next_id: stack.next_layer_id(), shape: shape(stack.layers()), samples }
     }
 
     /// Rebuilds the recorded stack: every layer's settings and place from the shape, its

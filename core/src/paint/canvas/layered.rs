@@ -323,12 +323,9 @@ impl Canvas {
             if a <= 0.0 {
                 continue;
             }
-            if let Some(undo) = undo.as_deref_mut() {
-                undo.touched.push((u.key, st.touched.get(&u.key).copied()));
-            }
-            let entry = st.touched.entry(u.key).or_insert((Rgba16::default(), 0.0));
-            entry.1 += (1.0 - entry.1) * a;
-            let k = brush.opacity * entry.1;
+            // The layers' own values from before the stroke are in `layer_before`.
+            let (_, coverage) = super::stamp::raise_coverage(st, undo.as_deref_mut(), u.key, a, Rgba16::default());
+            let k = brush.opacity * coverage;
             for channel in channels.iter() {
                 let orig = *st
                     .layer_before

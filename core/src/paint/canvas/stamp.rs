@@ -234,14 +234,9 @@ impl Canvas {
             if a <= 0.0 {
                 continue;
             }
-            if let Some(undo) = undo.as_deref_mut() {
-                undo.touched.push((u.key, st.touched.get(&u.key).copied()));
-            }
             let current = self.chain.base().get(u.key)?;
-            let entry = st.touched.entry(u.key).or_insert((Rgba16::from_linear(current), 0.0));
-            entry.1 += (1.0 - entry.1) * a;
-            let (orig, coverage) = (entry.0.to_linear(), entry.1);
-            let k = brush.opacity * coverage;
+            let (orig, coverage) = raise_coverage(st, undo.as_deref_mut(), u.key, a, Rgba16::from_linear(current));
+            let (orig, k) = (orig.to_linear(), brush.opacity * coverage);
             out.push((u.key, brush.mode.apply(orig, brush.color, self.settings.base_color, k)));
         }
         Ok(out)
@@ -386,6 +381,24 @@ impl Canvas {
         }
         Ok(edit)
     }
+}
+
+/// Raises the stroke's coverage of `key` by a stamp of flow `a` (recording the previous
+/// state in `undo`); `before` is the sample's value from before the stroke, kept on its first
+/// stamp. Returns the value before the stroke and the coverage now.
+pub(super) fn raise_coverage(
+    st: &mut StrokeState,
+    undo: Option<&mut StampUndo>,
+    key: SampleKey,
+    a: f64,
+    before: Rgba16,
+) -> (Rgba16, f64) {
+    if let Some(undo) = undo {
+        undo.touched.push((key, st.touched.get(&key).copied()));
+    }
+    let entry = st.touched.entry(key).or_insert((before, 0.0));
+    entry.1 += (1.0 - entry.1) * a;
+    *entry
 }
 
 /// How much of what is under the smudge brush its carried picture takes on at each stamp.
