@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
 ensure_lavapipe
-all=(atlas paint memory layers core snapshot render adaptive lowering export-seams wasm criterion project export
+all=(atlas paint memory layers material core snapshot render adaptive lowering export-seams wasm criterion project export
   wasm-size trilinear-branch gpu-accuracy browser-large stress fuzz cargo-fuzz)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${all[@]}")
@@ -22,6 +22,7 @@ for name in "${names[@]}"; do
     atlas) cargo run --release --locked -p meshcolors --example atlas_report -- docs/bench/atlas.md ;;
     paint) out=$(bin paint_bench -- "$(bash scripts/fetch-dragon.sh)") && printf "%s\n" "$out" > docs/bench/paint.md ;;
     layers) bin layer_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
+    material) bin material_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
     memory) bin memory_bench -- "$(bash scripts/fetch-dragon.sh res2)" "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
     core) bin core_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
     snapshot) bin snapshot_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;

@@ -13,8 +13,8 @@ struct Frame {
     camera: vec4<f32>,
     // x: forced level (< 0: automatic), y: lod bias, z: max anisotropic taps, w: level count.
     lod: vec4<f32>,
-    // x: view (0 color, 1 resolution heat map, 2 mip level), y: wireframe (0/1),
-    // z: lighting (0/1), w: lod mode (0 consistent along edges, 1 screen derivatives, 2
+    // x: view (0 color, 1 resolution heat map, 2 mip level, 3 a material channel: planes.w),
+    // y: wireframe (0/1), z: shading (0 unlit, 1 headlight, 2 metallic-roughness), w: lod mode (0 consistent along edges, 1 screen derivatives, 2
     // consistent from the vertices' spacing alone).
     view: vec4<u32>,
     // x: face count.
@@ -25,6 +25,17 @@ struct Frame {
     level_place: array<vec4<u32>, MAX_LEVELS>,
     // The packed atlas texture: width, height, 1/width, 1/height.
     atlas_size: vec4<f32>,
+    // x: planes in the atlas texture (1, or 3 with material and emissive), y: layers of one
+    // plane, w: the channel a channel view shows (1 roughness, 2 metallic, 3 emissive,
+    // 4 height, 5 normal).
+    planes: vec4<u32>,
+    // Without material planes: roughness, metallic, height; w: world units of a height of 1.
+    material: vec4<f32>,
+    // Without material planes: emissive RGB; w: the headlight's radiance.
+    emissive: vec4<f32>,
+    // The environment's radiance straight up (+y) and straight down (rgb).
+    sky: vec4<f32>,
+    ground: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -147,23 +158,135 @@ fn heat(t: f32) -> vec3<f32> {
     return clamp(vec3<f32>(1.5 - abs(4.0 * x - 3.0), 1.5 - abs(4.0 * x - 2.0), 1.5 - abs(4.0 * x - 1.0)), vec3<f32>(0.0), vec3<f32>(1.0));
 }
 
+const PI: f32 = 3.14159265358979;
+// The smallest perceptual roughness shaded (meshcolors::brdf::MIN_ROUGHNESS).
+const MIN_ROUGHNESS: f32 = 0.03;
+
+// Roughness, metallic, height at this pixel: from the material plane, or the constants.
+fn material_at(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec3<f32> {
+    if frame.planes.x == 3u {
+        return filter_color(in, dcoord_dx, dcoord_dy, dworld, 1u).color.rgb;
+    }
+    return frame.material.xyz;
+}
+
+fn emissive_at(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec3<f32> {
+    if frame.planes.x == 3u {
+        return filter_color(in, dcoord_dx, dcoord_dy, dworld, 2u).color.rgb;
+    }
+    return frame.emissive.xyz;
+}
+
+// The shading normal with the height's bumps (Mikkelsen, "Bump Mapping Unparametrized
+// Surfaces on the GPU", 2010): the surface gradient of the height from its screen derivatives
+// (`dh`, from `height_derivatives` of the pipeline file: lookups inside the face), no tangent
+// space. `n` faces the eye. Called in uniform control flow (derivatives of the position).
+fn bumped_normal(n: vec3<f32>, world: vec3<f32>, dh: vec2<f32>) -> vec3<f32> {
+    let dp_dx = dpdx(world);
+    let dp_dy = dpdy(world);
+    let r1 = cross(dp_dy, n);
+    let r2 = cross(n, dp_dx);
+    let det = dot(dp_dx, r1);
+    let grad = sign(det) * frame.material.w * (dh.x * r1 + dh.y * r2);
+    let bumped = abs(det) * n - grad;
+    if dot(bumped, bumped) <= 0.0 || frame.material.w == 0.0 {
+        return n;
+    }
+    return normalize(bumped);
+}
+
+// Karis's fit of the split-sum environment BRDF: scale and bias of F0 (meshcolors::brdf::environment_brdf).
+fn environment_brdf(roughness: f32, n_dot_v: f32) -> vec2<f32> {
+    let r = roughness * vec4<f32>(-1.0, -0.0275, -0.572, 0.022) + vec4<f32>(1.0, 0.0425, 1.04, -0.04);
+    let a004 = min(r.x * r.x, exp2(-9.28 * max(n_dot_v, 0.0))) * r.x + r.y;
+    return vec2<f32>(-1.04, 1.04) * a004 + r.zw;
+}
+
+fn environment(d: vec3<f32>) -> vec3<f32> {
+    return mix(frame.ground.rgb, frame.sky.rgb, clamp(0.5 + 0.5 * d.y, 0.0, 1.0));
+}
+
+// The glTF metallic-roughness model under the headlight (L = V) and the environment, plus
+// emission: meshcolors::brdf::shade_viewport, term for term. `n` faces the eye.
+fn shade_pbr(base: vec3<f32>, material: vec3<f32>, emissive: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
+    let roughness = clamp(material.x, 0.0, 1.0);
+    let metallic = clamp(material.y, 0.0, 1.0);
+    let r = max(roughness, MIN_ROUGHNESS);
+    let a = r * r;
+    let a2 = a * a;
+    let f0 = mix(vec3<f32>(0.04), base, metallic);
+    let c_diff = base * (1.0 - metallic);
+    let n_dot_v = dot(n, v);
+    var out = vec3<f32>(0.0);
+    if n_dot_v > 0.0 {
+        // L = V: H = V, N·H = N·L = N·V, V·H = 1 (Fresnel is F0).
+        let t = n_dot_v * n_dot_v * (a2 - 1.0) + 1.0;
+        let d = a2 / (PI * t * t);
+        let g = n_dot_v + sqrt(a2 + (1.0 - a2) * n_dot_v * n_dot_v);
+        let specular = d / (g * g);
+        out = ((vec3<f32>(1.0) - f0) * c_diff / PI + f0 * specular) * frame.emissive.w * n_dot_v;
+    }
+    let ab = environment_brdf(roughness, n_dot_v);
+    let reflected = normalize(2.0 * n_dot_v * n - v);
+    out += c_diff * environment(n) + (f0 * ab.x + ab.y) * environment(reflected);
+    return out + emissive;
+}
+
+// A value in [0, 1] shown as that display value (the target encodes linear to sRGB).
+fn display_value(x: vec3<f32>) -> vec3<f32> {
+    let c = clamp(x, vec3<f32>(0.0), vec3<f32>(1.0));
+    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+}
+
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let dcoord_dx = dpdx(in.coord.xy);
     let dcoord_dy = dpdy(in.coord.xy);
     let dworld = max(length(dpdx(in.world)), length(dpdy(in.world)));
     let wire = fwidth(in.bary);
-    let filtered = filter_color(in, dcoord_dx, dcoord_dy, dworld);
+    let filtered = filter_color(in, dcoord_dx, dcoord_dy, dworld, 0u);
     var rgb = filtered.color.rgb;
+    let to_eye = normalize(frame.camera.xyz - in.world);
+    var n = normalize(in.normal);
+    if dot(n, to_eye) < 0.0 {
+        n = -n;
+    }
+    // The material and the bumped normal only where a view needs them (uniform branches).
+    let wants_material = frame.view.z == 2u || frame.view.x == 3u;
+    var material = frame.material.xyz;
+    var emissive = frame.emissive.xyz;
+    if wants_material {
+        material = material_at(in, dcoord_dx, dcoord_dy, dworld);
+        emissive = emissive_at(in, dcoord_dx, dcoord_dy, dworld);
+    }
+    var dh = vec2<f32>(0.0);
+    if wants_material && frame.planes.x == 3u && frame.material.w != 0.0 {
+        dh = height_derivatives(in, dcoord_dx, dcoord_dy, dworld);
+    }
+    let shading_normal = bumped_normal(n, in.world, dh);
     if frame.view.x == 1u {
         rgb = heat(f32(face_class(in.info)) / 10.0);
     } else if frame.view.x == 2u {
         rgb = heat(filtered.level / max(frame.lod.w - 1.0, 1.0));
     }
-    if frame.view.z == 1u {
-        let to_eye = normalize(frame.camera.xyz - in.world);
-        let diffuse = abs(dot(normalize(in.normal), to_eye));
+    if frame.view.x == 3u {
+        let channel = frame.planes.w;
+        if channel == 1u {
+            rgb = display_value(vec3<f32>(material.x));
+        } else if channel == 2u {
+            rgb = display_value(vec3<f32>(material.y));
+        } else if channel == 3u {
+            rgb = emissive;
+        } else if channel == 4u {
+            rgb = display_value(vec3<f32>(material.z));
+        } else {
+            rgb = display_value(0.5 + 0.5 * shading_normal);
+        }
+    } else if frame.view.z == 1u {
+        let diffuse = abs(dot(n, to_eye));
         rgb = rgb * (0.25 + 0.75 * diffuse);
+    } else if frame.view.z == 2u {
+        rgb = shade_pbr(rgb, material, emissive, shading_normal, to_eye);
     }
     if frame.view.y == 1u {
         let d = in.bary / max(wire, vec3<f32>(1e-6));
@@ -188,7 +311,7 @@ fn fs_capture(in: VertexOut) -> Capture {
     let dcoord_dx = dpdx(in.coord.xy);
     let dcoord_dy = dpdy(in.coord.xy);
     let dworld = max(length(dpdx(in.world)), length(dpdy(in.world)));
-    let filtered = filter_color(in, dcoord_dx, dcoord_dy, dworld);
+    let filtered = filter_color(in, dcoord_dx, dcoord_dy, dworld, 0u);
     var out: Capture;
     out.color = filtered.color;
     out.coord = in.coord;

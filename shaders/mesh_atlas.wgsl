@@ -10,12 +10,13 @@ override FILTER: u32 = 2u;
 @group(0) @binding(1) var s_linear: sampler;
 @group(0) @binding(2) var atlas: texture_2d_array<f32>;
 
-// Bilinear lookup of level l at texel-centre position p on page `page`: one texture for every
-// level, so the lookup does not branch on the level.
-fn sample_level(l: u32, p: vec2<f32>, page: u32) -> vec4<f32> {
+// Bilinear lookup of level l at texel-centre position p on page `page` of plane `plane` (0
+// base color, 1 material, 2 emissive: the same layers, frame.planes.y apart): one texture for
+// every level and plane, so the lookup does not branch on either.
+fn sample_level(l: u32, p: vec2<f32>, page: u32, plane: u32) -> vec4<f32> {
     let place = frame.level_place[l];
     let uv = (p + vec2<f32>(place.xy) + vec2<f32>(0.5)) * frame.atlas_size.zw;
-    return textureSampleLevel(atlas, s_linear, uv, page + place.z, 0.0);
+    return textureSampleLevel(atlas, s_linear, uv, plane * frame.planes.y + page + place.z, 0.0);
 }
 
 // 2^-e for 0 <= e <= 126, exactly, from the exponent bits (no exp2 polynomial).
@@ -45,12 +46,12 @@ fn clamp_to_face(p: vec2<f32>, block: vec4<u32>, info: vec2<u32>, l: u32) -> vec
     return origin + q;
 }
 
-fn bilinear_at(coord: vec4<f32>, info: vec2<u32>, l: u32) -> vec4<f32> {
+fn bilinear_at(coord: vec4<f32>, info: vec2<u32>, l: u32, plane: u32) -> vec4<f32> {
     let p = level_position(coord, l, face_class(info));
-    return sample_level(l, p, face_page(info));
+    return sample_level(l, p, face_page(info), plane);
 }
 
-fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> Filtered {
+fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32, plane: u32) -> Filtered {
     let top = frame.lod.w - 1.0;
     var out: Filtered;
     let lod = clamp(level_of_detail(in, dworld), 0.0, top);
@@ -60,12 +61,12 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         // A texel fetch, since GLSL (WebGL2) cannot pair one texture with two samplers.
         let p = level_position(in.coord, 0u, face_class(in.info));
         let texel = vec2<i32>(floor((p + vec2<f32>(0.5)) * frame.level0_size.zw * frame.level0_size.xy));
-        out.color = textureLoad(atlas, texel, face_page(in.info), 0);
+        out.color = textureLoad(atlas, texel, plane * frame.planes.y + face_page(in.info), 0);
         out.level = 0.0;
         return out;
     }
     if FILTER == 1u {
-        out.color = bilinear_at(in.coord, in.info, 0u);
+        out.color = bilinear_at(in.coord, in.info, 0u, plane);
         out.level = 0.0;
         return out;
     }
@@ -76,10 +77,10 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         // measures what llvmpipe makes of it (render/docs/trilinear.md).
         let l0 = u32(floor(lod));
         let f = lod - floor(lod);
-        let c0 = bilinear_at(in.coord, in.info, l0);
+        let c0 = bilinear_at(in.coord, in.info, l0, plane);
         out.color = c0;
         if f > 0.0 {
-            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top))), f);
+            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top)), plane), f);
         }
         return out;
     }
@@ -102,10 +103,10 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         let t = (f32(i) + 0.5) / f32(taps) - 0.5;
         let c = in.coord + vec4<f32>(t * major, 0.0, 0.0);
         let p0 = clamp_to_face(level_position(c, l0, k), in.block, in.info, l0);
-        var tap = sample_level(l0, p0, page);
+        var tap = sample_level(l0, p0, page, plane);
         if f > 0.0 && f < 1.0 {
             let p1 = clamp_to_face(level_position(c, l1, k), in.block, in.info, l1);
-            tap = mix(tap, sample_level(l1, p1, page), f);
+            tap = mix(tap, sample_level(l1, p1, page, plane), f);
         }
         sum += tap;
     }
@@ -113,3 +114,36 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
     return out;
 }
 
+
+// The screen-space derivatives (d/dx, d/dy) of the material plane's height, from lookups
+// inside the face: the height's gradient in the block (two central differences a texel long
+// at the level the filter reads, each end clamped into the face's triangle, solved for the
+// gradient) times the screen derivatives of the level position. Screen derivatives of the
+// filtered height itself would take their neighbours from helper pixels across the face's
+// edge, which read other blocks' texels: a seam in the normal along every edge.
+fn height_derivatives(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec2<f32> {
+    var l = 0u;
+    if FILTER >= 2u {
+        l = u32(floor(clamp(level_of_detail(in, dworld), 0.0, frame.lod.w - 1.0)));
+    }
+    let k = face_class(in.info);
+    let page = face_page(in.info);
+    let p = level_position(in.coord, l, k);
+    let a0 = clamp_to_face(p - vec2<f32>(0.5, 0.0), in.block, in.info, l);
+    let a1 = clamp_to_face(p + vec2<f32>(0.5, 0.0), in.block, in.info, l);
+    let b0 = clamp_to_face(p - vec2<f32>(0.0, 0.5), in.block, in.info, l);
+    let b1 = clamp_to_face(p + vec2<f32>(0.0, 0.5), in.block, in.info, l);
+    let da = a1 - a0;
+    let db = b1 - b0;
+    let det = da.x * db.y - da.y * db.x;
+    // Central differences a texel long; a face too small for two independent ones is flat.
+    if abs(det) < 0.05 {
+        return vec2<f32>(0.0);
+    }
+    let ha = sample_level(l, a1, page, 1u).b - sample_level(l, a0, page, 1u).b;
+    let hb = sample_level(l, b1, page, 1u).b - sample_level(l, b0, page, 1u).b;
+    // grad · da = ha, grad · db = hb.
+    let grad = vec2<f32>(ha * db.y - hb * da.y, hb * da.x - ha * db.x) / det;
+    let scale = inverse_power_of_two(min(l, k));
+    return vec2<f32>(dot(grad, dcoord_dx * scale), dot(grad, dcoord_dy * scale));
+}

@@ -104,8 +104,9 @@ fn eval_linear(level: u32, face: u32, bary: vec3<f32>) -> vec4<f32> {
     return lattice_value(rec, r, a, b) * (1.0 - s - t) + lattice_value(rec, r, a + 1u, b) * s + lattice_value(rec, r, a, b + 1u) * t;
 }
 
-fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> Filtered {
+fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32, plane: u32) -> Filtered {
     let top = frame.lod.w - 1.0;
+    // One plane only: the comparison paths read the base color (`plane` is ignored).
     var out: Filtered;
     let lod = clamp(level_of_detail(in, dworld), 0.0, top);
     out.level = lod;
@@ -119,4 +120,9 @@ fn filter_color(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworl
         out.color = c0;
     }
     return out;
+}
+
+// No material planes on the comparison paths: a flat height.
+fn height_derivatives(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec2<f32> {
+    return vec2<f32>(0.0);
 }

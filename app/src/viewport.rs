@@ -103,6 +103,7 @@ impl ViewportResources {
             resolutions: canvas.colors().face_resolutions(),
             atlas,
             chain: Some(canvas.chain()),
+            planes: canvas.material_planes(),
         };
         Ok(self.renderer.sync(device, queue, &mut self.scene, &source, &work.changes)?)
     }

@@ -7,6 +7,7 @@ pub mod export_seams;
 pub mod layers;
 pub mod lowering;
 pub mod machine;
+pub mod material_view;
 pub mod memory;
 pub mod paint;
 pub mod plot;

@@ -94,3 +94,66 @@ pub fn shade_directional(n: DVec3, v: DVec3, l: DVec3, m: &PbrMaterial, light: [
     let cos = n.dot(l).max(0.0);
     std::array::from_fn(|i| f[i] * light[i] * cos)
 }
+
+/// The viewport's light: a headlight (a directional light from the eye) of radiance `light`
+/// and a hemisphere environment, `sky` straight up (+y) and `ground` straight down,
+/// interpolated linearly in `0.5 + 0.5 y` of the direction looked up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewportLighting {
+    /// Radiance of the headlight (linear RGB).
+    pub light: [f64; 3],
+    /// Environment radiance straight up.
+    pub sky: [f64; 3],
+    /// Environment radiance straight down.
+    pub ground: [f64; 3],
+}
+
+impl ViewportLighting {
+    /// The lighting the viewport and the tests use: a white diffuse surface facing the eye
+    /// comes out near 1.
+    pub const DEFAULT: Self = Self { light: [2.4; 3], sky: [0.22, 0.24, 0.27], ground: [0.10, 0.09, 0.08] };
+
+    /// The environment's radiance towards direction `d` (unit length).
+    pub fn environment(&self, d: DVec3) -> [f64; 3] {
+        let t = (0.5 + 0.5 * d.y).clamp(0.0, 1.0);
+        std::array::from_fn(|i| self.ground[i] + (self.sky[i] - self.ground[i]) * t)
+    }
+}
+
+/// Karis's analytic fit of the split-sum environment BRDF (Unreal Engine 4 mobile,
+/// "Physically Based Shading on Mobile", 2014): the scale and bias of `F0` at perceptual
+/// roughness `roughness` and `n_dot_v`.
+pub fn environment_brdf(roughness: f64, n_dot_v: f64) -> (f64, f64) {
+    let c0 = [-1.0, -0.0275, -0.572, 0.022];
+    let c1 = [1.0, 0.0425, 1.04, -0.04];
+    let r: [f64; 4] = std::array::from_fn(|i| roughness * c0[i] + c1[i]);
+    let a004 = (r[0] * r[0]).min((-9.28 * n_dot_v.max(0.0)).exp2()) * r[0] + r[1];
+    (-1.04 * a004 + r[2], 1.04 * a004 + r[3])
+}
+
+/// What the lit viewport shows at a point of shading normal `n` seen from `v` (unit, away
+/// from the surface; the normal is turned towards `v` first): the headlight through the BRDF
+/// ([`shade_directional`] with `L = V`), the environment's diffuse (`c_diff` times the
+/// environment along `n`) and specular (`F0 · A + B` of [`environment_brdf`] times the
+/// environment along the reflection of `v`), plus `emissive`.
+pub fn shade_viewport(
+    n: DVec3,
+    v: DVec3,
+    m: &PbrMaterial,
+    emissive: [f64; 3],
+    lighting: &ViewportLighting,
+) -> [f64; 3] {
+    let n = if n.dot(v) < 0.0 { -n } else { n };
+    let direct = shade_directional(n, v, v, m, lighting.light);
+    let metallic = m.metallic.clamp(0.0, 1.0);
+    let (a, b) = environment_brdf(m.roughness.clamp(0.0, 1.0), n.dot(v));
+    let diffuse_env = lighting.environment(n);
+    let reflected = (2.0 * n.dot(v) * n - v).normalize_or_zero();
+    let specular_env = lighting.environment(reflected);
+    std::array::from_fn(|i| {
+        let base = m.base_color[i];
+        let f0 = DIELECTRIC_F0 + (base - DIELECTRIC_F0) * metallic;
+        let c_diff = base * (1.0 - metallic);
+        direct[i] + c_diff * diffuse_env[i] + (f0 * a + b) * specular_env[i] + emissive[i]
+    })
+}

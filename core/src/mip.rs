@@ -308,6 +308,13 @@ impl<S: ColorStorage> MipChain<S> {
         Ok(())
     }
 
+    /// The fewest levels the chain keeps ([`MipChain::with_min_levels`]): a chain made with
+    /// the same minimum over the same resolutions has the same levels.
+    #[inline]
+    pub fn min_levels(&self) -> usize {
+        self.min_levels
+    }
+
     /// Number of levels: `1 + log2` of the largest face resolution (or the minimum asked for).
     #[inline]
     pub fn level_count(&self) -> usize {

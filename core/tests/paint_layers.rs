@@ -390,3 +390,132 @@ fn a_stroke_on_a_layer_shows_what_the_same_stroke_on_the_colors_shows() {
         assert!(worst <= 2, "{mode:?}: {worst} steps apart");
     }
 }
+
+/// The texels of every face's block, at every level, of one material plane: from the
+/// renderer's point of view, what it holds after applying the canvas's edits.
+type PlaneTexels = std::collections::HashMap<(u32, u32, u32, u32), Vec<u8>>;
+
+fn plane_texels(atlas: &meshcolors::atlas::Atlas, chain: &meshcolors::MipChain<Rgba16>) -> PlaneTexels {
+    let layout = atlas.layout();
+    let bpp = atlas.format().bytes_per_texel();
+    let mut out = PlaneTexels::new();
+    for l in 0..layout.level_count() {
+        let tex = meshcolors::atlas::Atlas::level_texture(chain, layout, atlas.format(), l).unwrap();
+        for f in 0..layout.face_count() {
+            let b = layout.face(f).block as usize;
+            let [x0, y0, s] = layout.block_rect(b, l);
+            let page = layout.blocks()[b].page;
+            for y in y0..y0 + s {
+                for x in x0..x0 + s {
+                    let at = tex.offset(page, x, y, bpp);
+                    #[expect(clippy::cast_possible_truncation, reason = "few levels")]
+                    out.insert((l as u32, page, x, y), tex.data[at..at + bpp].to_vec());
+                }
+            }
+        }
+    }
+    out
+}
+
+fn apply_plane_update(mirror: &mut PlaneTexels, update: &meshcolors::atlas::AtlasUpdate, bpp: usize) {
+    let mut at = 0;
+    for r in &update.rects {
+        for y in 0..r.height {
+            for x in 0..r.width {
+                mirror.insert((r.level, r.page, r.x + x, r.y + y), update.data[at..at + bpp].to_vec());
+                at += bpp;
+            }
+        }
+    }
+    assert_eq!(at, update.data.len(), "an update's texels are its rectangles'");
+}
+
+#[test]
+fn material_planes_follow_every_step_and_their_updates_cover_what_changed() {
+    use meshcolors::atlas::{LayoutOptions, TexelFormat, TexelStore};
+    use meshcolors::layers::Plane;
+    let mut c = sphere_canvas();
+    c.enable_atlas_with(LayoutOptions::default(), TexelFormat::Rgba16Float, TexelStore::Streamed).unwrap();
+    assert!(c.set_material_planes(true).unwrap().atlas.is_empty(), "no planes with layers off");
+    assert!(c.material_planes().is_none());
+    c.enable_layers().unwrap();
+    let edit = c.set_material_planes(true).unwrap();
+    assert!(edit.atlas.relayout, "turning the planes on rebuilds the renderer's scene");
+    assert!(c.set_material_planes(true).unwrap().atlas.is_empty(), "already on: nothing");
+    let bpp = TexelFormat::Rgba16Float.bytes_per_texel();
+    let mirrors = |c: &Canvas| -> Vec<PlaneTexels> {
+        let planes = c.material_planes().unwrap();
+        Plane::ALL.iter().map(|&p| plane_texels(c.atlas().unwrap(), planes.chain(p))).collect()
+    };
+    let mut held = mirrors(&c);
+    let check = |c: &Canvas, held: &[PlaneTexels], when: &str| {
+        let planes = c.material_planes().expect("planes kept");
+        let (stack, colors) = (c.layers().unwrap(), c.colors());
+        colors.for_each_key(|k| {
+            for plane in Plane::ALL {
+                let want = Rgba16::from_linear(plane.value(stack, colors, k));
+                let got = Rgba16::from_linear(planes.chain(plane).base().get(k).unwrap());
+                assert_eq!(got, want, "{when}: {plane:?} at {k:?}");
+            }
+        });
+        for (mirror, fresh) in held.iter().zip(mirrors(c)) {
+            for (texel, bytes) in &fresh {
+                assert_eq!(mirror.get(texel), Some(bytes), "{when}: texel {texel:?} not brought up to date");
+            }
+        }
+    };
+    let follow = |held: &mut Vec<PlaneTexels>, c: &Canvas, edit: &meshcolors::paint::Edit| {
+        if edit.atlas.relayout {
+            *held = mirrors(c);
+        } else {
+            for (mirror, u) in held.iter_mut().zip(&edit.atlas.planes) {
+                apply_plane_update(mirror, u, bpp);
+            }
+        }
+    };
+    let (_, top) = c.add_paint_layer("material").unwrap();
+    c.settings.paint_channels =
+        ChannelSet::only(Channel::Roughness).with(Channel::Emissive, true).with(Channel::Height, true);
+    c.settings.paint_material.roughness = 0.1;
+    c.settings.paint_material.emissive = [0.8, 0.3, 0.0];
+    c.settings.paint_material.height = 0.9;
+    let mut rng = Rng::new(9);
+    // Strokes refine faces (adaptive cap 16): the atlas grows and faces move.
+    c.begin_stroke(Brush { radius: 0.25, hardness: 0.7, flow: 1.0, ..Brush::default() }, 0.0).unwrap();
+    let start = DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, 1.0).normalize();
+    let mut moved = 0;
+    for i in 0..6 {
+        let p = (start + DVec3::new(0.08 * f64::from(i), 0.05 * f64::from(i), 0.0)).normalize() * 3.0;
+        if let Some(h) = c.pick(&Ray { origin: p, direction: -p }) {
+            let edit = c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+            moved += edit.atlas.moved.len();
+            follow(&mut held, &c, &edit);
+        }
+    }
+    let edit = c.end_stroke().unwrap();
+    follow(&mut held, &c, &edit);
+    assert!(moved > 0, "the stroke refined faces into new blocks");
+    check(&c, &held, "stroke");
+    let edit = c
+        .change_layer(top, "half", |l, _| {
+            l.set_channel_opacity(Channel::Emissive, 0.5)?;
+            Ok(())
+        })
+        .unwrap();
+    follow(&mut held, &c, &edit);
+    check(&c, &held, "emissive opacity");
+    let edit = c.fill(FillTarget::Mesh, LinearRgba::new(0.2, 0.4, 0.6, 1.0), 0.5).unwrap();
+    follow(&mut held, &c, &edit);
+    check(&c, &held, "fill");
+    for step in 0..3 {
+        let edit = c.undo().unwrap().unwrap();
+        follow(&mut held, &c, &edit);
+        check(&c, &held, &format!("undo {step}"));
+    }
+    let edit = c.redo().unwrap().unwrap();
+    follow(&mut held, &c, &edit);
+    check(&c, &held, "redo");
+    // Dropped when no view needs them.
+    assert!(c.set_material_planes(false).unwrap().atlas.relayout);
+    assert!(c.material_planes().is_none());
+}

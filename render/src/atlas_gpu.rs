@@ -7,8 +7,14 @@
 //! already placed moves in a growing layout) and only the edit's rectangles are uploaded.
 //! A streamed atlas ([`TexelStore::Streamed`]) keeps no texels on the CPU: its updates carry
 //! their rectangles' texels, and a whole upload makes each level from the mip chain.
+//!
+//! With material planes ([`MaterialPlanes`]) the texture holds three planes of the same
+//! layers: plane 0 the base color, 1 the material (roughness, metallic, height), 2 emissive;
+//! plane `p`'s copy of layer `z` is layer `p * plane_layers + z`, so every plane is read with
+//! the same 4D coordinates.
 
 use meshcolors::atlas::{Atlas, AtlasUpdate, LevelTexture, TexelFormat, TexelStore};
+use meshcolors::layers::{MaterialPlanes, Plane};
 use meshcolors::{MipChain, Rgba16};
 
 use crate::error::RenderError;
@@ -81,28 +87,35 @@ pub struct AtlasGpu {
     view: wgpu::TextureView,
     packing: LevelPacking,
     format: TexelFormat,
+    /// Layers of one plane.
     layers: u32,
     pages: u32,
+    /// Planes held: 1 (base color) or 3 (with the material planes).
+    planes: u32,
 }
 
 impl AtlasGpu {
     /// Packs the levels into one texture and uploads every texel: from the atlas's own levels,
-    /// or, for a streamed atlas, made from `chain` one level at a time.
+    /// or, for a streamed atlas, made from `chain` one level at a time; with `planes`, their
+    /// levels too, made from their chains.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         atlas: &Atlas,
         chain: Option<&MipChain<Rgba16>>,
+        planes: Option<&MaterialPlanes>,
     ) -> Result<Self, RenderError> {
-        let gpu = Self::allocate(device, atlas, false)?;
+        let gpu = Self::allocate(device, atlas, false, if planes.is_some() { 3 } else { 1 })?;
         for l in 0..atlas.layout().level_count() {
             gpu.upload_level(queue, atlas, chain, l)?;
+            gpu.upload_plane_levels(queue, atlas, planes, l)?;
         }
         Ok(gpu)
     }
 
-    /// An empty texture for `atlas`, with the room growth asks for when `headroom`.
-    fn allocate(device: &wgpu::Device, atlas: &Atlas, headroom: bool) -> Result<Self, RenderError> {
+    /// An empty texture of `planes` planes for `atlas`, with the room growth asks for when
+    /// `headroom`.
+    fn allocate(device: &wgpu::Device, atlas: &Atlas, headroom: bool, planes: u32) -> Result<Self, RenderError> {
         let format = atlas.format();
         if format == TexelFormat::Rgba32Float && !device.features().contains(wgpu::Features::FLOAT32_FILTERABLE) {
             return Err(RenderError::MissingFeature("filtering of rgba32float textures (FLOAT32_FILTERABLE)"));
@@ -115,16 +128,20 @@ impl AtlasGpu {
             headroom,
         )?;
         let layers = array_layers(device, packing.layers);
-        if layers > limits.max_texture_array_layers {
+        if layers * planes > limits.max_texture_array_layers {
             return Err(RenderError::DeviceLimit {
                 what: "array layers",
-                needed: layers,
+                needed: layers * planes,
                 allowed: limits.max_texture_array_layers,
             });
         }
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("mesh color atlas (all levels)"),
-            size: wgpu::Extent3d { width: packing.size[0], height: packing.size[1], depth_or_array_layers: layers },
+            size: wgpu::Extent3d {
+                width: packing.size[0],
+                height: packing.size[1],
+                depth_or_array_layers: layers * planes,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -136,10 +153,10 @@ impl AtlasGpu {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        Ok(Self { texture, view, packing, format, layers, pages: atlas.layout().page_count() })
+        Ok(Self { texture, view, packing, format, layers, pages: atlas.layout().page_count(), planes })
     }
 
-    /// Uploads level `l` whole.
+    /// Uploads level `l` of the base color whole.
     fn upload_level(
         &self,
         queue: &wgpu::Queue,
@@ -157,6 +174,32 @@ impl AtlasGpu {
                 &made
             }
         };
+        self.write_level(queue, level, l, 0);
+        Ok(())
+    }
+
+    /// Uploads level `l` of every material plane whole (nothing without planes).
+    fn upload_plane_levels(
+        &self,
+        queue: &wgpu::Queue,
+        atlas: &Atlas,
+        planes: Option<&MaterialPlanes>,
+        l: usize,
+    ) -> Result<(), RenderError> {
+        if self.planes == 1 {
+            return Ok(());
+        }
+        let planes = planes.ok_or(RenderError::NotEnabled("the material planes of a scene that shows them"))?;
+        for (p, plane) in (1..).zip(Plane::ALL) {
+            let level = Atlas::level_texture(planes.chain(plane), atlas.layout(), atlas.format(), l)
+                .map_err(|e| RenderError::Atlas(e.to_string()))?;
+            self.write_level(queue, &level, l, p);
+        }
+        Ok(())
+    }
+
+    /// Writes a whole level's texels into plane `plane`.
+    fn write_level(&self, queue: &wgpu::Queue, level: &LevelTexture, l: usize, plane: u32) {
         #[expect(clippy::cast_possible_truncation, reason = "bytes per texel")]
         let bpp = self.format.bytes_per_texel() as u32;
         let place = &self.packing.levels[l];
@@ -175,7 +218,7 @@ impl AtlasGpu {
                         origin: wgpu::Origin3d {
                             x: place.origin[0],
                             y: place.origin[1] + y,
-                            z: place.first_layer + page,
+                            z: plane * self.layers + place.first_layer + page,
                         },
                         aspect: wgpu::TextureAspect::All,
                     },
@@ -190,16 +233,16 @@ impl AtlasGpu {
                 y += rows;
             }
         }
-        Ok(())
     }
 
-    /// Uploads the new levels an update lists whole ([`AtlasUpdate::whole_levels`]), then its
-    /// rectangles; returns the bytes sent.
+    /// Uploads the new levels an update lists whole ([`AtlasUpdate::whole_levels`], of every
+    /// plane held), then its rectangles; returns the bytes sent.
     pub fn apply(
         &self,
         queue: &wgpu::Queue,
         atlas: &Atlas,
         chain: Option<&MipChain<Rgba16>>,
+        planes: Option<&MaterialPlanes>,
         update: &AtlasUpdate,
     ) -> Result<u64, RenderError> {
         let mut bytes = 0;
@@ -207,11 +250,34 @@ impl AtlasGpu {
             let l = l as usize;
             if l < self.packing.levels.len() && l < atlas.layout().level_count() {
                 self.upload_level(queue, atlas, chain, l)?;
+                self.upload_plane_levels(queue, atlas, planes, l)?;
                 let [w, h] = atlas.layout().level_size(l);
-                bytes += u64::from(w) * u64::from(h) * u64::from(self.pages) * self.format.bytes_per_texel() as u64;
+                bytes += u64::from(w)
+                    * u64::from(h)
+                    * u64::from(self.pages * self.planes)
+                    * self.format.bytes_per_texel() as u64;
             }
         }
         Ok(bytes + self.update(queue, atlas, update))
+    }
+
+    /// Uploads the material planes' rectangles (with their texels, in [`Plane::ALL`] order);
+    /// nothing when this texture holds no planes. Returns the bytes sent.
+    pub fn apply_planes(&self, queue: &wgpu::Queue, updates: &[AtlasUpdate]) -> u64 {
+        if self.planes == 1 {
+            return 0;
+        }
+        (1..).zip(updates).map(|(p, u)| self.write_rects(queue, None, u, p)).sum()
+    }
+
+    /// Planes held: 1 (base color) or 3 (with the material planes).
+    pub fn plane_count(&self) -> u32 {
+        self.planes
+    }
+
+    /// Layers of one plane: plane `p`'s layer `z` is `p * plane_layers() + z`.
+    pub fn plane_layers(&self) -> u32 {
+        self.layers
     }
 
     /// Frees the texture now (a browser would otherwise keep it until garbage collection).
@@ -224,24 +290,26 @@ impl AtlasGpu {
     /// the edit's rectangles. Levels the old texture lacked are left empty: a growing
     /// atlas's update lists them to be uploaded whole.
     pub fn grown(&self, device: &wgpu::Device, queue: &wgpu::Queue, atlas: &Atlas) -> Result<Self, RenderError> {
-        let fresh = Self::allocate(device, atlas, true)?;
+        let fresh = Self::allocate(device, atlas, true, self.planes)?;
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("atlas growth") });
         for (old, new) in self.packing.levels.iter().zip(&fresh.packing.levels) {
             let size = [old.size[0].min(new.size[0]), old.size[1].min(new.size[1])];
             // One layer per copy: the GL backend copies through a framebuffer layer.
-            for page in 0..self.pages.min(fresh.pages) {
+            let layers = (0..self.planes).flat_map(|p| (0..self.pages.min(fresh.pages)).map(move |page| (p, page)));
+            for (plane, page) in layers {
+                let (from, to) = (plane * self.layers + page, plane * fresh.layers + page);
                 encoder.copy_texture_to_texture(
                     wgpu::TexelCopyTextureInfo {
                         texture: &self.texture,
                         mip_level: 0,
-                        origin: wgpu::Origin3d { x: old.origin[0], y: old.origin[1], z: old.first_layer + page },
+                        origin: wgpu::Origin3d { x: old.origin[0], y: old.origin[1], z: old.first_layer + from },
                         aspect: wgpu::TextureAspect::All,
                     },
                     wgpu::TexelCopyTextureInfo {
                         texture: &fresh.texture,
                         mip_level: 0,
-                        origin: wgpu::Origin3d { x: new.origin[0], y: new.origin[1], z: new.first_layer + page },
+                        origin: wgpu::Origin3d { x: new.origin[0], y: new.origin[1], z: new.first_layer + to },
                         aspect: wgpu::TextureAspect::All,
                     },
                     wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
@@ -255,8 +323,15 @@ impl AtlasGpu {
     /// Uploads the rectangles an incremental update rewrote (from the update's texels for a
     /// streamed atlas, else from the atlas's levels); returns the bytes sent.
     pub fn update(&self, queue: &wgpu::Queue, atlas: &Atlas, update: &AtlasUpdate) -> u64 {
+        let kept = (atlas.store() == TexelStore::Kept).then_some(atlas);
+        self.write_rects(queue, kept, update, 0)
+    }
+
+    /// Writes an update's rectangles into plane `plane`: from `kept`'s levels (an atlas that
+    /// keeps its texels), else from the texels the update carries.
+    fn write_rects(&self, queue: &wgpu::Queue, kept: Option<&Atlas>, update: &AtlasUpdate, plane: u32) -> u64 {
         let bpp = self.format.bytes_per_texel();
-        let streamed = atlas.store() == TexelStore::Streamed;
+        let streamed = kept.is_none();
         let offsets = if streamed { update.offsets(self.format) } else { Vec::new() };
         let mut bytes = 0u64;
         for (i, r) in update.rects.iter().enumerate() {
@@ -275,7 +350,7 @@ impl AtlasGpu {
                     rows_per_image: Some(r.height),
                 };
                 (update.data.get(start..start + row_bytes * r.height as usize), layout)
-            } else {
+            } else if let Some(atlas) = kept {
                 let level = atlas.level(r.level as usize);
                 let start = level.offset(r.page, r.x, r.y, bpp);
                 let stride = level.stride as usize * bpp;
@@ -286,6 +361,8 @@ impl AtlasGpu {
                     rows_per_image: Some(r.height),
                 };
                 (level.data.get(start..start + len), layout)
+            } else {
+                continue;
             };
             // An update always holds its rectangles' texels (the core checks it); one that did
             // not would leave its rectangle as it was rather than fail the frame.
@@ -297,7 +374,7 @@ impl AtlasGpu {
                     origin: wgpu::Origin3d {
                         x: place.origin[0] + r.x,
                         y: place.origin[1] + r.y,
-                        z: place.first_layer + r.page,
+                        z: plane * self.layers + place.first_layer + r.page,
                     },
                     aspect: wgpu::TextureAspect::All,
                 },
@@ -312,11 +389,13 @@ impl AtlasGpu {
 
     /// True when `atlas` still fits this texture: the same levels, pages and format, and every
     /// level within the room it was given (then edits upload only their rectangles).
-    pub fn fits(&self, atlas: &Atlas) -> bool {
+    /// `planes`: whether the scene shows the material planes.
+    pub fn fits(&self, atlas: &Atlas, planes: bool) -> bool {
         let layout = atlas.layout();
         layout.level_count() == self.packing.levels.len()
             && layout.page_count() == self.pages
             && atlas.format() == self.format
+            && self.planes == if planes { 3 } else { 1 }
             && self.packing.levels.iter().enumerate().all(|(l, p)| {
                 let [w, h] = layout.level_size(l);
                 w <= p.size[0] && h <= p.size[1]
@@ -342,9 +421,9 @@ impl AtlasGpu {
         &self.packing
     }
 
-    /// Bytes of the packed texture as allocated (all layers).
+    /// Bytes of the packed texture as allocated (all layers of every plane).
     pub fn byte_size(&self) -> u64 {
-        packed_bytes(&self.packing, self.format, self.layers)
+        packed_bytes(&self.packing, self.format, self.layers) * u64::from(self.planes)
     }
 
     /// The texel format.

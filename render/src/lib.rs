@@ -41,7 +41,10 @@ pub use mesh_gpu::{AtlasVertex, MeshGpu, atlas_vertices, bounds};
 pub use meshcolors::atlas::vertex_spacing;
 pub use offscreen::{Capture, IMAGE_FORMAT, Image, offscreen_target, read_texture};
 pub use packing::{LevelPacking, LevelPlacement, pack_levels, pack_levels_in};
-pub use pipeline::{DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, RenderSettings, Target, ViewMode};
+pub use pipeline::{
+    ChannelView, ConstantMaterial, DEPTH_FORMAT, FilterMode, GpuScene, LodMode, MeshRenderer, RenderSettings, Shading,
+    Target, ViewMode,
+};
 pub use plain::plain_mips;
 pub use present::{Blitter, ViewTarget};
 pub use probe::{SubTexelPrecision, measure_subtexel_precision};

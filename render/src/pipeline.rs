@@ -73,6 +73,85 @@ pub enum ViewMode {
     ResolutionHeatMap,
     /// The mip level chosen per pixel as a heat map.
     MipLevel,
+    /// One material channel, unlit, its value as the displayed gray (or color).
+    Channel(ChannelView),
+}
+
+/// The material channel a [`ViewMode::Channel`] view shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ChannelView {
+    /// Perceptual roughness, as a gray.
+    Roughness,
+    /// Metalness, as a gray.
+    Metallic,
+    /// The emitted color.
+    Emissive,
+    /// Height (0.5 the surface), as a gray.
+    Height,
+    /// The shading normal (world space, `0.5 + 0.5 n`), with the height's bumps.
+    Normal,
+}
+
+impl ChannelView {
+    /// Every channel view.
+    pub const ALL: [Self; 5] = [Self::Roughness, Self::Metallic, Self::Emissive, Self::Height, Self::Normal];
+
+    /// A lower-case name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Roughness => "roughness",
+            Self::Metallic => "metallic",
+            Self::Emissive => "emissive",
+            Self::Height => "height",
+            Self::Normal => "normal",
+        }
+    }
+
+    const fn code(self) -> u32 {
+        match self {
+            Self::Roughness => 1,
+            Self::Metallic => 2,
+            Self::Emissive => 3,
+            Self::Height => 4,
+            Self::Normal => 5,
+        }
+    }
+}
+
+/// How a lit view shades.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Shading {
+    /// The colors under a soft headlight (diffuse only): what painting needs.
+    #[default]
+    Headlight,
+    /// The glTF metallic-roughness model ([`meshcolors::brdf::shade_viewport`]) under the
+    /// headlight and environment of [`meshcolors::brdf::ViewportLighting::DEFAULT`], with the
+    /// material planes (or [`RenderSettings::material`] where the scene has none) and the
+    /// height's bumps.
+    Pbr,
+}
+
+/// The material of a scene without material planes (and the height's scale).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantMaterial {
+    /// Perceptual roughness.
+    pub roughness: f32,
+    /// Metalness.
+    pub metallic: f32,
+    /// Height (0.5 the surface).
+    pub height: f32,
+    /// Emitted color (linear).
+    pub emissive: [f32; 3],
+}
+
+impl Default for ConstantMaterial {
+    /// The base of a new layer stack ([`meshcolors::layers::Material::default`]).
+    fn default() -> Self {
+        let m = meshcolors::layers::Material::default();
+        #[expect(clippy::cast_possible_truncation, reason = "shader values")]
+        let f = |x: f64| x as f32;
+        Self { roughness: f(m.roughness), metallic: f(m.metallic), height: f(m.height), emissive: m.emissive.map(f) }
+    }
 }
 
 /// How the level of detail is chosen.
@@ -101,8 +180,14 @@ pub struct RenderSettings {
     pub view: ViewMode,
     /// Overlay the triangle edges.
     pub wireframe: bool,
-    /// Headlight shading (off: the raw colors).
+    /// Lit (off: the raw colors).
     pub lighting: bool,
+    /// How a lit view shades.
+    pub shading: Shading,
+    /// The material where the scene has no material planes.
+    pub material: ConstantMaterial,
+    /// World units a height of 1 stands above a height of 0 (the bumps' depth).
+    pub bump_height: f32,
     /// Level-of-detail rule.
     pub lod_mode: LodMode,
     /// A fixed level instead of the automatic one.
@@ -120,6 +205,9 @@ impl Default for RenderSettings {
             view: ViewMode::Color,
             wireframe: false,
             lighting: true,
+            shading: Shading::Headlight,
+            material: ConstantMaterial::default(),
+            bump_height: 0.0,
             lod_mode: LodMode::Consistent,
             forced_level: None,
             lod_bias: 0.0,
@@ -140,6 +228,11 @@ struct FrameUniform {
     level0_size: [f32; 4],
     level_place: [[u32; 4]; LEVEL_SLOTS],
     atlas_size: [f32; 4],
+    planes: [u32; 4],
+    material: [f32; 4],
+    emissive: [f32; 4],
+    sky: [f32; 4],
+    ground: [f32; 4],
 }
 
 /// The render targets a pipeline draws into.
@@ -372,7 +465,7 @@ impl MeshRenderer {
         mesh: &Mesh,
         res: &[meshcolors::Resolution],
     ) -> Result<GpuScene, RenderError> {
-        self.create_scene_from(device, queue, &SceneSource { mesh, resolutions: res, atlas, chain: None })
+        self.create_scene_from(device, queue, &SceneSource { mesh, resolutions: res, atlas, chain: None, planes: None })
     }
 
     /// Puts `source`'s atlas (kept, or streamed: then its levels are made from the source's
@@ -383,8 +476,8 @@ impl MeshRenderer {
         queue: &wgpu::Queue,
         source: &SceneSource<'_>,
     ) -> Result<GpuScene, RenderError> {
-        let SceneSource { mesh, resolutions, atlas, chain } = *source;
-        let atlas_gpu = AtlasGpu::new(device, queue, atlas, chain)?;
+        let SceneSource { mesh, resolutions, atlas, chain, planes } = *source;
+        let atlas_gpu = AtlasGpu::new(device, queue, atlas, chain, planes)?;
         let mesh_gpu = MeshGpu::new(device, mesh, atlas.layout(), resolutions)?;
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("mesh colors frame"),
@@ -431,6 +524,11 @@ impl MeshRenderer {
             [sw, sh, 1.0 / sw, 1.0 / sh]
         };
         let packing = scene.atlas.packing();
+        let m = settings.material;
+        let lighting = meshcolors::brdf::ViewportLighting::DEFAULT;
+        #[expect(clippy::cast_possible_truncation, reason = "shader values")]
+        let (light, sky, ground) =
+            (lighting.light.map(|x| x as f32), lighting.sky.map(|x| x as f32), lighting.ground.map(|x| x as f32));
         let mut level_place = [[0u32; 4]; LEVEL_SLOTS];
         for (slot, place) in level_place.iter_mut().zip(&packing.levels) {
             *slot = [place.origin[0], place.origin[1], place.first_layer, 0];
@@ -450,9 +548,14 @@ impl MeshRenderer {
                     ViewMode::Color => 0,
                     ViewMode::ResolutionHeatMap => 1,
                     ViewMode::MipLevel => 2,
+                    ViewMode::Channel(_) => 3,
                 },
                 u32::from(settings.wireframe),
-                u32::from(settings.lighting),
+                match (settings.lighting, settings.shading) {
+                    (false, _) => 0,
+                    (true, Shading::Headlight) => 1,
+                    (true, Shading::Pbr) => 2,
+                },
                 match settings.lod_mode {
                     LodMode::Consistent => 0,
                     LodMode::Derivatives => 1,
@@ -463,6 +566,20 @@ impl MeshRenderer {
             level0_size: packing.levels.first().map_or([1.0; 4], |l| inverse(l.size)),
             level_place,
             atlas_size: inverse(packing.size),
+            planes: [
+                // Only the atlas's own filters read the planes.
+                if settings.filter.constant().is_some() { scene.atlas.plane_count() } else { 1 },
+                scene.atlas.plane_layers(),
+                0,
+                match settings.view {
+                    ViewMode::Channel(c) => c.code(),
+                    _ => 0,
+                },
+            ],
+            material: [m.roughness, m.metallic, m.height, settings.bump_height],
+            emissive: [m.emissive[0], m.emissive[1], m.emissive[2], light[0]],
+            sky: [sky[0], sky[1], sky[2], 0.0],
+            ground: [ground[0], ground[1], ground[2], 0.0],
         };
         queue.write_buffer(&scene.uniform, 0, bytemuck::bytes_of(&uniform));
     }

@@ -2,6 +2,7 @@
 //! incremental upload and a rebuild.
 
 use meshcolors::atlas::{Atlas, AtlasChange};
+use meshcolors::layers::MaterialPlanes;
 use meshcolors::{Mesh, MipChain, Resolution, Rgba16};
 
 use crate::atlas_gpu::AtlasGpu;
@@ -21,11 +22,15 @@ pub struct SceneSource<'a> {
     pub atlas: &'a Atlas,
     /// The mip chain of a streamed atlas (`None` for one that keeps its texels).
     pub chain: Option<&'a MipChain<Rgba16>>,
+    /// The material planes, laid out in the atlas's blocks, when the scene shows them (lit
+    /// with the material, or one of its channels); `None`: the renderer's constant material.
+    pub planes: Option<&'a MaterialPlanes>,
 }
 
 impl MeshRenderer {
     /// Brings `scene` up to date with `changes` of `source`'s atlas, applied in order: builds it
-    /// when there is none yet or a change is a relayout, and otherwise uploads the dirty
+    /// when there is none yet, a change is a relayout or the planes came or went, and otherwise
+    /// uploads the dirty
     /// rectangles and rewrites moved faces' vertices ([`MeshRenderer::apply_change`]).
     /// Returns the bytes sent from the CPU.
     pub fn sync(
@@ -37,7 +42,7 @@ impl MeshRenderer {
         changes: &[AtlasChange],
     ) -> Result<u64, RenderError> {
         match scene {
-            Some(s) if !changes.iter().any(|c| c.relayout) => {
+            Some(s) if !changes.iter().any(|c| c.relayout) && s.atlas.plane_count() == plane_count(source) => {
                 let mut bytes = 0;
                 for change in changes {
                     bytes += self.apply_change(device, queue, s, source, change)?;
@@ -69,8 +74,8 @@ impl MeshRenderer {
         source: &SceneSource<'_>,
         change: &AtlasChange,
     ) -> Result<u64, RenderError> {
-        let SceneSource { mesh, resolutions, atlas, chain } = *source;
-        if change.relayout {
+        let SceneSource { mesh, resolutions, atlas, chain, planes } = *source;
+        if change.relayout || scene.atlas.plane_count() != plane_count(source) {
             let fresh = self.create_scene_from(device, queue, source)?;
             let bytes = whole_bytes(&fresh);
             scene.atlas.destroy();
@@ -79,11 +84,11 @@ impl MeshRenderer {
             return Ok(bytes);
         }
         let mut bytes = 0;
-        if !scene.atlas.fits(atlas) {
+        if !scene.atlas.fits(atlas, planes.is_some()) {
             let replacement = if scene.atlas.can_grow_into(atlas) {
                 scene.atlas.grown(device, queue, atlas)?
             } else {
-                let whole = AtlasGpu::new(device, queue, atlas, chain)?;
+                let whole = AtlasGpu::new(device, queue, atlas, chain, planes)?;
                 bytes += whole.byte_size();
                 whole
             };
@@ -92,13 +97,19 @@ impl MeshRenderer {
             scene.bind_group = self.atlas_bind_group(device, &scene.uniform, &scene.atlas);
         }
         if let Some(u) = &change.update {
-            bytes += scene.atlas.apply(queue, atlas, chain, u)?;
+            bytes += scene.atlas.apply(queue, atlas, chain, planes, u)?;
         }
+        bytes += scene.atlas.apply_planes(queue, &change.planes);
         if !change.moved.is_empty() {
             bytes += scene.mesh.update_faces(queue, mesh, atlas.layout(), resolutions, &change.moved)?;
         }
         Ok(bytes)
     }
+}
+
+/// Planes a scene of `source` holds.
+fn plane_count(source: &SceneSource<'_>) -> u32 {
+    if source.planes.is_some() { 3 } else { 1 }
 }
 
 /// Bytes a scene built from scratch sent: its atlas and its vertices.

@@ -17,6 +17,7 @@ fn source(canvas: &Canvas) -> SceneSource<'_> {
         resolutions: canvas.colors().face_resolutions(),
         atlas: canvas.atlas().expect("the atlas is enabled"),
         chain: Some(canvas.chain()),
+        planes: canvas.material_planes(),
     }
 }
 

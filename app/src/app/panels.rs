@@ -4,7 +4,7 @@
 use crate::studio::Tool;
 use egui::{Color32, Key, Modifiers, Sense, Vec2 as EVec2};
 use meshcolors::paint::BlendMode;
-use meshcolors_render::{FilterMode, ViewMode};
+use meshcolors_render::{ChannelView, FilterMode, Shading, ViewMode};
 
 use super::{EguiApp, blend_name};
 
@@ -153,6 +153,35 @@ impl EguiApp {
             }
         });
         ui.checkbox(&mut studio.view.lighting, "lighting");
+        let shading_name = |s: Shading| match s {
+            Shading::Headlight => "headlight",
+            Shading::Pbr => "material (PBR)",
+        };
+        egui::ComboBox::from_label("shading")
+            .selected_text(shading_name(studio.view.shading))
+            .show_ui(ui, |ui| {
+                for s in [Shading::Headlight, Shading::Pbr] {
+                    ui.selectable_value(&mut studio.view.shading, s, shading_name(s));
+                }
+            })
+            .response
+            .on_hover_text("headlight: the colors, softly lit; material: glTF metallic-roughness with every channel");
+        let shown = match studio.view.view {
+            ViewMode::Channel(c) => c.name(),
+            _ => "base color",
+        };
+        egui::ComboBox::from_label("channel")
+            .selected_text(shown)
+            .show_ui(ui, |ui| {
+                if ui.selectable_label(!matches!(studio.view.view, ViewMode::Channel(_)), "base color").clicked() {
+                    studio.view.view = ViewMode::Color;
+                }
+                for c in ChannelView::ALL {
+                    ui.selectable_value(&mut studio.view.view, ViewMode::Channel(c), c.name());
+                }
+            })
+            .response
+            .on_hover_text("show one material channel, unlit (normal: with the height's bumps)");
         ui.checkbox(&mut studio.view.wireframe, "wireframe");
         let mut mips = studio.view.view == ViewMode::MipLevel;
         if ui.checkbox(&mut mips, "mip level").changed() {

@@ -132,11 +132,14 @@ impl EguiApp {
                 self.upload_latency.record(upload_started.elapsed().as_secs_f64() * 1e3);
             }
         }
+        studio.follow_view();
         let settings = RenderSettings {
             filter: studio.view.filter,
             view: studio.view.view,
             wireframe: studio.view.wireframe,
             lighting: studio.view.lighting,
+            shading: studio.view.shading,
+            bump_height: studio.camera.scene_radius * crate::studio::BUMP_DEPTH,
             ..RenderSettings::default()
         };
         let ppp = ui.ctx().pixels_per_point();

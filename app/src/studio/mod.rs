@@ -100,6 +100,10 @@ pub struct Studio {
 /// The atlas format the app renders with (signed, so extrapolated texels are exact).
 pub const ATLAS_FORMAT: TexelFormat = TexelFormat::Rgba16Float;
 
+/// How deep the height channel's bumps are shown: a height of 1 stands this fraction of the
+/// scene's radius above a height of 0 (a height of 0.5 is the surface).
+pub const BUMP_DEPTH: f32 = 0.02;
+
 /// sRGB bytes to a linear color.
 pub fn srgb8_to_linear(c: [u8; 3]) -> LinearRgba {
     LinearRgba::new(
@@ -445,6 +449,23 @@ impl Studio {
         self.revision = revision;
         self.message = "optimise cancelled: the document is as it was".into();
         Ok(())
+    }
+
+    /// Keeps the canvas's material planes while the view shows the material (and drops them
+    /// when it no longer does: nothing computed that the view does not need). Called before
+    /// the viewport draws.
+    pub fn follow_view(&mut self) {
+        match self.canvas.set_material_planes(self.view.shows_material()) {
+            Ok(edit) => {
+                if !edit.atlas.is_empty() {
+                    self.work.changes.push(edit.atlas);
+                }
+            }
+            Err(e) => {
+                log::error!("{e}");
+                self.message = format!("the material view could not be made: {e}");
+            }
+        }
     }
 
     /// True when edits left GPU work since the last [`Studio::take_gpu_work`].

@@ -2,7 +2,7 @@
 //! shown and edited by the panels).
 
 use meshcolors::paint::BlendMode;
-use meshcolors_render::{FilterMode, ViewMode};
+use meshcolors_render::{FilterMode, Shading, ViewMode};
 
 /// What the left mouse button does in the viewport.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -110,14 +110,30 @@ pub struct ViewSettings {
     pub filter: FilterMode,
     /// Color, resolution heat map or mip level.
     pub view: ViewMode,
-    /// Headlight.
+    /// Lit (off: the raw colors).
     pub lighting: bool,
+    /// How a lit view shades: the colors under a headlight, or the material (PBR).
+    pub shading: Shading,
     /// Triangle edges.
     pub wireframe: bool,
 }
 
+impl ViewSettings {
+    /// Whether the view shows the material channels (lit with the material, or one channel):
+    /// then the canvas keeps its material planes.
+    pub fn shows_material(&self) -> bool {
+        (self.lighting && self.shading == Shading::Pbr) || matches!(self.view, ViewMode::Channel(_))
+    }
+}
+
 impl Default for ViewSettings {
     fn default() -> Self {
-        Self { filter: FilterMode::Trilinear, view: ViewMode::Color, lighting: true, wireframe: false }
+        Self {
+            filter: FilterMode::Trilinear,
+            view: ViewMode::Color,
+            lighting: true,
+            shading: Shading::Headlight,
+            wireframe: false,
+        }
     }
 }

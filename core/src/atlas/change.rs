@@ -15,6 +15,10 @@ pub struct AtlasChange {
     pub moved: Vec<u32>,
     /// The atlas was laid out again, or is new: upload it whole and rebuild the vertices.
     pub relayout: bool,
+    /// The material planes' rectangles with their texels ([`crate::layers::MaterialPlanes`],
+    /// in [`crate::layers::Plane::ALL`] order, made by [`super::Atlas::carried_update`]), when
+    /// the scene shows them; empty when they did not change.
+    pub planes: Vec<AtlasUpdate>,
 }
 
 impl AtlasChange {
@@ -26,7 +30,7 @@ impl AtlasChange {
     /// A relayout that moved every one of `face_count` faces.
     pub fn relayout_of(face_count: usize) -> Self {
         let all = (0..u32::try_from(face_count).unwrap_or(u32::MAX)).collect();
-        Self { relayout: true, moved: all, update: None }
+        Self { relayout: true, moved: all, update: None, planes: Vec::new() }
     }
 
     /// True when nothing changed.
@@ -34,11 +38,19 @@ impl AtlasChange {
         !self.relayout
             && self.moved.is_empty()
             && self.update.as_ref().is_none_or(|u| u.rects.is_empty() && u.whole_levels.is_empty())
+            && self.planes.iter().all(|u| u.rects.is_empty())
     }
 
     /// Folds `later` into this change: rectangles appended in order, moved faces united, a
-    /// relayout kept.
+    /// relayout kept, the planes' rectangles appended plane by plane.
     pub fn merge(&mut self, later: Self) {
+        if self.planes.is_empty() {
+            self.planes = later.planes;
+        } else {
+            for (mine, theirs) in self.planes.iter_mut().zip(later.planes) {
+                mine.append(theirs);
+            }
+        }
         self.relayout |= later.relayout;
         self.moved.extend(later.moved);
         self.moved.sort_unstable();
@@ -52,6 +64,6 @@ impl AtlasChange {
 impl From<StructureUpdate> for AtlasChange {
     /// After a new layout the rectangles are dropped: everything is uploaded.
     fn from(s: StructureUpdate) -> Self {
-        Self { update: (!s.relayout).then_some(s.update), moved: s.moved, relayout: s.relayout }
+        Self { update: (!s.relayout).then_some(s.update), moved: s.moved, relayout: s.relayout, planes: Vec::new() }
     }
 }

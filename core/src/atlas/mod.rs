@@ -343,73 +343,101 @@ impl Atlas {
         chain: &MipChain<S>,
         dirty_per_level: &[Vec<u32>],
     ) -> Result<AtlasUpdate, AtlasError> {
+        if self.store == TexelStore::Streamed {
+            return self.carried_update(chain, dirty_per_level);
+        }
+        self.check_dirty(chain, dirty_per_level)?;
+        let mut update = AtlasUpdate::default();
+        let mut scratch = texels::BlockScratch::default();
+        let bpp = self.format.bytes_per_texel() as u64;
+        for (l, faces) in dirty_per_level.iter().enumerate() {
+            let colors = chain.level(l)?;
+            for b in self.dirty_blocks(faces)? {
+                texels::write_block(
+                    &self.layout,
+                    b as usize,
+                    l,
+                    colors,
+                    self.format,
+                    &mut self.levels[l],
+                    &mut scratch,
+                )?;
+                update.rects.push(self.block_dirty_rect(b, l));
+                let [_, _, s] = self.layout.block_rect(b as usize, l);
+                update.bytes += u64::from(s) * u64::from(s) * bpp;
+            }
+        }
+        update.rects.sort_unstable();
+        Ok(update)
+    }
+
+    /// The rectangles of the blocks of the faces that changed at each level, with their
+    /// texels made from `chain` ([`AtlasUpdate::data`]) whatever this atlas keeps: what a
+    /// streamed atlas's [`Atlas::update`] reports, and how another chain over the same
+    /// resolutions (a material plane, [`crate::layers::MaterialPlanes`]) is laid out in this
+    /// atlas's blocks.
+    pub fn carried_update<S: ColorStorage>(
+        &self,
+        chain: &MipChain<S>,
+        dirty_per_level: &[Vec<u32>],
+    ) -> Result<AtlasUpdate, AtlasError> {
+        self.check_dirty(chain, dirty_per_level)?;
+        let mut update = AtlasUpdate::default();
+        let mut scratch = texels::BlockScratch::default();
+        let bpp = self.format.bytes_per_texel();
+        for (l, faces) in dirty_per_level.iter().enumerate() {
+            let colors = chain.level(l)?;
+            for b in self.dirty_blocks(faces)? {
+                let [_, _, s] = self.layout.block_rect(b as usize, l);
+                let (len, row) = (s as usize * s as usize * bpp, s as usize * bpp);
+                let at = update.data.len();
+                update.data.resize(at + len, 0);
+                let target = (&mut update.data[at..], 0, row);
+                if !texels::write_block_into(&self.layout, b as usize, l, colors, self.format, &mut scratch, target)? {
+                    update.data.truncate(at);
+                    continue;
+                }
+                update.rects.push(self.block_dirty_rect(b, l));
+                update.bytes += u64::from(s) * u64::from(s) * bpp as u64;
+            }
+        }
+        Ok(update)
+    }
+
+    /// An error unless `chain` has this layout's levels and `dirty_per_level` no more.
+    fn check_dirty<S: ColorStorage>(
+        &self,
+        chain: &MipChain<S>,
+        dirty_per_level: &[Vec<u32>],
+    ) -> Result<(), AtlasError> {
         if chain.level_count() != self.layout.level_count() || dirty_per_level.len() > self.layout.level_count() {
             return Err(AtlasError::Mismatch {
                 detail: "the mip chain's levels differ from the atlas layout's; rebuild".into(),
             });
         }
-        let mut update = AtlasUpdate::default();
-        let mut scratch = texels::BlockScratch::default();
-        let bpp = self.format.bytes_per_texel() as u64;
-        for (l, faces) in dirty_per_level.iter().enumerate() {
-            let mut blocks: Vec<u32> = Vec::with_capacity(faces.len());
-            for &f in faces {
-                if f as usize >= self.layout.face_count() {
-                    return Err(AtlasError::Mismatch { detail: format!("face {f} is not in the layout") });
-                }
-                blocks.push(self.layout.face(f as usize).block);
+        Ok(())
+    }
+
+    /// The sorted blocks of `faces`.
+    fn dirty_blocks(&self, faces: &[u32]) -> Result<Vec<u32>, AtlasError> {
+        let mut blocks: Vec<u32> = Vec::with_capacity(faces.len());
+        for &f in faces {
+            if f as usize >= self.layout.face_count() {
+                return Err(AtlasError::Mismatch { detail: format!("face {f} is not in the layout") });
             }
-            blocks.sort_unstable();
-            blocks.dedup();
-            let colors = chain.level(l)?;
-            for b in blocks {
-                let [x, y, s] = self.layout.block_rect(b as usize, l);
-                match self.store {
-                    TexelStore::Kept => texels::write_block(
-                        &self.layout,
-                        b as usize,
-                        l,
-                        colors,
-                        self.format,
-                        &mut self.levels[l],
-                        &mut scratch,
-                    )?,
-                    TexelStore::Streamed => {
-                        let (len, row) = (s as usize * s as usize * bpp as usize, s as usize * bpp as usize);
-                        let at = update.data.len();
-                        update.data.resize(at + len, 0);
-                        let target = (&mut update.data[at..], 0, row);
-                        if !texels::write_block_into(
-                            &self.layout,
-                            b as usize,
-                            l,
-                            colors,
-                            self.format,
-                            &mut scratch,
-                            target,
-                        )? {
-                            update.data.truncate(at);
-                            continue;
-                        }
-                    }
-                }
-                #[expect(clippy::cast_possible_truncation, reason = "few levels")]
-                let level = l as u32;
-                update.rects.push(DirtyRect {
-                    level,
-                    page: self.layout.blocks()[b as usize].page,
-                    x,
-                    y,
-                    width: s,
-                    height: s,
-                });
-                update.bytes += u64::from(s) * u64::from(s) * bpp;
-            }
+            blocks.push(self.layout.face(f as usize).block);
         }
-        if self.store == TexelStore::Kept {
-            update.rects.sort_unstable();
-        }
-        Ok(update)
+        blocks.sort_unstable();
+        blocks.dedup();
+        Ok(blocks)
+    }
+
+    /// Block `b`'s rectangle at level `l`.
+    fn block_dirty_rect(&self, b: u32, l: usize) -> DirtyRect {
+        let [x, y, s] = self.layout.block_rect(b as usize, l);
+        #[expect(clippy::cast_possible_truncation, reason = "few levels")]
+        let level = l as u32;
+        DirtyRect { level, page: self.layout.blocks()[b as usize].page, x, y, width: s, height: s }
     }
 
     /// Resizes the level textures to the layout's sizes (adding or dropping levels), with an

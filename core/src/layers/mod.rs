@@ -6,11 +6,13 @@
 //! - [`Channel`], [`ChannelSet`], [`Material`]: the material channels and one value of each.
 //! - [`SparseSamples`]: one channel of one layer, stored only where it was written.
 //! - [`Layer`], [`Mask`]: one layer; [`LayerStack`]: the stack and its operations.
+//! - [`MaterialPlanes`]: the composite of the other channels, laid out as the base color.
 //! - [`LayerUndo`]: before-images of written elements and of the stack, for undo.
 
 mod blend;
 mod channel;
 mod layer;
+mod planes;
 mod sparse;
 mod stack;
 mod undo;
@@ -18,6 +20,7 @@ mod undo;
 pub use blend::{LUMINANCE, LayerBlend};
 pub use channel::{Channel, ChannelSet, Material};
 pub use layer::{Layer, LayerContent, LayerId, Mask, PaintChannels, blend_for, composite_over};
+pub use planes::{MaterialPlanes, Plane};
 pub use sparse::{SparseSamples, element_keys};
 pub use stack::LayerStack;
 pub use undo::{LayerUndo, StackSnapshot, StoreSnapshot};

@@ -3,9 +3,12 @@
 //! the stack is one undo step that recomposites the faces it can change
 //! (`core/docs/layers.md`, "On the canvas").
 
+use crate::atlas::AtlasChange;
 use crate::color::{ColorStorage, LinearRgba, Rgba16};
 use crate::error::{LayerError, PaintError};
-use crate::layers::{Channel, Layer, LayerContent, LayerId, LayerStack, LayerUndo, Material, StackSnapshot};
+use crate::layers::{
+    Channel, Layer, LayerContent, LayerId, LayerStack, LayerUndo, Material, MaterialPlanes, Plane, StackSnapshot,
+};
 use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::paint::brush::BlendMode;
 use crate::paint::history::Snapshot;
@@ -34,7 +37,7 @@ impl Canvas {
         for key in keys {
             store.set(colors, key, colors.get(key)?)?;
         }
-        self.layers = Some(Box::new(Layers { stack, active: background }));
+        self.layers = Some(Box::new(Layers { stack, active: background, planes: None }));
         self.history.clear();
         Ok(background)
     }
@@ -50,11 +53,58 @@ impl Canvas {
             Ok(l) if l.paint().is_some() => active,
             _ => topmost_paint(stack.layers()).ok_or(PaintError::Layers("the layer stack has no paint layer"))?,
         };
-        self.layers = Some(Box::new(Layers { stack, active }));
+        self.layers = Some(Box::new(Layers { stack, active, planes: None }));
         self.history.clear();
         #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
         let all: Vec<u32> = (0..self.mesh().face_count() as u32).collect();
         self.refresh(all, None, &[])
+    }
+
+    /// Keeps (`on`) or drops the material planes: the composite of roughness, metallic,
+    /// height and emissive in the atlas's blocks ([`MaterialPlanes`]), which a lit or
+    /// channel view shows. Kept, every stamp and layer change updates them with the base
+    /// color and its edit carries their rectangles ([`AtlasChange::planes`]); with layers off
+    /// there is none (the renderer shows a constant material). Nothing happens when they are
+    /// already as asked; otherwise the edit asks the renderer to rebuild its scene.
+    pub fn set_material_planes(&mut self, on: bool) -> Result<Edit, PaintError> {
+        let Some(layers) = self.layers.as_deref_mut() else { return Ok(Edit::default()) };
+        if layers.planes.is_some() == on {
+            return Ok(Edit::default());
+        }
+        let _ = self.end_stroke()?;
+        let layers = self.layers.as_deref_mut().ok_or(PaintError::Layers("layers are off"))?;
+        layers.planes = if on { Some(MaterialPlanes::build(&layers.stack, &self.chain)?) } else { None };
+        Ok(Edit { atlas: AtlasChange::whole(), ..Edit::default() })
+    }
+
+    /// The material planes, while kept ([`Canvas::set_material_planes`]).
+    pub fn material_planes(&self) -> Option<&MaterialPlanes> {
+        self.layers.as_deref().and_then(|l| l.planes.as_ref())
+    }
+
+    /// Brings the material planes (when kept) up to date on `faces` after the base color's
+    /// refresh, and puts their rectangles in `edit` (those of its dirty faces, and of its
+    /// moved faces at every level; none after a relayout, which uploads everything).
+    pub(super) fn refresh_planes(&mut self, faces: &[u32], edit: &mut Edit) -> Result<(), PaintError> {
+        let Some(layers) = self.layers.as_deref_mut() else { return Ok(()) };
+        let Some(planes) = layers.planes.as_mut() else { return Ok(()) };
+        let mut per_level = planes.refresh(&layers.stack, self.chain.base(), faces)?;
+        if let Some((atlas, _, _)) = &self.atlas
+            && !edit.atlas.relayout
+        {
+            if !edit.atlas.moved.is_empty() {
+                for level in &mut per_level {
+                    level.extend_from_slice(&edit.atlas.moved);
+                    level.sort_unstable();
+                    level.dedup();
+                }
+            }
+            edit.atlas.planes = Plane::ALL
+                .iter()
+                .map(|&p| atlas.carried_update(planes.chain(p), &per_level))
+                .collect::<Result<_, _>>()?;
+        }
+        Ok(())
     }
 
     /// The layer stack, when layers are on.

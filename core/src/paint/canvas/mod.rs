@@ -10,7 +10,7 @@ use crate::atlas::{Atlas, AtlasChange, LayoutOptions, TexelFormat, TexelStore};
 use crate::color::{LinearRgba, Rgba16};
 use crate::error::PaintError;
 use crate::eval::{Barycentric, Filter};
-use crate::layers::{Channel, ChannelSet, LayerId, LayerStack, Material};
+use crate::layers::{Channel, ChannelSet, LayerId, LayerStack, Material, MaterialPlanes};
 use crate::mesh::Mesh;
 use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::mip::MipChain;
@@ -150,7 +150,8 @@ pub struct CanvasMemory {
     pub atlas: u64,
     /// Undo and redo steps.
     pub history: u64,
-    /// The layer stack's samples and masks (0 with layers off).
+    /// The layer stack's samples and masks, and the material planes while kept (0 with
+    /// layers off).
     pub layers: u64,
 }
 
@@ -237,6 +238,9 @@ struct StampUndo {
 struct Layers {
     stack: LayerStack,
     active: LayerId,
+    /// The composite of the other channels, kept while a view shows them
+    /// ([`Canvas::set_material_planes`]).
+    planes: Option<MaterialPlanes>,
 }
 
 /// The painting engine.
@@ -326,7 +330,10 @@ impl Canvas {
             mip_chain: self.chain.coarse_heap_bytes(),
             atlas: self.atlas.as_ref().map_or(0, |(a, _, _)| a.allocated_bytes()),
             history: self.history.bytes(),
-            layers: self.layers.as_deref().map_or(0, |l| l.stack.heap_bytes()),
+            layers: self
+                .layers
+                .as_deref()
+                .map_or(0, |l| l.stack.heap_bytes() + l.planes.as_ref().map_or(0, MaterialPlanes::heap_bytes)),
         }
     }
 

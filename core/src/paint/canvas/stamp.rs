@@ -379,6 +379,9 @@ impl Canvas {
                 edit.atlas.update = Some(atlas.update(&self.chain, &per_level)?);
             }
         }
+        let faces = std::mem::take(&mut edit.faces);
+        self.refresh_planes(&faces, &mut edit)?;
+        edit.faces = faces;
         Ok(edit)
     }
 }
