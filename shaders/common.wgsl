@@ -238,6 +238,29 @@ fn display_value(x: vec3<f32>) -> vec3<f32> {
     return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
 }
 
+// The wireframe overlay and the heat-map views, shared by both entry points.
+fn overlay(in: VertexOut, rgb_in: vec3<f32>, level: f32) -> vec3<f32> {
+    var rgb = rgb_in;
+    if frame.view.x == 1u {
+        rgb = heat(f32(face_class(in.info)) / 10.0);
+    } else if frame.view.x == 2u {
+        rgb = heat(level / max(frame.lod.w - 1.0, 1.0));
+    }
+    return rgb;
+}
+
+fn wireframe(in: VertexOut, rgb: vec3<f32>, wire: vec3<f32>) -> vec3<f32> {
+    if frame.view.y == 1u {
+        let d = in.bary / max(wire, vec3<f32>(1e-6));
+        let edge = min(min(d.x, d.y), d.z);
+        return mix(vec3<f32>(0.05), rgb, clamp(edge - 0.5, 0.0, 1.0));
+    }
+    return rgb;
+}
+
+// The colors: unlit or under the headlight. Reads the base color plane only (the material
+// code lives in `fs_material`, a pipeline of its own, so that a software rasteriser, which
+// runs both sides of a branch, pays nothing for it here).
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let dcoord_dx = dpdx(in.coord.xy);
@@ -245,30 +268,37 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let dworld = max(length(dpdx(in.world)), length(dpdy(in.world)));
     let wire = fwidth(in.bary);
     let filtered = filter_color(in, dcoord_dx, dcoord_dy, dworld, 0u);
-    var rgb = filtered.color.rgb;
+    var rgb = overlay(in, filtered.color.rgb, filtered.level);
+    if frame.view.z != 0u {
+        let to_eye = normalize(frame.camera.xyz - in.world);
+        let diffuse = abs(dot(normalize(in.normal), to_eye));
+        rgb = rgb * (0.25 + 0.75 * diffuse);
+    }
+    return vec4<f32>(wireframe(in, rgb, wire), 1.0);
+}
+
+// The material views: lit with the glTF metallic-roughness model (frame.view.z == 2), or one
+// channel (frame.view.x == 3, frame.planes.w), with the material planes or the constants.
+@fragment
+fn fs_material(in: VertexOut) -> @location(0) vec4<f32> {
+    let dcoord_dx = dpdx(in.coord.xy);
+    let dcoord_dy = dpdy(in.coord.xy);
+    let dworld = max(length(dpdx(in.world)), length(dpdy(in.world)));
+    let wire = fwidth(in.bary);
+    let filtered = filter_color(in, dcoord_dx, dcoord_dy, dworld, 0u);
     let to_eye = normalize(frame.camera.xyz - in.world);
     var n = normalize(in.normal);
     if dot(n, to_eye) < 0.0 {
         n = -n;
     }
-    // The material and the bumped normal only where a view needs them (uniform branches).
-    let wants_material = frame.view.z == 2u || frame.view.x == 3u;
-    var material = frame.material.xyz;
-    var emissive = frame.emissive.xyz;
-    if wants_material {
-        material = material_at(in, dcoord_dx, dcoord_dy, dworld);
-        emissive = emissive_at(in, dcoord_dx, dcoord_dy, dworld);
-    }
+    let material = material_at(in, dcoord_dx, dcoord_dy, dworld);
+    let emissive = emissive_at(in, dcoord_dx, dcoord_dy, dworld);
     var dh = vec2<f32>(0.0);
-    if wants_material && frame.planes.x == 3u && frame.material.w != 0.0 {
+    if frame.planes.x == 3u && frame.material.w != 0.0 {
         dh = height_derivatives(in, dcoord_dx, dcoord_dy, dworld);
     }
     let shading_normal = bumped_normal(n, in.world, dh);
-    if frame.view.x == 1u {
-        rgb = heat(f32(face_class(in.info)) / 10.0);
-    } else if frame.view.x == 2u {
-        rgb = heat(filtered.level / max(frame.lod.w - 1.0, 1.0));
-    }
+    var rgb = overlay(in, filtered.color.rgb, filtered.level);
     if frame.view.x == 3u {
         let channel = frame.planes.w;
         if channel == 1u {
@@ -282,18 +312,12 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
         } else {
             rgb = display_value(0.5 + 0.5 * shading_normal);
         }
-    } else if frame.view.z == 1u {
-        let diffuse = abs(dot(n, to_eye));
-        rgb = rgb * (0.25 + 0.75 * diffuse);
     } else if frame.view.z == 2u {
         rgb = shade_pbr(rgb, material, emissive, shading_normal, to_eye);
+    } else if frame.view.z == 1u {
+        rgb = rgb * (0.25 + 0.75 * abs(dot(n, to_eye)));
     }
-    if frame.view.y == 1u {
-        let d = in.bary / max(wire, vec3<f32>(1e-6));
-        let edge = min(min(d.x, d.y), d.z);
-        rgb = mix(vec3<f32>(0.05), rgb, clamp(edge - 0.5, 0.0, 1.0));
-    }
-    return vec4<f32>(rgb, 1.0);
+    return vec4<f32>(wireframe(in, rgb, wire), 1.0);
 }
 
 struct Capture {

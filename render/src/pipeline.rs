@@ -265,6 +265,9 @@ pub struct GpuScene {
     software: Option<wgpu::BindGroup>,
     plain: Option<wgpu::BindGroup>,
     face_count: u32,
+    /// Whether the last [`MeshRenderer::prepare`] asked for a material view (then
+    /// [`MeshRenderer::draw`] uses the `fs_material` pipeline).
+    material_view: std::sync::atomic::AtomicBool,
 }
 
 impl GpuScene {
@@ -344,7 +347,7 @@ pub struct MeshRenderer {
     plain: PathObjects,
     linear: wgpu::Sampler,
     trilinear: wgpu::Sampler,
-    pipelines: Mutex<HashMap<(FilterMode, Target), wgpu::RenderPipeline>>,
+    pipelines: Mutex<HashMap<(FilterMode, Target, bool), wgpu::RenderPipeline>>,
 }
 
 impl MeshRenderer {
@@ -487,7 +490,16 @@ impl MeshRenderer {
         });
         let bind_group = self.atlas_bind_group(device, &uniform, &atlas_gpu);
         let face_count = u32::try_from(mesh.face_count()).map_err(|_| RenderError::Empty("too many faces"))?;
-        Ok(GpuScene { atlas: atlas_gpu, mesh: mesh_gpu, uniform, bind_group, software: None, plain: None, face_count })
+        Ok(GpuScene {
+            atlas: atlas_gpu,
+            mesh: mesh_gpu,
+            uniform,
+            bind_group,
+            software: None,
+            plain: None,
+            face_count,
+            material_view: std::sync::atomic::AtomicBool::new(false),
+        })
     }
 
     pub(crate) fn atlas_bind_group(
@@ -581,16 +593,35 @@ impl MeshRenderer {
             sky: [sky[0], sky[1], sky[2], 0.0],
             ground: [ground[0], ground[1], ground[2], 0.0],
         };
+        let material =
+            (settings.lighting && settings.shading == Shading::Pbr) || matches!(settings.view, ViewMode::Channel(_));
+        scene.material_view.store(material, std::sync::atomic::Ordering::Relaxed);
         queue.write_buffer(&scene.uniform, 0, bytemuck::bytes_of(&uniform));
     }
 
-    /// The pipeline of a filter and target (created once and cached).
-    pub fn pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
+    /// The pipeline of a filter and target (created once and cached); `material`: the
+    /// material views' fragment stage (`fs_material`) rather than the colors' (`fs_main`).
+    pub fn pipeline(
+        &self,
+        device: &wgpu::Device,
+        filter: FilterMode,
+        target: Target,
+        material: bool,
+    ) -> wgpu::RenderPipeline {
         let mut cache = self.pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        cache.entry((filter, target)).or_insert_with(|| self.create_pipeline(device, filter, target)).clone()
+        cache
+            .entry((filter, target, material))
+            .or_insert_with(|| self.create_pipeline(device, filter, target, material))
+            .clone()
     }
 
-    fn create_pipeline(&self, device: &wgpu::Device, filter: FilterMode, target: Target) -> wgpu::RenderPipeline {
+    fn create_pipeline(
+        &self,
+        device: &wgpu::Device,
+        filter: FilterMode,
+        target: Target,
+        material: bool,
+    ) -> wgpu::RenderPipeline {
         let path = match filter {
             FilterMode::Software => &self.software,
             FilterMode::PlainTexture => &self.plain,
@@ -600,7 +631,9 @@ impl MeshRenderer {
         let constants: &[(&str, f64)] = filter_constant.as_ref().map_or(&[], |c| c.as_slice());
         let (entry, targets, depth): (&str, Vec<Option<wgpu::ColorTargetState>>, Option<wgpu::TextureFormat>) =
             match target {
-                Target::Display { color, depth } => ("fs_main", vec![Some(color.into())], depth),
+                Target::Display { color, depth } => {
+                    (if material { "fs_material" } else { "fs_main" }, vec![Some(color.into())], depth)
+                }
                 Target::Capture => (
                     "fs_capture",
                     vec![
@@ -660,7 +693,8 @@ impl MeshRenderer {
             }
             _ => &scene.bind_group,
         };
-        pass.set_pipeline(&self.pipeline(device, filter, target));
+        let material = scene.material_view.load(std::sync::atomic::Ordering::Relaxed) && filter.constant().is_some();
+        pass.set_pipeline(&self.pipeline(device, filter, target, material));
         pass.set_bind_group(0, bind_group, &[]);
         pass.set_vertex_buffer(0, scene.mesh.vertices.slice(..));
         pass.draw(0..scene.mesh.vertex_count, 0..1);
