@@ -64,8 +64,21 @@ impl EguiApp {
                         }
                         let brush = if Some(row.id) == active { " (brush)" } else { "" };
                         let text = format!("{}{brush}", row.name);
-                        if ui.selectable_label(Some(row.id) == selected, text).on_hover_text(row.kind).clicked() {
+                        // Drag a row onto another to move the layer there (onto a group: into it).
+                        let source = ui.dnd_drag_source(egui::Id::unique(("layer row", row.id.0)), row.id, |ui| {
+                            ui.selectable_label(Some(row.id) == selected, text)
+                                .on_hover_text(format!("{}; drag onto another layer to move it there", row.kind))
+                        });
+                        if source.inner.clicked() {
                             action = Some(LayerAction::Select(row.id));
+                        }
+                        let target = source.response.union(source.inner);
+                        if target.dnd_hover_payload::<LayerId>().is_some_and(|d| *d != row.id) {
+                            let stroke = ui.visuals().selection.stroke;
+                            ui.painter().hline(target.rect.x_range(), target.rect.top(), stroke);
+                        }
+                        if let Some(dragged) = target.dnd_release_payload::<LayerId>() {
+                            action = Some(LayerAction::DropOn(*dragged, row.id));
                         }
                     });
                 }

@@ -24,6 +24,9 @@ pub enum LayerAction {
     Duplicate(LayerId),
     /// Move the layer one place up (`true`) or down among its group's layers.
     Move(LayerId, bool),
+    /// The first layer dragged onto the second in the list: onto a group, it goes on top of
+    /// the group's layers; onto another layer, right above it (in its group).
+    DropOn(LayerId, LayerId),
     /// Merge the layer into the one below it.
     MergeDown(LayerId),
     /// Flatten the stack into one layer.
@@ -99,6 +102,21 @@ impl Studio {
                     return Ok(());
                 }
                 c.move_layer(id, parent, to)?
+            }
+            LayerAction::DropOn(id, target) => {
+                if id == target {
+                    return Ok(());
+                }
+                let stack = c.layers().ok_or_else(|| anyhow::anyhow!("layers are off"))?;
+                let (parent, index) = if matches!(stack.layer(target)?.content, LayerContent::Group(_)) {
+                    (Some(target), usize::MAX)
+                } else {
+                    // `move_layer` takes the layer out before it puts it back at `index`.
+                    let (parent, t, _) = stack.position(target)?;
+                    let (from, d, _) = stack.position(id)?;
+                    (parent, if from == parent && d < t { t } else { t + 1 })
+                };
+                c.move_layer(id, parent, index)?
             }
             LayerAction::MergeDown(id) => {
                 let (edit, merged) = c.merge_layer_down(id)?;
@@ -207,6 +225,20 @@ mod tests {
         assert_eq!(samples(&s), painted);
         s.layer_action(LayerAction::Move(top, false)).expect("move down");
         assert_eq!(s.canvas.layers().expect("layers").position(top).expect("position").1, 0);
+        // Dragged onto the background (now above it), the layer goes back on top; onto a
+        // group, into it; onto itself, nowhere.
+        let background = s.canvas.layers().expect("layers").layers()[1].id();
+        s.layer_action(LayerAction::DropOn(top, background)).expect("drop");
+        assert_eq!(s.canvas.layers().expect("layers").position(top).expect("position"), (None, 1, 2));
+        s.layer_action(LayerAction::DropOn(top, top)).expect("drop on itself");
+        assert_eq!(s.canvas.layers().expect("layers").position(top).expect("position"), (None, 1, 2));
+        s.layer_action(LayerAction::AddGroup).expect("group");
+        let group = s.selected_layer.expect("the new group");
+        s.layer_action(LayerAction::DropOn(top, group)).expect("into the group");
+        assert_eq!(s.canvas.layers().expect("layers").position(top).expect("position"), (Some(group), 0, 1));
+        assert!(s.layer_action(LayerAction::DropOn(group, top)).is_err(), "a group cannot go into itself");
+        s.layer_action(LayerAction::DropOn(top, background)).expect("out of the group");
+        assert_eq!(s.canvas.layers().expect("layers").position(top).expect("position").0, None);
         s.layer_action(LayerAction::SetBlend(top, LayerBlend::Multiply)).expect("blend");
         s.layer_action(LayerAction::Remove(top)).expect("remove");
         assert_eq!(samples(&s), before);
