@@ -216,6 +216,14 @@ impl Default for RenderSettings {
     }
 }
 
+impl RenderSettings {
+    /// Whether the settings show the material channels (lit with the material, or one
+    /// channel): what the `fs_material` pipeline draws and the material planes feed.
+    pub fn shows_material(&self) -> bool {
+        (self.lighting && self.shading == Shading::Pbr) || matches!(self.view, ViewMode::Channel(_))
+    }
+}
+
 /// The uniform block `Frame` of the shader.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
@@ -593,9 +601,7 @@ impl MeshRenderer {
             sky: [sky[0], sky[1], sky[2], 0.0],
             ground: [ground[0], ground[1], ground[2], 0.0],
         };
-        let material =
-            (settings.lighting && settings.shading == Shading::Pbr) || matches!(settings.view, ViewMode::Channel(_));
-        scene.material_view.store(material, std::sync::atomic::Ordering::Relaxed);
+        scene.material_view.store(settings.shows_material(), std::sync::atomic::Ordering::Relaxed);
         queue.write_buffer(&scene.uniform, 0, bytemuck::bytes_of(&uniform));
     }
 

@@ -2,7 +2,7 @@
 //! shown and edited by the panels).
 
 use meshcolors::paint::BlendMode;
-use meshcolors_render::{FilterMode, Shading, ViewMode};
+use meshcolors_render::{FilterMode, RenderSettings, Shading, ViewMode};
 
 /// What the left mouse button does in the viewport.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -122,7 +122,8 @@ impl ViewSettings {
     /// Whether the view shows the material channels (lit with the material, or one channel):
     /// then the canvas keeps its material planes.
     pub fn shows_material(&self) -> bool {
-        (self.lighting && self.shading == Shading::Pbr) || matches!(self.view, ViewMode::Channel(_))
+        RenderSettings { lighting: self.lighting, shading: self.shading, view: self.view, ..RenderSettings::default() }
+            .shows_material()
     }
 }
 
