@@ -518,3 +518,145 @@ fn extended_gutters_hold_each_faces_own_plane_beyond_its_edges() {
     assert!(checked > 10_000, "{checked}");
     assert!(worst <= HALF_STEP + 1e-9, "{worst}");
 }
+
+#[test]
+fn normal_texture_gives_the_bumped_normal_of_a_height_ramp_in_the_viewers_frame() {
+    // A height linear in world space on the curved bunny (vertex normals, random
+    // resolutions): the bake's clamped central differences of a linear field are exact where
+    // they read the face's own texels only (everywhere but the diagonal a paired block's two
+    // faces share, whose cells blend both faces' samples, folded), so every such lattice
+    // texel must give, in the frame a viewer builds from the exported tangents
+    // (three.js: normalized interpolations of T, B = w·normalize(N × T) and N), the bumped
+    // normal normalize(n − depth·g) with g the world gradient made perpendicular to the
+    // interpolated normal n along the face, up to the quantisation. Bound per texel: the
+    // 8-bit step (|δm| ≤ √3/255 on the unit m, times the frame's condition), plus the RGBA16F
+    // heights (2^-12 each, two per difference, divided by the face's smallest texel spacing).
+    use meshcolors::DVec3;
+    use meshcolors::MipChain;
+    use meshcolors::atlas::viewer::{NormalBake, ViewerTexels};
+    use meshcolors::atlas::{Atlas, LayoutOptions, TexelFormat};
+    let mut rng = Rng::new(91);
+    let mesh = support::bunny();
+    let res = support::random_resolutions(&mut rng, &mesh, 4);
+    let mut colors = MeshColors::<Rgba16>::with_resolutions(Arc::new(mesh), res, LinearRgba::ZERO).unwrap();
+    let dir = DVec3::new(0.6, 0.64, 0.48).normalize();
+    let along: Vec<f64> = colors.mesh().positions().iter().map(|p| p.dot(dir)).collect();
+    let lo = along.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = along.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let slope = 0.45 / (hi - lo); // heights in [0.52, 0.97]: RGBA16F steps of 2^-11
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    for k in keys {
+        let h = 0.52 + slope * (support::sample_position(&colors, k).dot(dir) - lo);
+        colors.set(k, LinearRgba([0.5, 0.0, h, 1.0])).unwrap();
+    }
+    let depth = 0.6 / slope; // a tilt of up to atan(0.6) where the ramp runs along the surface
+    let normals: Vec<DVec3> = colors.mesh().vertex_normals().iter().map(|n| n.normalize()).collect();
+    let chain = MipChain::new(colors.clone()).unwrap();
+    let layout = Atlas::plan_layout(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
+    let frames: Vec<_> = (0..colors.mesh().face_count()).map(|f| layout.face(f).frame).collect();
+    let bake = NormalBake { normals: &normals, channel: 2, depth };
+    let options = ViewerAtlasOptions::default();
+    let atlas =
+        ViewerAtlas::build_matching_texels(&colors, &options, &frames, ViewerTexels::Normals(bake), &mut |_| true)
+            .unwrap();
+    // The same layout as the colors' own.
+    let plain = ViewerAtlas::build_matching(&colors, &options, &frames).unwrap();
+    assert_eq!((&atlas.corner_texels, &atlas.page_sizes), (&plain.corner_texels, &plain.page_sizes));
+    let tangents = atlas.corner_tangents(colors.mesh(), &normals);
+    let mesh = colors.mesh();
+    let mut partner = vec![usize::MAX; mesh.face_count()];
+    let mut block_face = std::collections::HashMap::new();
+    for (f, block) in atlas.face_blocks.iter().enumerate() {
+        if let Some(&g) = block_face.get(block) {
+            (partner[f], partner[g]) = (g, f);
+        }
+        block_face.insert(*block, f);
+    }
+    let (mut shared, mut paired) = (0usize, 0usize); // runtime-paired faces, texels left out
+    let (mut worst, mut worst_ratio, mut count) = (0.0f64, 0.0f64, 0usize);
+    for f in 0..mesh.face_count() {
+        let vs = mesh.faces()[f].map(|v| v as usize);
+        let p = vs.map(|v| mesh.positions()[v]);
+        let uv: [DVec2; 3] = std::array::from_fn(|c| DVec2::from(atlas.corner_uv(f, c)));
+        // The tangent convention, from the geometry: T along +u, perpendicular to N, unit;
+        // w·(N × T) along −v (glTF's v runs down the image, the normal texture's +Y up).
+        let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], uv[1] - uv[0], uv[2] - uv[0]);
+        let det = d1.perp_dot(d2);
+        let (dpdu, dpdv) = ((e1 * d2.y - e2 * d1.y) / det, (e2 * d1.x - e1 * d2.x) / det);
+        let n_face = e1.cross(e2).normalize();
+        let corners: [[DVec3; 3]; 3] = std::array::from_fn(|c| {
+            let [x, y, z, w] = tangents[f][c];
+            let (n, t) = (normals[vs[c]], DVec3::new(x, y, z));
+            assert!((t.length() - 1.0).abs() < 1e-12 && t.dot(n).abs() < 1e-12 && w.abs() == 1.0);
+            // A paired block's faces share one +u direction (the sum of both faces' dP/du).
+            let along = if partner[f] == usize::MAX { dpdu } else { dpdu + pair_dpdu(&atlas, mesh, partner[f]) };
+            assert!(t.dot(along) > 0.0, "face {f}: tangent against +u");
+            assert!(n_face.cross(dpdu).dot(-dpdv) * w > 0.0, "face {f}: bitangent against -v");
+            [n, t, n.cross(t).normalize() * w]
+        });
+        let n_f = e1.cross(e2).normalize();
+        let g_f = (dir - n_f * dir.dot(n_f)) * slope;
+        let spacing = {
+            // The face's smallest texel spacing: the smaller singular value of dP/d(texel).
+            let [w, h] = atlas.page_sizes[atlas.face_page[f] as usize];
+            let (a, b) = (dpdu / f64::from(w), dpdv / f64::from(h));
+            let (aa, ab, bb) = (a.dot(a), a.dot(b), b.dot(b));
+            (0.5 * (aa + bb - ((aa - bb).powi(2) + 4.0 * ab * ab).sqrt())).sqrt()
+        };
+        let r = atlas.export_resolutions[f].segments();
+        let t = corner_positions(&atlas, f);
+        let page = atlas.face_page[f];
+        let width = atlas.page_sizes[page as usize][0];
+        // The corner a face does not share with its runtime partner: the runtime cells along
+        // the diagonal opposite it blend both faces' samples. At the stored resolution only
+        // the diagonal's texels read them; a small face exported finer reads them within
+        // `1 + R_stored / R_export` stored texels of it.
+        let stored = colors.face_resolution(f).segments();
+        let lone = frames[f].partner.map(|p| {
+            paired += 1;
+            (0..3).find(|&c| !mesh.faces()[p as usize].contains(&mesh.faces()[f][c])).unwrap()
+        });
+        let reach = if stored == r { 0.0 } else { 1.0 + f64::from(stored) / f64::from(r) };
+        for (a, b) in lattice_points(r) {
+            let w = Barycentric::from_lattice(r, a, b).weights();
+            if lone.is_some_and(|c| w[c] * f64::from(stored) <= reach) {
+                shared += 1;
+                continue;
+            }
+            let q = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
+            let at = ((q.y as u32 * width + q.x as u32) * 4) as usize;
+            let m = DVec3::from_array(std::array::from_fn(|i| f64::from(atlas.pages[page as usize][at + i]) / 127.5 - 1.0));
+            let mix = |k: usize| (corners[0][k] * w[0] + corners[1][k] * w[1] + corners[2][k] * w[2]).normalize();
+            let (n, tan, bit) = (mix(0), mix(1), mix(2));
+            let got = (tan * m.x + bit * m.y + n * m.z).normalize();
+            let g = g_f - n_f * (g_f.dot(n) / n_f.dot(n));
+            let want = (n - g * depth).normalize();
+            let err = got.dot(want).clamp(-1.0, 1.0).acos();
+            // The frame's condition: |M⁻¹| ≤ 1/σ_min, σ_min ≥ 1 − the frame's worst skew.
+            let skew = tan.dot(bit).abs() + tan.dot(n).abs() + bit.dot(n).abs();
+            let quantised = 3f64.sqrt() / 255.0 / (1.0 - skew).max(0.5);
+            // Per stored texel (a finer export interpolates the stored samples).
+            let stored_spacing = spacing * f64::from(r) / f64::from(stored);
+            let heights = depth * 2.0 * 2f64.powi(-12) * 2f64.sqrt() / stored_spacing / n_f.dot(n).abs();
+            let bound = quantised + heights + 1e-9;
+            worst = worst.max(err);
+            worst_ratio = worst_ratio.max(err / bound);
+            count += 1;
+        }
+    }
+    eprintln!(
+        "normal texture: {count} texels, worst {worst:.5} rad, {:.0} % of its bound ({paired} runtime-paired faces, {shared} texels by their diagonals left out)",
+        100.0 * worst_ratio
+    );
+    assert!(paired > 0 && count > 2 * shared);
+    assert!(worst_ratio <= 1.0, "worst {worst} at {:.2} of the bound", worst_ratio);
+}
+
+/// A face's `dP/du` in its viewer atlas's texture coordinates.
+fn pair_dpdu(atlas: &ViewerAtlas, mesh: &meshcolors::Mesh, f: usize) -> meshcolors::DVec3 {
+    let p = mesh.face_positions(f);
+    let uv: [DVec2; 3] = std::array::from_fn(|c| DVec2::from(atlas.corner_uv(f, c)));
+    let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], uv[1] - uv[0], uv[2] - uv[0]);
+    (e1 * d2.y - e2 * d1.y) / d1.perp_dot(d2)
+}

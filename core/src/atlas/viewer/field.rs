@@ -10,7 +10,8 @@ use crate::eval::{AtlasFrame, Barycentric, locate};
 use crate::mesh::{EdgeKind, Mesh};
 use crate::mesh_colors::MeshColors;
 
-use super::{NONE, ViewerClass, ViewerGutter, decode_srgb8, encode_srgb8};
+use super::normals::{FLAT, FaceFrame, height_at, height_gradient};
+use super::{NONE, ViewerClass, ViewerGutter, ViewerTexels};
 
 /// The faces of one block and their corners' positions in the block's frame (texel units
 /// from the face's first texel, `y` down): face A with its frame corner at `(0, 0)` and
@@ -82,6 +83,18 @@ fn extended_atlas<S: ColorStorage>(colors: &MeshColors<S>, face: usize, w: [f64;
     let c = frame.corner as usize;
     let (x, y) = (w[(c + 1) % 3] * rf - f64::from(cell.a), w[(c + 2) % 3] * rf - f64::from(cell.b));
     c00 * ((1.0 - x) * (1.0 - y)) + c10 * (x * (1.0 - y)) + c01 * ((1.0 - x) * y) + c11 * (x * y)
+}
+
+/// `face`'s atlas-bilinear field in `frame` at block position `q` (corners at `t`), extended
+/// past the face as [`extended_atlas`].
+pub(super) fn atlas_value<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    face: usize,
+    t: &[DVec2; 3],
+    q: DVec2,
+    frame: AtlasFrame,
+) -> LinearRgba {
+    barycentric_2d(t, q).map_or(LinearRgba::ZERO, |w| extended_atlas(colors, face, w, frame))
 }
 
 /// `face`'s field at barycentric weights `w`, which may lie outside it: the plane of the
@@ -225,17 +238,90 @@ pub(super) fn best_unpaired_corner<S: ColorStorage>(colors: &MeshColors<S>, face
     scores.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map_or(0, |s| s.1)
 }
 
-/// Writes one block at `[ox, oy]` of `page`, `width` texels wide; returns how many
+/// Writes one block at `[ox, oy]` of `page`, `width` texels wide, its texels encoded as
+/// `texels` says (a normal texture with every face's corner `tangents`); returns how many
 /// extrapolated texels were clamped.
+#[expect(clippy::too_many_arguments, reason = "one block's inputs, called from one place")]
 pub(super) fn write_block<S: ColorStorage>(
     colors: &MeshColors<S>,
     field: Field<'_>,
     block: &BlockFaces,
     class: ViewerClass,
     gutter: ViewerGutter,
+    (texels, tangents): (ViewerTexels<'_>, &[[[f64; 4]; 3]]),
     scratch: &mut Vec<[u8; 4]>,
     (page, width, [ox, oy]): (&mut [u8], usize, [u32; 2]),
 ) -> usize {
+    let mut clamped = 0;
+    match (texels, field) {
+        (ViewerTexels::Normals(bake), Field::Atlas(frames)) => {
+            write_normals(colors, frames, block, class, (&bake, tangents), scratch);
+        }
+        (ViewerTexels::Normals(_), Field::Linear) => {
+            scratch.clear();
+            scratch.resize(class.side as usize * class.side as usize, FLAT);
+        }
+        _ => clamped = fill_block(colors, field, block, class, gutter, texels, scratch),
+    }
+    let side = class.side as usize;
+    for by in 0..side {
+        let row = ((oy as usize + by) * width + ox as usize) * 4;
+        for bx in 0..side {
+            page[row + bx * 4..row + bx * 4 + 4].copy_from_slice(&scratch[bx + by * side]);
+        }
+    }
+    clamped
+}
+
+/// Every texel of a block's normal texture into `scratch` (`side²`, rows top to bottom):
+/// each texel's owner face, the point it clamps to there, the height's gradient and the
+/// bumped normal in the viewer's frame ([`super::normals`]).
+fn write_normals<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    frames: &[AtlasFrame],
+    block: &BlockFaces,
+    class: ViewerClass,
+    (bake, tangents): (&super::NormalBake<'_>, &[[[f64; 4]; 3]]),
+    scratch: &mut Vec<[u8; 4]>,
+) {
+    let side = class.side as usize;
+    let before = f64::from(class.gutter_before);
+    let rf = f64::from(block.r);
+    let mesh = colors.mesh();
+    let face_frames: Vec<(usize, [DVec2; 3], FaceFrame, bool)> = block
+        .faces()
+        .enumerate()
+        .map(|(i, (face, t))| (face, t, FaceFrame::new(mesh, bake, face, t, tangents[face]), i == 1))
+        .collect();
+    scratch.clear();
+    scratch.resize(side * side, FLAT);
+    for by in 0..side {
+        for bx in 0..side {
+            #[expect(clippy::cast_precision_loss, reason = "block coordinates < 2^24")]
+            let p = DVec2::new(bx as f64 - before, by as f64 - before);
+            let upper = face_frames.len() == 2 && p.x + p.y > rf;
+            let (face, t, frame, _) = if upper { &face_frames[1] } else { &face_frames[0] };
+            let height = |q: DVec2| height_at(colors, *face, t, q, frames[*face], bake.channel);
+            let grad = height_gradient(p, rf, upper, &height);
+            let at = super::normals::clamp_to_face(p, rf, upper);
+            let w = barycentric_2d(t, at).unwrap_or([1.0, 0.0, 0.0]);
+            scratch[bx + by * side] = frame.texel(w, grad, bake.depth);
+        }
+    }
+}
+
+/// Every texel of a color or data block into `scratch` (`side²`, rows top to bottom), each
+/// encoded as `texels` says; returns how many extrapolated texels were clamped.
+fn fill_block<S: ColorStorage>(
+    colors: &MeshColors<S>,
+    field: Field<'_>,
+    block: &BlockFaces,
+    class: ViewerClass,
+    gutter: ViewerGutter,
+    texels: ViewerTexels<'_>,
+    scratch: &mut Vec<[u8; 4]>,
+) -> usize {
+    let encode = |c: LinearRgba| texels.encode(c);
     let r = block.r;
     let n = (r + 1) as usize;
     let side = class.side as usize;
@@ -265,14 +351,14 @@ pub(super) fn write_block<S: ColorStorage>(
     for y in 0..n as i64 {
         let end = if unpaired { n as i64 - y } else { n as i64 };
         for x in 0..end {
-            scratch[index(x, y)] = encode_srgb8(value(x, y));
+            scratch[index(x, y)] = encode(value(x, y));
         }
     }
     let mut clamped = 0;
     if unpaired {
         for y in 1..=ri {
             let x = ri + 1 - y;
-            let d = |x, y| decode_srgb8(scratch[index(x, y)]);
+            let d = |x, y| texels.decode(scratch[index(x, y)]);
             // The linear filter's c3, from the rounded texels; the atlas field's own extension
             // (its c3, or the runtime partner's sample where that partner has another
             // export resolution).
@@ -287,7 +373,7 @@ pub(super) fn write_block<S: ColorStorage>(
             if c3.0.iter().take(3).any(|v| !(-1e-9..=1.0 + 1e-9).contains(v)) {
                 clamped += 1;
             }
-            scratch[index(x, y)] = encode_srgb8(c3);
+            scratch[index(x, y)] = encode(c3);
         }
     }
     for by in 0..side as i64 {
@@ -295,14 +381,8 @@ pub(super) fn write_block<S: ColorStorage>(
             let (x, y) = (bx - before, by - before);
             let inside = (0..=ri).contains(&x) && (0..=ri).contains(&y) && (!unpaired || x + y <= ri);
             if !inside && !is_c3(x, y) {
-                scratch[index(x, y)] = encode_srgb8(value(x, y));
+                scratch[index(x, y)] = encode(value(x, y));
             }
-        }
-    }
-    for by in 0..side {
-        let row = ((oy as usize + by) * width + ox as usize) * 4;
-        for bx in 0..side {
-            page[row + bx * 4..row + bx * 4 + 4].copy_from_slice(&scratch[bx + by * side]);
         }
     }
     clamped

@@ -44,8 +44,10 @@ use crate::resolution::Resolution;
 use super::pairing::pair_faces;
 
 mod field;
+mod normals;
 
 use field::{BlockFaces, Field, best_unpaired_corner, write_block};
+pub use normals::NormalBake;
 
 /// Page sizes are multiples of `2^VIEWER_ALIGN_LOG2`, so that every box mip up to that level
 /// keeps the blocks' alignment.
@@ -70,6 +72,36 @@ pub enum ViewerGutter {
     /// surface, but a lookup blurs the kink at the edge by its own texel size, which differs
     /// between the two sides.
     Unfolded,
+}
+
+/// What a viewer atlas's texels hold and how they are encoded.
+#[derive(Debug, Clone, Copy)]
+pub enum ViewerTexels<'a> {
+    /// Colors: RGB as 8-bit sRGB, alpha linear (`baseColorTexture`, `emissiveTexture`).
+    Srgb,
+    /// Data: all four channels linear 8-bit (`metallicRoughnessTexture`'s channels).
+    Linear,
+    /// The tangent-space normal of the height in one channel, for `normalTexture`
+    /// (atlas field only; see [`NormalBake`] and `core/docs/atlas.md`).
+    Normals(NormalBake<'a>),
+}
+
+impl ViewerTexels<'_> {
+    /// A value as this encoding's texel (normals: as data).
+    pub fn encode(&self, c: LinearRgba) -> [u8; 4] {
+        match self {
+            Self::Srgb => encode_srgb8(c),
+            Self::Linear | Self::Normals(_) => encode_linear8(c),
+        }
+    }
+
+    /// What a texel of this encoding means.
+    pub fn decode(&self, b: [u8; 4]) -> LinearRgba {
+        match self {
+            Self::Srgb => decode_srgb8(b),
+            Self::Linear | Self::Normals(_) => decode_linear8(b),
+        }
+    }
 }
 
 /// Options of [`ViewerAtlas::build`].
@@ -213,7 +245,7 @@ impl ViewerAtlas {
     /// Builds the viewer atlas of `colors` (its level 0; pass a mip chain's level for a
     /// coarser export), reproducing the mesh colors' linear filter.
     pub fn build<S: ColorStorage>(colors: &MeshColors<S>, options: &ViewerAtlasOptions) -> Result<Self, AtlasError> {
-        Self::build_inner(colors, options, Field::Linear, &mut |_| true)
+        Self::build_inner(colors, options, Field::Linear, ViewerTexels::Srgb, &mut |_| true)
     }
 
     /// Builds the viewer atlas of what the runtime atlas shows: every face's atlas-bilinear
@@ -238,6 +270,20 @@ impl ViewerAtlas {
         frames: &[AtlasFrame],
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Self, AtlasError> {
+        Self::build_matching_texels(colors, options, frames, ViewerTexels::Srgb, progress)
+    }
+
+    /// [`ViewerAtlas::build_matching_with`] with texels encoded as `texels` says. The layout
+    /// (pages, blocks, corner texels) depends only on the mesh, its resolutions, `options` and
+    /// `frames`, so mesh colors with the same resolutions (a document's material planes) get
+    /// the same layout: one set of texture coordinates for every texture of a material.
+    pub fn build_matching_texels<S: ColorStorage>(
+        colors: &MeshColors<S>,
+        options: &ViewerAtlasOptions,
+        frames: &[AtlasFrame],
+        texels: ViewerTexels<'_>,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<Self, AtlasError> {
         if frames.len() != colors.mesh().face_count() {
             return Err(AtlasError::Mismatch {
                 detail: format!("{} frames for {} faces", frames.len(), colors.mesh().face_count()),
@@ -246,13 +292,21 @@ impl ViewerAtlas {
         for (f, frame) in frames.iter().enumerate() {
             colors.check_frame(f, *frame).map_err(|e| AtlasError::Mismatch { detail: e.to_string() })?;
         }
-        Self::build_inner(colors, options, Field::Atlas(frames), progress)
+        if let ViewerTexels::Normals(bake) = texels
+            && bake.normals.len() != colors.mesh().vertex_count()
+        {
+            return Err(AtlasError::Mismatch {
+                detail: format!("{} normals for {} vertices", bake.normals.len(), colors.mesh().vertex_count()),
+            });
+        }
+        Self::build_inner(colors, options, Field::Atlas(frames), texels, progress)
     }
 
     fn build_inner<S: ColorStorage>(
         colors: &MeshColors<S>,
         options: &ViewerAtlasOptions,
         field: Field<'_>,
+        texels: ViewerTexels<'_>,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Self, AtlasError> {
         let mesh = colors.mesh();
@@ -288,12 +342,8 @@ impl ViewerAtlas {
             paired_faces,
             clamped_texels: 0,
         };
-        let mut scratch = Vec::new();
-        for (i, (b, &(page, ox, oy))) in blocks.iter().zip(&origin).enumerate() {
-            #[expect(clippy::cast_precision_loss, reason = "a fraction")]
-            if i % PROGRESS_BLOCKS == 0 && !progress(i as f64 / blocks.len() as f64) {
-                return Err(AtlasError::Cancelled);
-            }
+        // Where every face is, first: a normal texture's tangents depend on the layout.
+        for (b, &(page, ox, oy)) in blocks.iter().zip(&origin) {
             let g = geometry(b.0);
             match out.classes.last_mut() {
                 Some(c) if c.page == page && c.class == g => {
@@ -311,13 +361,28 @@ impl ViewerAtlas {
                 out.corner_texels[face] = corners;
                 out.face_blocks[face] = [page, ox, oy, g.side];
             }
+        }
+        let tangents = match texels {
+            ViewerTexels::Normals(bake) => {
+                normals::layout_tangents(mesh, &out.corner_texels, &out.face_blocks, bake.normals)
+            }
+            _ => Vec::new(),
+        };
+        let mut scratch = Vec::new();
+        for (i, (b, &(page, ox, oy))) in blocks.iter().zip(&origin).enumerate() {
+            #[expect(clippy::cast_precision_loss, reason = "a fraction")]
+            if i % PROGRESS_BLOCKS == 0 && !progress(i as f64 / blocks.len() as f64) {
+                return Err(AtlasError::Cancelled);
+            }
+            let block = BlockFaces::new(mesh, b.0, b.1 as usize, b.2, b.3);
             let width = out.page_sizes[page as usize][0] as usize;
             out.clamped_texels += write_block(
                 colors,
                 field,
                 &block,
-                g,
+                geometry(b.0),
                 options.gutter,
+                (texels, &tangents),
                 &mut scratch,
                 (&mut out.pages[page as usize], width, [ox, oy]),
             );
@@ -513,6 +578,17 @@ pub fn encode_srgb8(c: LinearRgba) -> [u8; 4] {
     #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
     let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
     [linear_to_srgb8(c.0[0]), linear_to_srgb8(c.0[1]), linear_to_srgb8(c.0[2]), q(c.0[3])]
+}
+
+/// A value as four linear 8-bit channels, rounded and clamped (data textures).
+pub fn encode_linear8(c: LinearRgba) -> [u8; 4] {
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
+    c.0.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+}
+
+/// What a linear 8-bit texel means.
+pub fn decode_linear8(b: [u8; 4]) -> LinearRgba {
+    LinearRgba(b.map(|x| f64::from(x) / 255.0))
 }
 
 /// What an 8-bit sRGB texel means in linear light.
