@@ -39,6 +39,10 @@ step "export cases"
 "$bin" convert builtin:bunny -o "$out/bunny-density.glb" --texel-density 40 --export-density 20
 "$bin" convert "$out/in/random-bunny.ply" -o "$out/random-unlit.glb" --unlit
 "$bin" convert "$out/in/textured.obj" -o "$out/textured-unlit.glb" --unlit
+# A layered document with every material channel painted: glTF PBR (metallic-roughness,
+# emissive, and a normal texture baked from height with a TANGENT per face corner).
+"$bin" convert builtin:material -o "$out/material.glb"
+"$bin" convert builtin:material -o "$out/material.gltf"
 # Re-import an export (welds the split vertices, bakes the texture) and export it again.
 "$bin" convert "$out/bunny.glb" -o "$out/bunny-rebaked.glb"
 
@@ -47,7 +51,8 @@ GLTF_VALIDATOR_REPORT="$out/gltf-validator.json" node tests/browser/gltf-validat
   "$out"/bunny.glb "$out"/bunny-unlit.glb "$out"/bunny-plain-fallback.glb "$out"/bunny-project.glb \
   "$out"/torus.gltf "$out"/torus-unlit.glb "$out"/torus-level2.glb "$out"/torus-runtime.glb \
   "$out"/torus-vertex-colors.glb "$out"/torus-plain.glb "$out"/bunny-density.glb \
-  "$out"/random-unlit.glb "$out"/textured-unlit.glb "$out"/bunny-rebaked.glb
+  "$out"/random-unlit.glb "$out"/textured-unlit.glb "$out"/bunny-rebaked.glb \
+  "$out"/material.glb "$out"/material.gltf
 
 step "three.js GLTFLoader (headless Chromium, WebGL2): fallback and plugin against our render (lavapipe)"
 # compare NAME ARGS...: node tests/browser/compare-png.mjs ARGS, its summary kept as NAME.json.

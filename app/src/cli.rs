@@ -26,7 +26,7 @@ usage: meshcolor-studio                      open the painting window
        meshcolor-studio help
 
 FILE / INPUT: .ply, .obj, .gltf, .glb, a Meshcolor Studio project (.glb),
-              or builtin:bunny / builtin:torus.
+              or builtin:bunny / builtin:torus / builtin:material.
 
 import options (info, convert, render):
   --resolution R          every face R segments (a power of two, 1..=1024)
@@ -187,8 +187,9 @@ fn import_options(args: &Args) -> anyhow::Result<ImportOptions> {
 pub fn load(path: &Path, options: &ImportOptions) -> anyhow::Result<Document> {
     let t = Instant::now();
     if let Some(name) = path.to_str().and_then(|p| p.strip_prefix("builtin:")) {
-        let mut doc = document::builtin(name)
-            .ok_or_else(|| anyhow!("no built-in document {name:?} (try builtin:bunny or builtin:torus)"))?;
+        let mut doc = document::builtin(name).ok_or_else(|| {
+            anyhow!("no built-in document {name:?} (try builtin:bunny, builtin:torus or builtin:material)")
+        })?;
         let mesh = doc.project.colors.mesh().clone();
         let res = match options.resolution {
             ResolutionChoice::Auto => None,
@@ -322,7 +323,8 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         let doc = Document { project: meshcolors_io::Project { name: name.clone(), ..doc.project }, ..doc };
         vec![meshcolors_io::ExportedFile { name: format!("{name}.glb"), bytes: doc.project_bytes()? }]
     } else {
-        let export = meshcolors_io::export_gltf(&doc.project.colors, &name, &options)?;
+        let project = meshcolors_io::ProjectRef { name: &name, ..doc.project.as_ref() };
+        let export = crate::jobs::export(project, &options, &mut meshcolors_io::Progress::none())?;
         if matches!(options.content, ExportContent::Atlas { .. }) {
             print_atlas_report(&export.report, doc.project.colors.mesh().face_count());
         }
@@ -413,6 +415,12 @@ fn print_atlas_report(r: &meshcolors_io::ExportReport, face_count: usize) {
         );
         for line in v.lines() {
             eprintln!("  {line}");
+        }
+        if let Some(m) = &r.material {
+            eprintln!(
+                "PBR material: textures {:?}, roughness/metallic factors {:?}, emissive factor {:?}, normals baked at bump depth {:.5}",
+                m.textures, m.factors, m.emissive_factor, m.bump_depth
+            );
         }
         if r.exact_levels > 0 {
             eprintln!(

@@ -98,10 +98,14 @@ pub fn glazed_bunny() -> Result<MeshColors<Rgba16>, meshcolors::ColorsError> {
 }
 
 /// The built-in sample documents (`builtin:NAME` on the command line): `bunny` (the
-/// Stanford bunny at R = 4 with the default scene's glaze) and `torus` (faces at
-/// R = 1, 2, 4, 8 in turn, with smooth color waves).
+/// Stanford bunny at R = 4 with the default scene's glaze), `torus` (faces at
+/// R = 1, 2, 4, 8 in turn, with smooth color waves) and `material` (the bunny at R = 8 with
+/// every material channel painted on a layer: [`material_bunny`]).
 pub fn builtin(name: &str) -> Option<Document> {
     use std::sync::Arc;
+    if name == "material" {
+        return material_bunny().ok();
+    }
     let colors = match name {
         "bunny" => glazed_bunny().ok()?,
         "torus" => {
@@ -133,6 +137,61 @@ pub fn builtin(name: &str) -> Option<Document> {
         },
         import: None,
     })
+}
+
+/// The `builtin:material` document: the Stanford bunny at R = 8 whose one paint layer holds
+/// every channel ([`material_at`]): the glaze as base color, bands of roughness from glossy to
+/// rough, a metal cap with a sharp edge, glowing spots, and a raised pattern of height.
+pub fn material_bunny() -> anyhow::Result<Document> {
+    use meshcolors::layers::{Channel, ChannelSet, LayerStack, Material};
+    let mesh = std::sync::Arc::new(meshcolors::assets::stanford_bunny());
+    let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(8)?, LinearRgba::ZERO)?;
+    let mut stack = LayerStack::new(Material::default())?;
+    let id = stack.add_paint("material", None)?;
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    let layer = stack.layer_mut(id)?;
+    layer.channels = ChannelSet::ALL;
+    let paint = layer.paint_mut().ok_or_else(|| anyhow::anyhow!("a paint layer has channels"))?;
+    let mut values = colors.clone();
+    for channel in Channel::ALL {
+        values.fill_with(|p| material_at(channel, p))?;
+        let store = paint.get_mut(channel);
+        for &key in &keys {
+            store.set(&colors, key, values.get(key)?)?;
+        }
+    }
+    let faces: Vec<u32> = (0..u32::try_from(colors.mesh().face_count())?).collect();
+    stack.composite_faces(Channel::BaseColor, &mut colors, &faces)?;
+    Ok(Document {
+        project: Project {
+            colors,
+            name: "material".to_string(),
+            base_color: LinearRgba::new(0.8, 0.8, 0.8, 1.0),
+            adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
+            layers: Some((stack, id)),
+        },
+        import: None,
+    })
+}
+
+/// The `builtin:material` layer's value of `channel` at world position `p` (scalars as gray,
+/// everything opaque).
+pub fn material_at(channel: meshcolors::layers::Channel, p: meshcolors::DVec3) -> LinearRgba {
+    use meshcolors::layers::Channel;
+    let gray = |x: f64| LinearRgba::new(x, x, x, 1.0);
+    // The bunny spans about ±5 units across and 9.7 up: patterns in a fifth of that.
+    let q = p * 0.2;
+    match channel {
+        Channel::BaseColor => glaze(p),
+        Channel::Roughness => gray(0.12 + 0.8 * (0.5 + 0.5 * (7.0 * q.x + 3.0 * q.z).sin())),
+        Channel::Metallic => gray(if p.y > 6.0 { 1.0 } else { 0.0 }),
+        Channel::Emissive => {
+            let spot = ((11.0 * q.x).sin() * (11.0 * q.z).sin() * (9.0 * q.y).cos()).max(0.0).powi(6);
+            LinearRgba::new(spot, 0.45 * spot, 0.1 * spot, 1.0)
+        }
+        Channel::Height => gray(0.5 + 0.4 * (24.0 * q.x).sin() * (24.0 * q.y + 10.0 * q.z).sin()),
+    }
 }
 
 /// The default scene's two-tone glaze with fine stripes (world position → linear color).

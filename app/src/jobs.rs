@@ -42,6 +42,36 @@ impl JobKind {
     }
 }
 
+/// The glTF export of `project` (its mip chain when at hand, else built): a layered document
+/// exports its material channels too, as glTF PBR textures beside the base color.
+pub fn export(
+    project: ProjectRef<'_>,
+    options: &ExportOptions,
+    progress: &mut Progress<'_>,
+) -> Result<meshcolors_io::Export, IoError> {
+    let built;
+    let chain = match project.chain {
+        Some(chain) => chain,
+        None => {
+            progress.at("mip chain", 0.0)?;
+            built = meshcolors::MipChain::new(project.colors.clone())?;
+            &built
+        }
+    };
+    let planes = match project.layers {
+        Some((stack, _)) if matches!(options.content, meshcolors_io::ExportContent::Atlas { .. }) => {
+            progress.at("material planes", 0.0)?;
+            Some(meshcolors::layers::MaterialPlanes::build(stack, chain)?)
+        }
+        _ => None,
+    };
+    let material = planes.as_ref().map(|planes| meshcolors_io::MaterialSource {
+        planes,
+        bump_depth: meshcolors::layers::bump_depth(chain.base().mesh()),
+    });
+    meshcolors_io::export_gltf_of_chain_with(chain, material.as_ref(), project.name, options, progress)
+}
+
 /// Runs a job on `project` (what both the thread and the worker call): the export's files, or
 /// the project file named after the document.
 pub fn run(
@@ -51,18 +81,7 @@ pub fn run(
     progress: &mut Progress<'_>,
 ) -> Result<Vec<ExportedFile>, IoError> {
     match kind {
-        JobKind::Export => {
-            let built;
-            let chain = match project.chain {
-                Some(chain) => chain,
-                None => {
-                    progress.at("mip chain", 0.0)?;
-                    built = meshcolors::MipChain::new(project.colors.clone())?;
-                    &built
-                }
-            };
-            Ok(meshcolors_io::export_gltf_of_chain_with(chain, project.name, options, progress)?.files)
-        }
+        JobKind::Export => Ok(export(project, options, progress)?.files),
         JobKind::Save => {
             let bytes = meshcolors_io::write_project_ref_with(project, options, progress)?;
             Ok(vec![ExportedFile { name: crate::storage::project_file_name(project.name), bytes }])

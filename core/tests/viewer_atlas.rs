@@ -529,8 +529,9 @@ fn normal_texture_gives_the_bumped_normal_of_a_height_ramp_in_the_viewers_frame(
     // (three.js: normalized interpolations of T, B = w·normalize(N × T) and N), the bumped
     // normal normalize(n − depth·g) with g the world gradient made perpendicular to the
     // interpolated normal n along the face, up to the quantisation. Bound per texel: the
-    // 8-bit step (|δm| ≤ √3/255 on the unit m, times the frame's condition), plus the RGBA16F
-    // heights (2^-12 each, two per difference, divided by the face's smallest texel spacing).
+    // 8-bit step (|δm| ≤ √3/255 on the unit m, times the frame's condition), plus the 16-bit
+    // heights (half a step of 1/65535 each, two per difference, per the face's smallest
+    // stored texel spacing).
     use meshcolors::DVec3;
     use meshcolors::MipChain;
     use meshcolors::atlas::viewer::{NormalBake, ViewerTexels};
@@ -543,7 +544,7 @@ fn normal_texture_gives_the_bumped_normal_of_a_height_ramp_in_the_viewers_frame(
     let along: Vec<f64> = colors.mesh().positions().iter().map(|p| p.dot(dir)).collect();
     let lo = along.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = along.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let slope = 0.45 / (hi - lo); // heights in [0.52, 0.97]: RGBA16F steps of 2^-11
+    let slope = 0.45 / (hi - lo); // heights in [0.52, 0.97]
     let mut keys = Vec::new();
     colors.for_each_key(|k| keys.push(k));
     for k in keys {
@@ -626,7 +627,8 @@ fn normal_texture_gives_the_bumped_normal_of_a_height_ramp_in_the_viewers_frame(
             }
             let q = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
             let at = ((q.y as u32 * width + q.x as u32) * 4) as usize;
-            let m = DVec3::from_array(std::array::from_fn(|i| f64::from(atlas.pages[page as usize][at + i]) / 127.5 - 1.0));
+            let m =
+                DVec3::from_array(std::array::from_fn(|i| f64::from(atlas.pages[page as usize][at + i]) / 127.5 - 1.0));
             let mix = |k: usize| (corners[0][k] * w[0] + corners[1][k] * w[1] + corners[2][k] * w[2]).normalize();
             let (n, tan, bit) = (mix(0), mix(1), mix(2));
             let got = (tan * m.x + bit * m.y + n * m.z).normalize();
@@ -638,7 +640,7 @@ fn normal_texture_gives_the_bumped_normal_of_a_height_ramp_in_the_viewers_frame(
             let quantised = 3f64.sqrt() / 255.0 / (1.0 - skew).max(0.5);
             // Per stored texel (a finer export interpolates the stored samples).
             let stored_spacing = spacing * f64::from(r) / f64::from(stored);
-            let heights = depth * 2.0 * 2f64.powi(-12) * 2f64.sqrt() / stored_spacing / n_f.dot(n).abs();
+            let heights = depth * 2.0 * (0.5 / 65535.0) * 2f64.sqrt() / stored_spacing / n_f.dot(n).abs();
             let bound = quantised + heights + 1e-9;
             worst = worst.max(err);
             worst_ratio = worst_ratio.max(err / bound);

@@ -35,8 +35,9 @@ pub use any_format::{Format, ImportOptions, ImportReport, ResolutionChoice, impo
 pub use error::IoError;
 pub use export::{
     COORD_ATTRIBUTE, DEFAULT_EXPORT_PADDING, EXACT_FILTERING_EXTENSION, Export, ExportContent, ExportLayout,
-    ExportOptions, ExportReport, ExportedFile, LOD_ATTRIBUTE, ViewerReport, corner_bleed, encode_png, export_atlas,
-    export_gltf, export_gltf_of_chain, export_gltf_of_chain_with, image_size, level_png, mip_bleed,
+    ExportOptions, ExportReport, ExportedFile, LOD_ATTRIBUTE, MaterialReport, MaterialSource, ViewerReport,
+    corner_bleed, encode_png, export_atlas, export_gltf, export_gltf_of_chain, export_gltf_of_chain_with, image_size,
+    level_png, mip_bleed,
 };
 pub use glb::{Glb, read_glb};
 pub use gltf_read::{GltfOptions, read_gltf, read_gltf_with};

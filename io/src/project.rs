@@ -160,11 +160,11 @@ pub fn write_project_ref_with(
     let mesh = colors.mesh();
     let mut parts = match project.chain {
         Some(chain) if std::ptr::eq(chain.base(), colors) => {
-            export_parts_of_chain_with(chain, project.name, &options, progress)?
+            export_parts_of_chain_with(chain, None, project.name, &options, progress)?
         }
         _ => {
             progress.at("mip chain", 0.0)?;
-            export_parts_of_chain_with(&MipChain::new(colors.clone())?, project.name, &options, progress)?
+            export_parts_of_chain_with(&MipChain::new(colors.clone())?, None, project.name, &options, progress)?
         }
     };
     progress.at("samples", 0.0)?;

@@ -101,8 +101,10 @@ pub struct Studio {
 pub const ATLAS_FORMAT: TexelFormat = TexelFormat::Rgba16Float;
 
 /// How deep the height channel's bumps are shown: a height of 1 stands this fraction of the
-/// scene's radius above a height of 0 (a height of 0.5 is the surface).
-pub const BUMP_DEPTH: f32 = 0.02;
+/// scene's radius above a height of 0 (a height of 0.5 is the surface); the core's rule, which
+/// the export's normal texture follows too.
+#[expect(clippy::cast_possible_truncation, reason = "render space")]
+pub const BUMP_DEPTH: f32 = meshcolors::layers::BUMP_DEPTH_OF_RADIUS as f32;
 
 /// sRGB bytes to a linear color.
 pub fn srgb8_to_linear(c: [u8; 3]) -> LinearRgba {
@@ -283,7 +285,29 @@ impl Studio {
         name: &str,
         options: &meshcolors_io::ExportOptions,
     ) -> anyhow::Result<meshcolors_io::Export> {
-        meshcolors_io::export_gltf_of_chain(self.canvas.chain(), name, options).context("exporting")
+        let built;
+        let planes = match (self.canvas.material_planes(), self.canvas.layers()) {
+            (Some(planes), _) => Some(planes),
+            (None, Some(stack)) => {
+                built = meshcolors::layers::MaterialPlanes::build(stack, self.canvas.chain())
+                    .context("compositing the material channels")?;
+                Some(&built)
+            }
+            (None, None) => None,
+        };
+        let material = planes.map(|planes| meshcolors_io::MaterialSource {
+            planes,
+            bump_depth: meshcolors::layers::bump_depth(self.canvas.mesh()),
+        });
+        let chain = self.canvas.chain();
+        meshcolors_io::export_gltf_of_chain_with(
+            chain,
+            material.as_ref(),
+            name,
+            options,
+            &mut meshcolors_io::Progress::none(),
+        )
+        .context("exporting")
     }
 
     /// A counter that changes with every edit, undo and redo (for autosave and "unsaved" marks).

@@ -20,7 +20,7 @@ mod undo;
 pub use blend::{LUMINANCE, LayerBlend};
 pub use channel::{Channel, ChannelSet, Material};
 pub use layer::{Layer, LayerContent, LayerId, Mask, PaintChannels, blend_for, composite_over};
-pub use planes::{MaterialPlanes, Plane};
+pub use planes::{BUMP_DEPTH_OF_RADIUS, MaterialPlanes, Plane, bump_depth};
 pub use sparse::{SparseSamples, element_keys};
 pub use stack::LayerStack;
 pub use undo::{LayerUndo, StackSnapshot, StoreSnapshot};

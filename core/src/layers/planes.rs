@@ -18,6 +18,18 @@ use super::channel::Channel;
 use super::sparse::element_keys;
 use super::stack::LayerStack;
 
+/// The world displacement one unit of height stands for, as a fraction of the scene's radius
+/// (half its bounding box's diagonal): what the viewport bumps by and what an exported normal
+/// texture is baked with.
+pub const BUMP_DEPTH_OF_RADIUS: f64 = 0.02;
+
+/// The world displacement per unit of height on `mesh`: [`BUMP_DEPTH_OF_RADIUS`] of half its
+/// bounding box's diagonal.
+pub fn bump_depth(mesh: &crate::mesh::Mesh) -> f64 {
+    let (lo, hi) = mesh.bounding_box();
+    BUMP_DEPTH_OF_RADIUS * (hi - lo).length() * 0.5
+}
+
 /// One material plane.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Plane {

@@ -12,6 +12,7 @@ use serde_json::json;
 
 use super::draft::{GltfDraft, VertexStreams, material};
 use super::images::{corner_uv, encode_png_rows, image_size, mip_bleed, texture_png};
+use super::material::{MaterialSource, MaterialTextures, material_textures, merge_into};
 use super::{
     ALIGN_LOG2, COORD_ATTRIBUTE, EXACT_FILTERING_EXTENSION, ExportLayout, ExportOptions, ExportReport, ExportedFile,
     LOD_ATTRIBUTE, ViewerReport, export_layout_options,
@@ -28,24 +29,38 @@ fn export_error(e: meshcolors::AtlasError) -> IoError {
 }
 
 /// The fallback pages a standard viewer samples: per page its PNG, and per face its page and
-/// corner texture coordinates.
+/// corner texture coordinates; with the viewer layout, its atlas (without the pixels) and
+/// how it was built, for the material's textures.
 struct FallbackPages {
     pngs: Vec<Vec<u8>>,
     face_page: Vec<u32>,
     uvs: Vec<[[f32; 2]; 3]>,
+    viewer: Option<(ViewerAtlas, ViewerAtlasOptions)>,
 }
 
-/// Everything the atlas export writes, into `draft`: the fallback pages, the runtime levels
-/// the options ask for, and the primitives. Returns the runtime layout.
+/// What the atlas export reads.
+pub(super) struct AtlasInput<'a> {
+    /// The base color's mip chain.
+    pub chain: &'a MipChain<Rgba16>,
+    /// The material planes, for a PBR export.
+    pub material: Option<&'a MaterialSource<'a>>,
+    /// The exported level.
+    pub level: usize,
+    /// The base of the file names.
+    pub name: &'a str,
+}
+
+/// Everything the atlas export writes, into `draft`: the fallback pages, the material's
+/// textures, the runtime levels the options ask for, and the primitives. Returns the runtime
+/// layout.
 pub(super) fn atlas_content(
     draft: &mut GltfDraft,
-    chain: &MipChain<Rgba16>,
-    level: usize,
-    name: &str,
+    input: &AtlasInput<'_>,
     options: &ExportOptions,
     progress: &mut Progress<'_>,
     report: &mut ExportReport,
 ) -> Result<AtlasLayout, IoError> {
+    let AtlasInput { chain, level, name, .. } = *input;
     if level >= chain.level_count() {
         return Err(IoError::Export(format!(
             "level {level} does not exist (the mesh colors have levels 0 ..= {})",
@@ -61,7 +76,7 @@ pub(super) fn atlas_content(
     report.runtime_texels = u64::from(report.runtime_image_size[0])
         * u64::from(report.runtime_image_size[1])
         * u64::from(layout.page_count());
-    let (pages, texture) = match options.layout {
+    let (mut pages, texture) = match options.layout {
         ExportLayout::Viewer { .. } => (viewer_pages(chain, &layout, level, options, progress, report)?, None),
         ExportLayout::Runtime => {
             let (pages, texture) = runtime_pages(chain, &layout, level, progress, report)?;
@@ -70,10 +85,35 @@ pub(super) fn atlas_content(
     };
     report.pages = u32::try_from(pages.pngs.len()).unwrap_or(u32::MAX);
     // The fallback pages' images and textures (sampler 0, with the viewer's mips).
-    for (page, png) in pages.pngs.into_iter().enumerate() {
+    for (page, png) in std::mem::take(&mut pages.pngs).into_iter().enumerate() {
         draft.push_image(options.binary, format!("{name}_page{page}.png"), png);
         draft.textures.push(json!({ "source": page, "sampler": 0 }));
     }
+    let streams = VertexStreams::of(chain.base());
+    let material_pages = match (input.material, &pages.viewer) {
+        (Some(_), _) if options.unlit => None,
+        (Some(source), Some((atlas, viewer_options))) => {
+            let frames: Vec<_> = (0..chain.base().mesh().face_count()).map(|f| layout.face(f).frame).collect();
+            let normals: Vec<meshcolors::DVec3> =
+                streams.normals.iter().map(|n| meshcolors::DVec3::from_array(n.map(f64::from))).collect();
+            let textures = material_textures(
+                draft,
+                source,
+                atlas,
+                viewer_options,
+                &frames,
+                (level, name, options.binary),
+                &normals,
+                progress,
+            )?;
+            report.material = Some(textures.report.clone());
+            Some(textures)
+        }
+        (Some(_), None) => {
+            return Err(IoError::Export("the PBR material's textures need the viewer layout".into()));
+        }
+        (None, _) => None,
+    };
     let exact = options.exact_filtering && level == 0;
     let level_textures =
         runtime_levels(draft, chain, &layout, texture.as_ref(), level, exact, name, options, progress)?;
@@ -85,12 +125,17 @@ pub(super) fn atlas_content(
     let corners = Corners {
         chain,
         layout: &layout,
-        streams: &VertexStreams::of(chain.base()),
+        streams: &streams,
         uvs: &pages.uvs,
         spacing: exact.then(|| meshcolors::atlas::vertex_spacing(chain.base().mesh(), chain.base().face_resolutions())),
+        tangents: material_pages.as_ref().and_then(|m| m.tangents.as_deref()),
     };
     for (material_index, ((page, rpage), faces)) in groups.iter().enumerate() {
-        draft.materials.push(material(&json!({ "baseColorTexture": { "index": page, "texCoord": 0 } }), options.unlit));
+        let mut m = material(&json!({ "baseColorTexture": { "index": page, "texCoord": 0 } }), options.unlit);
+        if let Some(MaterialTextures { per_page, report, .. }) = &material_pages {
+            merge_into(&mut m, &per_page[*page as usize], report);
+        }
+        draft.materials.push(m);
         let mut primitive = corners.primitive(draft, faces, material_index, report);
         if exact {
             // On the primitive, beside its attributes (a material extension would sit
@@ -143,17 +188,20 @@ fn viewer_pages(
     let face_page = atlas.face_page[..face_count].to_vec();
     #[expect(clippy::cast_possible_truncation, reason = "f32 texture coordinates")]
     let uvs = (0..face_count).map(|f| std::array::from_fn(|c| atlas.corner_uv(f, c).map(|x| x as f32))).collect();
+    let page_sizes = atlas.page_sizes.clone();
     report.image_size = atlas.page_sizes[0];
     report.protected_levels = atlas.classes.iter().map(|c| c.class.protected_mips).min().unwrap_or(0);
     report.viewer = Some(ViewerReport {
         texels: atlas.texel_count(),
-        page_sizes: atlas.page_sizes.clone(),
-        classes: atlas.classes,
+        page_sizes,
+        classes: atlas.classes.clone(),
         texel_density: atlas.texel_density,
         paired_faces: atlas.paired_faces,
         clamped_texels: atlas.clamped_texels,
     });
-    Ok(FallbackPages { pngs, face_page, uvs })
+    let mut layout_only = atlas;
+    layout_only.pages = Vec::new();
+    Ok(FallbackPages { pngs, face_page, uvs, viewer: Some((layout_only, viewer_options)) })
 }
 
 /// The runtime layout's own level `level` as the pages (only that level is filled), and its
@@ -178,7 +226,7 @@ fn runtime_pages(
     let face_count = chain.base().mesh().face_count();
     let face_page = (0..face_count).map(|f| layout.blocks()[layout.face(f).block as usize].page).collect();
     let uvs = (0..face_count).map(|f| std::array::from_fn(|c| corner_uv(layout, f, c, level))).collect();
-    Ok((FallbackPages { pngs, face_page, uvs }, tex))
+    Ok((FallbackPages { pngs, face_page, uvs, viewer: None }, tex))
 }
 
 /// Every runtime level's pages, filled once for both uses: the exact-filtering textures
@@ -258,11 +306,13 @@ struct Corners<'a> {
     /// Per vertex, its sample spacing: present with exact filtering, which adds the 4D
     /// coordinate and the level-of-detail attribute.
     spacing: Option<Vec<f32>>,
+    /// Per face and corner, the tangent: present with a normal texture, which adds `TANGENT`.
+    tangents: Option<&'a [[[f32; 4]; 3]]>,
 }
 
 impl Corners<'_> {
     /// One primitive over `faces` with material `material_index`: a vertex per distinct
-    /// (vertex, texture coordinate), and with exact filtering one per face corner.
+    /// (vertex, texture coordinate), and with exact filtering or tangents one per face corner.
     fn primitive(
         &self,
         draft: &mut GltfDraft,
@@ -272,10 +322,11 @@ impl Corners<'_> {
     ) -> serde_json::Value {
         let (mesh, layout) = (self.chain.base().mesh(), self.layout);
         let exact = self.spacing.is_some();
+        let per_corner = exact || self.tangents.is_some();
         type Key = (u32, [u32; 2], [u32; 4], u8, u32);
         let mut key_to_vertex: HashMap<Key, u32> = HashMap::new();
         let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let (mut c4, mut lod) = (Vec::new(), Vec::new());
+        let (mut c4, mut lod, mut tan) = (Vec::new(), Vec::new(), Vec::new());
         for &f in faces {
             let face = mesh.faces()[f];
             let class = layout.blocks()[layout.face(f).block as usize].log2;
@@ -285,14 +336,17 @@ impl Corners<'_> {
                 let c = coords[corner];
                 let coord = if exact { [c.scaled[0], c.scaled[1], c.offset[0], c.offset[1]] } else { [0; 4] };
                 // With the extension every face corner is its own vertex (its corner index
-                // and the face's spacing are per face).
+                // and the face's spacing are per face), and so with tangents (per face).
                 #[expect(clippy::cast_possible_truncation, reason = "face index")]
-                let owner = if exact { f as u32 } else { u32::MAX };
+                let owner = if per_corner { f as u32 } else { u32::MAX };
                 let key = (v, [uv[0].to_bits(), uv[1].to_bits()], coord, if exact { class } else { 0 }, owner);
                 let i = *key_to_vertex.entry(key).or_insert_with(|| {
                     p.push(self.streams.positions[v as usize]);
                     n.push(self.streams.normals[v as usize]);
                     t.push(uv);
+                    if let Some(tangents) = self.tangents {
+                        tan.push(tangents[f][corner]);
+                    }
                     if let Some(spacing) = &self.spacing {
                         #[expect(clippy::cast_precision_loss, reason = "texel coordinates < 2^24, exact in f32")]
                         c4.push(coord.map(|x| x as f32));
@@ -316,6 +370,9 @@ impl Corners<'_> {
         let tex = b.vec_f32(&t, false);
         let ind = b.indices(&idx);
         let mut attributes = json!({ "POSITION": pos, "NORMAL": nor, "TEXCOORD_0": tex });
+        if self.tangents.is_some() {
+            attributes["TANGENT"] = json!(b.vec_f32(&tan, false));
+        }
         if exact {
             attributes[COORD_ATTRIBUTE] = json!(b.vec_f32(&c4, false));
             attributes[LOD_ATTRIBUTE] = json!(b.vec_f32(&lod, false));

@@ -22,9 +22,11 @@ use serde_json::Value;
 mod atlas_content;
 mod draft;
 mod images;
+mod material;
 
 use draft::{GltfDraft, VertexStreams};
 pub use images::{corner_bleed, encode_png, image_size, level_png, mip_bleed};
+pub use material::{MaterialReport, MaterialSource};
 
 use crate::error::IoError;
 use crate::glb::{GltfBuilder, write_glb};
@@ -146,6 +148,8 @@ pub struct ExportReport {
     pub runtime_texels: u64,
     /// Runtime atlas levels carried by [`EXACT_FILTERING_EXTENSION`] (0: none).
     pub exact_levels: u32,
+    /// The PBR material's textures and factors, when the export had material planes.
+    pub material: Option<MaterialReport>,
 }
 
 /// What the viewer layout made.
@@ -255,7 +259,7 @@ pub struct ExportParts {
 pub fn export_parts(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOptions) -> Result<ExportParts, IoError> {
     match options.content {
         ExportContent::Atlas { .. } => export_parts_of_chain(&MipChain::new(colors.clone())?, name, options),
-        _ => export_parts_with(colors, None, name, options, &mut Progress::none()),
+        _ => export_parts_with(colors, None, None, name, options, &mut Progress::none()),
     }
 }
 
@@ -266,22 +270,25 @@ pub fn export_parts_of_chain(
     name: &str,
     options: &ExportOptions,
 ) -> Result<ExportParts, IoError> {
-    export_parts_of_chain_with(chain, name, options, &mut Progress::none())
+    export_parts_of_chain_with(chain, None, name, options, &mut Progress::none())
 }
 
-/// [`export_parts_of_chain`], reporting to `progress` (and stopped by it).
+/// [`export_parts_of_chain`] with the PBR textures of `material` beside the base color
+/// (viewer layout only), reporting to `progress` (and stopped by it).
 pub fn export_parts_of_chain_with(
     chain: &MipChain<Rgba16>,
+    material: Option<&MaterialSource<'_>>,
     name: &str,
     options: &ExportOptions,
     progress: &mut Progress<'_>,
 ) -> Result<ExportParts, IoError> {
-    export_parts_with(chain.base(), Some(chain), name, options, progress)
+    export_parts_with(chain.base(), Some(chain), material, name, options, progress)
 }
 
 fn export_parts_with(
     colors: &MeshColors<Rgba16>,
     chain: Option<&MipChain<Rgba16>>,
+    material: Option<&MaterialSource<'_>>,
     name: &str,
     options: &ExportOptions,
     progress: &mut Progress<'_>,
@@ -297,6 +304,7 @@ fn export_parts_with(
         runtime_image_size: [0, 0],
         runtime_texels: 0,
         exact_levels: 0,
+        material: None,
     };
     if options.unlit && options.content != ExportContent::PlainMesh {
         draft.extensions_used.push("KHR_materials_unlit");
@@ -308,7 +316,8 @@ fn export_parts_with(
         }
         ExportContent::Atlas { level } => {
             let chain = chain.ok_or_else(|| IoError::Export("an atlas export needs the mip chain".into()))?;
-            Some(atlas_content::atlas_content(&mut draft, chain, level, name, options, progress, &mut report)?)
+            let input = atlas_content::AtlasInput { chain, material, level, name };
+            Some(atlas_content::atlas_content(&mut draft, &input, options, progress, &mut report)?)
         }
     };
     Ok(draft.finish(name, atlas, report))
@@ -340,18 +349,20 @@ pub fn export_gltf(colors: &MeshColors<Rgba16>, name: &str, options: &ExportOpti
 
 /// [`export_gltf`] from a mip chain at hand (nothing is filtered again).
 pub fn export_gltf_of_chain(chain: &MipChain<Rgba16>, name: &str, options: &ExportOptions) -> Result<Export, IoError> {
-    export_gltf_of_chain_with(chain, name, options, &mut Progress::none())
+    export_gltf_of_chain_with(chain, None, name, options, &mut Progress::none())
 }
 
-/// [`export_gltf_of_chain`], reporting to `progress` how far it is; it stops with
-/// [`IoError::Cancelled`] when `progress` says so.
+/// [`export_gltf_of_chain`] with the PBR textures of `material` beside the base color
+/// (viewer layout only; see [`MaterialSource`]), reporting to `progress` how far it is; it
+/// stops with [`IoError::Cancelled`] when `progress` says so.
 pub fn export_gltf_of_chain_with(
     chain: &MipChain<Rgba16>,
+    material: Option<&MaterialSource<'_>>,
     name: &str,
     options: &ExportOptions,
     progress: &mut Progress<'_>,
 ) -> Result<Export, IoError> {
-    let parts = export_parts_of_chain_with(chain, name, options, progress)?;
+    let parts = export_parts_of_chain_with(chain, material, name, options, progress)?;
     progress.at("packing", 0.0)?;
     pack(parts, name, options.binary)
 }

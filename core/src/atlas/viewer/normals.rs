@@ -128,13 +128,7 @@ fn texel_derivatives(p: [DVec3; 3], t: [DVec2; 3]) -> ([DVec3; 2], DVec3) {
 impl FaceFrame {
     /// The frame of `face`, whose corners sit at block positions `t`, with its corners'
     /// `tangents` (from [`layout_tangents`]).
-    pub(super) fn new(
-        mesh: &Mesh,
-        bake: &NormalBake<'_>,
-        face: usize,
-        t: [DVec2; 3],
-        tangents: [[f64; 4]; 3],
-    ) -> Self {
+    pub(super) fn new(mesh: &Mesh, bake: &NormalBake<'_>, face: usize, t: [DVec2; 3], tangents: [[f64; 4]; 3]) -> Self {
         let vs = mesh.faces()[face].map(|v| v as usize);
         let normals = vs.map(|v| bake.normals.get(v).copied().unwrap_or(DVec3::Z));
         let (dp, face_normal) = texel_derivatives(mesh.face_positions(face), t);

@@ -1,0 +1,171 @@
+//! The glTF PBR export of a layered document: the material channels come out as
+//! `metallicRoughnessTexture` (G roughness, B metallic), `emissiveTexture` (sRGB) and a
+//! `normalTexture` with a `TANGENT` per face corner, in the base color's layout; each texel at
+//! a face corner holds the channel's value at that vertex, computed here from the position
+//! (not from the exporter); constant channels become factors; bad combinations are refused.
+
+use std::sync::Arc;
+
+use meshcolors::layers::{Channel, ChannelSet, LayerStack, MaterialPlanes, bump_depth};
+use meshcolors::{DVec3, LinearRgba, MeshColors, MipChain, Resolution, Rgba16, procedural, srgb_to_linear};
+use meshcolors_io::{ExportLayout, ExportOptions, MaterialSource, export_gltf_of_chain_with, read_glb};
+use serde_json::Value;
+
+/// The painted material at a position (scalars as gray).
+fn material_at(channel: Channel, p: DVec3) -> LinearRgba {
+    let gray = |x: f64| LinearRgba::new(x, x, x, 1.0);
+    match channel {
+        Channel::BaseColor => LinearRgba::new(0.5 + 0.4 * p.x, 0.5 + 0.4 * p.y, 0.5, 1.0),
+        Channel::Roughness => gray(0.5 + 0.45 * (3.0 * p.x).sin()),
+        Channel::Metallic => gray(if p.y > 0.2 { 1.0 } else { 0.0 }),
+        Channel::Emissive => LinearRgba::new(0.5 + 0.5 * p.z, 0.2, 0.3 * (1.0 + p.x), 1.0),
+        Channel::Height => gray(0.5 + 0.3 * (4.0 * p.y).sin()),
+    }
+}
+
+/// An icosphere whose paint layer holds every channel of [`material_at`], or (`painted`
+/// false) an empty stack.
+fn layered(painted: bool) -> (MipChain<Rgba16>, MaterialPlanes) {
+    let mesh = Arc::new(procedural::icosphere(3));
+    let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_log2(2).unwrap(), LinearRgba::ZERO).unwrap();
+    let mut stack = LayerStack::new(meshcolors::layers::Material::default()).unwrap();
+    if painted {
+        let id = stack.add_paint("all", None).unwrap();
+        let layer = stack.layer_mut(id).unwrap();
+        layer.channels = ChannelSet::ALL;
+        let paint = layer.paint_mut().unwrap();
+        let mut keys = Vec::new();
+        colors.for_each_key(|k| keys.push(k));
+        let mut values = colors.clone();
+        for channel in Channel::ALL {
+            values.fill_with(|p| material_at(channel, p)).unwrap();
+            for &k in &keys {
+                paint.get_mut(channel).set(&colors, k, values.get(k).unwrap()).unwrap();
+            }
+        }
+    }
+    let faces: Vec<u32> = (0..colors.mesh().face_count() as u32).collect();
+    stack.composite_faces(Channel::BaseColor, &mut colors, &faces).unwrap();
+    let chain = MipChain::new(colors).unwrap();
+    let planes = MaterialPlanes::build(&stack, &chain).unwrap();
+    (chain, planes)
+}
+
+fn export(chain: &MipChain<Rgba16>, planes: &MaterialPlanes, options: &ExportOptions) -> Vec<u8> {
+    let source = MaterialSource { planes, bump_depth: bump_depth(chain.base().mesh()) };
+    let export =
+        export_gltf_of_chain_with(chain, Some(&source), "m", options, &mut meshcolors_io::Progress::none()).unwrap();
+    export.files[0].bytes.clone()
+}
+
+/// An accessor's floats, `n` per element.
+fn floats(json: &Value, bin: &[u8], accessor: u64, n: usize) -> Vec<Vec<f32>> {
+    let a = &json["accessors"][accessor as usize];
+    let view = &json["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
+    let start = (view["byteOffset"].as_u64().unwrap_or(0) + a["byteOffset"].as_u64().unwrap_or(0)) as usize;
+    (0..a["count"].as_u64().unwrap() as usize)
+        .map(|i| {
+            (0..n)
+                .map(|k| {
+                    let at = start + (i * n + k) * 4;
+                    f32::from_le_bytes(bin[at..at + 4].try_into().unwrap())
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The RGBA8 image of texture `texture`.
+fn image(json: &Value, bin: &[u8], texture: &Value) -> image::RgbaImage {
+    let source = json["textures"][texture["index"].as_u64().unwrap() as usize]["source"].as_u64().unwrap();
+    let view = &json["bufferViews"][json["images"][source as usize]["bufferView"].as_u64().unwrap() as usize];
+    let start = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let len = view["byteLength"].as_u64().unwrap() as usize;
+    image::load_from_memory(&bin[start..start + len]).unwrap().to_rgba8()
+}
+
+#[test]
+fn every_channel_is_at_its_corner_texels_in_the_base_colors_layout() {
+    let (chain, planes) = layered(true);
+    let bytes = export(&chain, &planes, &ExportOptions::default());
+    let glb = read_glb(&bytes).unwrap();
+    let (json, bin) = (&glb.json, glb.bin);
+    let material = &json["materials"][0];
+    let pbr = &material["pbrMetallicRoughness"];
+    assert_eq!((pbr["roughnessFactor"].as_f64(), pbr["metallicFactor"].as_f64()), (Some(1.0), Some(1.0)));
+    assert_eq!(material["emissiveFactor"], serde_json::json!([1.0, 1.0, 1.0]));
+    let base = image(json, bin, &pbr["baseColorTexture"]);
+    let mr = image(json, bin, &pbr["metallicRoughnessTexture"]);
+    let emissive = image(json, bin, &material["emissiveTexture"]);
+    let normal = image(json, bin, &material["normalTexture"]);
+    for other in [&mr, &emissive, &normal] {
+        assert_eq!(other.dimensions(), base.dimensions(), "one layout for every texture");
+    }
+    // Half an 8-bit step (sRGB: times the decode's steepest slope, 2.4 / 1.055 < 2.3), plus
+    // the 16-bit store's half step.
+    let data_bound = 0.5 / 255.0 + 0.5 / 65535.0;
+    let color_bound = 0.5 / 255.0 * 2.3 + 0.5 / 65535.0;
+    let (mut worst_data, mut worst_color, mut corners) = (0.0f64, 0.0f64, 0usize);
+    let [w, h] = [base.width(), base.height()];
+    for prim in json["meshes"][0]["primitives"].as_array().unwrap() {
+        let at = |name: &str| prim["attributes"][name].as_u64().unwrap();
+        let positions = floats(json, bin, at("POSITION"), 3);
+        let normals = floats(json, bin, at("NORMAL"), 3);
+        let uvs = floats(json, bin, at("TEXCOORD_0"), 2);
+        let tangents = floats(json, bin, at("TANGENT"), 4);
+        let indices = json["accessors"][prim["indices"].as_u64().unwrap() as usize]["count"].as_u64().unwrap();
+        assert_eq!(positions.len() as u64, indices, "a vertex per face corner");
+        for i in 0..positions.len() {
+            let p = DVec3::new(positions[i][0].into(), positions[i][1].into(), positions[i][2].into());
+            let (n, t) = (&normals[i], &tangents[i]);
+            let t3 = DVec3::new(t[0].into(), t[1].into(), t[2].into());
+            let n3 = DVec3::new(n[0].into(), n[1].into(), n[2].into());
+            assert!((t3.length() - 1.0).abs() < 1e-5 && t3.dot(n3).abs() < 1e-5 && t[3].abs() == 1.0, "{t:?}");
+            // The corner's texel (its centre is the coordinate).
+            let (x, y) = ((uvs[i][0] * w as f32 - 0.5).round() as u32, (uvs[i][1] * h as f32 - 0.5).round() as u32);
+            let [_, rough, metal, _] = mr.get_pixel(x, y).0.map(|b| f64::from(b) / 255.0);
+            worst_data = worst_data.max((rough - material_at(Channel::Roughness, p).0[0]).abs());
+            worst_data = worst_data.max((metal - material_at(Channel::Metallic, p).0[0]).abs());
+            let e = emissive.get_pixel(x, y).0;
+            let want = material_at(Channel::Emissive, p);
+            for (byte, want) in e.iter().zip(want.0) {
+                worst_color = worst_color.max((srgb_to_linear(f64::from(*byte) / 255.0) - want).abs());
+            }
+            // A unit normal facing out of the surface.
+            let m = normal.get_pixel(x, y).0.map(|b| f64::from(b) / 127.5 - 1.0);
+            assert!(((m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt() - 1.0).abs() < 0.02 && m[2] > 0.0, "{m:?}");
+            corners += 1;
+        }
+    }
+    assert_eq!(corners, 3 * chain.base().mesh().face_count());
+    assert!(worst_data <= data_bound, "metallic-roughness: {worst_data} > {data_bound}");
+    assert!(worst_color <= color_bound, "emissive: {worst_color} > {color_bound}");
+}
+
+#[test]
+fn constant_channels_become_factors_and_bad_combinations_are_refused() {
+    let (chain, planes) = layered(false);
+    let bytes = export(&chain, &planes, &ExportOptions::default());
+    let glb = read_glb(&bytes).unwrap();
+    let material = &glb.json["materials"][0];
+    let pbr = &material["pbrMetallicRoughness"];
+    // The base material: half rough, no metal, no emission, a flat surface.
+    // (Within the 16-bit store's step.)
+    assert!((pbr["roughnessFactor"].as_f64().unwrap() - 0.5).abs() < 1e-4, "{pbr}");
+    assert_eq!(pbr["metallicFactor"].as_f64(), Some(0.0));
+    assert!(pbr["metallicRoughnessTexture"].is_null() && material["emissiveTexture"].is_null());
+    assert!(material["emissiveFactor"].is_null() && material["normalTexture"].is_null());
+    assert!(glb.json["meshes"][0]["primitives"][0]["attributes"]["TANGENT"].is_null());
+    assert_eq!(glb.json["textures"].as_array().unwrap().len(), 1 + chain.level_count(), "base color and exact levels");
+    // Unlit: no PBR textures.
+    let (chain, planes) = layered(true);
+    let unlit = export(&chain, &planes, &ExportOptions { unlit: true, ..ExportOptions::default() });
+    let glb = read_glb(&unlit).unwrap();
+    assert!(glb.json["materials"][0]["normalTexture"].is_null());
+    // The runtime layout has no viewer atlas to lay the planes out in.
+    let source = MaterialSource { planes: &planes, bump_depth: 0.1 };
+    let runtime = ExportOptions { layout: ExportLayout::Runtime, ..ExportOptions::default() };
+    let err = export_gltf_of_chain_with(&chain, Some(&source), "m", &runtime, &mut meshcolors_io::Progress::none())
+        .unwrap_err();
+    assert!(err.to_string().contains("viewer layout"), "{err}");
+}
