@@ -113,6 +113,24 @@ for dist in "close 0.3" "whole 1.0" "small 5.0"; do
   name="textured-$d-original-1x" three --glb "$out/in/textured-original.glb" --camera "$out/textured-$d-camera.json" \
     --out "$out/textured-$d-original-1x.png" --reference "$out/textured-$d-original.png" --mask both --max-mean 255 --max-bad-fraction 1
 done
+step "three.js MeshStandardMaterial (PBR, one light at the eye) against our lit render (lavapipe)"
+# builtin:material (every channel painted: metal, glossy to rough, emission, strong bumps) in
+# glTF PBR with its normal texture and tangents, lit by a point light at the eye (--lit: the
+# camera file's headlight) against our PBR shading without the environment, both at 4x4
+# samples per pixel averaged down. Not exact: three.js uses the height-correlated Smith term
+# (ours: glTF's separable one), no (1 - F) on the diffuse, a roughness floor of 0.0525 (ours
+# 0.03) raised by its normals' screen derivatives, and filters the 8-bit normal texture with
+# its own mips where we differentiate the height at the trilinear level. Measured mean
+# 3.1 / 4.2 / 7.9 (close / whole / small); the normal texture with its green flipped measured
+# 27 close up.
+for dist in "close 0.3 5" "whole 1.0 6" "small 5.0 11"; do
+  set -- $dist
+  d=$1 zoom=$2 bound=$3
+  "$bin" render builtin:material -o "$out/material-$d-ours4.png" --size 2560x1920 --shading pbr --no-environment \
+    --filter trilinear --camera "30,20,$zoom" --camera-json "$out/material-$d-camera4.json" > /dev/null 2>&1
+  name="material-$d-lit" three --glb "$out/material.glb" --camera "$out/material-$d-camera4.json" --lit --downsample 4 \
+    --out "$out/material-$d-lit.png" --reference "$out/material-$d-ours4.png" --mask both --max-mean "$bound" --max-bad-fraction 0.15
+done
 if [ -n "$report" ]; then
   node tests/browser/export-report.mjs "$out" > "$report"
   echo "wrote $report"

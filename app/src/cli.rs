@@ -60,6 +60,9 @@ render options:
   --filter F              nearest | bilinear | trilinear (default) | anisotropic
   --camera AZ,EL[,ZOOM]   orbit angles in degrees and a distance factor (default 30,20,1)
   --unlit                 raw colors, no headlight
+  --shading S             headlight (default) | pbr: the glTF metallic-roughness model with a
+                          layered document's material channels (bumped by its height)
+  --no-environment        pbr without the sky/ground environment: the headlight alone
   --camera-json PATH      also write the camera (world space) as JSON
 
 ground-truth options (the view's f64 reference image, computed on the CPU):
@@ -105,7 +108,7 @@ struct Args {
 }
 
 /// Switches that take no value.
-const SWITCHES: [&str; 4] = ["--all-levels", "--unlit", "--verbose", "--no-exact-filtering"];
+const SWITCHES: [&str; 5] = ["--all-levels", "--unlit", "--verbose", "--no-exact-filtering", "--no-environment"];
 
 impl Args {
     fn parse(args: &[String]) -> anyhow::Result<Self> {
@@ -441,7 +444,7 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     use meshcolors_render::{Camera, FilterMode, GpuContext, MeshRenderer, RenderSettings};
     let args = Args::parse(args)?;
     let mut known = IMPORT_OPTIONS.to_vec();
-    known.extend(["-o", "--size", "--filter", "--camera", "--unlit", "--camera-json"]);
+    known.extend(["-o", "--size", "--filter", "--camera", "--unlit", "--camera-json", "--shading", "--no-environment"]);
     args.check_known(&known)?;
     let input = args.input()?;
     let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("render needs -o IMAGE.png"))?);
@@ -475,10 +478,22 @@ fn render(args: &[String]) -> anyhow::Result<()> {
         [a, e, z] if *z > 0.0 && z.is_finite() => (*a, *e, *z),
         _ => bail!("--camera expects AZ,EL or AZ,EL,ZOOM (ZOOM > 0)"),
     };
+    let shading = match args.get("--shading").unwrap_or("headlight") {
+        "headlight" => meshcolors_render::Shading::Headlight,
+        "pbr" => meshcolors_render::Shading::Pbr,
+        s => bail!("--shading {s:?}: expected headlight or pbr"),
+    };
     let doc = load(&input, &import_options(&args)?)?;
     let t = Instant::now();
     let chain = MipChain::new(doc.project.colors.clone())?;
     let atlas = Atlas::build(&chain, LayoutOptions::default(), crate::studio::ATLAS_FORMAT)?;
+    // The material shading of a layered document reads its material planes.
+    let planes = match (&doc.project.layers, shading) {
+        (Some((stack, _)), meshcolors_render::Shading::Pbr) => {
+            Some(meshcolors::layers::MaterialPlanes::build(stack, &chain).context("compositing the material channels")?)
+        }
+        _ => None,
+    };
     let ctx = pollster::block_on(GpuContext::headless(
         wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12,
         false,
@@ -487,13 +502,28 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     eprintln!("rendering on {}", ctx.describe());
     let renderer = MeshRenderer::new(&ctx.device);
     let mesh = doc.project.colors.mesh();
-    let scene = renderer.create_scene(&ctx.device, &ctx.queue, &atlas, mesh, doc.project.colors.face_resolutions())?;
+    let source = meshcolors_render::SceneSource {
+        mesh,
+        resolutions: doc.project.colors.face_resolutions(),
+        atlas: &atlas,
+        chain: None,
+        planes: planes.as_ref(),
+    };
+    let scene = renderer.create_scene_from(&ctx.device, &ctx.queue, &source)?;
     let (center, radius) = meshcolors_render::bounds(mesh);
     let (az, el) = (az.to_radians(), el.to_radians());
     let dir = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
     #[expect(clippy::cast_possible_truncation, reason = "render space")]
     let camera = Camera::framing(radius as f32, dir).dolly(zoom, radius as f32);
-    let settings = RenderSettings { filter, lighting: !args.has("--unlit"), ..RenderSettings::default() };
+    #[expect(clippy::cast_possible_truncation, reason = "render space")]
+    let settings = RenderSettings {
+        filter,
+        lighting: !args.has("--unlit"),
+        shading,
+        bump_height: meshcolors::layers::bump_depth(mesh) as f32,
+        environment: !args.has("--no-environment"),
+        ..RenderSettings::default()
+    };
     let background = [0.02, 0.02, 0.025, 1.0];
     let image = renderer.render_image(&ctx, &scene, &camera, &settings, size, background)?;
     let bytes: Vec<u8> = image.pixels.iter().flatten().copied().collect();
@@ -512,7 +542,7 @@ fn render(args: &[String]) -> anyhow::Result<()> {
             })
             .collect();
         let json = format!(
-            "{{\"width\":{},\"height\":{},\"eye\":[{},{},{}],\"target\":[{},{},{}],\"up\":[{},{},{}],\"fovYDegrees\":{},\"near\":{},\"far\":{},\"background\":[{},{},{}]}}\n",
+            "{{\"width\":{},\"height\":{},\"eye\":[{},{},{}],\"target\":[{},{},{}],\"up\":[{},{},{}],\"fovYDegrees\":{},\"near\":{},\"far\":{},\"background\":[{},{},{}],\"headlight\":{}}}\n",
             size[0],
             size[1],
             camera.eye.x + c.x,
@@ -529,7 +559,8 @@ fn render(args: &[String]) -> anyhow::Result<()> {
             camera.far,
             bg[0],
             bg[1],
-            bg[2]
+            bg[2],
+            meshcolors::brdf::ViewportLighting::DEFAULT.light[0]
         );
         std::fs::write(json_path, json).with_context(|| format!("writing {json_path}"))?;
     }

@@ -190,7 +190,7 @@ pub fn material_at(channel: meshcolors::layers::Channel, p: meshcolors::DVec3) -
             let spot = ((11.0 * q.x).sin() * (11.0 * q.z).sin() * (9.0 * q.y).cos()).max(0.0).powi(6);
             LinearRgba::new(spot, 0.45 * spot, 0.1 * spot, 1.0)
         }
-        Channel::Height => gray(0.5 + 0.4 * (24.0 * q.x).sin() * (24.0 * q.y + 10.0 * q.z).sin()),
+        Channel::Height => gray(0.5 + 0.4 * (60.0 * q.x).sin() * (60.0 * q.y + 25.0 * q.z).sin()),
     }
 }
 

@@ -188,6 +188,9 @@ pub struct RenderSettings {
     pub material: ConstantMaterial,
     /// World units a height of 1 stands above a height of 0 (the bumps' depth).
     pub bump_height: f32,
+    /// The PBR shading's sky/ground environment (off: the headlight alone, as a viewer with
+    /// one light at the eye shows it).
+    pub environment: bool,
     /// Level-of-detail rule.
     pub lod_mode: LodMode,
     /// A fixed level instead of the automatic one.
@@ -208,6 +211,7 @@ impl Default for RenderSettings {
             shading: Shading::Headlight,
             material: ConstantMaterial::default(),
             bump_height: 0.0,
+            environment: true,
             lod_mode: LodMode::Consistent,
             forced_level: None,
             lod_bias: 0.0,
@@ -545,7 +549,10 @@ impl MeshRenderer {
         };
         let packing = scene.atlas.packing();
         let m = settings.material;
-        let lighting = meshcolors::brdf::ViewportLighting::DEFAULT;
+        let mut lighting = meshcolors::brdf::ViewportLighting::DEFAULT;
+        if !settings.environment {
+            (lighting.sky, lighting.ground) = ([0.0; 3], [0.0; 3]);
+        }
         #[expect(clippy::cast_possible_truncation, reason = "shader values")]
         let (light, sky, ground) =
             (lighting.light.map(|x| x as f32), lighting.sky.map(|x| x as f32), lighting.ground.map(|x| x as f32));

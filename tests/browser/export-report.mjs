@@ -70,5 +70,17 @@ for (const [filter, title, about] of [
   }
 }
 lines.push("");
+lines.push("The PBR export (`builtin:material`: the bunny at R = 8 with every material channel painted on a layer: metal, glossy to");
+lines.push("rough, emission, strong bumps) drawn by three.js's MeshStandardMaterial from its metallic-roughness, emissive and normal");
+lines.push("textures and tangents, lit by one point light at the eye without falloff, against our PBR shading with the headlight alone");
+lines.push("(`render --shading pbr --no-environment`), both at 2560×1920 averaged 4×4. The models differ: three.js uses the");
+lines.push("height-correlated Smith term (ours: glTF's separable one), no (1 - F) on the diffuse, a roughness floor of 0.0525 raised by");
+lines.push("its normals' screen derivatives, and its own mips of the 8-bit normal texture where we differentiate the height at the");
+lines.push("trilinear level; the test's bounds are the means 5 / 6 / 11.");
+lines.push("");
+lines.push("| distance | three.js PBR vs ours, 4×4 samples per pixel |");
+lines.push("|---|---|");
+for (const [d, dl] of dists) lines.push(`| ${dl} | ${cell(await read(`material-${d}-lit`))} |`);
+lines.push("");
 lines.push(`WebGL renderer: ${gl}.`);
 console.log(lines.join("\n"));

@@ -3,7 +3,7 @@
 // with a reference PNG (e.g. the exporter's own render of the same view).
 //
 // Usage:
-//   node three-render.mjs --glb FILE.glb --camera CAMERA.json --out OUT.png [--plugin]
+//   node three-render.mjs --glb FILE.glb --camera CAMERA.json --out OUT.png [--plugin] [--lit]
 //        [--reference REF.png] [--max-mean 4] [--max-bad-fraction 0.02] [--bad-threshold 24]
 //
 // --plugin registers web/three/MeshcolorFilteredAtlas.js with the GLTFLoader (exact mesh-color
@@ -17,7 +17,10 @@
 //                "fovYDegrees": f, "near": n, "far": f, "background": [r,g,b] }
 //   eye/target in the GLB's world coordinates, background as 0..255 sRGB bytes.
 //
-// No lights are added: the asset is expected to use KHR_materials_unlit (MeshBasicMaterial).
+// No lights are added unless --lit: the asset is then expected to use KHR_materials_unlit
+// (MeshBasicMaterial). --lit adds a white point light at the eye without falloff (decay 0) of
+// the camera file's "headlight" radiance: our renderer's headlight (L = V at every point), for
+// lit PBR materials (MeshStandardMaterial), and no other light.
 // The comparison considers the pixels where either image differs from the background by more
 // than 8 in some channel (the union of both coverage masks); per pixel it takes the largest
 // channel difference. It fails (exit 1) when the mean of that difference over the mask exceeds
@@ -43,12 +46,13 @@ function usage(message) {
 }
 
 function parseArgs(argv) {
-  const opts = { maxMean: 4, maxBadFraction: 0.02, badThreshold: 24, plugin: false, supersample: 1, mask: "either", downsample: 1 };
+  const opts = { maxMean: 4, maxBadFraction: 0.02, badThreshold: 24, plugin: false, lit: false, supersample: 1, mask: "either", downsample: 1 };
   const names = { "--glb": "glb", "--camera": "camera", "--out": "out", "--reference": "reference", "--max-mean": "maxMean", "--max-bad-fraction": "maxBadFraction", "--bad-threshold": "badThreshold", "--supersample": "supersample", "--mask": "mask", "--downsample": "downsample" };
   for (let i = 0; i < argv.length; i++) {
     let arg = argv[i], value;
     if (arg === "-h" || arg === "--help") usage();
     if (arg === "--plugin") { opts.plugin = true; continue; }
+    if (arg === "--lit") { opts.lit = true; continue; }
     const eq = arg.indexOf("=");
     if (arg.startsWith("--") && eq > 0) { value = arg.slice(eq + 1); arg = arg.slice(0, eq); }
     const key = names[arg];
@@ -89,12 +93,13 @@ function parseCamera(text, file) {
   if (!(c.fovYDegrees < 180)) throw new Error(`${file}: "fovYDegrees" must be below 180`);
   if (!(c.far > c.near)) throw new Error(`${file}: "far" must exceed "near"`);
   if (!c.background.every((v) => v >= 0 && v <= 255)) throw new Error(`${file}: "background" values must be in 0..255`);
-  return { width: c.width, height: c.height, eye: c.eye, target: c.target, up: c.up, fovYDegrees: c.fovYDegrees, near: c.near, far: c.far, background: c.background };
+  if (c.headlight !== undefined && !(Number.isFinite(c.headlight) && c.headlight >= 0)) throw new Error(`${file}: "headlight" must be a non-negative number`);
+  return { width: c.width, height: c.height, eye: c.eye, target: c.target, up: c.up, fovYDegrees: c.fovYDegrees, near: c.near, far: c.far, background: c.background, headlight: c.headlight };
 }
 
 // The page: an import map for three and its addons, and a module that loads /model.glb,
 // renders one frame and leaves the result (or an error) on window.
-function pageHtml(camera, plugin, supersample) {
+function pageHtml(camera, plugin, supersample, headlight) {
   return `<!doctype html>
 <html><head><meta charset="utf-8"><link rel="icon" href="data:,">
 <style>html,body{margin:0;padding:0;overflow:hidden;background:#000}canvas{display:block}</style>
@@ -130,6 +135,11 @@ try {
   cam.up.set(...camera.up);
   cam.lookAt(...camera.target);
   cam.updateMatrixWorld(true);
+  if (${headlight} > 0) {
+    const light = new THREE.PointLight(0xffffff, ${headlight}, 0, 0);
+    light.position.set(...camera.eye);
+    scene.add(light);
+  }
   const gl = renderer.getContext();
   // A first frame compiles the shaders and uploads the textures; the second one is timed.
   renderer.render(scene, cam);
@@ -181,7 +191,8 @@ try {
 
   let threeRoot;
   try { threeRoot = resolve(dirname(fileURLToPath(import.meta.resolve("three"))), ".."); } catch { threeRoot = join(here, "node_modules/three"); }
-  const html = pageHtml(camera, opts.plugin, opts.supersample);
+  if (opts.lit && camera.headlight === undefined) throw new Error(`--lit: the camera file ${opts.camera} has no "headlight"`);
+  const html = pageHtml(camera, opts.plugin, opts.supersample, opts.lit ? camera.headlight : 0);
   const pluginRoot = resolve(here, "../../web/three");
   const types = { ".js": "text/javascript", ".mjs": "text/javascript", ".json": "application/json", ".wasm": "application/wasm" };
   server = createServer(async (req, res) => {
@@ -246,12 +257,12 @@ try {
   Object.assign(summary, {
     width: png.width, height: png.height, three: result.threeRevision, webgl2: result.webgl2, gl_renderer: result.glRenderer,
     meshes: result.meshes, unlit_materials: result.unlitMaterials, triangles: result.triangles,
-    plugin: opts.plugin, plugin_materials: result.pluginMaterials,
+    plugin: opts.plugin, plugin_materials: result.pluginMaterials, headlight: opts.lit ? camera.headlight : 0,
     load_ms: Math.round(result.loadMs), first_frame_ms: Math.round(result.firstFrameMs), render_ms: +result.renderMs.toFixed(2), wall_ms: wallMs,
   });
   console.log(`rendered ${opts.glb} -> ${opts.out}: ${png.width}x${png.height}, ${result.meshes} meshes (${result.unlitMaterials} unlit materials), ${result.triangles} triangles; load ${summary.load_ms} ms, first frame ${summary.first_frame_ms} ms, render ${summary.render_ms} ms, wall ${wallMs} ms (${result.glRenderer}, three r${result.threeRevision})`);
   if (!result.webgl2) errors.push("not a WebGL2 context");
-  if (result.meshes && result.unlitMaterials < result.meshes) console.log(`warning: only ${result.unlitMaterials} of the meshes' materials are unlit (MeshBasicMaterial); with no lights, lit ones render black`);
+  if (result.meshes && result.unlitMaterials < result.meshes && !opts.lit) console.log(`warning: only ${result.unlitMaterials} of the meshes' materials are unlit (MeshBasicMaterial); with no lights, lit ones render black`);
 
   let compareOk = true;
   if (reference) {
