@@ -489,9 +489,9 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     let atlas = Atlas::build(&chain, LayoutOptions::default(), crate::studio::ATLAS_FORMAT)?;
     // The material shading of a layered document reads its material planes.
     let planes = match (&doc.project.layers, shading) {
-        (Some((stack, _)), meshcolors_render::Shading::Pbr) => {
-            Some(meshcolors::layers::MaterialPlanes::build(stack, &chain).context("compositing the material channels")?)
-        }
+        (Some((stack, _)), meshcolors_render::Shading::Pbr) => Some(
+            meshcolors::layers::MaterialPlanes::build(stack, &chain).context("compositing the material channels")?,
+        ),
         _ => None,
     };
     let ctx = pollster::block_on(GpuContext::headless(

@@ -38,15 +38,52 @@ pub fn open(
     if meshcolors_io::is_journal(bytes) {
         return Ok(Document { project: meshcolors_io::read_journal(bytes)?, import: None });
     }
-    let (colors, report) = meshcolors_io::import_mesh(file_name, bytes, resolve, options)?;
+    let (colors, channels, report) = meshcolors_io::import_document(file_name, bytes, resolve, options)?;
+    let layers = match &channels {
+        Some(channels) => Some(imported_layers(&colors, channels).map_err(|e| meshcolors_io::IoError::Malformed {
+            format: "import",
+            detail: format!("the material channels: {e}"),
+        })?),
+        None => None,
+    };
     let project = Project {
         colors,
         name: stem(file_name),
         base_color: options.base_color,
         adaptive_cap: Some(Resolution::ADAPTIVE_CAP),
-        layers: None,
+        layers,
     };
     Ok(Document { project, import: Some(report) })
+}
+
+/// The layer stack of an import whose materials had more than a base color: the mesh colors
+/// as the bottom paint layer over a transparent base (as `Canvas::enable_layers` makes it, so
+/// the composite is the mesh colors bit for bit), holding the imported roughness, metallic and
+/// emission too.
+pub fn imported_layers(
+    colors: &MeshColors<Rgba16>,
+    channels: &meshcolors_io::ImportedChannels,
+) -> anyhow::Result<(meshcolors::layers::LayerStack, meshcolors::layers::LayerId)> {
+    use meshcolors::layers::{Channel, ChannelSet, LayerStack, Material};
+    let mut stack = LayerStack::new(Material { base_color: LinearRgba::ZERO, ..Material::default() })?;
+    let id = stack.add_paint("Background", None)?;
+    let layer = stack.layer_mut(id)?;
+    layer.channels = ChannelSet::only(Channel::BaseColor)
+        .with(Channel::Roughness, true)
+        .with(Channel::Metallic, true)
+        .with(Channel::Emissive, true);
+    let paint = layer.paint_mut().ok_or_else(|| anyhow::anyhow!("a paint layer has channels"))?;
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    for key in keys {
+        let [_, rough, metal, _] = channels.metallic_roughness.get(key)?.0;
+        let [r, g, b, _] = channels.emissive.get(key)?.0;
+        paint.get_mut(Channel::BaseColor).set(colors, key, colors.get(key)?)?;
+        paint.get_mut(Channel::Roughness).set(colors, key, LinearRgba::new(rough, rough, rough, 1.0))?;
+        paint.get_mut(Channel::Metallic).set(colors, key, LinearRgba::new(metal, metal, metal, 1.0))?;
+        paint.get_mut(Channel::Emissive).set(colors, key, LinearRgba::new(r, g, b, 1.0))?;
+    }
+    Ok((stack, id))
 }
 
 impl Document {
@@ -200,4 +237,50 @@ pub fn glaze(p: meshcolors::DVec3) -> LinearRgba {
     let stripe = ((9.0 * (p.x + 0.6 * p.z)).sin() * 0.5 + 0.5).powi(8);
     let base = LinearRgba::new(0.80, 0.62, 0.40, 1.0).lerp(LinearRgba::new(0.35, 0.55, 0.75, 1.0), band);
     base.lerp(LinearRgba::new(0.95, 0.95, 0.92, 1.0), 0.6 * stripe)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pbr_gltf_opens_as_a_layered_document_whose_channels_hold_its_material() {
+        use meshcolors::layers::Channel;
+        // builtin:material exported as glTF PBR, then opened as a file from elsewhere.
+        let doc = builtin("material").unwrap();
+        let export = crate::jobs::export(
+            doc.project.as_ref(),
+            &meshcolors_io::ExportOptions::default(),
+            &mut meshcolors_io::Progress::none(),
+        )
+        .unwrap();
+        let opened = open("material.glb", &export.files[0].bytes, &|_| None, &ImportOptions::default()).unwrap();
+        let (stack, active) = opened.project.layers.as_ref().expect("layers for a PBR material");
+        let layer = stack.layer(*active).unwrap();
+        for channel in [Channel::BaseColor, Channel::Roughness, Channel::Metallic, Channel::Emissive] {
+            assert!(layer.channels.contains(channel), "{channel:?}");
+        }
+        assert!(!layer.channels.contains(Channel::Height), "the normal texture is not baked into height");
+        // The composite's base color is the imported colors, and the metal cap is metal.
+        let colors = &opened.project.colors;
+        let mut keys = Vec::new();
+        colors.for_each_key(|k| keys.push(k));
+        let (mut metal, mut dielectric) = (0, 0);
+        for &k in keys.iter().step_by(97) {
+            assert_eq!(stack.value_at(colors, Channel::BaseColor, k), colors.get(k).unwrap());
+            let m = stack.value_at(colors, Channel::Metallic, k).0[0];
+            if m > 0.99 {
+                metal += 1;
+            } else if m < 0.01 {
+                dielectric += 1;
+            }
+        }
+        assert!(metal > 0 && dielectric > 0, "{metal} metal, {dielectric} dielectric samples");
+        // A plain mesh stays without layers.
+        let plain = builtin("bunny").unwrap();
+        let export =
+            meshcolors_io::export_gltf(&plain.project.colors, "b", &meshcolors_io::ExportOptions::default()).unwrap();
+        let opened = open("b.glb", &export.files[0].bytes, &|_| None, &ImportOptions::default()).unwrap();
+        assert!(opened.project.layers.is_none());
+    }
 }

@@ -15,7 +15,7 @@ struct Block {
     make: fn(&Path) -> Result<String, String>,
 }
 
-const BLOCKS: [Block; 27] = [
+const BLOCKS: [Block; 28] = [
     Block { name: "render", make: render_summary },
     Block { name: "render-neighbours", make: render_neighbours },
     Block { name: "core", make: |d| markdown_table(d, "core.md", 0, |_| true) },
@@ -37,6 +37,7 @@ const BLOCKS: [Block; 27] = [
     Block { name: "export-seams", make: |d| markdown_table(d, "export-seams.md", 0, |_| true) },
     Block { name: "export-three", make: |d| markdown_table(d, "export-three.md", 0, |_| true) },
     Block { name: "export-three-truth", make: |d| markdown_table(d, "export-three.md", 3, |_| true) },
+    Block { name: "export-three-pbr", make: |d| markdown_table(d, "export-three.md", 4, |_| true) },
     Block { name: "project", make: |d| markdown_table(d, "project.md", 0, |_| true) },
     Block { name: "criterion", make: |d| markdown_table(d, "criterion.md", 0, |_| true) },
     Block { name: "stress", make: stress_lines },

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use meshcolors::{LinearRgba, MeshColors, Resolution, Rgba16};
 
-use crate::bake::{BakeReport, bake, face_texel_extent};
+use crate::bake::{BakeReport, ImportedChannels, bake, bake_channels, face_texel_extent};
 use crate::error::IoError;
 use crate::gltf_read::{GltfOptions, read_gltf_with};
 use crate::imported_mesh::ImportedMesh;
@@ -148,12 +148,39 @@ pub fn import_mesh(
     resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     options: &ImportOptions,
 ) -> Result<(MeshColors<Rgba16>, ImportReport), IoError> {
+    let (colors, _, report) = import_with_channels(name, bytes, resolve, options, false)?;
+    Ok((colors, report))
+}
+
+/// [`import_mesh`], and the glTF metallic-roughness channels baked with the same resolutions
+/// when the file's materials have more than a base color ([`ImportedChannels`]).
+pub fn import_document(
+    name: &str,
+    bytes: &[u8],
+    resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    options: &ImportOptions,
+) -> Result<(MeshColors<Rgba16>, Option<ImportedChannels>, ImportReport), IoError> {
+    import_with_channels(name, bytes, resolve, options, true)
+}
+
+fn import_with_channels(
+    name: &str,
+    bytes: &[u8],
+    resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    options: &ImportOptions,
+    channels: bool,
+) -> Result<(MeshColors<Rgba16>, Option<ImportedChannels>, ImportReport), IoError> {
     let (mut imported, format) = read_any(name, bytes, resolve, options.mesh)?;
     let vertices_read = imported.positions.len();
     imported.check_indices()?;
     let welded = imported.weld();
     let dropped_faces = imported.drop_repeated_vertex_faces();
-    let (colors, bake_report) = colors_from_imported(&imported, options)?;
+    let (colors, mut bake_report) = colors_from_imported(&imported, options)?;
+    let mut baked = None;
+    if channels && let Some((c, more)) = bake_channels(&imported, &colors)? {
+        bake_report.texture_lookups += more.texture_lookups;
+        baked = Some(c);
+    }
     let report = ImportReport {
         format,
         vertices_read,
@@ -164,7 +191,7 @@ pub fn import_mesh(
         samples: colors.sample_count(),
         warnings: std::mem::take(&mut imported.warnings),
     };
-    Ok((colors, report))
+    Ok((colors, baked, report))
 }
 
 /// Mesh colors for an already welded and cleaned [`ImportedMesh`].

@@ -28,15 +28,11 @@ pub struct BakeReport {
     pub texture_lookups: u64,
 }
 
-/// Texels a face's longest UV edge spans in its texture, or `None` if it has no texture.
+/// Texels a face's longest UV edge spans in its base-color texture, or `None` if it has none.
 pub fn face_texel_extent(source: &ImportedMesh, face: usize) -> Option<f64> {
     let material = source.face_materials.as_ref()?.get(face)?;
     let texture = source.textures.get(material.texture? as usize)?;
-    let uv = source.corner_uvs.as_ref()?.get(face)?;
-    let (w, h) = (f64::from(texture.width), f64::from(texture.height));
-    let len = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]) * w).hypot((p[1] - q[1]) * h);
-    let extent = len(uv[0], uv[1]).max(len(uv[1], uv[2])).max(len(uv[2], uv[0]));
-    extent.is_finite().then_some(extent)
+    texel_extent(texture, source.corner_uvs.as_ref()?.get(face)?)
 }
 
 /// Fills `colors` (whose mesh has `source`'s faces, in order) from `source`'s vertex
@@ -45,6 +41,66 @@ pub fn bake(
     source: &ImportedMesh,
     colors: &mut MeshColors<Rgba16>,
     fallback: LinearRgba,
+) -> Result<BakeReport, IoError> {
+    let material = |f: usize| source.face_materials.as_ref().and_then(|m| m.get(f)).map(|m| (m.factor, m.texture));
+    bake_with(source, colors, fallback, &material, true)
+}
+
+/// The glTF metallic-roughness channels of an import, baked as mesh colors with the
+/// document's resolutions.
+#[derive(Debug, Clone)]
+pub struct ImportedChannels {
+    /// Green roughness, blue metallic (glTF's layout; red and alpha 1).
+    pub metallic_roughness: MeshColors<Rgba16>,
+    /// The emitted color, linear (alpha 1).
+    pub emissive: MeshColors<Rgba16>,
+}
+
+/// Bakes `source`'s glTF metallic-roughness channels (factor times texture through the face's
+/// texture coordinates, as [`bake`] does the base color) into mesh colors with the resolutions
+/// of `colors`; `None` when no face's material has more than a base color (a
+/// metallic-roughness or emissive texture, or an emission). Faces without such a material
+/// take glTF's defaults (fully rough, fully metallic, no emission).
+pub fn bake_channels(
+    source: &ImportedMesh,
+    colors: &MeshColors<Rgba16>,
+) -> Result<Option<(ImportedChannels, BakeReport)>, IoError> {
+    let pbr = |f: usize| source.face_materials.as_ref().and_then(|m| m.get(f)).and_then(|m| m.pbr);
+    let faces = source.faces.len();
+    let more_than_base = (0..faces).any(|f| {
+        pbr(f).is_some_and(|p| p.metallic_roughness.is_some() || p.emissive_texture.is_some() || p.emissive != [0.0; 3])
+    });
+    if !more_than_base {
+        return Ok(None);
+    }
+    let defaults = crate::imported_mesh::FacePbr::GLTF_DEFAULT;
+    let mut metallic_roughness = colors.clone();
+    let [r, m] = defaults.factors;
+    let mr = |f: usize| {
+        let p = pbr(f).unwrap_or(defaults);
+        Some((LinearRgba::new(1.0, p.factors[0], p.factors[1], 1.0), p.metallic_roughness))
+    };
+    let mut report = bake_with(source, &mut metallic_roughness, LinearRgba::new(1.0, r, m, 1.0), &mr, false)?;
+    let mut emissive = colors.clone();
+    let e = |f: usize| {
+        let p = pbr(f).unwrap_or(defaults);
+        Some((LinearRgba::new(p.emissive[0], p.emissive[1], p.emissive[2], 1.0), p.emissive_texture))
+    };
+    let more = bake_with(source, &mut emissive, LinearRgba::new(0.0, 0.0, 0.0, 1.0), &e, false)?;
+    report.textured_faces += more.textured_faces;
+    report.texture_lookups += more.texture_lookups;
+    Ok(Some((ImportedChannels { metallic_roughness, emissive }, report)))
+}
+
+/// What [`bake`] does, each face's source being `face(f)`: a factor and optionally a texture
+/// (through the face's texture coordinates), times the vertex colors where
+/// `use_vertex_colors`; faces with nothing of these get `fallback`.
+fn bake_with(
+    source: &ImportedMesh,
+    colors: &mut MeshColors<Rgba16>,
+    fallback: LinearRgba,
+    face: &dyn Fn(usize) -> Option<(LinearRgba, Option<u32>)>,
+    use_vertex_colors: bool,
 ) -> Result<BakeReport, IoError> {
     let mesh = colors.mesh().clone();
     if mesh.face_count() != source.faces.len() {
@@ -56,19 +112,20 @@ pub fn bake(
     let mut report = BakeReport::default();
     let mut sums: std::collections::HashMap<SampleKey, ([f64; 4], u32)> = std::collections::HashMap::new();
     let mut vertex_sums = vec![([0.0f64; 4], 0u32); mesh.vertex_count()];
-    for (f, face) in mesh.faces().iter().enumerate() {
+    for (f, corners) in mesh.faces().iter().enumerate() {
         let r = colors.face_resolution(f).segments();
-        let material = source.face_materials.as_ref().and_then(|m| m.get(f)).copied();
-        let factor = material.map_or(LinearRgba::new(1.0, 1.0, 1.0, 1.0), |m| m.factor);
+        let material = face(f);
+        let factor = material.map_or(LinearRgba::new(1.0, 1.0, 1.0, 1.0), |m| m.0);
         let texture = material
-            .and_then(|m| m.texture)
+            .and_then(|m| m.1)
             .and_then(|t| source.textures.get(t as usize))
             .zip(source.corner_uvs.as_ref().and_then(|uvs| uvs.get(f)));
-        let vertex_colors = source.colors.as_ref().map(|c| face.map(|v| c[v as usize]));
+        let vertex_colors =
+            source.colors.as_ref().filter(|_| use_vertex_colors).map(|c| corners.map(|v| c[v as usize]));
         if texture.is_some() {
             report.textured_faces += 1;
         }
-        let subsamples = subsamples(source, f, r);
+        let subsamples = texture.map_or(1, |(tex, uv)| subsamples(texel_extent(tex, uv), r));
         let rf = f64::from(r);
         for (a, b) in lattice_points(r) {
             let color = if texture.is_none() && vertex_colors.is_none() && material.is_none() {
@@ -113,11 +170,19 @@ pub fn bake(
     Ok(report)
 }
 
+/// Texels the longest of a face's UV edges spans in `texture` (`None` if not finite).
+fn texel_extent(texture: &Texture, uv: &[[f64; 2]; 3]) -> Option<f64> {
+    let (w, h) = (f64::from(texture.width), f64::from(texture.height));
+    let len = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]) * w).hypot((p[1] - q[1]) * h);
+    let extent = len(uv[0], uv[1]).max(len(uv[1], uv[2])).max(len(uv[2], uv[0]));
+    extent.is_finite().then_some(extent)
+}
+
 /// How many subsamples per lattice step (squared) a face's texture lookups take: enough that
 /// every texel under the face is seen (its texel extent over `r` segments), 1 to
 /// [`MAX_SUBSAMPLES`].
-fn subsamples(source: &ImportedMesh, f: usize, r: u32) -> u32 {
-    face_texel_extent(source, f).map_or(1, |texels| {
+fn subsamples(extent: Option<f64>, r: u32) -> u32 {
+    extent.map_or(1, |texels| {
         let per_segment = texels / f64::from(r);
         if per_segment > 1.5 {
             #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 1..=8")]

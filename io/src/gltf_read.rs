@@ -9,7 +9,7 @@ use gltf::accessor::{DataType, Dimensions};
 use gltf::texture::WrappingMode;
 
 use crate::error::IoError;
-use crate::imported_mesh::{FaceMaterial, ImportedMesh, Texture, Wrap};
+use crate::imported_mesh::{FaceMaterial, FacePbr, ImportedMesh, Texture, Wrap};
 
 const FORMAT: &str = "glTF";
 
@@ -52,6 +52,20 @@ fn load_uri(uri: &str, resolve: &dyn Fn(&str) -> Option<Vec<u8>>) -> Result<Vec<
         format: FORMAT,
         detail: format!("the file {decoded:?} it refers to is missing"),
     })
+}
+
+/// Decodes a PNG or JPEG image of data (a metallic-roughness texture) into a texture, its
+/// channels as they are (no sRGB decoding).
+pub fn decode_data_texture(bytes: &[u8]) -> Result<Texture, IoError> {
+    let image = image::load_from_memory(bytes)
+        .map_err(|e| IoError::Malformed { format: "image", detail: e.to_string() })?
+        .to_rgba8();
+    let (width, height) = image.dimensions();
+    if width == 0 || height == 0 {
+        return Err(IoError::Malformed { format: "image", detail: "an empty image".into() });
+    }
+    let texels = image.pixels().map(|p| LinearRgba(p.0.map(|x| f64::from(x) / 255.0))).collect();
+    Ok(Texture { width, height, texels, wrap: [Wrap::Repeat; 2] })
 }
 
 /// Decodes a PNG or JPEG image into a linear texture (sRGB decoded).
@@ -326,7 +340,11 @@ fn check_primitive_accessors(primitive: &gltf::Primitive<'_>, buffers: &[Vec<u8>
     if let Some(a) = primitive.indices() {
         check_accessor(&a, buffers, "indices", &[Dimensions::Scalar], &[DataType::U8, DataType::U16, DataType::U32])?;
     }
-    if let Some(info) = primitive.material().pbr_metallic_roughness().base_color_texture() {
+    let material = primitive.material();
+    let pbr = material.pbr_metallic_roughness();
+    for info in
+        [pbr.base_color_texture(), pbr.metallic_roughness_texture(), material.emissive_texture()].iter().flatten()
+    {
         check(
             &gltf::Semantic::TexCoords(info.tex_coord()),
             "TEXCOORD",
@@ -349,8 +367,10 @@ struct Merged {
     uvs: Vec<[[f64; 2]; 3]>,
     /// Per face.
     materials: Vec<FaceMaterial>,
-    /// glTF image index → index in `mesh.textures` (each image decoded once).
-    texture_of_image: std::collections::HashMap<usize, u32>,
+    /// (glTF image index, decoded as data) → index in `mesh.textures` (each decoded once).
+    texture_of_image: std::collections::HashMap<(usize, bool), u32>,
+    /// Whether the file's normal texture was reported as not baked.
+    warned_normal_texture: bool,
 }
 
 impl Merged {
@@ -414,10 +434,50 @@ impl Merged {
         let factor = LinearRgba::new(f64::from(f[0]), f64::from(f[1]), f64::from(f[2]), f64::from(f[3]));
         let mut texture = None;
         let mut prim_uvs: Option<Vec<[f32; 2]>> = None;
+        let mut uv_set = None;
         if let Some(info) = pbr.base_color_texture() {
             prim_uvs = reader.read_tex_coords(info.tex_coord()).map(|t| t.into_f32().collect());
-            let id = self.texture_of(&info.texture(), buffers, resolve)?;
+            uv_set = Some(info.tex_coord());
+            let id = self.texture_of(&info.texture(), buffers, resolve, false)?;
             texture = prim_uvs.as_ref().filter(|t| t.len() == positions.len()).map(|_| id);
+        }
+        // The metallic-roughness channels: factors, and textures through the base color's
+        // texture coordinates (without a base-color texture, through their own).
+        let material = primitive.material();
+        let mut face_pbr = FacePbr {
+            factors: [f64::from(pbr.roughness_factor()), f64::from(pbr.metallic_factor())],
+            metallic_roughness: None,
+            emissive: material.emissive_factor().map(f64::from),
+            emissive_texture: None,
+        };
+        for (info, data) in [(pbr.metallic_roughness_texture(), true), (material.emissive_texture(), false)] {
+            let Some(info) = info else { continue };
+            if uv_set.is_none() {
+                prim_uvs = reader.read_tex_coords(info.tex_coord()).map(|t| t.into_f32().collect());
+                uv_set = Some(info.tex_coord());
+            }
+            if uv_set != Some(info.tex_coord()) {
+                self.mesh.warnings.push(format!(
+                    "a {} texture on TEXCOORD_{} beside a base color on TEXCOORD_{} was not baked (one set of texture coordinates per material)",
+                    if data { "metallic-roughness" } else { "emissive" },
+                    info.tex_coord(),
+                    uv_set.unwrap_or(0)
+                ));
+                continue;
+            }
+            let id = self.texture_of(&info.texture(), buffers, resolve, data)?;
+            let id = prim_uvs.as_ref().filter(|t| t.len() == positions.len()).map(|_| id);
+            if data {
+                face_pbr.metallic_roughness = id;
+            } else {
+                face_pbr.emissive_texture = id;
+            }
+        }
+        if material.normal_texture().is_some() && !self.warned_normal_texture {
+            self.warned_normal_texture = true;
+            self.mesh
+                .warnings
+                .push("the normal texture was not baked (the height channel is not derived from normals)".to_string());
         }
         for tri in indices.chunks_exact(3) {
             self.mesh.faces.push([base + tri[0], base + tri[1], base + tri[2]]);
@@ -428,24 +488,25 @@ impl Merged {
                     .map_or([0.0, 0.0], |t| [f64::from(t[0]), f64::from(t[1])])
             };
             self.uvs.push([uv(tri[0]), uv(tri[1]), uv(tri[2])]);
-            self.materials.push(FaceMaterial { factor, texture });
+            self.materials.push(FaceMaterial { factor, texture, pbr: Some(face_pbr) });
         }
         Ok(())
     }
 
     /// The index in `mesh.textures` of `texture`'s image, decoded (with the sampler's wrap
-    /// modes) the first time it is met.
+    /// modes; sRGB colors, or linear `data`) the first time it is met.
     fn texture_of(
         &mut self,
         texture: &gltf::Texture<'_>,
         buffers: &[Vec<u8>],
         resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+        data_texture: bool,
     ) -> Result<u32, IoError> {
         let image = texture.source();
-        if let Some(&id) = self.texture_of_image.get(&image.index()) {
+        if let Some(&id) = self.texture_of_image.get(&(image.index(), data_texture)) {
             return Ok(id);
         }
-        let data = match image.source() {
+        let bytes = match image.source() {
             gltf::image::Source::View { view, .. } => {
                 let b = buffers.get(view.buffer().index()).ok_or_else(|| malformed("an image in a missing buffer"))?;
                 b.get(view.offset()..view.offset() + view.length())
@@ -455,7 +516,7 @@ impl Merged {
             gltf::image::Source::Uri { uri, .. } => load_uri(uri, resolve)?,
         };
         let id = u32::try_from(self.mesh.textures.len()).map_err(|_| malformed("too many textures"))?;
-        let mut decoded = decode_texture(&data)?;
+        let mut decoded = if data_texture { decode_data_texture(&bytes)? } else { decode_texture(&bytes)? };
         let sampler = texture.sampler();
         decoded.wrap = [sampler.wrap_s(), sampler.wrap_t()].map(|w| match w {
             WrappingMode::ClampToEdge => Wrap::Clamp,
@@ -463,7 +524,7 @@ impl Merged {
             WrappingMode::Repeat => Wrap::Repeat,
         });
         self.mesh.textures.push(decoded);
-        self.texture_of_image.insert(image.index(), id);
+        self.texture_of_image.insert((image.index(), data_texture), id);
         Ok(id)
     }
 
@@ -475,7 +536,10 @@ impl Merged {
         if self.any_color {
             self.mesh.colors = Some(self.colors);
         }
-        if self.materials.iter().any(|m| m.texture.is_some()) {
+        let textured = |m: &FaceMaterial| {
+            m.texture.is_some() || m.pbr.is_some_and(|p| p.metallic_roughness.is_some() || p.emissive_texture.is_some())
+        };
+        if self.materials.iter().any(textured) {
             self.mesh.corner_uvs = Some(self.uvs);
         }
         self.mesh.face_materials = Some(self.materials);

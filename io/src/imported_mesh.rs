@@ -27,13 +27,38 @@ pub struct ImportedMesh {
     pub warnings: Vec<String>,
 }
 
-/// A face's material as far as its base color goes.
+/// A face's material: its base color, and its glTF metallic-roughness channels where the file
+/// has them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FaceMaterial {
     /// Base color factor, linear (multiplies the texture).
     pub factor: LinearRgba,
     /// Index into [`ImportedMesh::textures`], if textured.
     pub texture: Option<u32>,
+    /// Roughness, metallic and emission (glTF materials only).
+    pub pbr: Option<FacePbr>,
+}
+
+/// A face's glTF metallic-roughness channels beyond the base color, for baking into the
+/// material channels (textures through the same texture coordinates as the base color's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FacePbr {
+    /// `[roughness, metallic]` factors (multiply the texture's green and blue).
+    pub factors: [f64; 2],
+    /// Index into [`ImportedMesh::textures`] of the `metallicRoughnessTexture` (decoded as
+    /// linear data).
+    pub metallic_roughness: Option<u32>,
+    /// Emissive factor, linear (multiplies the texture).
+    pub emissive: [f64; 3],
+    /// Index into [`ImportedMesh::textures`] of the `emissiveTexture` (sRGB decoded).
+    pub emissive_texture: Option<u32>,
+}
+
+impl FacePbr {
+    /// glTF's defaults: fully rough, fully metallic (the factors of a material without
+    /// textures), no emission.
+    pub const GLTF_DEFAULT: Self =
+        Self { factors: [1.0, 1.0], metallic_roughness: None, emissive: [0.0; 3], emissive_texture: None };
 }
 
 /// An RGBA texture in linear light, rows top to bottom, for baking into mesh colors.

@@ -31,7 +31,8 @@ mod save;
 mod snapshot;
 mod uri;
 
-pub use any_format::{Format, ImportOptions, ImportReport, ResolutionChoice, import_mesh, read_any};
+pub use any_format::{Format, ImportOptions, ImportReport, ResolutionChoice, import_document, import_mesh, read_any};
+pub use bake::ImportedChannels;
 pub use error::IoError;
 pub use export::{
     COORD_ATTRIBUTE, DEFAULT_EXPORT_PADDING, EXACT_FILTERING_EXTENSION, Export, ExportContent, ExportLayout,
@@ -42,7 +43,7 @@ pub use export::{
 pub use glb::{Glb, read_glb};
 pub use gltf_read::{GltfOptions, read_gltf, read_gltf_with};
 pub use handover::ProjectParts;
-pub use imported_mesh::{FaceMaterial, ImportedMesh, Texture, Wrap};
+pub use imported_mesh::{FaceMaterial, FacePbr, ImportedMesh, Texture, Wrap};
 pub use obj::read_obj;
 pub use ply::read_ply;
 pub use progress::Progress;

@@ -381,7 +381,7 @@ impl ObjState {
         // Materials: textures are decoded once each; faces without a material are white.
         if !self.materials.is_empty() {
             let texture_ids = self.material_textures(resolve)?;
-            let white = FaceMaterial { factor: LinearRgba::new(1.0, 1.0, 1.0, 1.0), texture: None };
+            let white = FaceMaterial { factor: LinearRgba::new(1.0, 1.0, 1.0, 1.0), texture: None, pbr: None };
             let materials = &self.materials;
             self.mesh.face_materials = Some(
                 self.face_material
@@ -392,6 +392,7 @@ impl ObjState {
                             factor: materials[i].factor,
                             // A textured face without coordinates cannot be baked: it keeps the factor.
                             texture: texture_ids[i].filter(|_| has_uv),
+                            pbr: None,
                         })
                     })
                     .collect(),

@@ -169,3 +169,79 @@ fn constant_channels_become_factors_and_bad_combinations_are_refused() {
         .unwrap_err();
     assert!(err.to_string().contains("viewer layout"), "{err}");
 }
+
+#[test]
+fn importing_the_export_bakes_roughness_metallic_and_emission_into_the_channels() {
+    // Our export read back as a file from elsewhere: every vertex's baked channels are the
+    // painted values (from the position), within the 8-bit textures and the 16-bit store.
+    // (The automatic resolution follows the textures' texel density, so the bake takes one
+    // lookup per sample and no box filter blurs the metal's sharp edge.)
+    use meshcolors::SampleKey;
+    let (chain, planes) = layered(true);
+    let bytes = export(&chain, &planes, &ExportOptions::default());
+    let options = meshcolors_io::ImportOptions::default();
+    let (colors, channels, report) = meshcolors_io::import_document("m.glb", &bytes, &|_| None, &options).unwrap();
+    let channels = channels.expect("the export's materials have more than a base color");
+    assert!(report.warnings.iter().any(|w| w.contains("normal texture")), "{:?}", report.warnings);
+    let data_bound = 0.5 / 255.0 + 1e-4;
+    let color_bound = 0.5 / 255.0 * 2.3 + 1e-4;
+    let (mut worst_data, mut worst_color) = (0.0f64, 0.0f64);
+    for (v, p) in colors.mesh().positions().iter().enumerate() {
+        let key = SampleKey::Vertex(v as u32);
+        let [_, rough, metal, _] = channels.metallic_roughness.get(key).unwrap().0;
+        worst_data = worst_data.max((rough - material_at(Channel::Roughness, *p).0[0]).abs());
+        worst_data = worst_data.max((metal - material_at(Channel::Metallic, *p).0[0]).abs());
+        let e = channels.emissive.get(key).unwrap();
+        worst_color = worst_color.max(e.max_abs_diff(material_at(Channel::Emissive, *p)));
+    }
+    assert!(worst_data <= data_bound, "metallic-roughness: {worst_data} > {data_bound}");
+    assert!(worst_color <= color_bound, "emissive: {worst_color} > {color_bound}");
+    // Without anything beyond a base color (our plain export: no PBR textures), no channels.
+    let plain = meshcolors_io::export_gltf(chain.base(), "p", &ExportOptions::default()).unwrap();
+    let (_, channels, _) = meshcolors_io::import_document("p.glb", &plain.files[0].bytes, &|_| None, &options).unwrap();
+    assert!(channels.is_none());
+}
+
+#[test]
+fn factors_without_textures_bake_as_constants() {
+    // A one-triangle GLB as another tool writes it: only factors.
+    let positions: Vec<u8> =
+        [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0].iter().flat_map(|x| x.to_le_bytes()).collect();
+    let json = serde_json::json!({
+        "asset": { "version": "2.0", "generator": "a hand-written test" },
+        "scene": 0, "scenes": [{ "nodes": [0] }], "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "material": 0 }] }],
+        "materials": [{ "pbrMetallicRoughness": { "metallicFactor": 0.25, "roughnessFactor": 0.75 }, "emissiveFactor": [0.5, 0.25, 0.0] }],
+        "buffers": [{ "byteLength": positions.len() }],
+        "bufferViews": [{ "buffer": 0, "byteLength": positions.len() }],
+        "accessors": [{ "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0] }]
+    });
+    let mut text = serde_json::to_vec(&json).unwrap();
+    while !text.len().is_multiple_of(4) {
+        text.push(b' ');
+    }
+    let mut glb = Vec::new();
+    glb.extend_from_slice(b"glTF");
+    glb.extend_from_slice(&2u32.to_le_bytes());
+    glb.extend_from_slice(&((12 + 8 + text.len() + 8 + positions.len()) as u32).to_le_bytes());
+    glb.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"JSON");
+    glb.extend_from_slice(&text);
+    glb.extend_from_slice(&(positions.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"BIN\0");
+    glb.extend_from_slice(&positions);
+    let options = meshcolors_io::ImportOptions {
+        resolution: meshcolors_io::ResolutionChoice::Fixed(Resolution::from_log2(1).unwrap()),
+        ..meshcolors_io::ImportOptions::default()
+    };
+    let (colors, channels, _) = meshcolors_io::import_document("t.glb", &glb, &|_| None, &options).unwrap();
+    let channels = channels.expect("an emission is more than a base color");
+    let mut keys = Vec::new();
+    colors.for_each_key(|k| keys.push(k));
+    for k in keys {
+        let [_, rough, metal, _] = channels.metallic_roughness.get(k).unwrap().0;
+        assert!((rough - 0.75).abs() < 1e-4 && (metal - 0.25).abs() < 1e-4, "{rough} {metal}");
+        let e = channels.emissive.get(k).unwrap();
+        assert!(e.max_abs_diff(LinearRgba::new(0.5, 0.25, 0.0, 1.0)) < 1e-4, "{e:?}");
+    }
+}
