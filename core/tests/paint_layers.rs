@@ -519,3 +519,60 @@ fn material_planes_follow_every_step_and_their_updates_cover_what_changed() {
     assert!(c.set_material_planes(false).unwrap().atlas.relayout);
     assert!(c.material_planes().is_none());
 }
+
+#[test]
+fn painting_a_mask_hides_the_layer_under_the_stroke_and_undo_gives_it_back() {
+    use meshcolors::layers::{Mask, Material};
+    let mut c = sphere_canvas();
+    c.settings.adaptive_cap = None;
+    c.enable_layers().unwrap();
+    let below = display(&c);
+    // A red fill over everything, with a white mask (shows the fill everywhere).
+    let red = Material { base_color: LinearRgba::new(1.0, 0.0, 0.0, 1.0), ..Material::default() };
+    let (_, fill) = c.add_fill_layer("red", red, false).unwrap();
+    c.settings.paint_mask = Some(fill);
+    let hard = Brush { radius: 0.4, hardness: 1.0, flow: 1.0, opacity: 1.0, ..Brush::default() };
+    // No mask yet: refused with a reason, nothing changes.
+    let err = c.begin_stroke(hard, 0.0).unwrap_err();
+    assert!(err.to_string().contains("mask"), "{err}");
+    c.change_layer(fill, "mask", |l, _| {
+        l.mask = Some(Mask::white());
+        Ok(())
+    })
+    .unwrap();
+    let red_everywhere = display(&c);
+    assert!(red_everywhere.0.iter().all(|(_, v)| *v == Rgba16::from_linear(LinearRgba::new(1.0, 0.0, 0.0, 1.0))));
+    // Black on the mask: the colors below come back under the stroke, red stays elsewhere.
+    c.settings.mask_value = 0.0;
+    let mut rng = Rng::new(9);
+    stroke(&mut c, &mut rng, hard);
+    let stack = c.layers().unwrap().clone();
+    assert_composite(&c, &stack, "after the mask stroke");
+    let after = display(&c);
+    let (mut shown, mut hidden) = (0, 0);
+    for ((k, v), (_, b)) in after.0.iter().zip(&below.0) {
+        let m = stack.layer(fill).unwrap().mask.as_ref().unwrap().value(c.colors(), *k);
+        if m == 0.0 {
+            assert_eq!(v, b, "{k:?}: a hidden fill shows what is below");
+            hidden += 1;
+        } else if m == 1.0 {
+            assert_eq!(*v, Rgba16::from_linear(LinearRgba::new(1.0, 0.0, 0.0, 1.0)), "{k:?}");
+            shown += 1;
+        }
+    }
+    assert!(hidden > 10 && shown > 10, "{hidden} hidden, {shown} shown");
+    // The channels themselves were not painted: the fill layer has no samples.
+    assert!(stack.layer(fill).unwrap().paint().is_none());
+    // Undo gives back the red everywhere (and the mask's own samples), redo the stroke.
+    c.undo().unwrap();
+    assert_eq!(display(&c), red_everywhere);
+    c.redo().unwrap();
+    assert_eq!(display(&c), after);
+    // Erasing on the mask takes it back to its start: white, the fill everywhere again.
+    let mut rng = Rng::new(9);
+    stroke(&mut c, &mut rng, Brush { mode: BlendMode::Erase, ..hard });
+    assert_eq!(display(&c), red_everywhere);
+    // A value outside 0..=1 is refused.
+    c.settings.mask_value = 1.5;
+    assert!(c.begin_stroke(hard, 0.0).is_err());
+}

@@ -147,6 +147,9 @@ impl EguiApp {
                     }
                 }
             });
+            let mut paint_mask = studio.canvas.settings.paint_mask == Some(id);
+            let mut mask_value = studio.canvas.settings.mask_value;
+            let has_mask = layer.mask.is_some();
             ui.horizontal_wrapped(|ui| match &layer.mask {
                 None => {
                     if ui.button("Mask: white").on_hover_text("a mask that shows the layer").clicked() {
@@ -167,8 +170,23 @@ impl EguiApp {
                     if ui.button("Remove").clicked() {
                         action = Some(LayerAction::RemoveMask(id));
                     }
+                    ui.checkbox(&mut paint_mask, "paint it").on_hover_text(
+                        "strokes paint this mask instead of the layer's channels: white shows the layer, black hides it",
+                    );
+                    if paint_mask {
+                        ui.add(egui::Slider::new(&mut mask_value, 0.0..=1.0).text("gray"))
+                            .on_hover_text("the gray the brush paints on the mask (erase: back to the mask's start)");
+                    }
                 }
             });
+            let settings = &mut studio.canvas.settings;
+            // The mask strokes paint belongs to the selected layer: choosing another stops it.
+            if paint_mask && has_mask {
+                settings.paint_mask = Some(id);
+                settings.mask_value = mask_value;
+            } else if settings.paint_mask.is_some() {
+                settings.paint_mask = None;
+            }
             ui.separator();
             ui.label("The brush paints on the layer marked (brush), on:");
             let settings = &mut studio.canvas.settings;

@@ -247,6 +247,8 @@ fn build(nodes: &[Node], kept: &HashMap<LayerId, Samples>, pool: &mut HashMap<La
 pub struct LayerUndo {
     /// Before-images of written elements, per layer and channel.
     pub stores: HashMap<(LayerId, Channel), StoreSnapshot>,
+    /// Before-images of written mask elements, per layer.
+    pub masks: HashMap<LayerId, StoreSnapshot>,
     /// The stack before an operation on it.
     pub stack: Option<StackSnapshot>,
     /// The faces to composite again after restoring.
@@ -256,7 +258,7 @@ pub struct LayerUndo {
 impl LayerUndo {
     /// Whether nothing was recorded.
     pub fn is_empty(&self) -> bool {
-        self.stores.is_empty() && self.stack.is_none()
+        self.stores.is_empty() && self.masks.is_empty() && self.stack.is_none()
     }
 
     /// The present state of the same parts of `stack`.
@@ -270,7 +272,15 @@ impl LayerUndo {
                 Some(((id, channel), snap.capture_same(store.unwrap_or(&empty))))
             })
             .collect();
-        Self { stores, stack: self.stack.as_ref().map(|s| s.capture_same(stack)), faces: self.faces.clone() }
+        let masks = self
+            .masks
+            .iter()
+            .filter_map(|(&id, snap)| {
+                let mask = stack.layer(id).ok()?.mask.as_ref()?;
+                Some((id, snap.capture_same(&mask.samples)))
+            })
+            .collect();
+        Self { stores, masks, stack: self.stack.as_ref().map(|s| s.capture_same(stack)), faces: self.faces.clone() }
     }
 
     /// Writes the recorded state back (the stack first, then the elements).
@@ -286,11 +296,18 @@ impl LayerUndo {
                 paint.drop_empty();
             }
         }
+        for (&id, snap) in &self.masks {
+            if let Ok(layer) = stack.layer_mut(id)
+                && let Some(mask) = &mut layer.mask
+            {
+                snap.restore(&mut mask.samples);
+            }
+        }
     }
 
     /// Approximate bytes held.
     pub fn bytes(&self) -> u64 {
-        self.stores.values().map(StoreSnapshot::bytes).sum::<u64>()
+        self.stores.values().chain(self.masks.values()).map(StoreSnapshot::bytes).sum::<u64>()
             + self.stack.as_ref().map_or(0, StackSnapshot::bytes)
             + 4 * self.faces.len() as u64
     }

@@ -104,7 +104,7 @@ impl Snapshot {
             self.layers.restore(stack);
             faces.extend(&self.layers.faces);
             let mesh = colors.mesh();
-            for snap in self.layers.stores.values() {
+            for snap in self.layers.stores.values().chain(self.layers.masks.values()) {
                 let (vs, es, fs) = snap.elements();
                 faces.extend(crate::mip::faces_seeing(mesh, &vs, &es, &fs));
             }

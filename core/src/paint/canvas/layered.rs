@@ -355,6 +355,67 @@ impl Canvas {
         Ok(())
     }
 
+    /// Writes the gray `value` on the mask strokes paint ([`super::CanvasSettings::paint_mask`])
+    /// at `key`, recording the element it changes in `before` (and in `also`, a stamp's).
+    pub(super) fn mask_write(
+        &mut self,
+        before: &mut Snapshot,
+        also: Option<&mut Snapshot>,
+        key: SampleKey,
+        value: f64,
+    ) -> Result<(), PaintError> {
+        let layers = self.layers.as_deref_mut().ok_or(PaintError::Layers("layers are off"))?;
+        let id = self.settings.paint_mask.ok_or(PaintError::Layers("no mask is being painted"))?;
+        let mask = layers.stack.layer_mut(id)?.mask.as_mut().ok_or(PaintError::Layers("the layer has no mask"))?;
+        before.layers.masks.entry(id).or_default().record(&mask.samples, key);
+        if let Some(b) = also {
+            b.layers.masks.entry(id).or_default().record(&mask.samples, key);
+        }
+        mask.samples.set(self.chain.base(), key, LinearRgba::new(value, value, value, 1.0))?;
+        Ok(())
+    }
+
+    /// New mask values of the samples `under` a stamp: each from its value before the stroke
+    /// and a coverage the stamp raises by its flow, towards [`super::CanvasSettings::mask_value`]
+    /// (normal), multiplied by it (multiply), or back to the mask's start (the other modes).
+    pub(super) fn mask_updates(
+        &self,
+        st: &mut StrokeState,
+        under: &[super::Under],
+        alpha: f64,
+        mut undo: Option<&mut StampUndo>,
+    ) -> Vec<(SampleKey, f64)> {
+        let Some(mask) = self
+            .layers
+            .as_deref()
+            .zip(self.settings.paint_mask)
+            .and_then(|(layers, id)| layers.stack.layer(id).ok())
+            .and_then(|l| l.mask.as_ref())
+        else {
+            return Vec::new();
+        };
+        let brush = st.brush;
+        let target = self.settings.mask_value;
+        let start = mask.samples.clear_value().0[0];
+        let mut out = Vec::with_capacity(under.len());
+        for u in under {
+            let a = brush.flow * u.strength * alpha;
+            if a <= 0.0 {
+                continue;
+            }
+            let (_, coverage) = super::stamp::raise_coverage(st, undo.as_deref_mut(), u.key, a, Rgba16::default());
+            let k = brush.opacity * coverage;
+            let orig = *st.mask_before.entry(u.key).or_insert_with(|| mask.samples.get(self.chain.base(), u.key).0[0]);
+            let value = match brush.mode {
+                BlendMode::Normal => orig + (target - orig) * k,
+                BlendMode::Multiply => orig * (1.0 + (target - 1.0) * k),
+                BlendMode::Erase | BlendMode::Blur | BlendMode::Smudge => orig + (start - orig) * k,
+            };
+            out.push((u.key, value.clamp(0.0, 1.0)));
+        }
+        out
+    }
+
     /// New values, per channel, of the samples `under` a normal, multiply or erase stamp on
     /// the active layer: as [`Canvas::blend_updates`], with the layer's values (straight
     /// alpha) and [`BlendMode::apply_on_layer`].

@@ -181,6 +181,12 @@ pub struct CanvasSettings {
     pub paint_channels: ChannelSet,
     /// The values a stroke paints on the channels other than the base color.
     pub paint_material: Material,
+    /// With layers on, strokes paint this layer's mask (any kind of layer: a fill layer's
+    /// mask is where its material shows) instead of the active layer's channels: a gray of
+    /// `mask_value` (normal), multiplied by it (multiply), or back to the mask's start (erase).
+    pub paint_mask: Option<LayerId>,
+    /// The gray a stroke paints on a mask: 1 shows the layer there, 0 hides it.
+    pub mask_value: f64,
 }
 
 impl Default for CanvasSettings {
@@ -192,6 +198,8 @@ impl Default for CanvasSettings {
             max_atlas_waste: 1.25,
             paint_channels: ChannelSet::only(Channel::BaseColor),
             paint_material: Material::default(),
+            paint_mask: None,
+            mask_value: 1.0,
         }
     }
 }
@@ -204,6 +212,8 @@ struct StrokeState {
     touched: HashMap<SampleKey, (Rgba16, f64)>,
     /// With layers on, per channel and sample: the active layer's value before the stroke.
     layer_before: HashMap<(Channel, SampleKey), Rgba16>,
+    /// Painting a mask, per sample: the mask's value before the stroke.
+    mask_before: HashMap<SampleKey, f64>,
     before: Snapshot,
     last: Option<DVec3>,
     /// Distance walked since the last stamp.

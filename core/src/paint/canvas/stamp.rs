@@ -166,6 +166,13 @@ impl Canvas {
                 refined.extend(faces);
             }
             let under = self.samples_under(&faces, c, n, radius, &brush);
+            if self.layers.is_some() && self.settings.paint_mask.is_some() {
+                for (key, value) in self.mask_updates(st, &under, alpha, undo.as_deref_mut()) {
+                    self.mask_write(&mut st.before, undo.as_deref_mut().map(|u| &mut u.before), key, value)?;
+                    changed.push(key);
+                }
+                continue;
+            }
             if self.layers.is_some() {
                 let updates: Vec<(Channel, SampleKey, LinearRgba)> = match brush.mode {
                     BlendMode::Normal | BlendMode::Multiply | BlendMode::Erase => {

@@ -18,11 +18,22 @@ impl Canvas {
         if !(stabilizer.is_finite() && stabilizer >= 0.0) {
             return Err(PaintError::InvalidInput("the stabilizer must be a finite length of at least 0"));
         }
+        if let Some(layers) = self.layers.as_deref()
+            && let Some(id) = self.settings.paint_mask
+        {
+            if !(0.0..=1.0).contains(&self.settings.mask_value) {
+                return Err(PaintError::InvalidInput("the mask value must be a number from 0 to 1"));
+            }
+            if layers.stack.layer(id)?.mask.is_none() {
+                return Err(PaintError::Layers("the layer has no mask to paint: add one first"));
+            }
+        }
         let previous = self.end_stroke()?;
         self.stroke = Some(StrokeState {
             brush,
             touched: HashMap::new(),
             layer_before: HashMap::new(),
+            mask_before: HashMap::new(),
             before: Snapshot::default(),
             last: None,
             carry: 0.0,
