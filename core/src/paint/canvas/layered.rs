@@ -399,12 +399,9 @@ impl Canvas {
         let start = mask.samples.clear_value().0[0];
         let mut out = Vec::with_capacity(under.len());
         for u in under {
-            let a = brush.flow * u.strength * alpha;
-            if a <= 0.0 {
+            let Some((_, k)) = super::stamp::stamp_weight(st, undo.as_deref_mut(), u, alpha, Rgba16::default()) else {
                 continue;
-            }
-            let (_, coverage) = super::stamp::raise_coverage(st, undo.as_deref_mut(), u.key, a, Rgba16::default());
-            let k = brush.opacity * coverage;
+            };
             let orig = *st.mask_before.entry(u.key).or_insert_with(|| mask.samples.get(self.chain.base(), u.key).0[0]);
             let value = match brush.mode {
                 BlendMode::Normal => orig + (target - orig) * k,
@@ -430,13 +427,10 @@ impl Canvas {
         let channels = self.settings.paint_channels;
         let mut out = Vec::with_capacity(under.len());
         for u in under {
-            let a = brush.flow * u.strength * alpha;
-            if a <= 0.0 {
-                continue;
-            }
             // The layers' own values from before the stroke are in `layer_before`.
-            let (_, coverage) = super::stamp::raise_coverage(st, undo.as_deref_mut(), u.key, a, Rgba16::default());
-            let k = brush.opacity * coverage;
+            let Some((_, k)) = super::stamp::stamp_weight(st, undo.as_deref_mut(), u, alpha, Rgba16::default()) else {
+                continue;
+            };
             for channel in channels.iter() {
                 let orig = *st
                     .layer_before

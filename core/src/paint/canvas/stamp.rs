@@ -237,13 +237,12 @@ impl Canvas {
         let brush = st.brush;
         let mut out = Vec::with_capacity(under.len());
         for u in under {
-            let a = brush.flow * u.strength * alpha;
-            if a <= 0.0 {
+            if brush.flow * u.strength * alpha <= 0.0 {
                 continue;
             }
-            let current = self.chain.base().get(u.key)?;
-            let (orig, coverage) = raise_coverage(st, undo.as_deref_mut(), u.key, a, Rgba16::from_linear(current));
-            let (orig, k) = (orig.to_linear(), brush.opacity * coverage);
+            let current = Rgba16::from_linear(self.chain.base().get(u.key)?);
+            let Some((orig, k)) = stamp_weight(st, undo.as_deref_mut(), u, alpha, current) else { continue };
+            let orig = orig.to_linear();
             out.push((u.key, brush.mode.apply(orig, brush.color, self.settings.base_color, k)));
         }
         Ok(out)
@@ -409,6 +408,25 @@ pub(super) fn raise_coverage(
     let entry = st.touched.entry(key).or_insert((before, 0.0));
     entry.1 += (1.0 - entry.1) * a;
     *entry
+}
+
+/// What a normal, multiply or erase stamp does to the sample `u`: raises the stroke's coverage
+/// there by the brush's flow times `u`'s strength and `alpha` ([`raise_coverage`], `before`
+/// being the sample's value from before the stroke) and returns that value and the brush's
+/// opacity times the coverage now; `None` where the stamp does not reach.
+pub(super) fn stamp_weight(
+    st: &mut StrokeState,
+    undo: Option<&mut StampUndo>,
+    u: &Under,
+    alpha: f64,
+    before: Rgba16,
+) -> Option<(Rgba16, f64)> {
+    let a = st.brush.flow * u.strength * alpha;
+    if a <= 0.0 {
+        return None;
+    }
+    let (orig, coverage) = raise_coverage(st, undo, u.key, a, before);
+    Some((orig, st.brush.opacity * coverage))
 }
 
 /// How much of what is under the smudge brush its carried picture takes on at each stamp.
