@@ -27,7 +27,7 @@ struct Frame {
     atlas_size: vec4<f32>,
     // x: planes in the atlas texture (1, or 3 with material and emissive), y: layers of one
     // plane, w: the channel a channel view shows (1 roughness, 2 metallic, 3 emissive,
-    // 4 height, 5 normal).
+    // 4 height, 5 normal, 6 mask).
     planes: vec4<u32>,
     // Without material planes: roughness, metallic, height; w: world units of a height of 1.
     material: vec4<f32>,
@@ -162,12 +162,13 @@ const PI: f32 = 3.14159265358979;
 // The smallest perceptual roughness shaded (meshcolors::brdf::MIN_ROUGHNESS).
 const MIN_ROUGHNESS: f32 = 0.03;
 
-// Roughness, metallic, height at this pixel: from the material plane, or the constants.
-fn material_at(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec3<f32> {
+// Roughness, metallic, height and the shown mask's weight at this pixel: from the material
+// plane, or the constants (and 1).
+fn material_at(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec4<f32> {
     if frame.planes.x == 3u {
-        return filter_color(in, dcoord_dx, dcoord_dy, dworld, 1u).color.rgb;
+        return filter_color(in, dcoord_dx, dcoord_dy, dworld, 1u).color;
     }
-    return frame.material.xyz;
+    return vec4<f32>(frame.material.xyz, 1.0);
 }
 
 fn emissive_at(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec3<f32> {
@@ -309,11 +310,13 @@ fn fs_material(in: VertexOut) -> @location(0) vec4<f32> {
             rgb = emissive;
         } else if channel == 4u {
             rgb = display_value(vec3<f32>(material.z));
+        } else if channel == 6u {
+            rgb = display_value(vec3<f32>(material.w));
         } else {
             rgb = display_value(0.5 + 0.5 * shading_normal);
         }
     } else if frame.view.z == 2u {
-        rgb = shade_pbr(rgb, material, emissive, shading_normal, to_eye);
+        rgb = shade_pbr(rgb, material.xyz, emissive, shading_normal, to_eye);
     } else if frame.view.z == 1u {
         rgb = rgb * (0.25 + 0.75 * abs(dot(n, to_eye)));
     }

@@ -451,9 +451,11 @@ fn material_planes_follow_every_step_and_their_updates_cover_what_changed() {
     let check = |c: &Canvas, held: &[PlaneTexels], when: &str| {
         let planes = c.material_planes().expect("planes kept");
         let (stack, colors) = (c.layers().unwrap(), c.colors());
+        assert_eq!(planes.shown_mask(), c.shown_mask(), "{when}");
+        let shown = c.shown_mask().and_then(|id| stack.layer(id).ok()).and_then(|l| l.mask.as_ref());
         colors.for_each_key(|k| {
             for plane in Plane::ALL {
-                let want = Rgba16::from_linear(plane.value(stack, colors, k));
+                let want = Rgba16::from_linear(plane.value(stack, colors, k, shown));
                 let got = Rgba16::from_linear(planes.chain(plane).base().get(k).unwrap());
                 assert_eq!(got, want, "{when}: {plane:?} at {k:?}");
             }
@@ -515,6 +517,54 @@ fn material_planes_follow_every_step_and_their_updates_cover_what_changed() {
     let edit = c.redo().unwrap().unwrap();
     follow(&mut held, &c, &edit);
     check(&c, &held, "redo");
+
+    // The mask view: the top layer's mask in the material plane's alpha, kept up to date by
+    // mask operations (a new black mask changes the view everywhere, though the layer's
+    // composite changes only where it was painted), mask strokes, inversion and undo.
+    use meshcolors::layers::Mask;
+    let edit = c.show_mask(Some(top)).unwrap();
+    assert!(edit.atlas.relayout, "another mask shown: the renderer rebuilds");
+    assert!(c.show_mask(Some(top)).unwrap().atlas.is_empty(), "already shown: nothing");
+    follow(&mut held, &c, &edit);
+    check(&c, &held, "shown, no mask yet (1 everywhere)");
+    let edit = c
+        .change_layer(top, "mask", |l, _| {
+            l.mask = Some(Mask::black());
+            Ok(())
+        })
+        .unwrap();
+    follow(&mut held, &c, &edit);
+    check(&c, &held, "black mask");
+    c.settings.paint_mask = Some(top);
+    c.settings.mask_value = 0.8;
+    c.begin_stroke(Brush { radius: 0.3, hardness: 0.5, flow: 1.0, ..Brush::default() }, 0.0).unwrap();
+    for i in 0..4 {
+        let p = (start + DVec3::new(-0.1 * f64::from(i), 0.04 * f64::from(i), 0.0)).normalize() * 3.0;
+        if let Some(h) = c.pick(&Ray { origin: p, direction: -p }) {
+            let edit = c.stroke_to(h.position, c.surface_normal(h.face, h.bary), 1.0).unwrap();
+            follow(&mut held, &c, &edit);
+        }
+    }
+    let edit = c.end_stroke().unwrap();
+    follow(&mut held, &c, &edit);
+    c.settings.paint_mask = None;
+    check(&c, &held, "mask stroke");
+    let edit = c
+        .change_layer(top, "invert", |l, _| {
+            l.mask.as_mut().expect("a mask").inverted = true;
+            Ok(())
+        })
+        .unwrap();
+    follow(&mut held, &c, &edit);
+    check(&c, &held, "inverted mask");
+    for step in 0..3 {
+        let edit = c.undo().unwrap().unwrap();
+        follow(&mut held, &c, &edit);
+        check(&c, &held, &format!("mask undo {step}"));
+    }
+    let edit = c.show_mask(None).unwrap();
+    follow(&mut held, &c, &edit);
+    check(&c, &held, "no mask shown");
     // Dropped when no view needs them.
     assert!(c.set_material_planes(false).unwrap().atlas.relayout);
     assert!(c.material_planes().is_none());

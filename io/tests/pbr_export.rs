@@ -26,18 +26,26 @@ fn material_at(channel: Channel, p: DVec3) -> LinearRgba {
 /// An icosphere whose paint layer holds every channel of [`material_at`], or (`painted`
 /// false) an empty stack.
 fn layered(painted: bool) -> (MipChain<Rgba16>, MaterialPlanes) {
+    let (chain, stack) = layered_stack(if painted { ChannelSet::ALL } else { ChannelSet::NONE });
+    let planes = MaterialPlanes::build(&stack, &chain).unwrap();
+    (chain, planes)
+}
+
+/// The document chain and stack of an icosphere whose paint layer holds `channels` of
+/// [`material_at`] (none: an empty stack).
+fn layered_stack(channels: ChannelSet) -> (MipChain<Rgba16>, LayerStack) {
     let mesh = Arc::new(procedural::icosphere(3));
     let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_log2(2).unwrap(), LinearRgba::ZERO).unwrap();
     let mut stack = LayerStack::new(meshcolors::layers::Material::default()).unwrap();
-    if painted {
+    if channels != ChannelSet::NONE {
         let id = stack.add_paint("all", None).unwrap();
         let layer = stack.layer_mut(id).unwrap();
-        layer.channels = ChannelSet::ALL;
+        layer.channels = channels;
         let paint = layer.paint_mut().unwrap();
         let mut keys = Vec::new();
         colors.for_each_key(|k| keys.push(k));
         let mut values = colors.clone();
-        for channel in Channel::ALL {
+        for channel in Channel::ALL.into_iter().filter(|&c| channels.contains(c)) {
             values.fill_with(|p| material_at(channel, p)).unwrap();
             for &k in &keys {
                 paint.get_mut(channel).set(&colors, k, values.get(k).unwrap()).unwrap();
@@ -46,9 +54,7 @@ fn layered(painted: bool) -> (MipChain<Rgba16>, MaterialPlanes) {
     }
     let faces: Vec<u32> = (0..colors.mesh().face_count() as u32).collect();
     stack.composite_faces(Channel::BaseColor, &mut colors, &faces).unwrap();
-    let chain = MipChain::new(colors).unwrap();
-    let planes = MaterialPlanes::build(&stack, &chain).unwrap();
-    (chain, planes)
+    (MipChain::new(colors).unwrap(), stack)
 }
 
 fn export(chain: &MipChain<Rgba16>, planes: &MaterialPlanes, options: &ExportOptions) -> Vec<u8> {
@@ -168,6 +174,43 @@ fn constant_channels_become_factors_and_bad_combinations_are_refused() {
     let err = export_gltf_of_chain_with(&chain, Some(&source), "m", &runtime, &mut meshcolors_io::Progress::none())
         .unwrap_err();
     assert!(err.to_string().contains("viewer layout"), "{err}");
+
+    // Only the height painted: roughness and metallic stay factors, the height gives a normal
+    // texture (and tangents).
+    let (chain, stack) = layered_stack(ChannelSet::only(Channel::Height));
+    let planes = MaterialPlanes::build(&stack, &chain).unwrap();
+    let height_only = export(&chain, &planes, &ExportOptions::default());
+    let glb = read_glb(&height_only).unwrap();
+    let material = &glb.json["materials"][0];
+    let pbr = &material["pbrMetallicRoughness"];
+    assert!((pbr["roughnessFactor"].as_f64().unwrap() - 0.5).abs() < 1e-4, "{pbr}");
+    assert!(pbr["metallicRoughnessTexture"].is_null(), "constant roughness and metallic: {pbr}");
+    assert!(!material["normalTexture"].is_null(), "{material}");
+    assert!(!glb.json["meshes"][0]["primitives"][0]["attributes"]["TANGENT"].is_null());
+}
+
+#[test]
+fn the_mask_views_alpha_never_reaches_the_export() {
+    // The material plane's alpha holds the mask the viewport's mask view shows; a hidden
+    // layer's mask (which changes no channel) painted on a third of the faces must leave the
+    // export byte for byte as it is, factors included.
+    use meshcolors::layers::Mask;
+    for channels in [ChannelSet::NONE, ChannelSet::ALL] {
+        let (chain, mut stack) = layered_stack(channels);
+        let plain = export(&chain, &MaterialPlanes::build(&stack, &chain).unwrap(), &ExportOptions::default());
+        let hidden = stack.add_paint("hidden", None).unwrap();
+        let layer = stack.layer_mut(hidden).unwrap();
+        layer.visible = false;
+        let mut mask = Mask::white();
+        let third: Vec<u32> = (0..chain.base().mesh().face_count() as u32).step_by(3).collect();
+        mask.fill_faces(chain.base(), &third, 0.3).unwrap();
+        layer.mask = Some(mask);
+        let planes = MaterialPlanes::build_showing(&stack, &chain, Some(hidden)).unwrap();
+        let alphas: std::collections::BTreeSet<u16> =
+            planes.chain(meshcolors::layers::Plane::Material).base().vertex_samples().iter().map(|s| s.0[3]).collect();
+        assert!(alphas.len() == 2, "the mask is in the alpha: {alphas:?}");
+        assert!(export(&chain, &planes, &ExportOptions::default()) == plain, "{channels:?}: the export changed");
+    }
 }
 
 #[test]

@@ -90,11 +90,15 @@ pub enum ChannelView {
     Height,
     /// The shading normal (world space, `0.5 + 0.5 n`), with the height's bumps.
     Normal,
+    /// The weight of the mask the material planes carry (`MaterialPlanes::shown_mask`), as a
+    /// gray: white shows the layer, black hides it; white without one.
+    Mask,
 }
 
 impl ChannelView {
     /// Every channel view.
-    pub const ALL: [Self; 5] = [Self::Roughness, Self::Metallic, Self::Emissive, Self::Height, Self::Normal];
+    pub const ALL: [Self; 6] =
+        [Self::Roughness, Self::Metallic, Self::Emissive, Self::Height, Self::Normal, Self::Mask];
 
     /// A lower-case name.
     pub const fn name(self) -> &'static str {
@@ -104,6 +108,7 @@ impl ChannelView {
             Self::Emissive => "emissive",
             Self::Height => "height",
             Self::Normal => "normal",
+            Self::Mask => "mask",
         }
     }
 
@@ -114,6 +119,7 @@ impl ChannelView {
             Self::Emissive => 3,
             Self::Height => 4,
             Self::Normal => 5,
+            Self::Mask => 6,
         }
     }
 }

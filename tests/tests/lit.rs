@@ -288,3 +288,91 @@ fn normal_view_shows_the_height_gradient() {
         }
     }
 }
+
+/// The mask view shows the weight of the mask the planes carry: a hidden layer's inverted mask
+/// with a high-contrast field (a fine checker of sines, and every seventh face black), on the
+/// bunny, against the mask's value evaluated here (bilinear on the face's atlas cell, level 0)
+/// at the pixel centre's ray hit. The view writes the weight as the displayed value, so the
+/// bound is one step of the target plus the RGBA16F rounding twice (texel and blend).
+#[test]
+fn mask_view_shows_the_shown_layers_mask() {
+    use meshcolors::layers::Mask;
+    let ctx = gpu();
+    let renderer = MeshRenderer::new(&ctx.device);
+    let mesh = Arc::new(meshcolors::assets::stanford_bunny());
+    let (center, radius) = bounds(&mesh);
+    let (chain, mut stack) = painted(&mesh, 4, |_| LinearRgba::new(0.6, 0.5, 0.4, 1.0), |_, _| None);
+    // The weight the view must show, per stored sample: 1 − stored (the mask is inverted).
+    let mut weight =
+        MeshColors::<Rgba16>::new(mesh.clone(), Resolution::from_segments(4).unwrap(), LinearRgba::ZERO).unwrap();
+    weight
+        .fill_with(|p| {
+            let w = 0.5 + 0.5 * (9.0 * p.x).sin() * (8.0 * p.y).cos();
+            LinearRgba::new(w, w, w, 1.0)
+        })
+        .unwrap();
+    let black: Vec<u32> = (0..mesh.face_count() as u32).step_by(7).collect();
+    for k in meshcolors::layers::element_keys(&weight, &black).unwrap() {
+        weight.set(k, LinearRgba::new(0.0, 0.0, 0.0, 1.0)).unwrap();
+    }
+    let hidden = stack.add_paint("hidden", None).unwrap();
+    let mut mask = Mask::white();
+    mask.inverted = true;
+    let mut keys: Vec<SampleKey> = Vec::new();
+    chain.base().for_each_key(|k| keys.push(k));
+    for &k in &keys {
+        let w = weight.get(k).unwrap().0[0];
+        mask.samples.set(chain.base(), k, LinearRgba::new(1.0 - w, 1.0 - w, 1.0 - w, 1.0)).unwrap();
+    }
+    let layer = stack.layer_mut(hidden).unwrap();
+    layer.visible = false;
+    layer.mask = Some(mask);
+    let planes = MaterialPlanes::build_showing(&stack, &chain, Some(hidden)).unwrap();
+    let (atlas, scene) = scene(&renderer, &mesh, &chain, &planes, TexelFormat::Rgba16Float);
+    let size = [192u32, 160u32];
+    #[expect(clippy::cast_possible_truncation, reason = "render space")]
+    let camera = Camera::framing(radius as f32, glam::Vec3::new(-0.4, 0.2, 1.0));
+    let settings = RenderSettings {
+        filter: FilterMode::Trilinear,
+        forced_level: Some(0.0),
+        view: ViewMode::Channel(ChannelView::Mask),
+        ..RenderSettings::default()
+    };
+    let image = renderer.render_image(ctx, &scene, &camera, &settings, size, [0.0; 4]).unwrap();
+    let cap = renderer.capture(ctx, &scene, &camera, &settings, size).unwrap();
+    let pinhole = camera.pinhole(center, size).unwrap();
+    let bvh = Bvh::new(&mesh);
+    let weight = MipChain::new(weight).unwrap();
+    let bound = 1.0 + 255.0 * 2.0 * 2f64.powi(-11);
+    let (mut compared, mut worst, mut dark, mut light) = (0usize, 0.0f64, 0usize, 0usize);
+    for y in 0..size[1] {
+        for x in 0..size[0] {
+            let i = (y * size[0] + x) as usize;
+            let ray = pinhole.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let Some(hit) = bvh.intersect(&mesh, &ray) else { continue };
+            if cap.ids.pixels[i][0].checked_sub(1) != Some(hit.face) {
+                continue;
+            }
+            let face = hit.face as usize;
+            let frame = atlas.layout().face(face).frame;
+            let w = weight.eval(0, face, hit.bary, Filter::AtlasBilinear(frame)).unwrap().0[0];
+            let got = image.pixels[i];
+            for &shown in &got[..3] {
+                let err = (f64::from(shown) - w * 255.0).abs();
+                assert!(
+                    err <= bound,
+                    "pixel ({x}, {y}) face {face}: shown {shown} against the mask's {:.2}",
+                    w * 255.0
+                );
+                worst = worst.max(err);
+            }
+            dark += usize::from(w < 0.1);
+            light += usize::from(w > 0.9);
+            compared += 1;
+        }
+    }
+    write_png("lit-mask-view", &image);
+    eprintln!("mask view, bunny: {compared} pixels against the mask, worst {worst:.2} of 255 (bound {bound:.2})");
+    assert!(compared > 4000, "only {compared} pixels compared");
+    assert!(dark > 100 && light > 100, "the field spans black ({dark}) and white ({light}) pixels");
+}

@@ -3,6 +3,7 @@
 //! opacity, channels and mask; and the material the brush paints on layers.
 
 use meshcolors::layers::{Channel, LayerBlend, LayerContent, LayerId, LayerStack};
+use meshcolors_render::{ChannelView, ViewMode};
 
 use super::EguiApp;
 use crate::studio::LayerAction;
@@ -173,6 +174,15 @@ impl EguiApp {
                     ui.checkbox(&mut paint_mask, "paint it").on_hover_text(
                         "strokes paint this mask instead of the layer's channels: white shows the layer, black hides it",
                     );
+                    let mask_view = ViewMode::Channel(ChannelView::Mask);
+                    let mut view_it = studio.view.view == mask_view;
+                    if ui
+                        .checkbox(&mut view_it, "view it")
+                        .on_hover_text("show this mask as a gray, unlit (the channel view \"mask\")")
+                        .changed()
+                    {
+                        studio.view.view = if view_it { mask_view } else { ViewMode::Color };
+                    }
                     if paint_mask {
                         ui.add(egui::Slider::new(&mut mask_value, 0.0..=1.0).text("gray"))
                             .on_hover_text("the gray the brush paints on the mask (erase: back to the mask's start)");

@@ -244,4 +244,35 @@ mod tests {
         assert_eq!(samples(&s), before);
         assert!(s.layer_action(LayerAction::SetOpacity(s.canvas.active_layer().expect("active"), 2.0)).is_err());
     }
+
+    /// The mask view carries the selected layer's mask in the planes, follows the selection,
+    /// and other views carry none (nor planes, for the base color view).
+    #[test]
+    fn the_mask_view_shows_the_selected_layers_mask() {
+        use meshcolors::layers::Plane;
+        use meshcolors_render::{ChannelView, ViewMode};
+        let mut s = studio();
+        s.layer_action(LayerAction::AddPaint).expect("add");
+        let top = s.selected_layer.expect("selected");
+        s.layer_action(LayerAction::AddMask(top, false)).expect("black mask");
+        s.view.view = ViewMode::Channel(ChannelView::Mask);
+        s.follow_view();
+        assert!(!s.take_gpu_work().changes.is_empty(), "the planes go to the viewport");
+        let alpha = |s: &Studio| {
+            let planes = s.canvas.material_planes().expect("planes kept");
+            planes.chain(Plane::Material).base().vertex_samples()[0].0[3]
+        };
+        assert_eq!((s.canvas.shown_mask(), alpha(&s)), (Some(top), 0), "the black mask shows black");
+        let background = s.canvas.layers().expect("layers").layers()[0].id();
+        assert_ne!(background, top);
+        s.selected_layer = Some(background);
+        s.follow_view();
+        assert_eq!((s.canvas.shown_mask(), alpha(&s)), (Some(background), u16::MAX), "no mask: white");
+        s.view.view = ViewMode::Channel(ChannelView::Roughness);
+        s.follow_view();
+        assert_eq!(s.canvas.shown_mask(), None);
+        s.view.view = ViewMode::Color;
+        s.follow_view();
+        assert!(s.canvas.material_planes().is_none(), "the base color view keeps no planes");
+    }
 }

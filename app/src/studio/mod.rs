@@ -477,12 +477,23 @@ impl Studio {
 
     /// Keeps the canvas's material planes while the view shows the material (and drops them
     /// when it no longer does: nothing computed that the view does not need). Called before
-    /// the viewport draws.
+    /// the viewport draws. The mask view shows the selected layer's mask (white without one); other views carry
+    /// no mask, so that selecting layers costs nothing there.
     pub fn follow_view(&mut self) {
-        match self.canvas.set_material_planes(self.view.shows_material()) {
-            Ok(edit) => {
-                if !edit.atlas.is_empty() {
-                    self.work.changes.push(edit.atlas);
+        let mask_view = self.view.view == meshcolors_render::ViewMode::Channel(meshcolors_render::ChannelView::Mask);
+        let shown = if mask_view { self.selected_layer } else { None };
+        // Planes dropped first and a mask shown first: neither is composited for nothing.
+        let result = if self.view.shows_material() {
+            self.canvas.show_mask(shown).and_then(|a| Ok([a, self.canvas.set_material_planes(true)?]))
+        } else {
+            self.canvas.set_material_planes(false).and_then(|a| Ok([a, self.canvas.show_mask(None)?]))
+        };
+        match result {
+            Ok(edits) => {
+                for edit in edits {
+                    if !edit.atlas.is_empty() {
+                        self.work.changes.push(edit.atlas);
+                    }
                 }
             }
             Err(e) => {

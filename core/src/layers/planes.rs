@@ -3,7 +3,8 @@
 //! out with the same blocks and the same 4D coordinates (`core/docs/layers.md`, "Material
 //! planes").
 //!
-//! * [`Plane::Material`]: red roughness, green metallic, blue height, alpha 1;
+//! * [`Plane::Material`]: red roughness, green metallic, blue height; alpha the weight of the
+//!   mask the mask view shows ([`MaterialPlanes::shown_mask`]), 1 when none is shown;
 //! * [`Plane::Emissive`]: the emitted color (linear), alpha 1.
 //!
 //! Each plane is a [`MipChain`] with the document chain's minimum number of levels, so that
@@ -15,6 +16,7 @@ use crate::mesh_colors::{MeshColors, SampleKey};
 use crate::mip::MipChain;
 
 use super::channel::Channel;
+use super::layer::{LayerId, Mask};
 use super::sparse::element_keys;
 use super::stack::LayerStack;
 
@@ -33,7 +35,8 @@ pub fn bump_depth(mesh: &crate::mesh::Mesh) -> f64 {
 /// One material plane.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Plane {
-    /// Roughness (red), metallic (green), height (blue), alpha 1.
+    /// Roughness (red), metallic (green), height (blue), alpha the shown mask's weight (1
+    /// without one).
     Material,
     /// Emissive color, alpha 1.
     Emissive,
@@ -43,12 +46,21 @@ impl Plane {
     /// Both planes, in the order the renderer stacks them after the base color.
     pub const ALL: [Self; 2] = [Self::Material, Self::Emissive];
 
-    /// The plane's texel at a stored sample of `document`, from the stack's composite.
-    pub fn value(self, stack: &LayerStack, document: &MeshColors<Rgba16>, key: SampleKey) -> LinearRgba {
+    /// The plane's texel at a stored sample of `document`, from the stack's composite; the
+    /// material plane's alpha is `shown`'s weight there ([`Mask::value`]: 1 where disabled),
+    /// 1 without a mask.
+    pub fn value(
+        self,
+        stack: &LayerStack,
+        document: &MeshColors<Rgba16>,
+        key: SampleKey,
+        shown: Option<&Mask>,
+    ) -> LinearRgba {
         let v = |channel| stack.value_at(document, channel, key).0;
         match self {
             Self::Material => {
-                LinearRgba::new(v(Channel::Roughness)[0], v(Channel::Metallic)[0], v(Channel::Height)[0], 1.0)
+                let mask = shown.map_or(1.0, |m| m.value(document, key));
+                LinearRgba::new(v(Channel::Roughness)[0], v(Channel::Metallic)[0], v(Channel::Height)[0], mask)
             }
             Self::Emissive => {
                 let [r, g, b, _] = v(Channel::Emissive);
@@ -73,26 +85,76 @@ impl Plane {
 #[derive(Debug, Clone)]
 pub struct MaterialPlanes {
     chains: [MipChain<Rgba16>; 2],
+    /// The layer whose mask the material plane's alpha holds.
+    shown_mask: Option<LayerId>,
+}
+
+/// The mask of layer `id` in `stack`, if both exist.
+fn mask_of(stack: &LayerStack, id: Option<LayerId>) -> Option<&Mask> {
+    id.and_then(|id| stack.layer(id).ok()).and_then(|l| l.mask.as_ref())
+}
+
+/// Composites every face of `plane` from `stack` over `document`'s lattice.
+fn build_plane(
+    plane: Plane,
+    stack: &LayerStack,
+    document: &MipChain<Rgba16>,
+    shown: Option<&Mask>,
+) -> Result<MipChain<Rgba16>, ColorsError> {
+    let base = document.base();
+    let mut colors = MeshColors::<Rgba16>::with_resolutions(
+        base.mesh().clone(),
+        base.face_resolutions().to_vec(),
+        plane.constant(stack.base()),
+    )?;
+    let mut keys = Vec::new();
+    base.for_each_key(|k| keys.push(k));
+    for key in keys {
+        colors.set(key, plane.value(stack, base, key, shown))?;
+    }
+    MipChain::with_min_levels(colors, document.min_levels())
 }
 
 impl MaterialPlanes {
-    /// Composites every face of both planes from `stack` over `document`'s lattice.
+    /// Composites every face of both planes from `stack` over `document`'s lattice, no mask
+    /// shown.
     pub fn build(stack: &LayerStack, document: &MipChain<Rgba16>) -> Result<Self, ColorsError> {
-        let base = document.base();
-        let make = |plane: Plane| -> Result<MipChain<Rgba16>, ColorsError> {
-            let mut colors = MeshColors::<Rgba16>::with_resolutions(
-                base.mesh().clone(),
-                base.face_resolutions().to_vec(),
-                plane.constant(stack.base()),
-            )?;
-            let mut keys = Vec::new();
-            base.for_each_key(|k| keys.push(k));
-            for key in keys {
-                colors.set(key, plane.value(stack, base, key))?;
-            }
-            MipChain::with_min_levels(colors, document.min_levels())
-        };
-        Ok(Self { chains: [make(Plane::Material)?, make(Plane::Emissive)?] })
+        Self::build_showing(stack, document, None)
+    }
+
+    /// [`MaterialPlanes::build`] with the mask of layer `shown_mask` in the material plane's
+    /// alpha (1 where that layer or its mask does not exist).
+    pub fn build_showing(
+        stack: &LayerStack,
+        document: &MipChain<Rgba16>,
+        shown_mask: Option<LayerId>,
+    ) -> Result<Self, ColorsError> {
+        let shown = mask_of(stack, shown_mask);
+        Ok(Self {
+            chains: [
+                build_plane(Plane::Material, stack, document, shown)?,
+                build_plane(Plane::Emissive, stack, document, shown)?,
+            ],
+            shown_mask,
+        })
+    }
+
+    /// The layer whose mask the material plane's alpha holds (the mask view's).
+    pub fn shown_mask(&self) -> Option<LayerId> {
+        self.shown_mask
+    }
+
+    /// Puts the mask of layer `shown_mask` (or none) in the material plane's alpha: the
+    /// material plane is composited again, the emissive plane is kept.
+    pub fn show_mask(
+        &mut self,
+        stack: &LayerStack,
+        document: &MipChain<Rgba16>,
+        shown_mask: Option<LayerId>,
+    ) -> Result<(), ColorsError> {
+        self.chains[0] = build_plane(Plane::Material, stack, document, mask_of(stack, shown_mask))?;
+        self.shown_mask = shown_mask;
+        Ok(())
     }
 
     /// The chain of one plane.
@@ -113,12 +175,13 @@ impl MaterialPlanes {
         let targets: Vec<(usize, crate::resolution::Resolution)> =
             faces.iter().map(|&f| (f as usize, document.face_resolution(f as usize))).collect();
         let keys = element_keys(document, faces)?;
+        let shown = mask_of(stack, self.shown_mask);
         let mut per_level = Vec::new();
         for (plane, chain) in Plane::ALL.into_iter().zip(&mut self.chains) {
             let base = chain.base_mut();
             base.set_resolutions(&targets)?;
             for &key in &keys {
-                base.set(key, plane.value(stack, document, key))?;
+                base.set(key, plane.value(stack, document, key, shown))?;
             }
             per_level = chain.update(faces)?;
         }

@@ -64,11 +64,22 @@ fn samples(colors: &MeshColors<Rgba16>) -> impl Iterator<Item = &Rgba16> {
         .chain((0..mesh.face_count()).flat_map(|f| colors.face_samples(f)))
 }
 
-/// The value every sample of `colors` has, if they all have the same one.
-fn constant_of(colors: &MeshColors<Rgba16>) -> Option<LinearRgba> {
+/// Which of red, green and blue have the same value at every stored sample of `colors`
+/// (alpha is not looked at: the material plane's holds the mask view's mask), and the first
+/// sample's value (`None` without samples), in one pass.
+fn constant_channels(colors: &MeshColors<Rgba16>) -> ([bool; 3], Option<LinearRgba>) {
     let mut all = samples(colors);
-    let first = *all.next()?;
-    all.all(|s| *s == first).then(|| first.to_linear())
+    let Some(&first) = all.next() else { return ([true; 3], None) };
+    let mut same = [true; 3];
+    for s in all {
+        for (c, same) in same.iter_mut().enumerate() {
+            *same &= s.0[c] == first.0[c];
+        }
+        if same == [false; 3] {
+            break;
+        }
+    }
+    (same, Some(first.to_linear()))
 }
 
 /// Builds the PBR textures of `source` at `level` in the layout of `base` (the base color's
@@ -96,7 +107,7 @@ pub(super) fn material_textures(
         emissive_factor: [0.0; 3],
         bump_depth: source.bump_depth,
     };
-    let material_constant = constant_of(material);
+    let (material_same, material_first) = constant_channels(material);
     let build = |colors: &MeshColors<Rgba16>, texels: ViewerTexels<'_>, stage: &str, progress: &mut Progress<'_>| {
         let atlas = ViewerAtlas::build_matching_texels(colors, viewer_options, frames, texels, &mut |x| {
             progress.keep_going(stage, x)
@@ -131,7 +142,7 @@ pub(super) fn material_textures(
         report.textures.push(kind);
         Ok(indices)
     };
-    match material_constant {
+    match material_first.filter(|_| material_same[0] && material_same[1]) {
         Some(c) => report.factors = [c.0[0].clamp(0.0, 1.0), c.0[1].clamp(0.0, 1.0)],
         None => {
             let atlas = build(material, ViewerTexels::Linear, "metallic-roughness texture", progress)?;
@@ -142,7 +153,8 @@ pub(super) fn material_textures(
             }
         }
     }
-    match constant_of(emissive) {
+    let (emissive_same, emissive_first) = constant_channels(emissive);
+    match emissive_first.filter(|_| emissive_same == [true; 3]) {
         Some(c) => report.emissive_factor = [0, 1, 2].map(|i| c.0[i].clamp(0.0, 1.0)),
         None => {
             let atlas = build(emissive, ViewerTexels::Srgb, "emissive texture", progress)?;
@@ -153,7 +165,7 @@ pub(super) fn material_textures(
             report.emissive_factor = [1.0; 3];
         }
     }
-    let flat = material_constant.is_some() || heights_are_flat(material);
+    let flat = material_same[2];
     let mut tangents = None;
     if !flat {
         let bake = NormalBake { normals, channel: 2, depth: source.bump_depth };
@@ -168,12 +180,6 @@ pub(super) fn material_textures(
         tangents = Some(t);
     }
     Ok(MaterialTextures { per_page, tangents, report })
-}
-
-/// Whether every height (the material plane's blue) is the same.
-fn heights_are_flat(material: &MeshColors<Rgba16>) -> bool {
-    let mut all = samples(material).map(|s| s.to_linear().0[2]);
-    all.next().is_none_or(|first| all.all(|h| h == first))
 }
 
 /// Merges a page's material JSON from [`material_textures`] and the factors into `m`.

@@ -37,7 +37,7 @@ impl Canvas {
         for key in keys {
             store.set(colors, key, colors.get(key)?)?;
         }
-        self.layers = Some(Box::new(Layers { stack, active: background, planes: None }));
+        self.layers = Some(Box::new(Layers { stack, active: background, planes: None, shown_mask: None }));
         self.history.clear();
         Ok(background)
     }
@@ -53,7 +53,7 @@ impl Canvas {
             Ok(l) if l.paint().is_some() => active,
             _ => topmost_paint(stack.layers()).ok_or(PaintError::Layers("the layer stack has no paint layer"))?,
         };
-        self.layers = Some(Box::new(Layers { stack, active, planes: None }));
+        self.layers = Some(Box::new(Layers { stack, active, planes: None, shown_mask: None }));
         self.history.clear();
         #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
         let all: Vec<u32> = (0..self.mesh().face_count() as u32).collect();
@@ -73,8 +73,33 @@ impl Canvas {
         }
         let _ = self.end_stroke()?;
         let layers = self.layers.as_deref_mut().ok_or(PaintError::Layers("layers are off"))?;
-        layers.planes = if on { Some(MaterialPlanes::build(&layers.stack, &self.chain)?) } else { None };
+        layers.planes =
+            if on { Some(MaterialPlanes::build_showing(&layers.stack, &self.chain, layers.shown_mask)?) } else { None };
         Ok(Edit { atlas: AtlasChange::whole(), ..Edit::default() })
+    }
+
+    /// Puts the mask of layer `id` (or none) into the material planes for the mask view
+    /// (`Plane::Material`'s alpha; 1 where the layer has no mask). While the planes are kept,
+    /// a change of the shown mask composites the material plane again and the edit asks the
+    /// renderer to rebuild its scene; from then on every refresh keeps the shown mask up to
+    /// date, and layer operations also refresh the faces where its values change. Nothing
+    /// happens with layers off or when `id` is already shown.
+    pub fn show_mask(&mut self, id: Option<LayerId>) -> Result<Edit, PaintError> {
+        let Some(layers) = self.layers.as_deref_mut() else { return Ok(Edit::default()) };
+        if layers.shown_mask == id {
+            return Ok(Edit::default());
+        }
+        let _ = self.end_stroke()?;
+        let layers = self.layers.as_deref_mut().ok_or(PaintError::Layers("layers are off"))?;
+        layers.shown_mask = id;
+        let Some(planes) = layers.planes.as_mut() else { return Ok(Edit::default()) };
+        planes.show_mask(&layers.stack, &self.chain, id)?;
+        Ok(Edit { atlas: AtlasChange::whole(), ..Edit::default() })
+    }
+
+    /// The layer whose mask the mask view shows ([`Canvas::show_mask`]).
+    pub fn shown_mask(&self) -> Option<LayerId> {
+        self.layers.as_deref().and_then(|l| l.shown_mask)
     }
 
     /// The material planes, while kept ([`Canvas::set_material_planes`]).
@@ -142,6 +167,9 @@ impl Canvas {
         let _ = self.end_stroke()?;
         let layers = self.layers.as_deref_mut().ok_or(PaintError::Layers("layers are off"))?;
         let snapshot = StackSnapshot::before(&layers.stack, changing);
+        let mesh = self.chain.base().mesh();
+        let shown = layers.planes.as_ref().and(layers.shown_mask);
+        let view_before = shown.map(|id| MaskView::of(&layers.stack, id, mesh));
         let mut faces = match op(&mut layers.stack, self.chain.base()) {
             Ok(faces) => faces,
             Err(e) => {
@@ -149,6 +177,10 @@ impl Canvas {
                 return Err(e.into());
             }
         };
+        if let (Some(before), Some(id)) = (view_before, shown) {
+            // The mask view changes where the shown mask's values do, composite or not.
+            before.changed_faces(&MaskView::of(&layers.stack, id, mesh), mesh, &mut faces);
+        }
         faces.sort_unstable();
         faces.dedup();
         if faces.is_empty() && self.mesh().face_count() > 0 {
@@ -502,6 +534,42 @@ impl BlendMode {
                 LinearRgba::new(r * m.0[0], g * m.0[1], b * m.0[2], a)
             }
             Self::Erase | Self::Blur | Self::Smudge => LinearRgba::new(r, g, b, a * (1.0 - k)),
+        }
+    }
+}
+
+/// What the mask view shows of one layer's mask: its weight where never painted, and the
+/// faces it was painted on (where it can differ from that).
+struct MaskView {
+    unpainted: f64,
+    painted: Vec<u32>,
+}
+
+impl MaskView {
+    /// The view of layer `id`'s mask in `stack` (weight 1 everywhere without one).
+    fn of(stack: &LayerStack, id: LayerId, mesh: &crate::mesh::Mesh) -> Self {
+        match stack.layer(id).ok().and_then(|l| l.mask.as_ref()).filter(|m| m.enabled) {
+            Some(mask) => {
+                let clear = mask.samples.clear_value().0[0];
+                Self {
+                    unpainted: if mask.inverted { 1.0 - clear } else { clear },
+                    painted: mask.samples.touched_faces(mesh),
+                }
+            }
+            None => Self { unpainted: 1.0, painted: Vec::new() },
+        }
+    }
+
+    /// Adds to `faces` the faces where the view `after` can differ from `self`: every face
+    /// when the unpainted weight changed, else the faces painted in either.
+    fn changed_faces(&self, after: &Self, mesh: &crate::mesh::Mesh, faces: &mut Vec<u32>) {
+        #[expect(clippy::float_cmp, reason = "an exact change of the stored weight")]
+        if self.unpainted != after.unpainted {
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            faces.extend(0..mesh.face_count() as u32);
+        } else {
+            faces.extend_from_slice(&self.painted);
+            faces.extend_from_slice(&after.painted);
         }
     }
 }

@@ -251,6 +251,8 @@ struct Layers {
     /// The composite of the other channels, kept while a view shows them
     /// ([`Canvas::set_material_planes`]).
     planes: Option<MaterialPlanes>,
+    /// The layer whose mask the planes carry for the mask view ([`Canvas::show_mask`]).
+    shown_mask: Option<LayerId>,
 }
 
 /// The painting engine.
