@@ -59,7 +59,7 @@ pub fn open(
 /// The layer stack of an import whose materials had more than a base color: the mesh colors
 /// as the bottom paint layer over a transparent base (as `Canvas::enable_layers` makes it, so
 /// the composite is the mesh colors bit for bit), holding the imported roughness, metallic and
-/// emission too.
+/// emission too, and the height made from a normal texture where the file has one.
 pub fn imported_layers(
     colors: &MeshColors<Rgba16>,
     channels: &meshcolors_io::ImportedChannels,
@@ -71,7 +71,8 @@ pub fn imported_layers(
     layer.channels = ChannelSet::only(Channel::BaseColor)
         .with(Channel::Roughness, true)
         .with(Channel::Metallic, true)
-        .with(Channel::Emissive, true);
+        .with(Channel::Emissive, true)
+        .with(Channel::Height, channels.height.is_some());
     let paint = layer.paint_mut().ok_or_else(|| anyhow::anyhow!("a paint layer has channels"))?;
     let mut keys = Vec::new();
     colors.for_each_key(|k| keys.push(k));
@@ -82,6 +83,10 @@ pub fn imported_layers(
         paint.get_mut(Channel::Roughness).set(colors, key, LinearRgba::new(rough, rough, rough, 1.0))?;
         paint.get_mut(Channel::Metallic).set(colors, key, LinearRgba::new(metal, metal, metal, 1.0))?;
         paint.get_mut(Channel::Emissive).set(colors, key, LinearRgba::new(r, g, b, 1.0))?;
+        if let Some((height, _)) = &channels.height {
+            let h = height.get(key)?.0[0];
+            paint.get_mut(Channel::Height).set(colors, key, LinearRgba::new(h, h, h, 1.0))?;
+        }
     }
     Ok((stack, id))
 }
@@ -254,13 +259,21 @@ mod tests {
             &mut meshcolors_io::Progress::none(),
         )
         .unwrap();
-        let opened = open("material.glb", &export.files[0].bytes, &|_| None, &ImportOptions::default()).unwrap();
+        // At R = 4 per face: the automatic resolution (470k samples) makes the height's solve
+        // a matter of many seconds in a test build.
+        let options = ImportOptions {
+            resolution: meshcolors_io::ResolutionChoice::Fixed(Resolution::from_segments(4).unwrap()),
+            ..ImportOptions::default()
+        };
+        let opened = open("material.glb", &export.files[0].bytes, &|_| None, &options).unwrap();
         let (stack, active) = opened.project.layers.as_ref().expect("layers for a PBR material");
         let layer = stack.layer(*active).unwrap();
-        for channel in [Channel::BaseColor, Channel::Roughness, Channel::Metallic, Channel::Emissive] {
+        for channel in Channel::ALL {
             assert!(layer.channels.contains(channel), "{channel:?}");
         }
-        assert!(!layer.channels.contains(Channel::Height), "the normal texture is not baked into height");
+        if let Some(report) = &opened.import {
+            eprintln!("builtin:material reopened: {} samples; {:?}", report.samples, report.warnings);
+        }
         // The composite's base color is the imported colors, and the metal cap is metal.
         let colors = &opened.project.colors;
         let mut keys = Vec::new();
@@ -276,6 +289,10 @@ mod tests {
             }
         }
         assert!(metal > 0 && dielectric > 0, "{metal} metal, {dielectric} dielectric samples");
+        // The bumps come back from the normal texture as height (painted 0.5 ± 0.4).
+        let heights: Vec<f64> = keys.iter().map(|&k| stack.value_at(colors, Channel::Height, k).0[0]).collect();
+        let (lo, hi) = heights.iter().fold((1.0f64, 0.0f64), |(lo, hi), &h| (lo.min(h), hi.max(h)));
+        assert!(hi - lo > 0.3, "heights span {lo}..{hi}");
         // A plain mesh stays without layers.
         let plain = builtin("bunny").unwrap();
         let export =

@@ -179,6 +179,20 @@ fn import_with_channels(
     let mut baked = None;
     if channels && let Some((c, more)) = bake_channels(&imported, &colors)? {
         bake_report.texture_lookups += more.texture_lookups;
+        if let Some((_, h)) = &c.height {
+            if h.clamped > 0 {
+                imported.warnings.push(format!(
+                    "the normal texture's height left [0, 1] at {} of {} samples, which were clamped (their bumps are flatter)",
+                    h.clamped, h.samples
+                ));
+            }
+            if h.relative_residual > 1e-6 {
+                imported.warnings.push(format!(
+                    "the height from the normal texture stopped after {} iterations at a relative residual of {:.1e}",
+                    h.iterations, h.relative_residual
+                ));
+            }
+        }
         baked = Some(c);
     }
     let report = ImportReport {

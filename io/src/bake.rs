@@ -54,13 +54,18 @@ pub struct ImportedChannels {
     pub metallic_roughness: MeshColors<Rgba16>,
     /// The emitted color, linear (alpha 1).
     pub emissive: MeshColors<Rgba16>,
+    /// The height whose bumps give the file's normal texture (a gray, alpha 1), where a
+    /// material has one, and how its solve went.
+    pub height: Option<(MeshColors<Rgba16>, crate::normal_height::HeightReport)>,
 }
 
 /// Bakes `source`'s glTF metallic-roughness channels (factor times texture through the face's
 /// texture coordinates, as [`bake`] does the base color) into mesh colors with the resolutions
 /// of `colors`; `None` when no face's material has more than a base color (a
-/// metallic-roughness or emissive texture, or an emission). Faces without such a material
-/// take glTF's defaults (fully rough, fully metallic, no emission).
+/// metallic-roughness, emissive or normal texture, or an emission). Faces without such a
+/// material take glTF's defaults (fully rough, fully metallic, no emission). A normal texture
+/// becomes the height channel at the viewport's bump depth
+/// ([`meshcolors::layers::bump_depth`]; `crate::normal_height`).
 pub fn bake_channels(
     source: &ImportedMesh,
     colors: &MeshColors<Rgba16>,
@@ -68,7 +73,12 @@ pub fn bake_channels(
     let pbr = |f: usize| source.face_materials.as_ref().and_then(|m| m.get(f)).and_then(|m| m.pbr);
     let faces = source.faces.len();
     let more_than_base = (0..faces).any(|f| {
-        pbr(f).is_some_and(|p| p.metallic_roughness.is_some() || p.emissive_texture.is_some() || p.emissive != [0.0; 3])
+        pbr(f).is_some_and(|p| {
+            p.metallic_roughness.is_some()
+                || p.emissive_texture.is_some()
+                || p.emissive != [0.0; 3]
+                || p.normal_texture.is_some()
+        })
     });
     if !more_than_base {
         return Ok(None);
@@ -89,7 +99,9 @@ pub fn bake_channels(
     let more = bake_with(source, &mut emissive, LinearRgba::new(0.0, 0.0, 0.0, 1.0), &e, false)?;
     report.textured_faces += more.textured_faces;
     report.texture_lookups += more.texture_lookups;
-    Ok(Some((ImportedChannels { metallic_roughness, emissive }, report)))
+    let height =
+        crate::normal_height::height_from_normals(source, colors, meshcolors::layers::bump_depth(colors.mesh()))?;
+    Ok(Some((ImportedChannels { metallic_roughness, emissive, height }, report)))
 }
 
 /// What [`bake`] does, each face's source being `face(f)`: a factor and optionally a texture
@@ -171,7 +183,7 @@ fn bake_with(
 }
 
 /// Texels the longest of a face's UV edges spans in `texture` (`None` if not finite).
-fn texel_extent(texture: &Texture, uv: &[[f64; 2]; 3]) -> Option<f64> {
+pub(crate) fn texel_extent(texture: &Texture, uv: &[[f64; 2]; 3]) -> Option<f64> {
     let (w, h) = (f64::from(texture.width), f64::from(texture.height));
     let len = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]) * w).hypot((p[1] - q[1]) * h);
     let extent = len(uv[0], uv[1]).max(len(uv[1], uv[2])).max(len(uv[2], uv[0]));
@@ -181,7 +193,7 @@ fn texel_extent(texture: &Texture, uv: &[[f64; 2]; 3]) -> Option<f64> {
 /// How many subsamples per lattice step (squared) a face's texture lookups take: enough that
 /// every texel under the face is seen (its texel extent over `r` segments), 1 to
 /// [`MAX_SUBSAMPLES`].
-fn subsamples(extent: Option<f64>, r: u32) -> u32 {
+pub(crate) fn subsamples(extent: Option<f64>, r: u32) -> u32 {
     extent.map_or(1, |texels| {
         let per_segment = texels / f64::from(r);
         if per_segment > 1.5 {
@@ -197,7 +209,7 @@ fn subsamples(extent: Option<f64>, r: u32) -> u32 {
 /// The texture at the lattice point of barycentric weights `w` (a face of `rf` segments with
 /// corner coordinates `uv`): one lookup, or the mean of `n × n` over the lattice cell around
 /// the point.
-fn texture_at(tex: &Texture, uv: &[[f64; 2]; 3], w: [f64; 3], rf: f64, subsamples: u32) -> LinearRgba {
+pub(crate) fn texture_at(tex: &Texture, uv: &[[f64; 2]; 3], w: [f64; 3], rf: f64, subsamples: u32) -> LinearRgba {
     if subsamples == 1 {
         return tex.sample(interp_uv(uv, w));
     }

@@ -9,7 +9,7 @@ use gltf::accessor::{DataType, Dimensions};
 use gltf::texture::WrappingMode;
 
 use crate::error::IoError;
-use crate::imported_mesh::{FaceMaterial, FacePbr, ImportedMesh, Texture, Wrap};
+use crate::imported_mesh::{CornerFrame, FaceMaterial, FacePbr, ImportedMesh, Texture, Wrap};
 
 const FORMAT: &str = "glTF";
 
@@ -369,8 +369,10 @@ struct Merged {
     materials: Vec<FaceMaterial>,
     /// (glTF image index, decoded as data) → index in `mesh.textures` (each decoded once).
     texture_of_image: std::collections::HashMap<(usize, bool), u32>,
-    /// Whether the file's normal texture was reported as not baked.
-    warned_normal_texture: bool,
+    /// Per face, its corners' tangent frames (zeros without a normal texture).
+    frames: Vec<[CornerFrame; 3]>,
+    /// Whether any face has a normal texture.
+    any_frames: bool,
 }
 
 impl Merged {
@@ -410,6 +412,8 @@ impl Merged {
             (normal_matrix * DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]))).normalize_or(DVec3::Z)
         };
         let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
+        let prim_normals: Option<Vec<DVec3>> =
+            normals.as_ref().filter(|n| n.len() == positions.len()).map(|n| n.iter().map(to_world).collect());
         match (&mut self.mesh.normals, normals) {
             (Some(all), Some(n)) if n.len() == positions.len() => all.extend(n.iter().map(to_world)),
             (None, Some(n)) if base == 0 && n.len() == positions.len() => {
@@ -449,6 +453,8 @@ impl Merged {
             metallic_roughness: None,
             emissive: material.emissive_factor().map(f64::from),
             emissive_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
         };
         for (info, data) in [(pbr.metallic_roughness_texture(), true), (material.emissive_texture(), false)] {
             let Some(info) = info else { continue };
@@ -473,11 +479,35 @@ impl Merged {
                 face_pbr.emissive_texture = id;
             }
         }
-        if material.normal_texture().is_some() && !self.warned_normal_texture {
-            self.warned_normal_texture = true;
-            self.mesh
-                .warnings
-                .push("the normal texture was not baked (the height channel is not derived from normals)".to_string());
+        let mut vertex_frames = None;
+        if let Some(info) = material.normal_texture() {
+            if uv_set.is_none() {
+                prim_uvs = reader.read_tex_coords(info.tex_coord()).map(|t| t.into_f32().collect());
+                uv_set = Some(info.tex_coord());
+            }
+            match prim_uvs.as_ref().filter(|t| t.len() == positions.len()) {
+                Some(uvs) if uv_set == Some(info.tex_coord()) => {
+                    face_pbr.normal_texture = Some(self.texture_of(&info.texture(), buffers, resolve, true)?);
+                    face_pbr.normal_scale = f64::from(info.scale());
+                    let world_positions = &self.mesh.positions[base as usize..];
+                    let tangents: Option<Vec<[f32; 4]>> =
+                        reader.read_tangents().map(Iterator::collect).filter(|t: &Vec<_>| t.len() == positions.len());
+                    vertex_frames = Some(vertex_frames_of(
+                        world_positions,
+                        prim_normals.as_deref(),
+                        tangents.as_deref(),
+                        uvs,
+                        &indices,
+                        glam::DMat3::from_mat4(world),
+                    ));
+                    self.any_frames = true;
+                }
+                _ => self.mesh.warnings.push(format!(
+                    "a normal texture on TEXCOORD_{} beside other textures on TEXCOORD_{} (or without coordinates) was not baked",
+                    info.tex_coord(),
+                    uv_set.unwrap_or(0)
+                )),
+            }
         }
         for tri in indices.chunks_exact(3) {
             self.mesh.faces.push([base + tri[0], base + tri[1], base + tri[2]]);
@@ -489,6 +519,9 @@ impl Merged {
             };
             self.uvs.push([uv(tri[0]), uv(tri[1]), uv(tri[2])]);
             self.materials.push(FaceMaterial { factor, texture, pbr: Some(face_pbr) });
+            self.frames.push(vertex_frames.as_ref().map_or([CornerFrame::default(); 3], |f: &Vec<CornerFrame>| {
+                [f[tri[0] as usize], f[tri[1] as usize], f[tri[2] as usize]]
+            }));
         }
         Ok(())
     }
@@ -537,12 +570,73 @@ impl Merged {
             self.mesh.colors = Some(self.colors);
         }
         let textured = |m: &FaceMaterial| {
-            m.texture.is_some() || m.pbr.is_some_and(|p| p.metallic_roughness.is_some() || p.emissive_texture.is_some())
+            m.texture.is_some()
+                || m.pbr.is_some_and(|p| {
+                    p.metallic_roughness.is_some() || p.emissive_texture.is_some() || p.normal_texture.is_some()
+                })
         };
+        if self.any_frames {
+            self.mesh.corner_frames = Some(self.frames);
+        }
         if self.materials.iter().any(textured) {
             self.mesh.corner_uvs = Some(self.uvs);
         }
         self.mesh.face_materials = Some(self.materials);
         Ok(self.mesh)
     }
+}
+
+/// Each vertex's tangent frame in world space (`linear`: the node's transform without its
+/// translation): the file's `NORMAL` (else the mean of its faces' normals) and `TANGENT`
+/// (carried by `linear`, its sign flipped by a mirroring one), or where the file has no
+/// tangents, ones made from the texture coordinates as glTF asks: the sum of the vertex's
+/// triangles' dP/du made perpendicular to the normal, the sign from whether their −dP/dv (up
+/// the image) lies along N × T. (A per-vertex approximation of `MikkTSpace`, which splits
+/// vertices further where triangles' frames disagree.)
+fn vertex_frames_of(
+    positions: &[DVec3],
+    normals: Option<&[DVec3]>,
+    tangents: Option<&[[f32; 4]]>,
+    uvs: &[[f32; 2]],
+    indices: &[u32],
+    linear: glam::DMat3,
+) -> Vec<CornerFrame> {
+    let n = uvs.len();
+    let mut face_normals = vec![DVec3::ZERO; n];
+    let (mut du, mut dv) = (vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]);
+    for tri in indices.chunks_exact(3) {
+        let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| i as usize);
+        let (e1, e2) = (positions[b] - positions[a], positions[c] - positions[a]);
+        let uv = |i: usize| [f64::from(uvs[i][0]), f64::from(uvs[i][1])];
+        let (ua, ub, uc) = (uv(a), uv(b), uv(c));
+        let (du1, dv1, du2, dv2) = (ub[0] - ua[0], ub[1] - ua[1], uc[0] - ua[0], uc[1] - ua[1]);
+        let det = du1 * dv2 - du2 * dv1;
+        let area_normal = e1.cross(e2);
+        for v in [a, b, c] {
+            face_normals[v] += area_normal;
+        }
+        if det.abs() > 1e-20 && det.is_finite() {
+            let (t, s) = ((e1 * dv2 - e2 * dv1) / det, (e2 * du1 - e1 * du2) / det);
+            for v in [a, b, c] {
+                du[v] += t;
+                dv[v] += s;
+            }
+        }
+    }
+    let mirror = if linear.determinant() < 0.0 { -1.0 } else { 1.0 };
+    (0..n)
+        .map(|v| {
+            let normal = normals.map_or(face_normals[v], |n| n[v]).normalize_or(DVec3::Z);
+            let (tangent, sign) = match tangents {
+                Some(t) => {
+                    let t = t[v];
+                    let dir = linear * DVec3::new(f64::from(t[0]), f64::from(t[1]), f64::from(t[2]));
+                    (dir, if t[3] < 0.0 { -mirror } else { mirror })
+                }
+                None => (du[v], if normal.cross(du[v]).dot(-dv[v]) < 0.0 { -1.0 } else { 1.0 }),
+            };
+            let tangent = (tangent - normal * normal.dot(tangent)).normalize_or(normal.any_orthonormal_vector());
+            CornerFrame { normal, tangent, sign }
+        })
+        .collect()
 }

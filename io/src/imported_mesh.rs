@@ -17,6 +17,10 @@ pub struct ImportedMesh {
     pub faces: Vec<[u32; 3]>,
     /// Texture coordinates per face corner (for baking a texture), when every face has them.
     pub corner_uvs: Option<Vec<[[f64; 2]; 3]>>,
+    /// The tangent frame per face corner, as the file's vertices had it before welding (for
+    /// turning a normal texture into height), when some face's material has a normal texture;
+    /// faces without one hold zeros.
+    pub corner_frames: Option<Vec<[CornerFrame; 3]>>,
     /// Base-color textures the file uses (for baking).
     pub textures: Vec<Texture>,
     /// Per face: its material's base color factor (linear) and texture index into
@@ -52,13 +56,36 @@ pub struct FacePbr {
     pub emissive: [f64; 3],
     /// Index into [`ImportedMesh::textures`] of the `emissiveTexture` (sRGB decoded).
     pub emissive_texture: Option<u32>,
+    /// Index into [`ImportedMesh::textures`] of the tangent-space `normalTexture` (decoded as
+    /// linear data), through the same texture coordinates.
+    pub normal_texture: Option<u32>,
+    /// The normal texture's `scale` (multiplies its x and y).
+    pub normal_scale: f64,
+}
+
+/// A face corner's tangent frame (world space): the vertex normal, the tangent and the
+/// bitangent's sign, glTF's `NORMAL` and `TANGENT` (`B = sign · N × T`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CornerFrame {
+    /// Unit normal.
+    pub normal: DVec3,
+    /// Unit tangent (along +u).
+    pub tangent: DVec3,
+    /// +1 or −1.
+    pub sign: f64,
 }
 
 impl FacePbr {
     /// glTF's defaults: fully rough, fully metallic (the factors of a material without
     /// textures), no emission.
-    pub const GLTF_DEFAULT: Self =
-        Self { factors: [1.0, 1.0], metallic_roughness: None, emissive: [0.0; 3], emissive_texture: None };
+    pub const GLTF_DEFAULT: Self = Self {
+        factors: [1.0, 1.0],
+        metallic_roughness: None,
+        emissive: [0.0; 3],
+        emissive_texture: None,
+        normal_texture: None,
+        normal_scale: 1.0,
+    };
 }
 
 /// An RGBA texture in linear light, rows top to bottom, for baking into mesh colors.
@@ -160,6 +187,11 @@ impl ImportedMesh {
         {
             return Err(bad("face materials", x.len(), self.faces.len()));
         }
+        if let Some(x) = &self.corner_frames
+            && x.len() != self.faces.len()
+        {
+            return Err(bad("corner frames", x.len(), self.faces.len()));
+        }
         Ok(())
     }
 
@@ -225,6 +257,10 @@ impl ImportedMesh {
             uvs.retain(|_| *k.next().unwrap_or(&true));
         }
         if let Some(m) = &mut self.face_materials {
+            let mut k = keep.iter();
+            m.retain(|_| *k.next().unwrap_or(&true));
+        }
+        if let Some(m) = &mut self.corner_frames {
             let mut k = keep.iter();
             m.retain(|_| *k.next().unwrap_or(&true));
         }

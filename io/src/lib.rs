@@ -21,6 +21,7 @@ mod glb;
 mod gltf_read;
 mod handover;
 mod imported_mesh;
+mod normal_height;
 mod obj;
 mod ply;
 mod progress;
@@ -40,10 +41,11 @@ pub use export::{
     corner_bleed, encode_png, export_atlas, export_gltf, export_gltf_of_chain, export_gltf_of_chain_with, image_size,
     level_png, mip_bleed,
 };
-pub use glb::{Glb, read_glb};
+pub use glb::{Glb, read_glb, write_glb};
 pub use gltf_read::{GltfOptions, read_gltf, read_gltf_with};
 pub use handover::ProjectParts;
-pub use imported_mesh::{FaceMaterial, FacePbr, ImportedMesh, Texture, Wrap};
+pub use imported_mesh::{CornerFrame, FaceMaterial, FacePbr, ImportedMesh, Texture, Wrap};
+pub use normal_height::{HeightReport, SCREEN_LENGTH_OF_RADIUS};
 pub use obj::read_obj;
 pub use ply::read_ply;
 pub use progress::Progress;

@@ -219,13 +219,16 @@ fn importing_the_export_bakes_roughness_metallic_and_emission_into_the_channels(
     // painted values (from the position), within the 8-bit textures and the 16-bit store.
     // (The automatic resolution follows the textures' texel density, so the bake takes one
     // lookup per sample and no box filter blurs the metal's sharp edge.)
+    // (Without the height: its normal texture's solve is the next test's.)
     use meshcolors::SampleKey;
-    let (chain, planes) = layered(true);
+    let (chain, stack) = layered_stack(ChannelSet::ALL.with(Channel::Height, false));
+    let planes = MaterialPlanes::build(&stack, &chain).unwrap();
     let bytes = export(&chain, &planes, &ExportOptions::default());
     let options = meshcolors_io::ImportOptions::default();
     let (colors, channels, report) = meshcolors_io::import_document("m.glb", &bytes, &|_| None, &options).unwrap();
     let channels = channels.expect("the export's materials have more than a base color");
-    assert!(report.warnings.iter().any(|w| w.contains("normal texture")), "{:?}", report.warnings);
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
+    assert!(channels.height.is_none(), "no normal texture, no height");
     let data_bound = 0.5 / 255.0 + 1e-4;
     let color_bound = 0.5 / 255.0 * 2.3 + 1e-4;
     let (mut worst_data, mut worst_color) = (0.0f64, 0.0f64);
@@ -287,4 +290,55 @@ fn factors_without_textures_bake_as_constants() {
         let e = channels.emissive.get(k).unwrap();
         assert!(e.max_abs_diff(LinearRgba::new(0.5, 0.25, 0.0, 1.0)) < 1e-4, "{e:?}");
     }
+}
+
+#[test]
+fn the_exports_normal_texture_comes_back_as_the_height() {
+    // Our normal texture (baked from the painted height, with tangents) read back as a file
+    // from elsewhere: the screened Poisson solve gives the painted height again, up to a
+    // constant (a normal does not say how high the surface is), so both are compared about
+    // their means. At R = 8 per face (the test's size; the automatic resolution gives 655k
+    // samples here). The bound is measured, not derived: the 8-bit normals' rounding,
+    // integrated over the sphere, and the screening (`SCREEN_LENGTH_OF_RADIUS`: under 0.2 %
+    // of this height's amplitude) gave a worst 0.011 at the automatic resolution.
+    use meshcolors::SampleKey;
+    let (chain, planes) = layered(true);
+    let bytes = export(&chain, &planes, &ExportOptions::default());
+    let options = meshcolors_io::ImportOptions {
+        resolution: meshcolors_io::ResolutionChoice::Fixed(Resolution::from_segments(8).unwrap()),
+        ..meshcolors_io::ImportOptions::default()
+    };
+    let (colors, channels, report) = meshcolors_io::import_document("m.glb", &bytes, &|_| None, &options).unwrap();
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
+    let channels = channels.expect("the export's materials have more than a base color");
+    let (height, solve) = channels.height.as_ref().expect("the export's normal texture");
+    let n = colors.mesh().vertex_count() as f64;
+    let painted: Vec<f64> = colors.mesh().positions().iter().map(|p| material_at(Channel::Height, *p).0[0]).collect();
+    let got: Vec<f64> =
+        (0..colors.mesh().vertex_count()).map(|v| height.get(SampleKey::Vertex(v as u32)).unwrap().0[0]).collect();
+    let (pm, gm) = (painted.iter().sum::<f64>() / n, got.iter().sum::<f64>() / n);
+    let worst_height = painted.iter().zip(&got).map(|(p, g)| ((p - pm) - (g - gm)).abs()).fold(0.0, f64::max);
+    eprintln!(
+        "height from the normal texture: worst {worst_height:.4} at the vertices; {} samples, {} iterations, residual {:.1e}",
+        solve.samples, solve.iterations, solve.relative_residual
+    );
+    assert!(solve.clamped == 0 && solve.relative_residual <= 1e-6, "{solve:?}");
+    assert!(worst_height <= 0.02, "height: worst {worst_height} from the painted one (about the means)");
+
+    // Without TANGENT (as many files come), the tangents are made from the texture
+    // coordinates: the same height comes back.
+    let glb = read_glb(&bytes).unwrap();
+    let mut json = glb.json.clone();
+    for prim in json["meshes"][0]["primitives"].as_array_mut().unwrap() {
+        prim["attributes"].as_object_mut().unwrap().remove("TANGENT");
+    }
+    let untangented = meshcolors_io::write_glb(&json, glb.bin).unwrap();
+    let (_, channels, _) = meshcolors_io::import_document("m.glb", &untangented, &|_| None, &options).unwrap();
+    let (height, _) = channels.unwrap().height.expect("a height");
+    let got: Vec<f64> =
+        (0..colors.mesh().vertex_count()).map(|v| height.get(SampleKey::Vertex(v as u32)).unwrap().0[0]).collect();
+    let gm = got.iter().sum::<f64>() / n;
+    let worst = painted.iter().zip(&got).map(|(p, g)| ((p - pm) - (g - gm)).abs()).fold(0.0, f64::max);
+    eprintln!("without TANGENT: worst {worst:.4}");
+    assert!(worst <= 0.02, "height without TANGENT: worst {worst}");
 }
