@@ -4,14 +4,15 @@
 # `readme_figures` rewrites the README's generated blocks from them (the test suite checks
 # that those blocks match the files). One benchmark at a time: they time themselves.
 # Usage: bash scripts/bench-all.sh [NAME...]   (default: every one below but `mutants`,
-# which takes hours; names: atlas paint memory core snapshot render adaptive lowering
+# which takes hours; names: atlas paint memory layers material material-export core snapshot
+# render adaptive lowering
 # export-seams wasm criterion project export wasm-size trilinear-branch gpu-accuracy
 # browser-large stress fuzz cargo-fuzz mutants)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
 ensure_lavapipe
-all=(atlas paint memory layers material core snapshot render adaptive lowering export-seams wasm criterion project export
+all=(atlas paint memory layers material material-export core snapshot render adaptive lowering export-seams wasm criterion project export
   wasm-size trilinear-branch gpu-accuracy browser-large stress fuzz cargo-fuzz)
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${all[@]}")
@@ -23,6 +24,7 @@ for name in "${names[@]}"; do
     paint) out=$(bin paint_bench -- "$(bash scripts/fetch-dragon.sh)") && printf "%s\n" "$out" > docs/bench/paint.md ;;
     layers) bin layer_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
     material) bin material_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
+    material-export) bin material_export_bench -- "$(bash scripts/fetch-dragon.sh res2)" > /dev/null ;;
     memory) bin memory_bench -- "$(bash scripts/fetch-dragon.sh res2)" "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
     core) bin core_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;
     snapshot) bin snapshot_bench -- "$(bash scripts/fetch-dragon.sh)" > /dev/null ;;

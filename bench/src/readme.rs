@@ -15,7 +15,7 @@ struct Block {
     make: fn(&Path) -> Result<String, String>,
 }
 
-const BLOCKS: [Block; 28] = [
+const BLOCKS: [Block; 29] = [
     Block { name: "render", make: render_summary },
     Block { name: "render-neighbours", make: render_neighbours },
     Block { name: "core", make: |d| markdown_table(d, "core.md", 0, |_| true) },
@@ -27,6 +27,7 @@ const BLOCKS: [Block; 28] = [
     Block { name: "layers-sparse", make: |d| markdown_table(d, "layers.md", 1, |_| true) },
     Block { name: "material-frames", make: |d| markdown_table(d, "material.md", 0, |_| true) },
     Block { name: "material-stamps", make: |d| markdown_table(d, "material.md", 1, |_| true) },
+    Block { name: "material-export", make: |d| markdown_table(d, "material-export.md", 0, |_| true) },
     Block { name: "atlas-padding", make: |d| markdown_table(d, "atlas.md", 1, |_| true) },
     Block { name: "paint", make: |d| markdown_table(d, "paint.md", 0, |_| true) },
     Block { name: "atlas-build", make: |d| markdown_table(d, "atlas.md", 2, |_| true) },
