@@ -477,8 +477,8 @@ impl Studio {
 
     /// Keeps the canvas's material planes while the view shows the material (and drops them
     /// when it no longer does: nothing computed that the view does not need). Called before
-    /// the viewport draws. The mask view shows the selected layer's mask (white without one); other views carry
-    /// no mask, so that selecting layers costs nothing there.
+    /// the viewport draws. The mask view shows the selected layer's mask (white without one);
+    /// other views carry no mask, so that selecting layers costs nothing there.
     pub fn follow_view(&mut self) {
         let mask_view = self.view.view == meshcolors_render::ViewMode::Channel(meshcolors_render::ChannelView::Mask);
         let shown = if mask_view { self.selected_layer } else { None };

@@ -58,10 +58,18 @@ impl Mask {
         Ok(self.samples.fill_faces(document, faces, LinearRgba::new(stored, stored, stored, 1.0))?)
     }
 
+    /// The mask's weight where it was never painted (1 when disabled).
+    pub fn unpainted_weight(&self) -> f64 {
+        if !self.enabled {
+            return 1.0;
+        }
+        let clear = self.samples.clear_value().0[0];
+        if self.inverted { 1.0 - clear } else { clear }
+    }
+
     /// Whether the mask hides whatever was never painted on it.
     fn hides_unpainted(&self) -> bool {
-        let clear = self.samples.clear_value().0[0];
-        self.enabled && (if self.inverted { 1.0 - clear } else { clear }) == 0.0
+        self.unpainted_weight() == 0.0
     }
 }
 

@@ -549,13 +549,7 @@ impl MaskView {
     /// The view of layer `id`'s mask in `stack` (weight 1 everywhere without one).
     fn of(stack: &LayerStack, id: LayerId, mesh: &crate::mesh::Mesh) -> Self {
         match stack.layer(id).ok().and_then(|l| l.mask.as_ref()).filter(|m| m.enabled) {
-            Some(mask) => {
-                let clear = mask.samples.clear_value().0[0];
-                Self {
-                    unpainted: if mask.inverted { 1.0 - clear } else { clear },
-                    painted: mask.samples.touched_faces(mesh),
-                }
-            }
+            Some(mask) => Self { unpainted: mask.unpainted_weight(), painted: mask.samples.touched_faces(mesh) },
             None => Self { unpainted: 1.0, painted: Vec::new() },
         }
     }
