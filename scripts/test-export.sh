@@ -43,6 +43,12 @@ step "export cases"
 # emissive, and a normal texture baked from height with a TANGENT per face corner).
 "$bin" convert builtin:material -o "$out/material.glb"
 "$bin" convert builtin:material -o "$out/material.gltf"
+# The 202k-face dragon scan (PLY) with a random material per vertex (--paint-material random:
+# base color, roughness, metal or not, emission and height, linear over each face), vertex
+# values only (R = 1), small faces at 20 samples per unit: the highest-contrast PBR export.
+dragon="$(bash scripts/fetch-dragon.sh res2)"
+dragon_material=(--resolution 1 --paint-material random)
+"$bin" convert "$dragon" "${dragon_material[@]}" -o "$out/dragon-material.glb" --export-density 20
 # Re-import an export (welds the split vertices, bakes the texture) and export it again.
 "$bin" convert "$out/bunny.glb" -o "$out/bunny-rebaked.glb"
 
@@ -52,7 +58,7 @@ GLTF_VALIDATOR_REPORT="$out/gltf-validator.json" node tests/browser/gltf-validat
   "$out"/torus.gltf "$out"/torus-unlit.glb "$out"/torus-level2.glb "$out"/torus-runtime.glb \
   "$out"/torus-vertex-colors.glb "$out"/torus-plain.glb "$out"/bunny-density.glb \
   "$out"/random-unlit.glb "$out"/textured-unlit.glb "$out"/bunny-rebaked.glb \
-  "$out"/material.glb "$out"/material.gltf
+  "$out"/material.glb "$out"/material.gltf "$out"/dragon-material.glb
 
 step "three.js GLTFLoader (headless Chromium, WebGL2): fallback and plugin against our render (lavapipe)"
 # compare NAME ARGS...: node tests/browser/compare-png.mjs ARGS, its summary kept as NAME.json.
@@ -130,6 +136,20 @@ for dist in "close 0.3 5" "whole 1.0 6" "small 5.0 11"; do
     --filter trilinear --camera "30,20,$zoom" --camera-json "$out/material-$d-camera4.json" > /dev/null 2>&1
   name="material-$d-lit" three --glb "$out/material.glb" --camera "$out/material-$d-camera4.json" --lit --downsample 4 \
     --out "$out/material-$d-lit.png" --reference "$out/material-$d-ours4.png" --mask both --max-mean "$bound" --max-bad-fraction 0.15
+done
+# The same on the 202k-face dragon with its random material per vertex: half the vertices
+# metal, roughness down to 0 (three.js's floor and its normals' derivatives widen the
+# sharpest highlights), a height that changes at every vertex (faceted bumps). Measured mean
+# 8.9 / 8.4 / 15.5 (close / whole / small; bad pixels 5.5 / 2.3 / 6.6 %); the export of
+# another seed (random:2) against this render measured 53.7 close up and 43.2 whole.
+for dist in "close 0.3 12" "whole 1.0 12" "small 5.0 20"; do
+  set -- $dist
+  d=$1 zoom=$2 bound=$3
+  "$bin" render "$dragon" "${dragon_material[@]}" -o "$out/dragon-material-$d-ours4.png" --size 2560x1920 --shading pbr \
+    --no-environment --filter trilinear --camera "30,20,$zoom" --camera-json "$out/dragon-material-$d-camera4.json" > /dev/null 2>&1
+  name="dragon-material-$d-lit" three --glb "$out/dragon-material.glb" --camera "$out/dragon-material-$d-camera4.json" \
+    --lit --downsample 4 --out "$out/dragon-material-$d-lit.png" --reference "$out/dragon-material-$d-ours4.png" \
+    --mask both --max-mean "$bound" --max-bad-fraction 0.15
 done
 if [ -n "$report" ]; then
   node tests/browser/export-report.mjs "$out" > "$report"

@@ -33,6 +33,10 @@ import options (info, convert, render):
   --texel-density D       at least D samples per world unit along each face's longest edge
   --max-auto-resolution R most segments the automatic choice gives a textured face (64)
   --mesh N                glTF: only mesh N (default: all meshes of the scene, merged)
+  --paint-material M      paint a material over the whole mesh in a new top layer, every
+                          channel on: demo (builtin:material's patterns, scaled to the mesh)
+                          | random[:SEED] (a random value of every channel per vertex, linear
+                          over each face; seed 1 unless given)
 
 convert options:
   -o OUTPUT               .glb (one file) or .gltf (+ .bin + PNGs beside it)
@@ -160,7 +164,8 @@ impl Args {
     }
 }
 
-const IMPORT_OPTIONS: [&str; 4] = ["--resolution", "--texel-density", "--max-auto-resolution", "--mesh"];
+const IMPORT_OPTIONS: [&str; 5] =
+    ["--resolution", "--texel-density", "--max-auto-resolution", "--mesh", "--paint-material"];
 
 fn resolution(v: u64, name: &str) -> anyhow::Result<Resolution> {
     Resolution::from_segments(v).map_err(|e| anyhow!("{name} {v}: {e}"))
@@ -184,6 +189,22 @@ fn import_options(args: &Args) -> anyhow::Result<ImportOptions> {
     }
     o.mesh = args.number::<usize>("--mesh")?;
     Ok(o)
+}
+
+/// Opens the command's input with its import options, and paints `--paint-material` over it.
+fn open_input(args: &Args) -> anyhow::Result<Document> {
+    let material = args.get("--paint-material").map(document::PaintedMaterial::parse).transpose()?;
+    let mut doc = load(&args.input()?, &import_options(args)?)?;
+    if let Some(material) = material {
+        let t = Instant::now();
+        document::paint_material(&mut doc.project, material).context("painting the material")?;
+        eprintln!(
+            "painted {material:?} over {} faces in {:.2} s",
+            doc.project.colors.mesh().face_count(),
+            t.elapsed().as_secs_f64()
+        );
+    }
+    Ok(doc)
 }
 
 /// Reads and opens `path`, reporting progress on stderr.
@@ -242,7 +263,7 @@ fn mib(bytes: u64) -> f64 {
 fn info(args: &[String]) -> anyhow::Result<()> {
     let args = Args::parse(args)?;
     args.check_known(&IMPORT_OPTIONS)?;
-    let doc = load(&args.input()?, &import_options(&args)?)?;
+    let doc = open_input(&args)?;
     let colors = &doc.project.colors;
     let mesh = colors.mesh();
     let (boundary, manifold, non_manifold) = mesh.edge_kind_counts();
@@ -307,7 +328,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
         "--unlit",
     ]);
     args.check_known(&known)?;
-    let input = args.input()?;
+    args.input()?; // no input is the first error, before the others
     let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("convert needs -o OUTPUT"))?);
     let ext = out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     let binary = match ext.as_str() {
@@ -317,7 +338,7 @@ fn convert(args: &[String]) -> anyhow::Result<()> {
     };
     let format = args.get("--format").unwrap_or("atlas");
     let options = export_options(&args, format, binary)?;
-    let doc = load(&input, &import_options(&args)?)?;
+    let doc = open_input(&args)?;
     let t = Instant::now();
     eprintln!("building the atlas and writing {}", out.display());
     let dir = out.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -446,7 +467,7 @@ fn render(args: &[String]) -> anyhow::Result<()> {
     let mut known = IMPORT_OPTIONS.to_vec();
     known.extend(["-o", "--size", "--filter", "--camera", "--unlit", "--camera-json", "--shading", "--no-environment"]);
     args.check_known(&known)?;
-    let input = args.input()?;
+    args.input()?; // no input is the first error, before the others
     let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("render needs -o IMAGE.png"))?);
     let size = match args.get("--size") {
         None => [800, 600],
@@ -483,7 +504,7 @@ fn render(args: &[String]) -> anyhow::Result<()> {
         "pbr" => meshcolors_render::Shading::Pbr,
         s => bail!("--shading {s:?}: expected headlight or pbr"),
     };
-    let doc = load(&input, &import_options(&args)?)?;
+    let doc = open_input(&args)?;
     let t = Instant::now();
     let chain = MipChain::new(doc.project.colors.clone())?;
     let atlas = Atlas::build(&chain, LayoutOptions::default(), crate::studio::ATLAS_FORMAT)?;
@@ -619,7 +640,7 @@ fn ground_truth(args: &[String]) -> anyhow::Result<()> {
     let mut known = IMPORT_OPTIONS.to_vec();
     known.extend(["-o", "--camera-json", "--rays", "--filter"]);
     args.check_known(&known)?;
-    let input = args.input()?;
+    args.input()?; // no input is the first error, before the others
     let out = PathBuf::from(args.get("-o").ok_or_else(|| anyhow!("ground-truth needs -o IMAGE.png"))?);
     let camera_path =
         args.get("--camera-json").ok_or_else(|| anyhow!("ground-truth needs --camera-json CAMERA.json"))?;
@@ -634,7 +655,7 @@ fn ground_truth(args: &[String]) -> anyhow::Result<()> {
         f => bail!("--filter {f:?}: expected linear or atlas-bilinear"),
     };
     let (camera, background) = read_camera_json(camera_path)?;
-    let doc = load(&input, &import_options(&args)?)?;
+    let doc = open_input(&args)?;
     let t = Instant::now();
     let colors = &doc.project.colors;
     // The frames of the atlas `render` draws (the same layout options and format).

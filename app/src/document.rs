@@ -64,11 +64,11 @@ pub fn imported_layers(
     colors: &MeshColors<Rgba16>,
     channels: &meshcolors_io::ImportedChannels,
 ) -> anyhow::Result<(meshcolors::layers::LayerStack, meshcolors::layers::LayerId)> {
-    use meshcolors::layers::{Channel, ChannelSet, LayerStack, Material};
-    let mut stack = LayerStack::new(Material { base_color: LinearRgba::ZERO, ..Material::default() })?;
-    let id = stack.add_paint("Background", None)?;
+    use meshcolors::layers::{Channel, LayerStack};
+    let (mut stack, id) = LayerStack::with_background(colors)?;
     let layer = stack.layer_mut(id)?;
-    layer.channels = ChannelSet::only(Channel::BaseColor)
+    layer.channels = layer
+        .channels
         .with(Channel::Roughness, true)
         .with(Channel::Metallic, true)
         .with(Channel::Emissive, true)
@@ -79,7 +79,6 @@ pub fn imported_layers(
     for key in keys {
         let [_, rough, metal, _] = channels.metallic_roughness.get(key)?.0;
         let [r, g, b, _] = channels.emissive.get(key)?.0;
-        paint.get_mut(Channel::BaseColor).set(colors, key, colors.get(key)?)?;
         paint.get_mut(Channel::Roughness).set(colors, key, LinearRgba::new(rough, rough, rough, 1.0))?;
         paint.get_mut(Channel::Metallic).set(colors, key, LinearRgba::new(metal, metal, metal, 1.0))?;
         paint.get_mut(Channel::Emissive).set(colors, key, LinearRgba::new(r, g, b, 1.0))?;
@@ -185,24 +184,12 @@ pub fn builtin(name: &str) -> Option<Document> {
 /// every channel ([`material_at`]): the glaze as base color, bands of roughness from glossy to
 /// rough, a metal cap with a sharp edge, glowing spots, and a raised pattern of height.
 pub fn material_bunny() -> anyhow::Result<Document> {
-    use meshcolors::layers::{Channel, ChannelSet, LayerStack, Material};
+    use meshcolors::layers::{Channel, LayerStack, Material};
     let mesh = std::sync::Arc::new(meshcolors::assets::stanford_bunny());
     let mut colors = MeshColors::<Rgba16>::new(mesh, Resolution::from_segments(8)?, LinearRgba::ZERO)?;
     let mut stack = LayerStack::new(Material::default())?;
     let id = stack.add_paint("material", None)?;
-    let mut keys = Vec::new();
-    colors.for_each_key(|k| keys.push(k));
-    let layer = stack.layer_mut(id)?;
-    layer.channels = ChannelSet::ALL;
-    let paint = layer.paint_mut().ok_or_else(|| anyhow::anyhow!("a paint layer has channels"))?;
-    let mut values = colors.clone();
-    for channel in Channel::ALL {
-        values.fill_with(|p| material_at(channel, p))?;
-        let store = paint.get_mut(channel);
-        for &key in &keys {
-            store.set(&colors, key, values.get(key)?)?;
-        }
-    }
+    meshcolors::layers::paint_layer_from_field(&mut stack, id, &colors, material_at)?;
     let faces: Vec<u32> = (0..u32::try_from(colors.mesh().face_count())?).collect();
     stack.composite_faces(Channel::BaseColor, &mut colors, &faces)?;
     Ok(Document {
@@ -236,6 +223,80 @@ pub fn material_at(channel: meshcolors::layers::Channel, p: meshcolors::DVec3) -
     }
 }
 
+/// A material painted over a whole document from the command line (`--paint-material`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PaintedMaterial {
+    /// `builtin:material`'s fields ([`material_at`]), the mesh's bounding box scaled onto the
+    /// bunny's (its largest side onto the bunny's largest side, centre on centre).
+    Demo,
+    /// An independent random value of every channel per vertex, linear over each face
+    /// ([`meshcolors::layers::random_vertex_values`]): the highest contrast a mesh can carry.
+    Random {
+        /// The random generator's seed.
+        seed: u64,
+    },
+}
+
+impl PaintedMaterial {
+    /// Reads `demo`, `random` (seed 1) or `random:SEED`.
+    pub fn parse(text: &str) -> anyhow::Result<Self> {
+        match text.split_once(':') {
+            None if text == "demo" => Ok(Self::Demo),
+            None if text == "random" => Ok(Self::Random { seed: 1 }),
+            Some(("random", seed)) => seed
+                .parse()
+                .map(|seed| Self::Random { seed })
+                .map_err(|_| anyhow::anyhow!("the seed in {text:?} is not a whole number")),
+            _ => anyhow::bail!("no material {text:?} (try demo, random or random:SEED)"),
+        }
+    }
+}
+
+/// Paints `material` over the whole of `project` in a new paint layer, "material", on top of
+/// its stack, every channel on. A document without layers first gets them (its colors as the
+/// Background layer, so nothing of them is lost); the colors become the new composite and
+/// the new layer the active one. On an error, `project` is unchanged.
+pub fn paint_material(project: &mut Project, material: PaintedMaterial) -> anyhow::Result<()> {
+    use meshcolors::layers::{Channel, LayerStack, paint_layer_from_field, paint_layer_from_vertices};
+    // Built on copies: on an error the project is left as it was.
+    let mut stack = match &project.layers {
+        Some((stack, _)) => stack.clone(),
+        None => LayerStack::with_background(&project.colors)?.0,
+    };
+    let id = stack.add_paint("material", None)?;
+    let mesh = project.colors.mesh().clone();
+    match material {
+        PaintedMaterial::Demo => {
+            let (center, extent) = bounding_box(mesh.positions());
+            let (bunny_center, bunny_extent) = bounding_box(meshcolors::assets::stanford_bunny().positions());
+            let scale = if extent > 0.0 { bunny_extent / extent } else { 1.0 };
+            paint_layer_from_field(&mut stack, id, &project.colors, |channel, p| {
+                material_at(channel, bunny_center + (p - center) * scale)
+            })?;
+        }
+        PaintedMaterial::Random { seed } => {
+            let values = meshcolors::layers::random_vertex_values(mesh.vertex_count(), seed);
+            paint_layer_from_vertices(&mut stack, id, &project.colors, &values)?;
+        }
+    }
+    let faces: Vec<u32> = (0..u32::try_from(mesh.face_count())?).collect();
+    let mut colors = project.colors.clone();
+    stack.composite_faces(Channel::BaseColor, &mut colors, &faces)?;
+    project.colors = colors;
+    project.layers = Some((stack, id));
+    Ok(())
+}
+
+/// The centre of `points`' bounding box and its largest side.
+fn bounding_box(points: &[meshcolors::DVec3]) -> (meshcolors::DVec3, f64) {
+    use meshcolors::DVec3;
+    let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    if points.is_empty() {
+        return (DVec3::ZERO, 0.0);
+    }
+    ((lo + hi) * 0.5, (hi - lo).max_element())
+}
+
 /// The default scene's two-tone glaze with fine stripes (world position → linear color).
 pub fn glaze(p: meshcolors::DVec3) -> LinearRgba {
     let band = 0.5 + 0.5 * (3.0 * p.y).sin();
@@ -247,6 +308,78 @@ pub fn glaze(p: meshcolors::DVec3) -> LinearRgba {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_painted_material_covers_the_mesh_in_a_new_top_layer_over_the_colors_it_had() {
+        use meshcolors::SampleKey;
+        use meshcolors::layers::{Channel, random_vertex_values};
+        let mut doc = builtin("bunny").unwrap();
+        let original = doc.project.colors.clone();
+        paint_material(&mut doc.project, PaintedMaterial::Random { seed: 3 }).unwrap();
+        let colors = &doc.project.colors;
+        let (stack, active) = doc.project.layers.as_ref().expect("layers");
+        let names: Vec<&str> = stack.layers().iter().map(|l| l.name.as_str()).collect();
+        assert_eq!(names, ["Background", "material"]);
+        assert_eq!(stack.layers()[1].id(), *active);
+        // At each vertex, every channel of the composite is that vertex's random value.
+        let mesh = colors.mesh();
+        let values = random_vertex_values(mesh.vertex_count(), 3);
+        for v in (0..mesh.vertex_count()).step_by(7) {
+            let key = SampleKey::Vertex(u32::try_from(v).unwrap());
+            for channel in Channel::ALL {
+                let got = stack.value_at(colors, channel, key);
+                let want = values[v][channel.index()];
+                let off = (0..4).map(|c| (got.0[c] - want.0[c]).abs()).fold(0.0, f64::max);
+                assert!(off <= 0.5 / 65535.0 + 1e-12, "{channel:?} at vertex {v}: {got:?} against {want:?}");
+            }
+            assert_eq!(colors.get(key).unwrap(), stack.value_at(colors, Channel::BaseColor, key));
+        }
+        // Hiding the material gives back the colors the document had, bit for bit.
+        let mut hidden = stack.clone();
+        hidden.layer_mut(*active).unwrap().visible = false;
+        let mut under = colors.clone();
+        let faces: Vec<u32> = (0..u32::try_from(mesh.face_count()).unwrap()).collect();
+        hidden.composite_faces(Channel::BaseColor, &mut under, &faces).unwrap();
+        let mut keys = Vec::new();
+        original.for_each_key(|k| keys.push(k));
+        for &k in &keys {
+            assert_eq!(under.get(k).unwrap(), original.get(k).unwrap(), "{k:?}");
+        }
+        // On a layered document it is one more layer on top.
+        let mut layered = builtin("material").unwrap();
+        paint_material(&mut layered.project, PaintedMaterial::Demo).unwrap();
+        assert_eq!(layered.project.layers.as_ref().unwrap().0.layers().len(), 2);
+    }
+
+    #[test]
+    fn the_demo_material_on_the_bunny_is_builtin_materials_own_field() {
+        use meshcolors::SampleKey;
+        use meshcolors::layers::Channel;
+        let mut doc = builtin("bunny").unwrap();
+        paint_material(&mut doc.project, PaintedMaterial::Demo).unwrap();
+        let colors = &doc.project.colors;
+        let (stack, _) = doc.project.layers.as_ref().unwrap();
+        for (v, &p) in colors.mesh().positions().iter().enumerate().step_by(11) {
+            let key = SampleKey::Vertex(u32::try_from(v).unwrap());
+            for channel in Channel::ALL {
+                let (got, want) = (stack.value_at(colors, channel, key), material_at(channel, p));
+                let off = (0..4).map(|c| (got.0[c] - want.0[c]).abs()).fold(0.0, f64::max);
+                assert!(off <= 0.5 / 65535.0 + 1e-9, "{channel:?} at {p}: {got:?} against {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn painted_material_names_parse_and_bad_ones_say_what_exists() {
+        assert_eq!(PaintedMaterial::parse("demo").unwrap(), PaintedMaterial::Demo);
+        assert_eq!(PaintedMaterial::parse("random").unwrap(), PaintedMaterial::Random { seed: 1 });
+        assert_eq!(PaintedMaterial::parse("random:42").unwrap(), PaintedMaterial::Random { seed: 42 });
+        let e = PaintedMaterial::parse("metal").unwrap_err().to_string();
+        assert!(e.contains("try demo, random or random:SEED"), "{e}");
+        let e = PaintedMaterial::parse("random:x").unwrap_err().to_string();
+        assert!(e.contains("not a whole number"), "{e}");
+        assert!(PaintedMaterial::parse("demo:3").is_err());
+    }
 
     #[test]
     fn a_pbr_gltf_opens_as_a_layered_document_whose_channels_hold_its_material() {

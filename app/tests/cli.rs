@@ -160,3 +160,37 @@ fn a_save_killed_midway_leaves_the_previous_file_intact() {
     let (code, _, stderr) = run(&["info", target.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
 }
+
+#[test]
+fn paint_material_puts_a_pbr_material_on_any_mesh() {
+    let dir = scratch("paint-material");
+    let glb = dir.join("torus-material.glb");
+    let (code, _, stderr) =
+        run(&["convert", "builtin:torus", "-o", glb.to_str().unwrap(), "--paint-material", "random:3"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("painted Random { seed: 3 } over 2304 faces"), "{stderr}");
+    assert!(stderr.contains(r#"PBR material: textures ["metallicRoughness", "emissive", "normal"]"#), "{stderr}");
+    // Kept in the project file as the top layer, over the torus's own colors.
+    let project = dir.join("torus-material-project.glb");
+    let (code, _, stderr) = run(&[
+        "convert",
+        "builtin:torus",
+        "-o",
+        project.to_str().unwrap(),
+        "--paint-material",
+        "demo",
+        "--format",
+        "project",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let bytes = std::fs::read(&project).unwrap();
+    let reopened = meshcolors_io::read_project(&bytes).unwrap();
+    let (stack, _) = reopened.layers.expect("the layers");
+    let names: Vec<&str> = stack.layers().iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["Background", "material"]);
+    // A name that is not a material fails before the mesh is read.
+    let (code, _, stderr) =
+        run(&["convert", "no-such-file.ply", "-o", glb.to_str().unwrap(), "--paint-material", "gold"]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("no material \"gold\" (try demo, random or random:SEED)"), "{stderr}");
+}

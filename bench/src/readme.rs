@@ -70,6 +70,9 @@ fn markdown_table(dir: &Path, file: &str, nth: usize, keep: fn(&str) -> bool) ->
             inside = false;
         }
     }
+    // A run of lines that merely starts with '|' (a caption opening with "|difference|") is
+    // not a table: a table's second line is its |---| rule.
+    tables.retain(|t| t.get(1).is_some_and(|l| l.starts_with("|-")));
     let table = tables.get(nth).ok_or_else(|| format!("docs/bench/{file} has no table {nth}"))?;
     let mut s = format!("From [`docs/bench/{file}`](docs/bench/{file}):\n\n");
     for (i, line) in table.iter().enumerate() {

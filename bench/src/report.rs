@@ -36,4 +36,16 @@ impl Report {
             _ => Ok(written),
         }
     }
+
+    /// Writes the report as [`Report::write`] does into the committed figures' folder,
+    /// `docs/bench` (or `$MESHCOLOR_BENCH_OUT`), and says on stderr what it wrote or why not.
+    pub fn write_to_bench_dir(&self, name: &str) {
+        let dir = std::env::var_os("MESHCOLOR_BENCH_OUT").map_or_else(|| PathBuf::from("docs/bench"), Into::into);
+        match self.write(&dir, name) {
+            Ok(paths) => {
+                eprintln!("wrote {}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+            }
+            Err(e) => eprintln!("{e}"),
+        }
+    }
 }

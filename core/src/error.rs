@@ -223,6 +223,9 @@ pub enum AtlasError {
     /// The caller's progress callback asked to stop.
     #[error("cancelled")]
     Cancelled,
+    /// A thread writing the atlas's texels stopped without finishing (a bug).
+    #[error("a worker thread failed while writing the atlas's texels")]
+    WorkerFailed,
     /// A class has too few free blocks for an incremental change: lay the atlas out again.
     #[error("resolution class {class} needs {needed} free blocks and has {free}")]
     NoRoom {
@@ -316,6 +319,20 @@ pub enum LayerError {
     NotAGroup {
         /// The layer named as the new parent.
         id: u32,
+    },
+    /// Paint written into a layer that is not a paint layer.
+    #[error("layer {id} is not a paint layer")]
+    NotAPaintLayer {
+        /// The layer.
+        id: u32,
+    },
+    /// One value per vertex given for a different number of vertices.
+    #[error("{given} vertex values for a mesh of {vertices} vertices")]
+    VertexValues {
+        /// Values given.
+        given: usize,
+        /// The mesh's vertices.
+        vertices: usize,
     },
     /// An error of the mesh colors.
     #[error(transparent)]

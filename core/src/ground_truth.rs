@@ -28,6 +28,7 @@ use crate::color::ColorStorage;
 use crate::eval::AtlasFrame;
 use crate::mesh_colors::MeshColors;
 use crate::paint::{Bvh, Ray};
+pub use crate::parallel::parallel_map;
 
 /// The most rays per pixel side (`n`), 64² rays per pixel.
 pub const MAX_RAYS_PER_SIDE: u32 = 64;
@@ -232,41 +233,6 @@ fn r2_jitter(index: u64) -> (f64, f64) {
     #[expect(clippy::cast_precision_loss, reason = "exact below 2^53 samples")]
     let k = index as f64;
     ((0.5 + A1 * k).fract(), (0.5 + A2 * k).fract())
-}
-
-/// Maps `f` over `0..n` on every core, in order, handing out `chunk` indices at a time
-/// (rows of a ground-truth image, so that every thread gets near and far parts); `None` if a
-/// worker panicked. Where threads cannot start (wasm32) it maps on the calling thread.
-pub fn parallel_map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, chunk: usize, f: F) -> Option<Vec<T>> {
-    let chunk = chunk.max(1);
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    if threads == 1 || cfg!(target_arch = "wasm32") {
-        return std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| (0..n).map(&f).collect())).ok();
-    }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut parts: Vec<(usize, Vec<T>)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let start = next.fetch_add(chunk, std::sync::atomic::Ordering::Relaxed);
-                        if start >= n {
-                            break done;
-                        }
-                        done.push((start, (start..(start + chunk).min(n)).map(&f).collect::<Vec<T>>()));
-                    }
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| w.join().ok())
-            .collect::<Option<Vec<_>>>()
-            .map(|p| p.into_iter().flatten().collect())
-    })?;
-    parts.sort_by_key(|(start, _)| *start);
-    Some(parts.into_iter().flat_map(|(_, v)| v).collect())
 }
 
 #[cfg(test)]

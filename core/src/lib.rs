@@ -44,6 +44,7 @@ mod mesh;
 mod mesh_colors;
 mod mip;
 pub mod paint;
+mod parallel;
 pub mod procedural;
 mod resample;
 mod resolution;

@@ -76,11 +76,14 @@ lines.push("textures and tangents, lit by one point light at the eye without fal
 lines.push("(`render --shading pbr --no-environment`), both at 2560×1920 averaged 4×4. The models differ: three.js uses the");
 lines.push("height-correlated Smith term (ours: glTF's separable one), no (1 - F) on the diffuse, a roughness floor of 0.0525 raised by");
 lines.push("its normals' screen derivatives, and its own mips of the 8-bit normal texture where we differentiate the height at the");
-lines.push("trilinear level; the test's bounds are the means 5 / 6 / 11.");
+lines.push("trilinear level; the test's bounds are the means 5 / 6 / 11. The same on the 202k-face dragon scan with a random");
+lines.push("material per vertex (`--resolution 1 --paint-material random`: base color, roughness, metal or not, emission and height");
+lines.push("per vertex, linear over each face; exported with `--export-density 20`), where half the vertices are metal with");
+lines.push("roughness down to 0; bounds 12 / 12 / 20.");
 lines.push("");
-lines.push("| distance | three.js PBR vs ours, 4×4 samples per pixel |");
-lines.push("|---|---|");
-for (const [d, dl] of dists) lines.push(`| ${dl} | ${cell(await read(`material-${d}-lit`))} |`);
+lines.push("| distance | bunny, smooth material | dragon 202k, random material per vertex |");
+lines.push("|---|---|---|");
+for (const [d, dl] of dists) lines.push(`| ${dl} | ${cell(await read(`material-${d}-lit`))} | ${cell(await read(`dragon-material-${d}-lit`))} |`);
 lines.push("");
 lines.push(`WebGL renderer: ${gl}.`);
 console.log(lines.join("\n"));

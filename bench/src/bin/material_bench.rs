@@ -37,12 +37,5 @@ fn main() {
     let command = "cargo run --release -p meshcolors-bench --bin material_bench -- $(bash scripts/fetch-dragon.sh)";
     let report = material_view::report(&frames, &stamps, &machine_description(), &ctx.describe(), command);
     println!("{}", report.markdown);
-    let dir =
-        std::env::var_os("MESHCOLOR_BENCH_OUT").map_or_else(|| std::path::PathBuf::from("docs/bench"), Into::into);
-    match report.write(&dir, "material") {
-        Ok(paths) => {
-            eprintln!("wrote {}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
-        }
-        Err(e) => eprintln!("{e}"),
-    }
+    report.write_to_bench_dir("material");
 }

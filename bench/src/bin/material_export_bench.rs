@@ -12,10 +12,10 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use meshcolors::lattice::lattice_points;
-use meshcolors::layers::{Channel, LayerStack, MaterialPlanes, bump_depth};
-use meshcolors::rng::SplitMix64;
-use meshcolors::{LatticeRef, LinearRgba, Mesh, MipChain, Resolution, Rgba16};
+use meshcolors::layers::{
+    Channel, LayerStack, MaterialPlanes, bump_depth, paint_layer_from_vertices, random_vertex_values,
+};
+use meshcolors::{Mesh, MipChain, Resolution, Rgba16};
 use meshcolors_bench::{Report, machine_description, material_view};
 use meshcolors_io::{ExportOptions, MaterialSource, Progress, export_gltf_of_chain_with};
 
@@ -33,40 +33,15 @@ struct Row {
     textures: String,
 }
 
-/// `scene` with every channel's values replaced by a random value per vertex, linear over each
-/// face (a random color per vertex, and random roughness, metal or not, emission and height).
+/// `chain` with the painted layer's channels replaced by a random value per vertex, linear
+/// over each face (`meshcolors::layers::random_vertex_values`: a random color, roughness,
+/// metal or not, emission and height per vertex), the levels rebuilt.
 fn random_per_vertex(mut chain: MipChain<Rgba16>, stack: &mut LayerStack, seed: u64) -> MipChain<Rgba16> {
-    let mut rng = SplitMix64(seed);
     let mesh = chain.base().mesh().clone();
-    let vertex_values: Vec<[LinearRgba; Channel::COUNT]> = (0..mesh.vertex_count())
-        .map(|_| {
-            let mut u = || rng.unit();
-            let gray = |v: f64| LinearRgba::new(v, v, v, 1.0);
-            [
-                LinearRgba::new(u(), u(), u(), 1.0),
-                gray(u()),
-                gray(if u() < 0.5 { 0.0 } else { 1.0 }),
-                LinearRgba::new(u() * 0.5, u() * 0.5, u() * 0.5, 1.0),
-                gray(u()),
-            ]
-        })
-        .collect();
+    let values = random_vertex_values(mesh.vertex_count(), seed);
     let layer_id = stack.layers().last().expect("the painted layer").id();
     let base = chain.base_mut();
-    let paint = stack.layer_mut(layer_id).expect("layer").paint_mut().expect("a paint layer");
-    for (f, corners) in mesh.faces().iter().enumerate() {
-        let r = base.face_resolution(f).segments();
-        let rf = f64::from(r);
-        for (a, b) in lattice_points(r) {
-            let LatticeRef::Stored(key) = base.lattice_ref(f, a, b).expect("a lattice point") else { continue };
-            let w = [1.0 - f64::from(a + b) / rf, f64::from(a) / rf, f64::from(b) / rf];
-            for channel in Channel::ALL {
-                let v = (0..3)
-                    .fold(LinearRgba::ZERO, |s, c| s + vertex_values[corners[c] as usize][channel.index()] * w[c]);
-                paint.get_mut(channel).set(base, key, v).expect("set");
-            }
-        }
-    }
+    paint_layer_from_vertices(stack, layer_id, base, &values).expect("paint");
     let faces: Vec<u32> = (0..u32::try_from(mesh.face_count()).expect("faces")).collect();
     stack.composite_faces(Channel::BaseColor, base, &faces).expect("composite");
     chain.rebuild().expect("levels");
@@ -167,12 +142,5 @@ fn main() {
     }
     println!("{md}");
     let report = Report { markdown: md, csv, plot: None };
-    let dir =
-        std::env::var_os("MESHCOLOR_BENCH_OUT").map_or_else(|| std::path::PathBuf::from("docs/bench"), Into::into);
-    match report.write(&dir, "material-export") {
-        Ok(paths) => {
-            eprintln!("wrote {}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
-        }
-        Err(e) => eprintln!("{e}"),
-    }
+    report.write_to_bench_dir("material-export");
 }

@@ -26,6 +26,22 @@ impl Default for LayerStack {
 }
 
 impl LayerStack {
+    /// The stack that turning layers on makes of `document`: one paint layer, "Background",
+    /// holding its colors as the base color over a transparent base material, so that the
+    /// composite is `document` bit for bit. Returns the stack and that layer.
+    pub fn with_background<S: ColorStorage>(document: &MeshColors<S>) -> Result<(Self, LayerId), LayerError> {
+        let mut stack = Self::new(Material { base_color: LinearRgba::ZERO, ..Material::default() })?;
+        let background = stack.add_paint("Background", None)?;
+        let mut keys = Vec::new();
+        document.for_each_key(|k| keys.push(k));
+        let paint = stack.layer_mut(background)?.paint_mut().ok_or(LayerError::NotAPaintLayer { id: background.0 })?;
+        let store = paint.get_mut(Channel::BaseColor);
+        for key in keys {
+            store.set(document, key, document.get(key)?)?;
+        }
+        Ok((stack, background))
+    }
+
     /// An empty stack over `base`.
     pub fn new(base: Material) -> Result<Self, LayerError> {
         if !base.is_valid() {

@@ -238,11 +238,10 @@ pub(super) fn best_unpaired_corner<S: ColorStorage>(colors: &MeshColors<S>, face
     scores.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map_or(0, |s| s.1)
 }
 
-/// Writes one block at `[ox, oy]` of `page`, `width` texels wide, its texels encoded as
+/// Every texel of one block into `scratch` (`side²`, rows top to bottom), encoded as
 /// `texels` says (a normal texture with every face's corner `tangents`); returns how many
 /// extrapolated texels were clamped.
-#[expect(clippy::too_many_arguments, reason = "one block's inputs, called from one place")]
-pub(super) fn write_block<S: ColorStorage>(
+pub(super) fn block_texels<S: ColorStorage>(
     colors: &MeshColors<S>,
     field: Field<'_>,
     block: &BlockFaces,
@@ -250,27 +249,30 @@ pub(super) fn write_block<S: ColorStorage>(
     gutter: ViewerGutter,
     (texels, tangents): (ViewerTexels<'_>, &[[[f64; 4]; 3]]),
     scratch: &mut Vec<[u8; 4]>,
-    (page, width, [ox, oy]): (&mut [u8], usize, [u32; 2]),
 ) -> usize {
-    let mut clamped = 0;
     match (texels, field) {
         (ViewerTexels::Normals(bake), Field::Atlas(frames)) => {
             write_normals(colors, frames, block, class, (&bake, tangents), scratch);
+            0
         }
         (ViewerTexels::Normals(_), Field::Linear) => {
             scratch.clear();
             scratch.resize(class.side as usize * class.side as usize, FLAT);
+            0
         }
-        _ => clamped = fill_block(colors, field, block, class, gutter, texels, scratch),
+        _ => fill_block(colors, field, block, class, gutter, texels, scratch),
     }
-    let side = class.side as usize;
+}
+
+/// Copies a block's `side²` texels (rows top to bottom) to `[ox, oy]` of `page`, `width`
+/// texels wide.
+pub(super) fn copy_block(texels: &[[u8; 4]], side: usize, (page, width, [ox, oy]): (&mut [u8], usize, [u32; 2])) {
     for by in 0..side {
         let row = ((oy as usize + by) * width + ox as usize) * 4;
         for bx in 0..side {
-            page[row + bx * 4..row + bx * 4 + 4].copy_from_slice(&scratch[bx + by * side]);
+            page[row + bx * 4..row + bx * 4 + 4].copy_from_slice(&texels[bx + by * side]);
         }
     }
-    clamped
 }
 
 /// Every texel of a block's normal texture into `scratch` (`side²`, rows top to bottom):

@@ -46,7 +46,7 @@ use super::pairing::pair_faces;
 mod field;
 mod normals;
 
-use field::{BlockFaces, Field, best_unpaired_corner, write_block};
+use field::{BlockFaces, Field, best_unpaired_corner, block_texels, copy_block};
 pub use normals::NormalBake;
 
 /// Page sizes are multiples of `2^VIEWER_ALIGN_LOG2`, so that every box mip up to that level
@@ -368,24 +368,38 @@ impl ViewerAtlas {
             }
             _ => Vec::new(),
         };
-        let mut scratch = Vec::new();
-        for (i, (b, &(page, ox, oy))) in blocks.iter().zip(&origin).enumerate() {
+        // The blocks' texels on every core, a batch at a time (its texels are all held at
+        // once), copied into the pages in order: the same bytes as one block after another.
+        let mut done = 0;
+        while done < blocks.len() {
             #[expect(clippy::cast_precision_loss, reason = "a fraction")]
-            if i % PROGRESS_BLOCKS == 0 && !progress(i as f64 / blocks.len() as f64) {
+            if done % PROGRESS_BLOCKS == 0 && !progress(done as f64 / blocks.len() as f64) {
                 return Err(AtlasError::Cancelled);
             }
-            let block = BlockFaces::new(mesh, b.0, b.1 as usize, b.2, b.3);
-            let width = out.page_sizes[page as usize][0] as usize;
-            out.clamped_texels += write_block(
-                colors,
-                field,
-                &block,
-                geometry(b.0),
-                options.gutter,
-                (texels, &tangents),
-                &mut scratch,
-                (&mut out.pages[page as usize], width, [ox, oy]),
-            );
+            let batch = &blocks[done..(done + WRITE_BATCH_BLOCKS).min(blocks.len())];
+            let written = crate::parallel::parallel_map(batch.len(), 16, |k| {
+                let b = batch[k];
+                let block = BlockFaces::new(mesh, b.0, b.1 as usize, b.2, b.3);
+                let mut texels_of_block = Vec::new();
+                let clamped = block_texels(
+                    colors,
+                    field,
+                    &block,
+                    geometry(b.0),
+                    options.gutter,
+                    (texels, &tangents),
+                    &mut texels_of_block,
+                );
+                (texels_of_block, clamped)
+            })
+            .ok_or(AtlasError::WorkerFailed)?;
+            for ((block_texels, clamped), (b, &(page, ox, oy))) in written.iter().zip(batch.iter().zip(&origin[done..]))
+            {
+                let width = out.page_sizes[page as usize][0] as usize;
+                copy_block(block_texels, geometry(b.0).side as usize, (&mut out.pages[page as usize], width, [ox, oy]));
+                out.clamped_texels += clamped;
+            }
+            done += batch.len();
         }
         Ok(out)
     }
@@ -498,6 +512,10 @@ const NONE: u32 = u32::MAX;
 
 /// How many blocks a viewer atlas build writes between two progress reports.
 pub const PROGRESS_BLOCKS: usize = 4096;
+
+/// Blocks whose texels are computed together (on every core) before they are copied into
+/// the pages; divides [`PROGRESS_BLOCKS`].
+const WRITE_BATCH_BLOCKS: usize = 256;
 
 /// Every face's export resolution and the density that chose it. Faces above
 /// [`SMALL_RESOLUTION`] keep theirs; smaller ones take `2^ceil(log2(longest edge · density))`,

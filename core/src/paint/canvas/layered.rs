@@ -27,16 +27,7 @@ impl Canvas {
             return Err(PaintError::Layers("layers are already on"));
         }
         let _ = self.end_stroke()?;
-        let base = Material { base_color: LinearRgba::ZERO, ..Material::default() };
-        let mut stack = LayerStack::new(base)?;
-        let background = stack.add_paint("Background", None)?;
-        let colors = self.chain.base();
-        let mut keys = Vec::new();
-        colors.for_each_key(|k| keys.push(k));
-        let store = stack.layer_mut(background)?.paint_mut().expect("a paint layer").get_mut(Channel::BaseColor);
-        for key in keys {
-            store.set(colors, key, colors.get(key)?)?;
-        }
+        let (stack, background) = LayerStack::with_background(self.chain.base())?;
         self.layers = Some(Box::new(Layers { stack, active: background, planes: None, shown_mask: None }));
         self.history.clear();
         Ok(background)
