@@ -129,28 +129,30 @@ step "three.js MeshStandardMaterial (PBR, one light at the eye) against our lit 
 # its own mips where we differentiate the height at the trilinear level. Measured mean
 # 3.1 / 4.2 / 7.9 (close / whole / small); the normal texture with its green flipped measured
 # 27 close up.
-for dist in "close 0.3 5" "whole 1.0 6" "small 5.0 11"; do
-  set -- $dist
-  d=$1 zoom=$2 bound=$3
-  "$bin" render builtin:material -o "$out/material-$d-ours4.png" --size 2560x1920 --shading pbr --no-environment \
-    --filter trilinear --camera "30,20,$zoom" --camera-json "$out/material-$d-camera4.json" > /dev/null 2>&1
-  name="material-$d-lit" three --glb "$out/material.glb" --camera "$out/material-$d-camera4.json" --lit --downsample 4 \
-    --out "$out/material-$d-lit.png" --reference "$out/material-$d-ours4.png" --mask both --max-mean "$bound" --max-bad-fraction 0.15
-done
+# lit_vs_three NAME "CLOSE WHOLE SMALL" SOURCE [IMPORT OPTIONS...]: NAME.glb drawn by three.js
+# against our render of SOURCE (with its import options) at the three distances, each within
+# its bound on the mean.
+lit_vs_three() {
+  local file=$1
+  local -a bounds=($2)
+  shift 2
+  local -a dists=("close 0.3" "whole 1.0" "small 5.0")
+  for i in 0 1 2; do
+    local d=${dists[$i]% *} zoom=${dists[$i]#* }
+    "$bin" render "$@" -o "$out/$file-$d-ours4.png" --size 2560x1920 --shading pbr --no-environment \
+      --filter trilinear --camera "30,20,$zoom" --camera-json "$out/$file-$d-camera4.json" > /dev/null 2>&1
+    name="$file-$d-lit" three --glb "$out/$file.glb" --camera "$out/$file-$d-camera4.json" --lit --downsample 4 \
+      --out "$out/$file-$d-lit.png" --reference "$out/$file-$d-ours4.png" --mask both --max-mean "${bounds[$i]}" \
+      --max-bad-fraction 0.15
+  done
+}
+lit_vs_three material "5 6 11" builtin:material
 # The same on the 202k-face dragon with its random material per vertex: half the vertices
 # metal, roughness down to 0 (three.js's floor and its normals' derivatives widen the
 # sharpest highlights), a height that changes at every vertex (faceted bumps). Measured mean
 # 8.9 / 8.4 / 15.5 (close / whole / small; bad pixels 5.5 / 2.3 / 6.6 %); the export of
 # another seed (random:2) against this render measured 53.7 close up and 43.2 whole.
-for dist in "close 0.3 12" "whole 1.0 12" "small 5.0 20"; do
-  set -- $dist
-  d=$1 zoom=$2 bound=$3
-  "$bin" render "$dragon" "${dragon_material[@]}" -o "$out/dragon-material-$d-ours4.png" --size 2560x1920 --shading pbr \
-    --no-environment --filter trilinear --camera "30,20,$zoom" --camera-json "$out/dragon-material-$d-camera4.json" > /dev/null 2>&1
-  name="dragon-material-$d-lit" three --glb "$out/dragon-material.glb" --camera "$out/dragon-material-$d-camera4.json" \
-    --lit --downsample 4 --out "$out/dragon-material-$d-lit.png" --reference "$out/dragon-material-$d-ours4.png" \
-    --mask both --max-mean "$bound" --max-bad-fraction 0.15
-done
+lit_vs_three dragon-material "12 12 20" "$dragon" "${dragon_material[@]}"
 if [ -n "$report" ]; then
   node tests/browser/export-report.mjs "$out" > "$report"
   echo "wrote $report"

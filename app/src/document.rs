@@ -267,8 +267,13 @@ pub fn paint_material(project: &mut Project, material: PaintedMaterial) -> anyho
     let mesh = project.colors.mesh().clone();
     match material {
         PaintedMaterial::Demo => {
-            let (center, extent) = bounding_box(mesh.positions());
-            let (bunny_center, bunny_extent) = bounding_box(meshcolors::assets::stanford_bunny().positions());
+            // Centre and largest side of a mesh's bounding box.
+            let frame = |m: &meshcolors::Mesh| {
+                let (lo, hi) = m.bounding_box();
+                ((lo + hi) * 0.5, (hi - lo).max_element())
+            };
+            let (center, extent) = frame(&mesh);
+            let (bunny_center, bunny_extent) = frame(&meshcolors::assets::stanford_bunny());
             let scale = if extent > 0.0 { bunny_extent / extent } else { 1.0 };
             paint_layer_from_field(&mut stack, id, &project.colors, |channel, p| {
                 material_at(channel, bunny_center + (p - center) * scale)
@@ -285,16 +290,6 @@ pub fn paint_material(project: &mut Project, material: PaintedMaterial) -> anyho
     project.colors = colors;
     project.layers = Some((stack, id));
     Ok(())
-}
-
-/// The centre of `points`' bounding box and its largest side.
-fn bounding_box(points: &[meshcolors::DVec3]) -> (meshcolors::DVec3, f64) {
-    use meshcolors::DVec3;
-    let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    if points.is_empty() {
-        return (DVec3::ZERO, 0.0);
-    }
-    ((lo + hi) * 0.5, (hi - lo).max_element())
 }
 
 /// The default scene's two-tone glaze with fine stripes (world position → linear color).
@@ -365,6 +360,29 @@ mod tests {
                 let (got, want) = (stack.value_at(colors, channel, key), material_at(channel, p));
                 let off = (0..4).map(|c| (got.0[c] - want.0[c]).abs()).fold(0.0, f64::max);
                 assert!(off <= 0.5 / 65535.0 + 1e-9, "{channel:?} at {p}: {got:?} against {want:?}");
+            }
+        }
+        // A bunny three times as large and moved away gets the same material at each vertex:
+        // its bounding box is scaled back onto the bunny's.
+        let bunny = meshcolors::assets::stanford_bunny();
+        let offset = meshcolors::DVec3::new(40.0, -7.0, 3.5);
+        let moved = bunny.positions().iter().map(|&p| p * 3.0 + offset).collect();
+        let mesh = std::sync::Arc::new(meshcolors::Mesh::new(moved, bunny.faces().to_vec()).unwrap());
+        let mut project = Project {
+            colors: MeshColors::<Rgba16>::new(mesh, Resolution::ONE, LinearRgba::ZERO).unwrap(),
+            name: "moved".into(),
+            base_color: LinearRgba::ZERO,
+            adaptive_cap: None,
+            layers: None,
+        };
+        paint_material(&mut project, PaintedMaterial::Demo).unwrap();
+        let (moved_stack, _) = project.layers.as_ref().unwrap();
+        for (v, &p) in bunny.positions().iter().enumerate().step_by(11) {
+            let key = SampleKey::Vertex(u32::try_from(v).unwrap());
+            for channel in Channel::ALL {
+                let (got, want) = (moved_stack.value_at(&project.colors, channel, key), material_at(channel, p));
+                let off = (0..4).map(|c| (got.0[c] - want.0[c]).abs()).fold(0.0, f64::max);
+                assert!(off <= 0.5 / 65535.0 + 1e-9, "moved: {channel:?} at {p}: {got:?} against {want:?}");
             }
         }
     }
