@@ -229,7 +229,7 @@ impl<S: ColorStorage> MeshColors<S> {
 
     /// The partner's sample across the diagonal from diagonal cell `(a, b)` (rotated frame):
     /// weight 1 on the partner's far corner, `a` and `b` on the shared edge's two vertices.
-    fn partner_value(&self, face: usize, corner: u8, partner: usize, a: u32, b: u32) -> LinearRgba {
+    pub(crate) fn partner_value(&self, face: usize, corner: u8, partner: usize, a: u32, b: u32) -> LinearRgba {
         let f = self.mesh().faces()[face];
         let v1 = f[(corner as usize + 1) % 3];
         let v2 = f[(corner as usize + 2) % 3];

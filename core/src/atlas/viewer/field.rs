@@ -10,7 +10,7 @@ use crate::eval::{AtlasFrame, Barycentric, locate};
 use crate::mesh::{EdgeKind, Mesh};
 use crate::mesh_colors::MeshColors;
 
-use super::normals::{FLAT, FaceFrame, height_at, height_gradient};
+use super::normals::{FLAT, FaceFrame, height_gradient};
 use super::{NONE, ViewerClass, ViewerGutter, ViewerTexels};
 
 /// The faces of one block and their corners' positions in the block's frame (texel units
@@ -72,29 +72,75 @@ pub(super) enum Field<'a> {
     Atlas(&'a [AtlasFrame]),
 }
 
-/// `face`'s atlas-bilinear field in `frame` at weights `w`, which may lie outside it: the
-/// bilinear function of the nearest atlas cell, extended.
-fn extended_atlas<S: ColorStorage>(colors: &MeshColors<S>, face: usize, w: [f64; 3], frame: AtlasFrame) -> LinearRgba {
-    let Ok(inside) = Barycentric::new(w[0], w[1], w[2]) else {
-        return LinearRgba::ZERO;
-    };
-    let (cell, [c00, c10, c01, c11]) = colors.atlas_cell(face, inside, frame);
-    let rf = f64::from(colors.face_resolution(face).segments());
-    let c = frame.corner as usize;
-    let (x, y) = (w[(c + 1) % 3] * rf - f64::from(cell.a), w[(c + 2) % 3] * rf - f64::from(cell.b));
-    c00 * ((1.0 - x) * (1.0 - y)) + c10 * (x * (1.0 - y)) + c01 * ((1.0 - x) * y) + c11 * (x * y)
+/// One face's atlas cells in its runtime frame, each with its four texels
+/// `[C00, C10, C01, C11]` read once ([`MeshColors::atlas_cell`]'s values): a block's texels
+/// (and a normal texel's four height lookups) then read them from here instead of the
+/// lattice every time.
+pub(super) struct FrameCells {
+    r: u32,
+    frame: AtlasFrame,
+    /// Row `b` from index `b · r - b (b - 1) / 2`, column `a` after it (`a + b < r`).
+    cells: Vec<[LinearRgba; 4]>,
 }
 
-/// `face`'s atlas-bilinear field in `frame` at block position `q` (corners at `t`), extended
-/// past the face as [`extended_atlas`].
-pub(super) fn atlas_value<S: ColorStorage>(
-    colors: &MeshColors<S>,
-    face: usize,
-    t: &[DVec2; 3],
-    q: DVec2,
-    frame: AtlasFrame,
-) -> LinearRgba {
-    barycentric_2d(t, q).map_or(LinearRgba::ZERO, |w| extended_atlas(colors, face, w, frame))
+impl FrameCells {
+    /// Every cell of `face` in `frame`.
+    pub(super) fn new<S: ColorStorage>(colors: &MeshColors<S>, face: usize, frame: AtlasFrame) -> Self {
+        let r = colors.face_resolution(face).segments();
+        let mut cells = Vec::with_capacity(r as usize * (r as usize + 1) / 2);
+        let at = |a, b| colors.rotated_lattice_value(face, frame.corner, a, b);
+        for b in 0..r {
+            for a in 0..r - b {
+                let (c00, c10, c01) = (at(a, b), at(a + 1, b), at(a, b + 1));
+                let c11 = if a + b + 2 <= r {
+                    at(a + 1, b + 1)
+                } else {
+                    match frame.partner {
+                        None => c10 + c01 - c00,
+                        Some(p) => colors.partner_value(face, frame.corner, p as usize, a, b),
+                    }
+                };
+                cells.push([c00, c10, c01, c11]);
+            }
+        }
+        Self { r, frame, cells }
+    }
+
+    /// The cell of weights `w` (which may lie outside the face): its texels and the point's
+    /// position in it, `x` along `a` and `y` along `b` (outside `[0, 1]` beyond the face).
+    fn cell(&self, w: [f64; 3]) -> Option<(&[LinearRgba; 4], f64, f64)> {
+        let inside = Barycentric::new(w[0], w[1], w[2]).ok()?;
+        let cell = locate(self.r, inside.rotated(self.frame.corner));
+        let (a, b) = (cell.a as usize, cell.b as usize);
+        let r = self.r as usize;
+        let texels = &self.cells[b * r - b * b.saturating_sub(1) / 2 + a];
+        let rf = f64::from(self.r);
+        let c = self.frame.corner as usize;
+        Some((texels, w[(c + 1) % 3] * rf - f64::from(cell.a), w[(c + 2) % 3] * rf - f64::from(cell.b)))
+    }
+
+    /// The face's atlas-bilinear field at weights `w`, which may lie outside it: the bilinear
+    /// function of the nearest atlas cell, extended.
+    pub(super) fn extended(&self, w: [f64; 3]) -> LinearRgba {
+        let Some((&[c00, c10, c01, c11], x, y)) = self.cell(w) else {
+            return LinearRgba::ZERO;
+        };
+        c00 * ((1.0 - x) * (1.0 - y)) + c10 * (x * (1.0 - y)) + c01 * ((1.0 - x) * y) + c11 * (x * y)
+    }
+
+    /// Channel `k` of [`FrameCells::extended`] (the same number, computed alone).
+    fn extended_channel(&self, w: [f64; 3], k: usize) -> f64 {
+        let Some((texels, x, y)) = self.cell(w) else {
+            return 0.0;
+        };
+        let [c00, c10, c01, c11] = texels.map(|t| t.0[k]);
+        c00 * ((1.0 - x) * (1.0 - y)) + c10 * (x * (1.0 - y)) + c01 * ((1.0 - x) * y) + c11 * (x * y)
+    }
+
+    /// Channel `k` of the field at block position `q` of the face whose corners sit at `t`.
+    pub(super) fn channel_at(&self, t: &[DVec2; 3], q: DVec2, k: usize) -> f64 {
+        barycentric_2d(t, q).map_or(0.0, |w| self.extended_channel(w, k))
+    }
 }
 
 /// `face`'s field at barycentric weights `w`, which may lie outside it: the plane of the
@@ -125,12 +171,13 @@ const MAX_UNFOLDED_FACES: usize = 6;
 /// furthest beyond into the neighbour, unfolded into the plane of the face before it and
 /// mapped by the same texel map, and on while the point lies beyond that face too (around a
 /// vertex, through its fan). At a boundary, a non-manifold edge or a degenerate triangle, and
-/// after [`MAX_UNFOLDED_FACES`], the last face's field is clamped into it.
+/// after [`MAX_UNFOLDED_FACES`], the last face's field is clamped into it. `cells`: the
+/// face's atlas cells, for the atlas field.
 fn surface_at<S: ColorStorage>(
     colors: &MeshColors<S>,
-    field: Field<'_>,
-    gutter: ViewerGutter,
+    (field, gutter): (Field<'_>, ViewerGutter),
     face: usize,
+    cells: Option<&FrameCells>,
     t: &[DVec2; 3],
     p: DVec2,
 ) -> LinearRgba {
@@ -145,9 +192,10 @@ fn surface_at<S: ColorStorage>(
         return eval(face, [1.0, 0.0, 0.0]);
     };
     if gutter == ViewerGutter::Extended {
-        return match field {
-            Field::Linear => extended(colors, face, w),
-            Field::Atlas(frames) => extended_atlas(colors, face, w, frames[face]),
+        return match (field, cells) {
+            (Field::Atlas(_), Some(cells)) => cells.extended(w),
+            (Field::Atlas(frames), None) => FrameCells::new(colors, face, frames[face]).extended(w),
+            (Field::Linear, _) => extended(colors, face, w),
         };
     }
     for _ in 0..MAX_UNFOLDED_FACES {
@@ -290,11 +338,13 @@ fn write_normals<S: ColorStorage>(
     let before = f64::from(class.gutter_before);
     let rf = f64::from(block.r);
     let mesh = colors.mesh();
-    let face_frames: Vec<(usize, [DVec2; 3], FaceFrame, bool)> = block
+    let face_frames: Vec<([DVec2; 3], FaceFrame, FrameCells)> = block
         .faces()
-        .enumerate()
-        .map(|(i, (face, t))| (face, t, FaceFrame::new(mesh, bake, face, t, tangents[face]), i == 1))
+        .map(|(face, t)| {
+            (t, FaceFrame::new(mesh, bake, face, t, tangents[face]), FrameCells::new(colors, face, frames[face]))
+        })
         .collect();
+    let channel = bake.channel.min(3);
     scratch.clear();
     scratch.resize(side * side, FLAT);
     for by in 0..side {
@@ -302,8 +352,8 @@ fn write_normals<S: ColorStorage>(
             #[expect(clippy::cast_precision_loss, reason = "block coordinates < 2^24")]
             let p = DVec2::new(bx as f64 - before, by as f64 - before);
             let upper = face_frames.len() == 2 && p.x + p.y > rf;
-            let (face, t, frame, _) = if upper { &face_frames[1] } else { &face_frames[0] };
-            let height = |q: DVec2| height_at(colors, *face, t, q, frames[*face], bake.channel);
+            let (t, frame, cells) = if upper { &face_frames[1] } else { &face_frames[0] };
+            let height = |q: DVec2| cells.channel_at(t, q, channel);
             let grad = height_gradient(p, rf, upper, &height);
             let at = super::normals::clamp_to_face(p, rf, upper);
             let w = barycentric_2d(t, at).unwrap_or([1.0, 0.0, 0.0]);
@@ -331,16 +381,20 @@ fn fill_block<S: ColorStorage>(
     let ri = i64::from(r);
     scratch.clear();
     scratch.resize(side * side, [0; 4]);
-    let owner = |x: i64, y: i64| -> (usize, &[DVec2; 3]) {
+    let cells: Vec<FrameCells> = match field {
+        Field::Atlas(frames) => block.faces().map(|(face, _)| FrameCells::new(colors, face, frames[face])).collect(),
+        Field::Linear => Vec::new(),
+    };
+    let owner = |x: i64, y: i64| -> (usize, usize, &[DVec2; 3]) {
         match block.b {
-            Some(b) if x + y > ri => (b, &block.t[1]),
-            _ => (block.a, &block.t[0]),
+            Some(b) if x + y > ri => (b, 1, &block.t[1]),
+            _ => (block.a, 0, &block.t[0]),
         }
     };
     #[expect(clippy::cast_precision_loss, reason = "block coordinates < 2^24")]
     let value = |x: i64, y: i64| {
-        let (face, t) = owner(x, y);
-        surface_at(colors, field, gutter, face, t, DVec2::new(x as f64, y as f64))
+        let (face, i, t) = owner(x, y);
+        surface_at(colors, (field, gutter), face, cells.get(i), t, DVec2::new(x as f64, y as f64))
     };
     let index = |x: i64, y: i64| -> usize {
         #[expect(clippy::cast_sign_loss, clippy::cast_possible_truncation, reason = "inside the block")]
@@ -366,10 +420,10 @@ fn fill_block<S: ColorStorage>(
             // export resolution).
             let c3 = match field {
                 Field::Linear => d(x, y - 1) + d(x - 1, y) - d(x - 1, y - 1),
-                Field::Atlas(frames) => {
+                Field::Atlas(_) => {
                     #[expect(clippy::cast_precision_loss, reason = "block coordinates < 2^24")]
                     let w = barycentric_2d(&block.t[0], DVec2::new(x as f64, y as f64)).unwrap_or([1.0, 0.0, 0.0]);
-                    extended_atlas(colors, block.a, w, frames[block.a])
+                    cells[0].extended(w)
                 }
             };
             if c3.0.iter().take(3).any(|v| !(-1e-9..=1.0 + 1e-9).contains(v)) {

@@ -20,10 +20,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::color::ColorStorage;
-use crate::eval::AtlasFrame;
 use crate::mesh::Mesh;
-use crate::mesh_colors::MeshColors;
 
 use super::ViewerAtlas;
 
@@ -220,17 +217,4 @@ impl ViewerAtlas {
     pub fn corner_tangents(&self, mesh: &Mesh, normals: &[DVec3]) -> Vec<[[f64; 4]; 3]> {
         layout_tangents(mesh, &self.corner_texels, &self.face_blocks, normals)
     }
-}
-
-/// The height of `face` at block position `q` (inside it): its atlas-bilinear field in
-/// `frame`, channel `channel`.
-pub(super) fn height_at<S: ColorStorage>(
-    colors: &MeshColors<S>,
-    face: usize,
-    t: &[DVec2; 3],
-    q: DVec2,
-    frame: AtlasFrame,
-    channel: usize,
-) -> f64 {
-    super::field::atlas_value(colors, face, t, q, frame).0[channel.min(3)]
 }
