@@ -198,6 +198,18 @@ pub fn linear_to_srgb8(c: f64) -> u8 {
     byte
 }
 
+/// `round(255 · clamp(x, 0, 1))` as a byte (0 for NaN): exactly what `f64::round` gives
+/// (halves away from zero), from the truncating conversion instead of a call to libm's
+/// `round`, since the export encodes every texel of every texture with it.
+#[inline]
+pub fn unit_to_byte(x: f64) -> u8 {
+    let v = x.clamp(0.0, 1.0) * 255.0;
+    // For 0 <= v <= 255 the truncation is the floor and `v - floor` is exact.
+    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0 ..= 255 (NaN: 0)")]
+    let whole = v as u8;
+    whole + u8::from(v - f64::from(whole) >= 0.5)
+}
+
 /// [`linear_to_srgb8`] by the formula (the reference it matches).
 pub fn linear_to_srgb8_by_formula(c: f64) -> u8 {
     #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
@@ -214,6 +226,34 @@ pub fn srgb_to_linear(c: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unit_to_byte_is_the_rounded_formula() {
+        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped")]
+        let formula = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+        let mut checked = 0;
+        // Every tie k + 1/2 and its neighbouring doubles, and a dense sweep past both ends.
+        for k in 0..=255u32 {
+            let tie = (f64::from(k) + 0.5) / 255.0;
+            let mut x = tie;
+            for _ in 0..8 {
+                x = x.next_down();
+            }
+            for _ in 0..17 {
+                assert_eq!(unit_to_byte(x), formula(x), "x = {x:e}");
+                x = x.next_up();
+                checked += 1;
+            }
+        }
+        for i in -1000..=101_000 {
+            let x = f64::from(i) / 100_000.0;
+            assert_eq!(unit_to_byte(x), formula(x), "x = {x}");
+        }
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 0.0, 1.0, 1.0 + f64::EPSILON, f64::MIN_POSITIVE] {
+            assert_eq!(unit_to_byte(x), formula(x), "x = {x}");
+        }
+        assert!(checked > 4000);
+    }
 
     #[test]
     fn the_srgb8_table_gives_the_formulas_byte_everywhere() {

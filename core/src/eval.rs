@@ -86,9 +86,9 @@ pub fn locate(r: u32, bary: Barycentric) -> Cell {
     let rf = f64::from(r);
     let (x, y) = (rf * bary.0[1], rf * bary.0[2]);
     #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "x, y in [0, r]")]
-    let a = (x.floor() as u32).min(r - 1);
+    let a = (x as u32).min(r - 1);
     #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "x, y in [0, r]")]
-    let b = (y.floor() as u32).min(r - 1 - a);
+    let b = (y as u32).min(r - 1 - a);
     let (s, t) = ((x - f64::from(a)).clamp(0.0, 1.0), (y - f64::from(b)).clamp(0.0, 1.0));
     // In the diagonal cell s + t <= 1 up to rounding (the weights sum to one): its lower
     // triangle is the only one.

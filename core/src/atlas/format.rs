@@ -61,8 +61,7 @@ impl TexelFormat {
             }
             Self::Rgba8Unorm => {
                 for (i, c) in color.0.iter().enumerate() {
-                    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to [0, 255]")]
-                    let q = (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+                    let q = crate::color::unit_to_byte(*c);
                     out[i] = if c.is_nan() { 0 } else { q };
                 }
             }

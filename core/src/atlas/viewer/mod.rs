@@ -593,15 +593,13 @@ pub fn export_resolutions<S: ColorStorage>(
 /// Linear RGBA as 8-bit sRGB (alpha linear), rounded and clamped: the texels of the viewer
 /// atlas and of every PNG the export writes.
 pub fn encode_srgb8(c: LinearRgba) -> [u8; 4] {
-    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
-    let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    let q = crate::color::unit_to_byte;
     [linear_to_srgb8(c.0[0]), linear_to_srgb8(c.0[1]), linear_to_srgb8(c.0[2]), q(c.0[3])]
 }
 
 /// A value as four linear 8-bit channels, rounded and clamped (data textures).
 pub fn encode_linear8(c: LinearRgba) -> [u8; 4] {
-    #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
-    c.0.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+    c.0.map(crate::color::unit_to_byte)
 }
 
 /// What a linear 8-bit texel means.

@@ -42,6 +42,8 @@ pub(super) struct FaceFrame {
     corners: [[DVec3; 3]; 3],
     /// World position change per block texel along `x` and `y`.
     dp: [DVec3; 2],
+    /// Their Gram matrix `(dx·dx, dx·dy, dy·dy)` and its determinant.
+    gram: [f64; 4],
     /// The face's unit geometric normal.
     face_normal: DVec3,
 }
@@ -136,7 +138,9 @@ impl FaceFrame {
             let b = n.cross(tan).try_normalize().unwrap_or(DVec3::ZERO) * w;
             [n, tan, b]
         });
-        Self { corners, dp, face_normal }
+        let [a, c] = dp;
+        let (aa, ac, cc) = (a.dot(a), a.dot(c), c.dot(c));
+        Self { corners, dp, gram: [aa, ac, cc, aa * cc - ac * ac], face_normal }
     }
 
     /// The texel value at barycentric weights `w` (inside the face) where the height's
@@ -149,8 +153,7 @@ impl FaceFrame {
         };
         // The gradient in the face's plane: g_f · dP/dx = grad.x, g_f · dP/dy = grad.y.
         let [a, c] = self.dp;
-        let (aa, ac, cc) = (a.dot(a), a.dot(c), c.dot(c));
-        let gram = aa * cc - ac * ac;
+        let [aa, ac, cc, gram] = self.gram;
         let g_f = if gram > 1e-300 {
             a * ((cc * grad.x - ac * grad.y) / gram) + c * ((aa * grad.y - ac * grad.x) / gram)
         } else {
@@ -169,8 +172,7 @@ impl FaceFrame {
         }
         let m = DVec3::new(bumped.dot(b.cross(n)), t.dot(bumped.cross(n)), t.dot(b.cross(bumped))) / det;
         let Some(m) = m.try_normalize() else { return FLAT };
-        #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped to 0..=255")]
-        let q = |x: f64| ((0.5 + 0.5 * x).clamp(0.0, 1.0) * 255.0).round() as u8;
+        let q = |x: f64| crate::color::unit_to_byte(0.5 + 0.5 * x);
         [q(m.x), q(m.y), q(m.z), 255]
     }
 }
