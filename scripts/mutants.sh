@@ -12,8 +12,10 @@
 #     fail. The shader is restored after each, also when the script is stopped. The results
 #     in docs/bench/mutants-wgsl.md.
 #
-# Usage: bash scripts/mutants.sh [wgsl|core|all]   (default all). Not part of the test
+# Usage: bash scripts/mutants.sh [wgsl|core|all|check]   (default all). Not part of the test
 # command: it rebuilds and reruns the GPU tests once per mutation (about 2 minutes each here).
+# `check` only verifies that every WGSL mutation's text still occurs exactly once in its
+# shader (the test command runs that, so a shader change cannot leave the list stale).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/env.sh
@@ -31,10 +33,10 @@ shaders/mesh_atlas.wgsl|level of detail +1|    let lod = clamp(level_of_detail(i
 shaders/mesh_atlas.wgsl|level of detail -1|    let lod = clamp(level_of_detail(in, dworld), 0.0, top);|    let lod = clamp(level_of_detail(in, dworld) - 1.0, 0.0, top);
 shaders/mesh_atlas.wgsl|per-face clamp removed|    return origin + q;|    return p;
 shaders/mesh_atlas.wgsl|diagonal rule of the clamp dropped|        if s > r { q = q - vec2<f32>(0.5 * (s - r)); }|        if s > r { q = q; }
-shaders/mesh_atlas.wgsl|trilinear blend factor inverted|            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top))), f);|            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top))), 1.0 - f);
+shaders/mesh_atlas.wgsl|trilinear blend factor inverted|            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top)), plane), f);|            out.color = mix(c0, bilinear_at(in.coord, in.info, min(l0 + 1u, u32(top)), plane), 1.0 - f);
 shaders/mesh_atlas.wgsl|class clamp of the level dropped|    let le = min(l, k);\n    return coord.xy|    let le = l;\n    return coord.xy
 shaders/mesh_atlas.wgsl|texel-centre half offset dropped|    let uv = (p + vec2<f32>(place.xy) + vec2<f32>(0.5)) * frame.atlas_size.zw;|    let uv = (p + vec2<f32>(place.xy)) * frame.atlas_size.zw;
-shaders/mesh_atlas.wgsl|level's page layer ignored|    return textureSampleLevel(atlas, s_linear, uv, page + place.z, 0.0);|    return textureSampleLevel(atlas, s_linear, uv, page, 0.0);
+shaders/mesh_atlas.wgsl|level's page layer ignored|    return textureSampleLevel(atlas, s_linear, uv, plane * frame.planes.y + page + place.z, 0.0);|    return textureSampleLevel(atlas, s_linear, uv, plane * frame.planes.y + page, 0.0);
 shaders/mesh_atlas.wgsl|nearest rounds instead of flooring|        let texel = vec2<i32>(floor((p + vec2<f32>(0.5)) * frame.level0_size.zw * frame.level0_size.xy));|        let texel = vec2<i32>(floor(p * frame.level0_size.zw * frame.level0_size.xy));
 shaders/common.wgsl|view angle left out of the level|    let cos_view = max(abs(dot(n, to_eye)) / max(dist, 1e-30), 0.125);|    let cos_view = 1.0;
 shaders/common.wgsl|level-of-detail bias ignored|        return in.corner_lod - own + frame.lod.y;|        return in.corner_lod - own;
@@ -42,6 +44,26 @@ shaders/common.wgsl|face's own spacing ignored|    let own = own_spacing_weight(
 shaders/mesh_software.wgsl|software path: upper triangle of a cell dropped|    if !diagonal && s + t > 1.0 {|    if false {
 shaders/mesh_software.wgsl|software path: blend factor inverted|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), f);|        out.color = mix(c0, eval_linear(l0 + 1u, face, in.bary), 1.0 - f);
 EOF
+}
+
+check_wgsl() {
+  local stale=0 n=0
+  while IFS='|' read -r file what from to; do
+    [ -n "$file" ] || continue
+    n=$((n + 1))
+    if ! python3 - "$file" "$from" <<'PY'
+import sys
+path, old = sys.argv[1], sys.argv[2].replace('\\n', '\n')
+found = open(path).read().count(old)
+sys.exit(0 if found == 1 else f"found {found} times")
+PY
+    then
+      echo "stale WGSL mutation ($file: $what): its text is not in the shader exactly once" >&2
+      stale=$((stale + 1))
+    fi
+  done < <(wgsl_mutations)
+  [ "$stale" -eq 0 ] || exit 1
+  echo "all $n WGSL mutations apply to the shaders"
 }
 
 run_wgsl() {
@@ -147,5 +169,6 @@ case "$part" in
   wgsl) run_wgsl ;;
   core) run_core ;;
   all) run_wgsl; run_core ;;
-  *) echo "usage: $0 [wgsl|core|all]" >&2; exit 2 ;;
+  check) check_wgsl ;;
+  *) echo "usage: $0 [wgsl|core|all|check]" >&2; exit 2 ;;
 esac

@@ -22,6 +22,9 @@ GALLIVM_PERF=no_aos_sampling cargo test -p meshcolors-tests --locked --test prec
 step "dependency boundaries (core, io, render, app: scripts/check-dependencies.sh)"
 bash scripts/check-dependencies.sh
 
+step "the WGSL mutations of scripts/mutants.sh still apply to the shaders"
+bash scripts/mutants.sh check
+
 step "the core builds for wasm32-unknown-unknown on its own"
 cargo build -p meshcolors --locked --release --target wasm32-unknown-unknown
 

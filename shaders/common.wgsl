@@ -162,20 +162,14 @@ const PI: f32 = 3.14159265358979;
 // The smallest perceptual roughness shaded (meshcolors::brdf::MIN_ROUGHNESS).
 const MIN_ROUGHNESS: f32 = 0.03;
 
-// Roughness, metallic, height and the shown mask's weight at this pixel: from the material
-// plane, or the constants (and 1).
-fn material_at(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec4<f32> {
+// Plane `plane` of the atlas at this pixel, filtered as the base color is (1: roughness,
+// metallic, height and the shown mask's weight; 2: emissive), or `constant` when the scene
+// holds no material planes.
+fn plane_or(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32, plane: u32, constant: vec4<f32>) -> vec4<f32> {
     if frame.planes.x == 3u {
-        return filter_color(in, dcoord_dx, dcoord_dy, dworld, 1u).color;
+        return filter_color(in, dcoord_dx, dcoord_dy, dworld, plane).color;
     }
-    return vec4<f32>(frame.material.xyz, 1.0);
-}
-
-fn emissive_at(in: VertexOut, dcoord_dx: vec2<f32>, dcoord_dy: vec2<f32>, dworld: f32) -> vec3<f32> {
-    if frame.planes.x == 3u {
-        return filter_color(in, dcoord_dx, dcoord_dy, dworld, 2u).color.rgb;
-    }
-    return frame.emissive.xyz;
+    return constant;
 }
 
 // The shading normal with the height's bumps (Mikkelsen, "Bump Mapping Unparametrized
@@ -292,8 +286,8 @@ fn fs_material(in: VertexOut) -> @location(0) vec4<f32> {
     if dot(n, to_eye) < 0.0 {
         n = -n;
     }
-    let material = material_at(in, dcoord_dx, dcoord_dy, dworld);
-    let emissive = emissive_at(in, dcoord_dx, dcoord_dy, dworld);
+    let material = plane_or(in, dcoord_dx, dcoord_dy, dworld, 1u, vec4<f32>(frame.material.xyz, 1.0));
+    let emissive = plane_or(in, dcoord_dx, dcoord_dy, dworld, 2u, vec4<f32>(frame.emissive.xyz, 1.0)).rgb;
     var dh = vec2<f32>(0.0);
     if frame.planes.x == 3u && frame.material.w != 0.0 {
         dh = height_derivatives(in, dcoord_dx, dcoord_dy, dworld);

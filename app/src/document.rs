@@ -190,8 +190,7 @@ pub fn material_bunny() -> anyhow::Result<Document> {
     let mut stack = LayerStack::new(Material::default())?;
     let id = stack.add_paint("material", None)?;
     meshcolors::layers::paint_layer_from_field(&mut stack, id, &colors, material_at)?;
-    let faces: Vec<u32> = (0..u32::try_from(colors.mesh().face_count())?).collect();
-    stack.composite_faces(Channel::BaseColor, &mut colors, &faces)?;
+    stack.composite_all(Channel::BaseColor, &mut colors)?;
     Ok(Document {
         project: Project {
             colors,
@@ -284,9 +283,8 @@ pub fn paint_material(project: &mut Project, material: PaintedMaterial) -> anyho
             paint_layer_from_vertices(&mut stack, id, &project.colors, &values)?;
         }
     }
-    let faces: Vec<u32> = (0..u32::try_from(mesh.face_count())?).collect();
     let mut colors = project.colors.clone();
-    stack.composite_faces(Channel::BaseColor, &mut colors, &faces)?;
+    stack.composite_all(Channel::BaseColor, &mut colors)?;
     project.colors = colors;
     project.layers = Some((stack, id));
     Ok(())
@@ -333,8 +331,7 @@ mod tests {
         let mut hidden = stack.clone();
         hidden.layer_mut(*active).unwrap().visible = false;
         let mut under = colors.clone();
-        let faces: Vec<u32> = (0..u32::try_from(mesh.face_count()).unwrap()).collect();
-        hidden.composite_faces(Channel::BaseColor, &mut under, &faces).unwrap();
+        hidden.composite_all(Channel::BaseColor, &mut under).unwrap();
         let mut keys = Vec::new();
         original.for_each_key(|k| keys.push(k));
         for &k in &keys {

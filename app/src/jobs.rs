@@ -49,6 +49,17 @@ pub fn export(
     options: &ExportOptions,
     progress: &mut Progress<'_>,
 ) -> Result<meshcolors_io::Export, IoError> {
+    export_with_planes(project, None, options, progress)
+}
+
+/// [`export`] with the layer stack's material planes when they are at hand (a painting
+/// canvas keeps them up to date with its stack), else composited from the stack.
+pub fn export_with_planes(
+    project: ProjectRef<'_>,
+    planes: Option<&meshcolors::layers::MaterialPlanes>,
+    options: &ExportOptions,
+    progress: &mut Progress<'_>,
+) -> Result<meshcolors_io::Export, IoError> {
     let built;
     let chain = match project.chain {
         Some(chain) => chain,
@@ -58,14 +69,18 @@ pub fn export(
             &built
         }
     };
-    let planes = match project.layers {
-        Some((stack, _)) if matches!(options.content, meshcolors_io::ExportContent::Atlas { .. }) => {
+    let composited;
+    let planes = match (project.layers, planes) {
+        (Some(_), _) if !matches!(options.content, meshcolors_io::ExportContent::Atlas { .. }) => None,
+        (Some(_), Some(planes)) => Some(planes),
+        (Some((stack, _)), None) => {
             progress.at("material planes", 0.0)?;
-            Some(meshcolors::layers::MaterialPlanes::build(stack, chain)?)
+            composited = meshcolors::layers::MaterialPlanes::build(stack, chain)?;
+            Some(&composited)
         }
-        _ => None,
+        (None, _) => None,
     };
-    let material = planes.as_ref().map(|planes| meshcolors_io::MaterialSource {
+    let material = planes.map(|planes| meshcolors_io::MaterialSource {
         planes,
         bump_depth: meshcolors::layers::bump_depth(chain.base().mesh()),
     });

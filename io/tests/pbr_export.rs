@@ -52,8 +52,7 @@ fn layered_stack(channels: ChannelSet) -> (MipChain<Rgba16>, LayerStack) {
             }
         }
     }
-    let faces: Vec<u32> = (0..colors.mesh().face_count() as u32).collect();
-    stack.composite_faces(Channel::BaseColor, &mut colors, &faces).unwrap();
+    stack.composite_all(Channel::BaseColor, &mut colors).unwrap();
     (MipChain::new(colors).unwrap(), stack)
 }
 

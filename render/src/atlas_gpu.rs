@@ -105,7 +105,7 @@ impl AtlasGpu {
         chain: Option<&MipChain<Rgba16>>,
         planes: Option<&MaterialPlanes>,
     ) -> Result<Self, RenderError> {
-        let gpu = Self::allocate(device, atlas, false, if planes.is_some() { 3 } else { 1 })?;
+        let gpu = Self::allocate(device, atlas, false, planes_for(planes.is_some()))?;
         for l in 0..atlas.layout().level_count() {
             gpu.upload_level(queue, atlas, chain, l)?;
             gpu.upload_plane_levels(queue, atlas, planes, l)?;
@@ -395,7 +395,7 @@ impl AtlasGpu {
         layout.level_count() == self.packing.levels.len()
             && layout.page_count() == self.pages
             && atlas.format() == self.format
-            && self.planes == if planes { 3 } else { 1 }
+            && self.planes == planes_for(planes)
             && self.packing.levels.iter().enumerate().all(|(l, p)| {
                 let [w, h] = layout.level_size(l);
                 w <= p.size[0] && h <= p.size[1]
@@ -430,4 +430,10 @@ impl AtlasGpu {
     pub fn format(&self) -> TexelFormat {
         self.format
     }
+}
+
+/// Planes an atlas texture holds: the base color, and the two material planes (roughness,
+/// metallic, height; emissive) when the scene shows them.
+pub(crate) fn planes_for(material: bool) -> u32 {
+    if material { 3 } else { 1 }
 }

@@ -109,7 +109,7 @@ impl MeshRenderer {
 
 /// Planes a scene of `source` holds.
 fn plane_count(source: &SceneSource<'_>) -> u32 {
-    if source.planes.is_some() { 3 } else { 1 }
+    crate::atlas_gpu::planes_for(source.planes.is_some())
 }
 
 /// Bytes a scene built from scratch sent: its atlas and its vertices.

@@ -8,6 +8,9 @@ pub mod painting_checks;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
+use meshcolors::Mesh;
+use meshcolors::ground_truth::PinholeCamera;
+use meshcolors::paint::{Bvh, Hit};
 use meshcolors_render::{GpuContext, Image};
 
 /// The shared device: a CPU adapter (lavapipe) on Vulkan, created once per test binary.
@@ -121,4 +124,43 @@ pub fn compare(name: &str, size: [u32; 2], actual: &[[f32; 4]], expected: &[Opti
         );
     }
     stats
+}
+
+/// A pixel whose centre ray hits the face the GPU drew there.
+#[derive(Debug, Clone, Copy)]
+pub struct PixelHit {
+    /// Column.
+    pub x: u32,
+    /// Row (top to bottom).
+    pub y: u32,
+    /// Index into the image's pixels.
+    pub index: usize,
+    /// The f64 ray's closest hit.
+    pub hit: Hit,
+}
+
+/// Casts the f64 ray through every pixel centre of `ids` (a capture's face ids: face + 1,
+/// 0 for the background) and keeps the pixels where its closest hit on `mesh` is the face
+/// the GPU drew; also returns how many pixels were left out because the two disagree (a
+/// silhouette pixel the rasteriser gave to a face the ray misses, or another face).
+pub fn hits_on_the_gpus_faces(
+    mesh: &Mesh,
+    bvh: &Bvh,
+    pinhole: &PinholeCamera,
+    ids: &Image<[u32; 4]>,
+) -> (Vec<PixelHit>, usize) {
+    let (mut hits, mut other_face) = (Vec::new(), 0);
+    for y in 0..ids.height {
+        for x in 0..ids.width {
+            let index = (y * ids.width + x) as usize;
+            let ray = pinhole.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let gpu_face = ids.pixels[index][0].checked_sub(1);
+            match bvh.intersect(mesh, &ray) {
+                Some(hit) if gpu_face == Some(hit.face) => hits.push(PixelHit { x, y, index, hit }),
+                None if gpu_face.is_none() => {}
+                _ => other_face += 1,
+            }
+        }
+    }
+    (hits, other_face)
 }

@@ -25,7 +25,7 @@ use meshcolors::{DVec3, Filter, LinearRgba, Mesh, MeshColors, MipChain, Resoluti
 use meshcolors_render::{
     Camera, ChannelView, FilterMode, GpuScene, MeshRenderer, RenderSettings, SceneSource, Shading, ViewMode, bounds,
 };
-use meshcolors_tests::{gpu, write_png};
+use meshcolors_tests::{PixelHit, gpu, hits_on_the_gpus_faces, write_png};
 
 /// A document and a stack whose paint layer sets roughness, metallic and emissive from
 /// smooth fields of the position (and height from `height`), over the base color `color`.
@@ -136,72 +136,60 @@ fn lit_render_matches_the_f64_brdf() {
         let m = PbrMaterial { base_color: [base[0], base[1], base[2]], roughness: mat[0], metallic: mat[1] };
         shade_viewport(n, v, &m, [em[0], em[1], em[2]], &lighting).map(srgb8)
     };
-    let (mut compared, mut other, mut worst, mut worst_ratio, mut sum) = (0usize, 0usize, 0.0f64, 0.0f64, 0.0f64);
+    let (mut compared, mut worst, mut worst_ratio, mut sum) = (0usize, 0.0f64, 0.0f64, 0.0f64);
     let mut expected_image = image.clone();
-    for y in 0..size[1] {
-        for x in 0..size[0] {
-            let i = (y * size[0] + x) as usize;
-            let ray = pinhole.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
-            let gpu_face = cap.ids.pixels[i][0].checked_sub(1);
-            let Some(hit) = bvh.intersect(&mesh, &ray) else {
-                other += usize::from(gpu_face.is_some());
-                continue;
-            };
-            if gpu_face != Some(hit.face) {
-                other += 1;
-                continue;
-            }
-            let face = hit.face as usize;
-            let w = hit.bary.weights();
-            let corners = mesh.faces()[face];
-            let n = (0..3).fold(DVec3::ZERO, |a, c| a + normals[corners[c] as usize] * w[c]).normalize();
-            let v = (eye - hit.position).normalize();
-            let (base, mat, em) = (
-                eval(&chain, face, hit.bary),
-                eval(planes.chain(Plane::Material), face, hit.bary),
-                eval(planes.chain(Plane::Emissive), face, hit.bary),
-            );
-            let expected = shade(base, mat, em, n, v);
-            // The derived bound: each input moved by its GPU error.
-            let texel = 2.0 * 2f64.powi(-11);
-            let mut bound = [1.0f64; 3];
-            let mut moved = |e: [f64; 3]| {
-                for c in 0..3 {
-                    bound[c] += (e[c] - expected[c]).abs();
-                }
-            };
-            for k in 0..3 {
-                let bump = |mut a: [f64; 4]| {
-                    a[k] += texel * a[k].abs().max(1.0);
-                    a
-                };
-                moved(shade(bump(base), mat, em, n, v));
-                moved(shade(base, mat, bump(em), n, v));
-                if k < 2 {
-                    moved(shade(base, bump(mat), em, n, v));
-                }
-            }
-            let tilt = n.any_orthonormal_vector();
-            moved(shade(base, mat, em, (n + 2e-4 * tilt).normalize(), v));
-            let got = image.pixels[i];
+    let (hits, other) = hits_on_the_gpus_faces(&mesh, &bvh, &pinhole, &cap.ids);
+    for PixelHit { x, y, index: i, hit } in hits {
+        let face = hit.face as usize;
+        let w = hit.bary.weights();
+        let corners = mesh.faces()[face];
+        let n = (0..3).fold(DVec3::ZERO, |a, c| a + normals[corners[c] as usize] * w[c]).normalize();
+        let v = (eye - hit.position).normalize();
+        let (base, mat, em) = (
+            eval(&chain, face, hit.bary),
+            eval(planes.chain(Plane::Material), face, hit.bary),
+            eval(planes.chain(Plane::Emissive), face, hit.bary),
+        );
+        let expected = shade(base, mat, em, n, v);
+        // The derived bound: each input moved by its GPU error.
+        let texel = 2.0 * 2f64.powi(-11);
+        let mut bound = [1.0f64; 3];
+        let mut moved = |e: [f64; 3]| {
             for c in 0..3 {
-                let err = (f64::from(got[c]) - expected[c]).abs();
-                assert!(
-                    err <= bound[c],
-                    "pixel ({x}, {y}) face {face}, channel {c}: GPU {} against the f64 BRDF {:.2} (bound {:.2}); base {base:?}, material {mat:?}, emissive {em:?}",
-                    got[c],
-                    expected[c],
-                    bound[c]
-                );
-                worst = worst.max(err);
-                worst_ratio = worst_ratio.max(err / bound[c]);
-                sum += err;
-                #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0..=255")]
-                let e = expected[c].round() as u8;
-                expected_image.pixels[i][c] = e;
+                bound[c] += (e[c] - expected[c]).abs();
             }
-            compared += 1;
+        };
+        for k in 0..3 {
+            let bump = |mut a: [f64; 4]| {
+                a[k] += texel * a[k].abs().max(1.0);
+                a
+            };
+            moved(shade(bump(base), mat, em, n, v));
+            moved(shade(base, mat, bump(em), n, v));
+            if k < 2 {
+                moved(shade(base, bump(mat), em, n, v));
+            }
         }
+        let tilt = n.any_orthonormal_vector();
+        moved(shade(base, mat, em, (n + 2e-4 * tilt).normalize(), v));
+        let got = image.pixels[i];
+        for c in 0..3 {
+            let err = (f64::from(got[c]) - expected[c]).abs();
+            assert!(
+                err <= bound[c],
+                "pixel ({x}, {y}) face {face}, channel {c}: GPU {} against the f64 BRDF {:.2} (bound {:.2}); base {base:?}, material {mat:?}, emissive {em:?}",
+                got[c],
+                expected[c],
+                bound[c]
+            );
+            worst = worst.max(err);
+            worst_ratio = worst_ratio.max(err / bound[c]);
+            sum += err;
+            #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "0..=255")]
+            let e = expected[c].round() as u8;
+            expected_image.pixels[i][c] = e;
+        }
+        compared += 1;
     }
     write_png("lit-pbr-gpu", &image);
     write_png("lit-pbr-f64", &expected_image);
@@ -345,31 +333,19 @@ fn mask_view_shows_the_shown_layers_mask() {
     let weight = MipChain::new(weight).unwrap();
     let bound = 1.0 + 255.0 * 2.0 * 2f64.powi(-11);
     let (mut compared, mut worst, mut dark, mut light) = (0usize, 0.0f64, 0usize, 0usize);
-    for y in 0..size[1] {
-        for x in 0..size[0] {
-            let i = (y * size[0] + x) as usize;
-            let ray = pinhole.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
-            let Some(hit) = bvh.intersect(&mesh, &ray) else { continue };
-            if cap.ids.pixels[i][0].checked_sub(1) != Some(hit.face) {
-                continue;
-            }
-            let face = hit.face as usize;
-            let frame = atlas.layout().face(face).frame;
-            let w = weight.eval(0, face, hit.bary, Filter::AtlasBilinear(frame)).unwrap().0[0];
-            let got = image.pixels[i];
-            for &shown in &got[..3] {
-                let err = (f64::from(shown) - w * 255.0).abs();
-                assert!(
-                    err <= bound,
-                    "pixel ({x}, {y}) face {face}: shown {shown} against the mask's {:.2}",
-                    w * 255.0
-                );
-                worst = worst.max(err);
-            }
-            dark += usize::from(w < 0.1);
-            light += usize::from(w > 0.9);
-            compared += 1;
+    for PixelHit { x, y, index: i, hit } in hits_on_the_gpus_faces(&mesh, &bvh, &pinhole, &cap.ids).0 {
+        let face = hit.face as usize;
+        let frame = atlas.layout().face(face).frame;
+        let w = weight.eval(0, face, hit.bary, Filter::AtlasBilinear(frame)).unwrap().0[0];
+        let got = image.pixels[i];
+        for &shown in &got[..3] {
+            let err = (f64::from(shown) - w * 255.0).abs();
+            assert!(err <= bound, "pixel ({x}, {y}) face {face}: shown {shown} against the mask's {:.2}", w * 255.0);
+            worst = worst.max(err);
         }
+        dark += usize::from(w < 0.1);
+        light += usize::from(w > 0.9);
+        compared += 1;
     }
     write_png("lit-mask-view", &image);
     eprintln!("mask view, bunny: {compared} pixels against the mask, worst {worst:.2} of 255 (bound {bound:.2})");

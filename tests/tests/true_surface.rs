@@ -25,8 +25,8 @@ use meshcolors_render::{
     Camera, FilterMode, GpuContext, LevelPacking, LodMode, MeshRenderer, RenderSettings, bounds,
     measure_subtexel_precision, wanted_features,
 };
-use meshcolors_tests::gpu;
 use meshcolors_tests::mirror::gradients;
+use meshcolors_tests::{PixelHit, gpu, hits_on_the_gpus_faces};
 
 /// The bunny at mixed resolutions (R = 1 … 16) with a high-contrast random color per sample,
 /// so that neighbouring texels and neighbouring levels differ everywhere.
@@ -137,63 +137,49 @@ fn check_views(ctx: &GpuContext, layout: LayoutOptions, views: &[View]) -> ([usi
             bias: f64::from(bias),
             top,
         };
-        let (mut compared, mut other_face, mut worst, mut worst_ratio) = (0usize, 0usize, 0.0f64, 0.0f64);
-        for y in 0..size[1] {
-            for x in 0..size[0] {
-                let i = (y * size[0] + x) as usize;
-                let ray = pinhole.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
-                let hit = bvh.intersect(&mesh, &ray);
-                let gpu_face = cap.ids.pixels[i][0].checked_sub(1);
-                let Some(hit) = hit else {
-                    // A silhouette pixel the rasteriser gave to a face the centre ray misses.
-                    other_face += usize::from(gpu_face.is_some());
-                    continue;
-                };
-                if gpu_face != Some(hit.face) {
-                    other_face += 1;
-                    continue;
-                }
-                let face = hit.face as usize;
-                let level = if filter == FilterMode::Bilinear { 0.0 } else { geometry.level(face, hit.bary.weights()) };
-                // The atlas shows bilinear on the face's cells; the software path evaluates the
-                // mesh colors linear filter in the shader.
-                let frame = atlas.layout().face(face).frame;
-                let surface = if software { Filter::Linear } else { Filter::AtlasBilinear(frame) };
-                let expected = chain.eval_trilinear(level, face, hit.bary, surface).unwrap();
-                #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a small level")]
-                let l0 = level.floor() as usize;
-                let frac = level - level.floor();
-                let page = atlas.layout().blocks()[atlas.layout().face(face).block as usize].page;
-                let mut bound = 2.0 * texel_rounding + 1e-6;
-                if software {
-                    // Samples read as 16-bit unorm and f32 barycentrics (1e-5 of a face, times
-                    // R <= 16 lattice steps of at most 0.8): 5e-4.
-                    bound += 5e-4;
-                }
-                for (l, w) in [(l0, 1.0 - frac), ((l0 + 1).min(top as usize), frac)] {
-                    if w > 0.0 && !software {
-                        let [px, py] = atlas.face_position(face, hit.bary, l);
-                        let (gx, gy) = gradients(&atlas, l, page, px, py);
-                        bound += w * (1e-2 + weight_error) * (gx + gy);
-                    }
-                }
-                if frac > 0.0 {
-                    let c0 = chain.eval(l0, face, hit.bary, surface).unwrap();
-                    let c1 = chain.eval((l0 + 1).min(top as usize), face, hit.bary, surface).unwrap();
-                    bound += 1e-3 * c0.max_abs_diff(c1);
-                }
-                let got = cap.color.pixels[i];
-                let err = (0..4).map(|c| (f64::from(got[c]) - expected.0[c]).abs()).fold(0.0, f64::max);
-                assert!(
-                    err <= bound,
-                    "{name}: pixel ({x}, {y}) face {face} level {level:.3}: GPU {got:?}, true surface {:?}, error {err:.4} over {bound:.4}",
-                    expected.0
-                );
-                worst = worst.max(err);
-                worst_ratio = worst_ratio.max(err / bound);
-                levels_seen[(level.round() as usize).min(7)] += 1;
-                compared += 1;
+        let (mut compared, mut worst, mut worst_ratio) = (0usize, 0.0f64, 0.0f64);
+        let (hits, other_face) = hits_on_the_gpus_faces(&mesh, &bvh, &pinhole, &cap.ids);
+        for PixelHit { x, y, index: i, hit } in hits {
+            let face = hit.face as usize;
+            let level = if filter == FilterMode::Bilinear { 0.0 } else { geometry.level(face, hit.bary.weights()) };
+            // The atlas shows bilinear on the face's cells; the software path evaluates the
+            // mesh colors linear filter in the shader.
+            let frame = atlas.layout().face(face).frame;
+            let surface = if software { Filter::Linear } else { Filter::AtlasBilinear(frame) };
+            let expected = chain.eval_trilinear(level, face, hit.bary, surface).unwrap();
+            #[expect(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a small level")]
+            let l0 = level.floor() as usize;
+            let frac = level - level.floor();
+            let page = atlas.layout().blocks()[atlas.layout().face(face).block as usize].page;
+            let mut bound = 2.0 * texel_rounding + 1e-6;
+            if software {
+                // Samples read as 16-bit unorm and f32 barycentrics (1e-5 of a face, times
+                // R <= 16 lattice steps of at most 0.8): 5e-4.
+                bound += 5e-4;
             }
+            for (l, w) in [(l0, 1.0 - frac), ((l0 + 1).min(top as usize), frac)] {
+                if w > 0.0 && !software {
+                    let [px, py] = atlas.face_position(face, hit.bary, l);
+                    let (gx, gy) = gradients(&atlas, l, page, px, py);
+                    bound += w * (1e-2 + weight_error) * (gx + gy);
+                }
+            }
+            if frac > 0.0 {
+                let c0 = chain.eval(l0, face, hit.bary, surface).unwrap();
+                let c1 = chain.eval((l0 + 1).min(top as usize), face, hit.bary, surface).unwrap();
+                bound += 1e-3 * c0.max_abs_diff(c1);
+            }
+            let got = cap.color.pixels[i];
+            let err = (0..4).map(|c| (f64::from(got[c]) - expected.0[c]).abs()).fold(0.0, f64::max);
+            assert!(
+                err <= bound,
+                "{name}: pixel ({x}, {y}) face {face} level {level:.3}: GPU {got:?}, true surface {:?}, error {err:.4} over {bound:.4}",
+                expected.0
+            );
+            worst = worst.max(err);
+            worst_ratio = worst_ratio.max(err / bound);
+            levels_seen[(level.round() as usize).min(7)] += 1;
+            compared += 1;
         }
         eprintln!(
             "{name}: {compared} pixels against the true surface, worst error {worst:.2e} ({:.0} % of its bound), {other_face} left out (centre on another face or off the mesh)",

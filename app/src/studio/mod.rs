@@ -285,25 +285,9 @@ impl Studio {
         name: &str,
         options: &meshcolors_io::ExportOptions,
     ) -> anyhow::Result<meshcolors_io::Export> {
-        let built;
-        let planes = match (self.canvas.material_planes(), self.canvas.layers()) {
-            (Some(planes), _) => Some(planes),
-            (None, Some(stack)) => {
-                built = meshcolors::layers::MaterialPlanes::build(stack, self.canvas.chain())
-                    .context("compositing the material channels")?;
-                Some(&built)
-            }
-            (None, None) => None,
-        };
-        let material = planes.map(|planes| meshcolors_io::MaterialSource {
-            planes,
-            bump_depth: meshcolors::layers::bump_depth(self.canvas.mesh()),
-        });
-        let chain = self.canvas.chain();
-        meshcolors_io::export_gltf_of_chain_with(
-            chain,
-            material.as_ref(),
-            name,
+        crate::jobs::export_with_planes(
+            document_ref(&self.canvas, name, true),
+            self.canvas.material_planes(),
             options,
             &mut meshcolors_io::Progress::none(),
         )

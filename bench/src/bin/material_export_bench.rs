@@ -42,8 +42,7 @@ fn random_per_vertex(mut chain: MipChain<Rgba16>, stack: &mut LayerStack, seed: 
     let layer_id = stack.layers().last().expect("the painted layer").id();
     let base = chain.base_mut();
     paint_layer_from_vertices(stack, layer_id, base, &values).expect("paint");
-    let faces: Vec<u32> = (0..u32::try_from(mesh.face_count()).expect("faces")).collect();
-    stack.composite_faces(Channel::BaseColor, base, &faces).expect("composite");
+    stack.composite_all(Channel::BaseColor, base).expect("composite");
     chain.rebuild().expect("levels");
     chain
 }

@@ -296,6 +296,12 @@ impl LayerStack {
         Ok(())
     }
 
+    /// [`LayerStack::composite_faces`] on every face of `display`.
+    pub fn composite_all(&self, channel: Channel, display: &mut MeshColors<Rgba16>) -> Result<(), ColorsError> {
+        let faces = all_faces(display.mesh());
+        self.composite_faces(channel, display, &faces)
+    }
+
     /// The sorted faces whose composite layer `id` can change (what a change of its
     /// visibility, opacity, blend mode or mask has to recomposite).
     pub fn affected_faces(&self, id: LayerId, mesh: &Mesh) -> Result<Vec<u32>, LayerError> {
