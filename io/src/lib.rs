@@ -21,6 +21,7 @@ mod glb;
 mod gltf_read;
 mod handover;
 mod imported_mesh;
+mod multigrid;
 mod normal_height;
 mod obj;
 mod ply;

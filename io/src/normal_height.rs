@@ -10,7 +10,8 @@
 //! those gradients along every lattice segment (`h_j − h_i ≈ ½ (∇h_i + ∇h_j) · (p_j − p_i)`),
 //! screened towards the neutral 0.5 over [`SCREEN_LENGTH_OF_RADIUS`] of the scene's radius so
 //! that the system is definite and a normal map's drift does not pile up: a screened Poisson
-//! equation, solved with Jacobi-preconditioned conjugate gradients. Faces without a normal
+//! equation, solved with conjugate gradients preconditioned by an aggregation multigrid
+//! (`multigrid`). Faces without a normal
 //! texture contribute gradient 0 (flat). Heights outside [0, 1] are clamped and counted.
 
 use std::collections::HashMap;
@@ -21,6 +22,7 @@ use meshcolors::{DVec3, LatticeRef, LinearRgba, MeshColors, Rgba16, SampleKey};
 use crate::bake::{subsamples, texel_extent, texture_at};
 use crate::error::IoError;
 use crate::imported_mesh::ImportedMesh;
+use crate::multigrid::{Multigrid, SymmetricMatrix};
 
 /// The screening length, as a fraction of the scene's radius (half its bounding box's
 /// diagonal): height features much wider than it are flattened towards 0.5, narrower ones
@@ -73,6 +75,7 @@ pub(crate) fn height_from_normals(
     // Unknowns: vertices first, then the other stored samples as met.
     let mut index: HashMap<SampleKey, usize> = HashMap::new();
     let mut keys: Vec<SampleKey> = (0..mesh.vertex_count()).map(|v| SampleKey::Vertex(v as u32)).collect();
+    // The normal equations' off-diagonal entries: -1 per segment.
     let mut segments: Vec<(u32, u32, f64)> = Vec::new();
     let mut length_sum = vec![0.0f64; keys.len()];
     let mut degree = vec![0u32; keys.len()];
@@ -142,7 +145,7 @@ pub(crate) fn height_from_normals(
                 let d = 0.5 * (gi + gj).dot(q - p);
                 let len = (q - p).length();
                 #[expect(clippy::cast_possible_truncation, reason = "sample count < u32::MAX")]
-                segments.push((i as u32, j as u32, d));
+                segments.push((i as u32, j as u32, -1.0));
                 // Minimising (h_j − h_i − d)²: the normal equations' right-hand side.
                 b[i] -= d;
                 b[j] += d;
@@ -162,16 +165,14 @@ pub(crate) fn height_from_normals(
     for i in 0..n {
         b[i] += screening[i] * 0.5;
     }
-    let apply = |x: &[f64], y: &mut [f64]| {
-        for i in 0..n {
-            y[i] = diagonal[i] * x[i];
-        }
-        for &(i, j, _) in &segments {
-            y[i as usize] -= x[j as usize];
-            y[j as usize] -= x[i as usize];
-        }
-    };
-    let (h, iterations, relative_residual) = conjugate_gradients(&apply, &diagonal, &b, vec![0.5; n]);
+    let segment_count = segments.len();
+    let multigrid = Multigrid::new(SymmetricMatrix { diagonal, entries: segments });
+    let (h, iterations, relative_residual) = conjugate_gradients(
+        &|x, y| multigrid.matrix().apply(x, y),
+        &|r, z| multigrid.precondition(r, z),
+        &b,
+        vec![0.5; n],
+    );
     let mut height = colors.clone();
     let mut clamped = 0;
     for (key, h) in keys.iter().zip(h) {
@@ -179,16 +180,16 @@ pub(crate) fn height_from_normals(
         clamped += usize::from((c - h).abs() > 1e-9);
         height.set(*key, LinearRgba::new(c, c, c, 1.0))?;
     }
-    let report = HeightReport { samples: n, segments: segments.len(), iterations, relative_residual, clamped };
+    let report = HeightReport { samples: n, segments: segment_count, iterations, relative_residual, clamped };
     Ok(Some((height, report)))
 }
 
-/// Solves `A x = b` (`apply` computes `A x`; `A` symmetric positive definite with `diagonal`)
-/// from `x`, with the Jacobi preconditioner; returns `x`, the iterations and the final
-/// relative residual.
+/// Solves `A x = b` (`apply` computes `A x`; `A` symmetric positive definite) from `x`, with
+/// the symmetric preconditioner `precondition` (`z ≈ A⁻¹ r`); returns `x`, the iterations and
+/// the final relative residual.
 fn conjugate_gradients(
     apply: &dyn Fn(&[f64], &mut [f64]),
-    diagonal: &[f64],
+    precondition: &dyn Fn(&[f64], &mut [f64]),
     b: &[f64],
     mut x: Vec<f64>,
 ) -> (Vec<f64>, usize, f64) {
@@ -198,7 +199,8 @@ fn conjugate_gradients(
     let mut ax = vec![0.0; n];
     apply(&x, &mut ax);
     let mut r: Vec<f64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
-    let mut z: Vec<f64> = r.iter().zip(diagonal).map(|(r, d)| r / d).collect();
+    let mut z = vec![0.0; n];
+    precondition(&r, &mut z);
     let mut p = z.clone();
     let mut rz = dot(&r, &z);
     let mut ap = vec![0.0; n];
@@ -216,8 +218,8 @@ fn conjugate_gradients(
         for i in 0..n {
             x[i] += alpha * p[i];
             r[i] -= alpha * ap[i];
-            z[i] = r[i] / diagonal[i];
         }
+        precondition(&r, &mut z);
         let rz_next = dot(&r, &z);
         let beta = rz_next / rz;
         rz = rz_next;

@@ -3,8 +3,9 @@
 //! what the glTF PBR export costs against the base color alone (`meshcolors_io`'s viewer
 //! layout, one GLB), on the bunny and on each PLY given (`scripts/fetch-dragon.sh`): the
 //! material planes' composite, the export's time and the GLB's size, with the material painted
-//! as smooth fields and as a random value per vertex (high contrast), on this machine's CPU.
-//! Writes `docs/bench/material-export.md` and `.csv` (`MESHCOLOR_BENCH_OUT` overrides the
+//! as smooth fields and as a random value per vertex (high contrast), and the import of that
+//! GLB back with its channels (the height solve from the normal texture), on this machine's
+//! CPU. Writes `docs/bench/material-export.md` and `.csv` (`MESHCOLOR_BENCH_OUT` overrides the
 //! folder).
 #![expect(clippy::print_stdout, clippy::print_stderr, reason = "a report on stdout")]
 
@@ -17,7 +18,10 @@ use meshcolors::layers::{
 };
 use meshcolors::{Mesh, MipChain, Resolution, Rgba16};
 use meshcolors_bench::{Report, machine_description, material_view};
-use meshcolors_io::{ExportOptions, MaterialSource, Progress, export_gltf_of_chain_with};
+use meshcolors_io::{
+    ExportOptions, ImportOptions, MaterialSource, Progress, ResolutionChoice, export_gltf_of_chain_with,
+    import_document,
+};
 
 /// One measured export.
 struct Row {
@@ -31,6 +35,10 @@ struct Row {
     pbr_s: f64,
     pbr_bytes: usize,
     textures: String,
+    /// Importing the PBR GLB back with its channels (the height solved from the normal
+    /// texture), and the height solve's conjugate-gradient iterations.
+    import_s: f64,
+    height_iterations: usize,
 }
 
 /// `chain` with the painted layer's channels replaced by a random value per vertex, linear
@@ -63,6 +71,12 @@ fn run(name: &str, mesh: &Arc<Mesh>, resolution: Resolution, material: &'static 
     let pbr = export_gltf_of_chain_with(&chain, Some(&source), name, &options, &mut Progress::none()).expect("export");
     let pbr_s = t.elapsed().as_secs_f64();
     let textures = pbr.report.material.as_ref().map_or_else(String::new, |m| m.textures.join(", "));
+    let glb = &pbr.files.iter().find(|f| f.name.ends_with(".glb")).expect("one GLB").bytes;
+    let at_resolution = ImportOptions { resolution: ResolutionChoice::Fixed(resolution), ..ImportOptions::default() };
+    let t = Instant::now();
+    let (_, channels, _) = import_document(&format!("{name}.glb"), glb, &|_| None, &at_resolution).expect("import");
+    let import_s = t.elapsed().as_secs_f64();
+    let height_iterations = channels.and_then(|c| c.height).map_or(0, |(_, h)| h.iterations);
     Row {
         mesh: name.to_owned(),
         faces: mesh.face_count(),
@@ -74,6 +88,8 @@ fn run(name: &str, mesh: &Arc<Mesh>, resolution: Resolution, material: &'static 
         pbr_s,
         pbr_bytes: pbr.files.iter().map(|f| f.bytes.len()).sum(),
         textures,
+        import_s,
+        height_iterations,
     }
 }
 
@@ -102,17 +118,19 @@ fn main() {
     let _ = writeln!(md, "Machine: {}; CPU only. Command: `{command}`.\n", machine_description());
     let _ = writeln!(
         md,
-        "One GLB in the viewer layout (`ExportOptions::default()`), of a document whose paint layer holds every channel, as smooth fields of the position or as a random value per vertex, linear over each face (a random color, roughness, metal or not, emission and height per vertex). *Planes*: compositing the material planes from the layer stack (`MaterialPlanes::build`); *base color only*: the export without a material; *PBR*: with the metallic-roughness, emissive and normal textures (and a `TANGENT` per face corner). One run each (wall clock).\n"
+        "One GLB in the viewer layout (`ExportOptions::default()`), of a document whose paint layer holds every channel, as smooth fields of the position or as a random value per vertex, linear over each face (a random color, roughness, metal or not, emission and height per vertex). *Planes*: compositing the material planes from the layer stack (`MaterialPlanes::build`); *base color only*: the export without a material; *PBR*: with the metallic-roughness, emissive and normal textures (and a `TANGENT` per face corner); *import*: reading that GLB back with its channels (`import_document` at the document's resolution: the base color and material textures baked, the height solved from the normal texture by conjugate gradients with a multigrid preconditioner, *iterations* of which). One run each (wall clock).\n"
     );
     let _ = writeln!(
         md,
-        "| mesh | faces | samples | material | planes | base color only | GLB | PBR | GLB | PBR textures |\n|---|---|---|---|---|---|---|---|---|---|"
+        "| mesh | faces | samples | material | planes | base color only | GLB | PBR | GLB | PBR textures | import | iterations |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let mut csv = String::from("mesh,faces,samples,material,planes_s,base_s,base_bytes,pbr_s,pbr_bytes,textures\n");
+    let mut csv = String::from(
+        "mesh,faces,samples,material,planes_s,base_s,base_bytes,pbr_s,pbr_bytes,textures,import_s,height_iterations\n",
+    );
     for row in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.2} s | {:.2} s | {:.1} MiB | {:.2} s | {:.1} MiB | {} |",
+            "| {} | {} | {} | {} | {:.2} s | {:.2} s | {:.1} MiB | {:.2} s | {:.1} MiB | {} | {:.2} s | {} |",
             row.mesh,
             row.faces,
             row.samples,
@@ -122,11 +140,13 @@ fn main() {
             mib(row.base_bytes),
             row.pbr_s,
             mib(row.pbr_bytes),
-            row.textures
+            row.textures,
+            row.import_s,
+            row.height_iterations
         );
         let _ = writeln!(
             csv,
-            "{},{},{},{},{:.4},{:.4},{},{:.4},{},{}",
+            "{},{},{},{},{:.4},{:.4},{},{:.4},{},{},{:.4},{}",
             row.mesh,
             row.faces,
             row.samples,
@@ -136,7 +156,9 @@ fn main() {
             row.base_bytes,
             row.pbr_s,
             row.pbr_bytes,
-            row.textures.replace(", ", " ")
+            row.textures.replace(", ", " "),
+            row.import_s,
+            row.height_iterations
         );
     }
     println!("{md}");
