@@ -61,8 +61,7 @@ impl TexelFormat {
             }
             Self::Rgba8Unorm => {
                 for (i, c) in color.0.iter().enumerate() {
-                    let q = crate::color::unit_to_byte(*c);
-                    out[i] = if c.is_nan() { 0 } else { q };
+                    out[i] = crate::color::unit_to_byte(*c);
                 }
             }
         }
