@@ -1,24 +1,32 @@
 //! The one bridge between egui and the renderer, the only module that names `egui_wgpu`:
 //! it installs the renderer in egui-wgpu's callback resources ([`install`]), brings the GPU
-//! scene up to date with the frame's atlas changes ([`sync`]) and adds the paint callback
+//! scene up to date with the frame's atlas changes ([`sync`]; a relayout is uploaded over
+//! several frames while the scene before it is drawn) and adds the paint callback
 //! that renders the scene into the viewport's offscreen target before egui's pass, then
 //! copies it in ([`paint`]). [`choose_backends`] restricts the backends a new device may use.
 
 use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
-use meshcolors::atlas::AtlasLimits;
-use meshcolors_render::{Blitter, Camera, GpuScene, MeshRenderer, RenderSettings, SceneSource, ViewTarget};
+use meshcolors::atlas::{AtlasChange, AtlasLimits};
+use meshcolors_render::{Blitter, Camera, GpuScene, MeshRenderer, RenderSettings, SceneBuild, SceneSource, ViewTarget};
 
 use crate::studio::{GpuWork, Studio};
 
 /// Background color of the viewport (linear).
 pub const BACKGROUND: [f64; 4] = [0.015, 0.017, 0.021, 1.0];
 
+/// Texels of a relayout's atlas made and uploaded per frame ([`ViewportResources::apply`]):
+/// in Chromium's wasm about 25-60 ms of a frame (level 0 of the 590 778-sample bunny, about
+/// 800 000 texels, took 63 ms to make and its upload about as long), natively a few.
+pub const BUILD_TEXELS_PER_FRAME: u64 = 1 << 19;
+
 /// The renderer's objects, kept in egui-wgpu's callback resources.
 pub struct ViewportResources {
     /// Pipelines and shaders.
     pub renderer: MeshRenderer,
-    /// The document on the GPU.
+    /// The document on the GPU (what is drawn).
     pub scene: Option<GpuScene>,
+    /// The scene of a relayout being uploaded, which replaces `scene` once complete.
+    building: Option<SceneBuild>,
     target: Option<ViewTarget>,
     blitter: Blitter,
     target_format: wgpu::TextureFormat,
@@ -56,15 +64,23 @@ pub fn choose_backends(config: &mut egui_wgpu::WgpuConfiguration, backends: wgpu
     }
 }
 
-/// Applies the GPU work `studio`'s edits left this frame (nothing when there is none).
+/// Whether a relayout's scene is still being uploaded (the frame should come again).
+pub fn is_building(frame: &eframe::Frame) -> bool {
+    frame.wgpu_render_state().is_some_and(|rs| {
+        rs.renderer.read().callback_resources.get::<ViewportResources>().is_some_and(ViewportResources::is_building)
+    })
+}
+
+/// Applies the GPU work `studio`'s edits left this frame, and the next part of a relayout's
+/// upload (nothing when there is neither).
 /// Returns the atlas's bytes on the GPU when the scene was touched, or the error.
 pub fn sync(frame: &eframe::Frame, studio: &mut Studio) -> Option<anyhow::Result<u64>> {
     let rs = frame.wgpu_render_state()?;
-    if !studio.has_gpu_work() {
-        return None;
-    }
     let mut renderer = rs.renderer.write();
     let res = renderer.callback_resources.get_mut::<ViewportResources>()?;
+    if !studio.has_gpu_work() && !res.is_building() {
+        return None;
+    }
     let work = studio.take_gpu_work();
     Some(res.apply(&rs.device, &rs.queue, studio, &work).map(|_| res.atlas_bytes()))
 }
@@ -81,14 +97,19 @@ impl ViewportResources {
         Self {
             renderer: MeshRenderer::new(device),
             scene: None,
+            building: None,
             target: None,
             blitter: Blitter::new(device),
             target_format,
         }
     }
 
-    /// Applies the GPU work the studio's edits left: the renderer builds the scene or
-    /// uploads the changes ([`MeshRenderer::sync`]). Returns the bytes sent.
+    /// Applies the GPU work the studio's edits left ([`MeshRenderer::sync`]), except a
+    /// relayout of the document drawn: that scene is built over the next calls,
+    /// [`BUILD_TEXELS_PER_FRAME`] at a time, while the one before it is drawn (its colors are
+    /// those before the relayout, which for optimise or compaction differ within their bound);
+    /// a change that comes meanwhile builds it at once. A new document is built at once.
+    /// Returns the bytes sent.
     pub fn apply(
         &mut self,
         device: &wgpu::Device,
@@ -105,7 +126,43 @@ impl ViewportResources {
             chain: Some(canvas.chain()),
             planes: canvas.material_planes(),
         };
+        if let Some(mut build) = self.building.take() {
+            // A change during the upload (or a failed step) builds all of it now.
+            if work.changes.is_empty() {
+                match build.advance(queue, &source, BUILD_TEXELS_PER_FRAME) {
+                    Ok(false) => {
+                        self.building = Some(build);
+                        return Ok(0);
+                    }
+                    Ok(true) => {
+                        let fresh = self.renderer.finish_scene(device, queue, build, &source)?;
+                        let bytes = fresh.atlas.byte_size();
+                        self.install(fresh);
+                        return Ok(bytes);
+                    }
+                    Err(e) => log::warn!("the progressive upload stopped ({e}): uploading the whole atlas"),
+                }
+            }
+            return Ok(self.renderer.sync(device, queue, &mut self.scene, &source, &[AtlasChange::whole()])?);
+        }
+        if self.scene.is_some() && !work.new_document && work.changes.iter().any(|c| c.relayout) {
+            self.building = Some(self.renderer.begin_scene(device, &source)?);
+            return Ok(0);
+        }
         Ok(self.renderer.sync(device, queue, &mut self.scene, &source, &work.changes)?)
+    }
+
+    /// Whether a relayout's scene is being uploaded ([`ViewportResources::apply`]).
+    pub fn is_building(&self) -> bool {
+        self.building.is_some()
+    }
+
+    /// Draws `fresh` from now on, and frees the scene it replaces.
+    fn install(&mut self, fresh: GpuScene) {
+        if let Some(old) = self.scene.replace(fresh) {
+            old.atlas.destroy();
+            old.mesh.vertices.destroy();
+        }
     }
 
     /// Bytes of the atlas on the GPU (0 before the first scene).

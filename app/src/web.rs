@@ -87,7 +87,8 @@ impl WebHandle {
     /// (sRGB color and radius in pixels), a document waiting to replace unsaved work, and the
     /// export or save running in the worker (`job`: what, stage, fraction; null when none), and
     /// the file being opened (`opening`: name, step, fraction; null when none), and the
-    /// optimisation under way (`optimising`: pass, fraction, faces lowered; null when none).
+    /// optimisation under way (`optimising`: pass, fraction, faces lowered; null when none),
+    /// whether a relayout's scene is still being uploaded (`gpu_building`).
     pub fn status(&self) -> String {
         let Some(app) = self.runner.app_mut::<EguiApp>() else { return "{}".into() };
         let (drawn, backend) = (app.drawn, app.backend().to_string());
@@ -136,7 +137,8 @@ impl WebHandle {
                     |(name, step, fraction)| format!("{{\"name\":{name:?},\"step\":{step:?},\"fraction\":{fraction}}}"),
                 );
                 format!(
-                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"opening\":{opening},\"optimising\":{optimising},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"layers\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
+                    "{{\"drawn\":{drawn},\"backend\":{backend:?},\"viewport\":{viewport},\"frame_ms\":{frame_ms},\"job\":{job},\"opening\":{opening},\"optimising\":{optimising},\"gpu_building\":{},\"faces\":{},\"samples\":{},\"sample_bytes\":{},\"atlas_bytes\":{},\"gpu_atlas_bytes\":{},\"levels\":{},\"undo\":{},\"redo\":{},\"layers\":{},\"brush\":[{},{},{},{}],\"pending_replace\":{pending},\"pen\":{pen},\"stroke_input_to_upload\":{latency},\"message\":{:?}}}",
+                    app.gpu_building,
                     st.faces,
                     st.samples,
                     st.sample_bytes,

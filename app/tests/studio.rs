@@ -346,3 +346,72 @@ fn recent_files_are_kept_newest_first_once_each_and_read_back() {
     assert!(again.paths.iter().all(|p| p.is_absolute()));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A relayout of the document drawn is uploaded over several calls while the scene before it
+/// is drawn, and then draws exactly what a viewport that uploaded everything at once draws;
+/// a change during the upload builds it at once. (The image a whole upload gives is the
+/// reference: the renderer's tests check that one against the CPU sampler.)
+#[test]
+fn a_relayout_is_uploaded_over_several_frames_and_then_draws_as_a_whole_upload() {
+    let ctx =
+        pollster::block_on(meshcolors_render::GpuContext::headless(wgpu::Backends::VULKAN, true)).expect("lavapipe");
+    let format = wgpu::TextureFormat::Rgba8UnormSrgb;
+    let settings = meshcolors_render::RenderSettings {
+        filter: meshcolors_render::FilterMode::Trilinear,
+        ..meshcolors_render::RenderSettings::default()
+    };
+    let size = [160u32, 120u32];
+    let mut s = studio();
+    let mut res = ViewportResources::new(&ctx.device, format);
+    let work = s.take_gpu_work();
+    res.apply(&ctx.device, &ctx.queue, &s, &work).unwrap();
+    assert!(!res.is_building(), "a new document is built at once");
+    // Far away as well as near: the trilinear filter blends every level in.
+    let cameras = [s.camera.camera(), {
+        let mut far = s.camera;
+        far.distance *= 6.0;
+        far.camera()
+    }];
+    let images = |res: &mut ViewportResources| {
+        cameras.iter().map(|c| res.render_to_image(&ctx, c, &settings, size).unwrap().pixels).collect::<Vec<_>>()
+    };
+    let before = images(&mut res);
+    // R = 16 everywhere: 590 778 samples, as in the browser test's optimise.
+    s.change_all_resolutions(true).unwrap();
+    s.change_all_resolutions(true).unwrap();
+    let work = s.take_gpu_work();
+    assert!(work.changes.iter().any(|c| c.relayout), "refining every face lays the atlas out again");
+    res.apply(&ctx.device, &ctx.queue, &s, &work).unwrap();
+    let mut frames = 0;
+    while res.is_building() {
+        assert!(images(&mut res) == before, "the scene before the relayout is drawn during the upload");
+        res.apply(&ctx.device, &ctx.queue, &s, &meshcolor_studio::studio::GpuWork::default()).unwrap();
+        frames += 1;
+        assert!(frames < 1000, "the upload ends");
+    }
+    assert!(frames >= 3, "the relayout took {frames} frames");
+    let mut whole = ViewportResources::new(&ctx.device, format);
+    let mut all = s.take_gpu_work();
+    all.changes.push(meshcolors::atlas::AtlasChange::whole());
+    whole.apply(&ctx.device, &ctx.queue, &s, &all).unwrap();
+    let after = images(&mut res);
+    assert!(after == images(&mut whole), "the scene uploaded in steps draws as the one uploaded at once");
+    assert!(after != before, "refining changed the picture");
+    // A stroke during the upload: everything at once, stroke included.
+    s.change_all_resolutions(false).unwrap();
+    let work = s.take_gpu_work();
+    res.apply(&ctx.device, &ctx.queue, &s, &work).unwrap();
+    assert!(res.is_building());
+    s.tool = Tool::Paint;
+    s.press(Vec2::ZERO, 1.5, 600.0, 1.0).unwrap();
+    s.release().unwrap();
+    let work = s.take_gpu_work();
+    assert!(!work.changes.is_empty());
+    res.apply(&ctx.device, &ctx.queue, &s, &work).unwrap();
+    assert!(!res.is_building(), "a change during the upload builds the scene at once");
+    let mut whole = ViewportResources::new(&ctx.device, format);
+    let mut all = meshcolor_studio::studio::GpuWork::default();
+    all.changes.push(meshcolors::atlas::AtlasChange::whole());
+    whole.apply(&ctx.device, &ctx.queue, &s, &all).unwrap();
+    assert!(images(&mut res) == images(&mut whole), "with the stroke");
+}

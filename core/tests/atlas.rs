@@ -667,3 +667,47 @@ fn every_texel_of_a_used_block_is_written_at_every_level() {
     assert!(checked > 100_000, "{checked}");
     assert_eq!(unwritten, 0, "of {checked} texels");
 }
+
+#[test]
+fn a_resolution_change_that_leaves_the_atlas_sparse_compacts_at_once_as_a_compaction_after_would() {
+    // Setting a third of the faces of a sphere of random resolutions (R <= 8) to R = 2 frees
+    // blocks. Within a waste of
+    // 1 the update compacts at once instead of writing the moved blocks: the layout and every
+    // texel are those of the update followed by a compaction, and the texels are those of a
+    // whole fill of that layout; the sampler still matches the mesh colors.
+    let mut rng = Rng::new(5);
+    let mut chain = MipChain::new(support::random_colors::<Rgba16>(&mut rng, procedural::icosphere(2), 3)).unwrap();
+    let mesh = chain.base().mesh().clone();
+    let mut atlas = Atlas::build(&chain, LayoutOptions::default(), TexelFormat::Rgba32Float).unwrap();
+    let targets: Vec<(usize, Resolution)> =
+        (0..mesh.face_count()).step_by(3).map(|f| (f, Resolution::from_segments(2).unwrap())).collect();
+    chain.base_mut().set_resolutions(&targets).unwrap();
+    let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+    let per_level = chain.update(&faces_seeing_resolution_change(&mesh, &changed)).unwrap();
+    let mut after = atlas.clone();
+    let s = after.update_structure(&chain, &changed, &per_level).unwrap();
+    assert!(!s.relayout && after.waste_ratio() > 1.05, "the lowered faces leave free blocks ({})", after.waste_ratio());
+    assert!(after.compact(&chain, 1.0).unwrap());
+    let s = atlas.update_structure_within(&chain, &changed, &per_level, 1.0).unwrap();
+    assert!(s.relayout && s.update.rects.is_empty(), "compacted at once, nothing written block by block");
+    assert_eq!(s.moved.len(), mesh.face_count(), "every face moved");
+    assert!((atlas.waste_ratio() - 1.0).abs() < 1e-12);
+    let whole = Atlas::from_layout(&chain, atlas.layout().clone(), TexelFormat::Rgba32Float).unwrap();
+    for l in 0..atlas.levels().len() {
+        assert_eq!(atlas.layout().level_size(l), after.layout().level_size(l), "level {l}");
+        assert!(atlas.level(l).data == after.level(l).data, "level {l}: not the compaction's texels");
+        assert!(atlas.level(l).data == whole.level(l).data, "level {l}: not a whole fill's texels");
+    }
+    for f in 0..mesh.face_count() {
+        assert_eq!(atlas.layout().face_coords(f), after.layout().face_coords(f), "face {f}");
+    }
+    let err = max_sampler_error(&atlas, &chain, &mut rng, WeightPrecision::Exact);
+    assert!(err < 1e-6, "sampler error {err}");
+    // Within an infinite waste nothing is compacted.
+    let mut lowered = chain.clone();
+    let targets: Vec<(usize, Resolution)> = (1..mesh.face_count()).step_by(3).map(|f| (f, Resolution::ONE)).collect();
+    lowered.base_mut().set_resolutions(&targets).unwrap();
+    let changed: Vec<u32> = targets.iter().map(|&(f, _)| f as u32).collect();
+    let per_level = lowered.update(&faces_seeing_resolution_change(&mesh, &changed)).unwrap();
+    assert!(!atlas.update_structure_within(&lowered, &changed, &per_level, f64::INFINITY).unwrap().relayout);
+}

@@ -13,7 +13,7 @@
 //! plane `p`'s copy of layer `z` is layer `p * plane_layers + z`, so every plane is read with
 //! the same 4D coordinates.
 
-use meshcolors::atlas::{Atlas, AtlasUpdate, LevelTexture, TexelFormat, TexelStore};
+use meshcolors::atlas::{Atlas, AtlasUpdate, LevelFill, LevelTexture, TexelFormat, TexelStore};
 use meshcolors::layers::{MaterialPlanes, Plane};
 use meshcolors::{MipChain, Rgba16};
 
@@ -80,6 +80,96 @@ pub fn packed_bytes(packing: &LevelPacking, format: TexelFormat, min_layers: u32
         * format.bytes_per_texel() as u64
 }
 
+/// A whole atlas's upload in steps ([`AtlasGpu::begin_upload`]): level after level, each
+/// plane's texels made from its chain a few blocks at a time ([`LevelFill`]) and written
+/// once the level is complete, so that a frame does a bounded part of the work. The atlas
+/// must not change until it is done (an [`AtlasUpload::advance`] on a changed one is an
+/// error).
+#[derive(Debug)]
+pub struct AtlasUpload {
+    gpu: AtlasGpu,
+    /// The level and plane written next.
+    level: usize,
+    plane: u32,
+    /// That level's texels made so far (a streamed atlas, or a material plane).
+    fill: Option<LevelFill>,
+    /// The layout's level sizes and blocks when it began.
+    sizes: Vec<[u32; 2]>,
+    blocks: usize,
+}
+
+impl AtlasUpload {
+    /// Makes and uploads texels of `atlas` (the atlas it began with; `chain` for a streamed
+    /// one, `planes` when it holds them) until about `texels` texels were made or written, at
+    /// least one step. Returns whether every level of every plane is on the GPU now.
+    pub fn advance(
+        &mut self,
+        queue: &wgpu::Queue,
+        atlas: &Atlas,
+        chain: Option<&MipChain<Rgba16>>,
+        planes: Option<&MaterialPlanes>,
+        texels: u64,
+    ) -> Result<bool, RenderError> {
+        let layout = atlas.layout();
+        let same = layout.level_count() == self.sizes.len()
+            && layout.blocks().len() == self.blocks
+            && (0..self.sizes.len()).all(|l| layout.level_size(l) == self.sizes[l])
+            && planes.is_some() == (self.gpu.planes > 1);
+        if !same {
+            return Err(RenderError::Atlas("the atlas changed during its upload".into()));
+        }
+        let atlas_error = |e: meshcolors::AtlasError| RenderError::Atlas(e.to_string());
+        let mut spent = 0u64;
+        while !self.is_done() && (spent == 0 || spent < texels) {
+            let l = self.level;
+            let source = match (self.plane, atlas.store()) {
+                (0, TexelStore::Kept) => None,
+                (0, TexelStore::Streamed) => {
+                    Some(chain.ok_or(RenderError::NotEnabled("the mip chain of a streamed atlas"))?)
+                }
+                (p, _) => {
+                    let planes =
+                        planes.ok_or(RenderError::NotEnabled("the material planes of a scene that shows them"))?;
+                    Some(planes.chain(Plane::ALL[p as usize - 1]))
+                }
+            };
+            match source {
+                None => self.gpu.write_level(queue, atlas.level(l), l, 0),
+                Some(chain) => {
+                    let fill = match &mut self.fill {
+                        Some(fill) => fill,
+                        empty => empty.insert(LevelFill::new(layout, atlas.format(), l).map_err(atlas_error)?),
+                    };
+                    spent += fill.fill(chain, layout, texels.saturating_sub(spent)).map_err(atlas_error)?;
+                    if !fill.is_done() {
+                        continue;
+                    }
+                    if let Some(level) = self.fill.take().map(LevelFill::into_texture) {
+                        self.gpu.write_level(queue, &level, l, self.plane);
+                    }
+                }
+            }
+            let [w, h] = self.sizes[l];
+            spent += u64::from(w) * u64::from(h) * u64::from(layout.page_count());
+            self.plane += 1;
+            if self.plane == self.gpu.planes {
+                (self.plane, self.level) = (0, l + 1);
+            }
+        }
+        Ok(self.is_done())
+    }
+
+    /// Whether every level of every plane is uploaded.
+    pub fn is_done(&self) -> bool {
+        self.level == self.sizes.len()
+    }
+
+    /// The texture, complete once [`AtlasUpload::is_done`].
+    pub fn into_gpu(self) -> AtlasGpu {
+        self.gpu
+    }
+}
+
 /// The atlas's packed level texture on the GPU.
 #[derive(Debug)]
 pub struct AtlasGpu {
@@ -105,12 +195,17 @@ impl AtlasGpu {
         chain: Option<&MipChain<Rgba16>>,
         planes: Option<&MaterialPlanes>,
     ) -> Result<Self, RenderError> {
-        let gpu = Self::allocate(device, atlas, false, planes_for(planes.is_some()))?;
-        for l in 0..atlas.layout().level_count() {
-            gpu.upload_level(queue, atlas, chain, l)?;
-            gpu.upload_plane_levels(queue, atlas, planes, l)?;
-        }
-        Ok(gpu)
+        let mut upload = Self::begin_upload(device, atlas, planes.is_some())?;
+        upload.advance(queue, atlas, chain, planes, u64::MAX)?;
+        Ok(upload.gpu)
+    }
+
+    /// An empty texture for `atlas` (with the material planes when `material`) whose texels
+    /// [`AtlasUpload::advance`] uploads in steps.
+    pub fn begin_upload(device: &wgpu::Device, atlas: &Atlas, material: bool) -> Result<AtlasUpload, RenderError> {
+        let gpu = Self::allocate(device, atlas, false, planes_for(material))?;
+        let sizes = (0..atlas.layout().level_count()).map(|l| atlas.layout().level_size(l)).collect();
+        Ok(AtlasUpload { gpu, level: 0, plane: 0, fill: None, sizes, blocks: atlas.layout().blocks().len() })
     }
 
     /// An empty texture of `planes` planes for `atlas`, with the room growth asks for when

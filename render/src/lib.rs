@@ -33,7 +33,7 @@ mod scene_update;
 pub mod shaders;
 mod software;
 
-pub use atlas_gpu::{AtlasGpu, LEVEL_SLOTS, array_layers, packed_bytes, plan_packing, texture_format};
+pub use atlas_gpu::{AtlasGpu, AtlasUpload, LEVEL_SLOTS, array_layers, packed_bytes, plan_packing, texture_format};
 pub use camera::Camera;
 pub use context::{GpuContext, wanted_features};
 pub use error::RenderError;
@@ -48,5 +48,5 @@ pub use pipeline::{
 pub use plain::plain_mips;
 pub use present::{Blitter, ViewTarget};
 pub use probe::{SubTexelPrecision, measure_subtexel_precision};
-pub use scene_update::SceneSource;
+pub use scene_update::{SceneBuild, SceneSource};
 pub use software::{SoftwareData, software_data};

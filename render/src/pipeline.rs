@@ -497,8 +497,20 @@ impl MeshRenderer {
         queue: &wgpu::Queue,
         source: &SceneSource<'_>,
     ) -> Result<GpuScene, RenderError> {
-        let SceneSource { mesh, resolutions, atlas, chain, planes } = *source;
+        let SceneSource { atlas, chain, planes, .. } = *source;
         let atlas_gpu = AtlasGpu::new(device, queue, atlas, chain, planes)?;
+        self.scene_with_atlas(device, source, atlas_gpu)
+    }
+
+    /// The scene of `source` around its atlas's texture, complete (its vertices, uniform
+    /// and bind group made here).
+    pub(crate) fn scene_with_atlas(
+        &self,
+        device: &wgpu::Device,
+        source: &SceneSource<'_>,
+        atlas_gpu: AtlasGpu,
+    ) -> Result<GpuScene, RenderError> {
+        let SceneSource { mesh, resolutions, atlas, .. } = *source;
         let mesh_gpu = MeshGpu::new(device, mesh, atlas.layout(), resolutions)?;
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("mesh colors frame"),

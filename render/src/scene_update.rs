@@ -5,7 +5,7 @@ use meshcolors::atlas::{Atlas, AtlasChange};
 use meshcolors::layers::MaterialPlanes;
 use meshcolors::{Mesh, MipChain, Resolution, Rgba16};
 
-use crate::atlas_gpu::AtlasGpu;
+use crate::atlas_gpu::{AtlasGpu, AtlasUpload};
 use crate::error::RenderError;
 use crate::mesh_gpu::AtlasVertex;
 use crate::pipeline::{GpuScene, MeshRenderer};
@@ -104,6 +104,44 @@ impl MeshRenderer {
             bytes += scene.mesh.update_faces(queue, mesh, atlas.layout(), resolutions, &change.moved)?;
         }
         Ok(bytes)
+    }
+}
+
+/// A scene built over several frames ([`MeshRenderer::begin_scene`]): its atlas uploaded a
+/// budget at a time ([`SceneBuild::advance`]), its vertices made when it is finished
+/// ([`MeshRenderer::finish_scene`]). The scene drawn meanwhile is the one it replaces; the
+/// source must not change until it is finished (build again, or at once, after a change).
+#[derive(Debug)]
+pub struct SceneBuild {
+    upload: AtlasUpload,
+}
+
+impl SceneBuild {
+    /// Makes and uploads about `texels` texels more of `source`'s atlas (at least one step);
+    /// returns whether the atlas is complete (then [`MeshRenderer::finish_scene`] costs only
+    /// the vertices). An error when the source changed since it began.
+    pub fn advance(&mut self, queue: &wgpu::Queue, source: &SceneSource<'_>, texels: u64) -> Result<bool, RenderError> {
+        self.upload.advance(queue, source.atlas, source.chain, source.planes, texels)
+    }
+}
+
+impl MeshRenderer {
+    /// Starts a scene of `source` (an empty atlas texture; nothing uploaded yet): what a
+    /// relayout needs without a frame that waits for the whole upload.
+    pub fn begin_scene(&self, device: &wgpu::Device, source: &SceneSource<'_>) -> Result<SceneBuild, RenderError> {
+        Ok(SceneBuild { upload: AtlasGpu::begin_upload(device, source.atlas, source.planes.is_some())? })
+    }
+
+    /// Finishes `build`: uploads what is left of the atlas and makes the vertices.
+    pub fn finish_scene(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mut build: SceneBuild,
+        source: &SceneSource<'_>,
+    ) -> Result<GpuScene, RenderError> {
+        build.advance(queue, source, u64::MAX)?;
+        self.scene_with_atlas(device, source, build.upload.into_gpu())
     }
 }
 

@@ -85,7 +85,12 @@ for (const mode of modes) {
     const [vx, vy, vw, vh] = s.viewport;
     // Waits with the pointer parked in the viewport's bottom-right corner (background, no
     // tooltip, no brush ring).
-    const settle = async () => { await page.mouse.move(vx + vw - 3, vy + vh - 3); await page.waitForTimeout(700); };
+    // The pointer off the mesh, a relayout's upload finished, and time for the frames after.
+    const settle = async () => {
+      await page.mouse.move(vx + vw - 3, vy + vh - 3);
+      await page.waitForFunction(() => !JSON.parse(window.meshcolor.status()).gpu_building, null, { timeout: 60000 });
+      await page.waitForTimeout(700);
+    };
     await settle();
     const shot = async (name) => {
       const buffer = await page.screenshot();
@@ -401,18 +406,24 @@ for (const mode of modes) {
     const refined = { samples: s.samples, undo: s.undo };
     const optimiseGaps = async (run) => {
       await page.evaluate(() => {
-        window.__gaps = { max: 0, last: performance.now(), on: true };
-        const tick = (t) => { const g = window.__gaps; g.max = Math.max(g.max, t - g.last); g.last = t; if (g.on) requestAnimationFrame(tick); };
+        window.__gaps = { list: [], last: performance.now(), on: true };
+        const tick = (t) => { const g = window.__gaps; g.list.push(t - g.last); g.last = t; if (g.on) requestAnimationFrame(tick); };
         requestAnimationFrame(tick);
       });
       await run();
-      return page.evaluate(() => { window.__gaps.on = false; return window.__gaps.max; });
+      // The longest gap between two frames, and the median one (what a frame of the
+      // optimisation's slices costs on this machine).
+      return page.evaluate(() => {
+        window.__gaps.on = false;
+        const gaps = [...window.__gaps.list].sort((a, b) => a - b);
+        return { max: gaps[gaps.length - 1], median: gaps[Math.floor(gaps.length / 2)] };
+      });
     };
     const cancelledGap = await optimiseGaps(async () => {
       await page.evaluate(() => window.meshcolor.optimise(0.004));
       await until((s) => s.optimising !== null && s.optimising.faces_lowered > 0, "optimise shows its progress");
       await page.keyboard.press("Escape");
-      await until((s) => s.optimising === null, "Escape stops optimise");
+      await until((s) => s.optimising === null && !s.gpu_building, "Escape stops optimise");
     });
     s = await status();
     if (s.samples !== refined.samples || s.undo !== refined.undo || !/cancelled/.test(s.message)) throw new Error(`a cancelled optimise changed the document: ${s.samples} samples (${refined.samples} before), undo ${s.undo}, “${s.message}”`);
@@ -420,10 +431,11 @@ for (const mode of modes) {
     const optimiseStarted = Date.now();
     const optimiseGap = await optimiseGaps(async () => {
       await page.evaluate(() => window.meshcolor.optimise(0.004));
+      // Until the optimised scene is uploaded too (a relayout goes up over several frames).
       for (;;) {
-        const o = (await status()).optimising;
-        if (!o) break;
-        passes.add(o.pass);
+        const st = await status();
+        if (!st.optimising && !st.gpu_building) break;
+        if (st.optimising) passes.add(st.optimising.pass);
         await page.waitForTimeout(50);
       }
     });
@@ -431,13 +443,14 @@ for (const mode of modes) {
     s = await status();
     if (!(s.samples < refined.samples) || s.undo !== refined.undo + 1 || !/optimised/.test(s.message)) throw new Error(`optimise did not lower the document in one step: ${s.samples} samples (${refined.samples} before), undo ${s.undo}, “${s.message}”`);
     if (passes.size < 2) throw new Error(`optimise showed ${[...passes].join(", ")} passes`);
-    // Slices of about 25 ms a frame: the page never waits for the whole (a second at most
-    // between two frames, as for the export in large.mjs).
-    if (Math.max(optimiseGap, cancelledGap) > 1000) throw new Error(`the page froze during optimise: ${optimiseGap.toFixed(0)} ms between two frames (cancelled run ${cancelledGap.toFixed(0)} ms)`);
+    // Slices of about 50 ms a frame, and the relayout at the end uploaded over several
+    // frames: the page never waits for the whole (a second at most between two frames, as
+    // for the export in large.mjs).
+    if (Math.max(optimiseGap.max, cancelledGap.max) > 1000) throw new Error(`the page froze during optimise: ${optimiseGap.max.toFixed(0)} ms between two frames, median ${optimiseGap.median.toFixed(0)} ms (cancelled run ${cancelledGap.max.toFixed(0)} ms)`);
     await page.keyboard.press("Control+z");
     await until((s) => s.undo === 0 || s.redo === 1, "undo after optimise");
     if ((await status()).samples !== refined.samples) throw new Error("undoing optimise did not bring the samples back");
-    summary[mode] = { ...summary[mode], optimise_ms: optimiseMs, optimise_longest_frame_gap_ms: optimiseGap, optimise_samples: `${refined.samples} -> ${s.samples}` };
+    summary[mode] = { ...summary[mode], optimise_ms: optimiseMs, optimise_longest_frame_gap_ms: optimiseGap.max, optimise_median_frame_gap_ms: optimiseGap.median, optimise_cancelled_longest_frame_gap_ms: cancelledGap.max, optimise_samples: `${refined.samples} -> ${s.samples}` };
     stage = "layers";
     // Ctrl + Shift + N turns layers on (the colors become the Background, the history starts
     // again) and adds a layer; a dab paints on it; Ctrl + , hides it (the picture before the

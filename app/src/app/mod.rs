@@ -62,6 +62,8 @@ pub struct EguiApp {
     pub drawn: bool,
     /// Bytes of the atlas texture on the GPU as allocated (for the status bar).
     pub gpu_atlas_bytes: u64,
+    /// Whether the viewport is uploading a relayout's scene over several frames.
+    pub gpu_building: bool,
     /// Open, save, export, autosave.
     pub files: FileState,
     /// Pen samples from the page's pointer events (browser; see [`crate::pen`]).
@@ -217,6 +219,7 @@ impl EguiApp {
             opening: None,
             drawn: false,
             gpu_atlas_bytes: 0,
+            gpu_building: false,
             layer_opacity_drag: None,
             files: FileState::default(),
         }

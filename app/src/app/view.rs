@@ -132,6 +132,11 @@ impl EguiApp {
                 self.upload_latency.record(upload_started.elapsed().as_secs_f64() * 1e3);
             }
         }
+        // A relayout's scene is uploaded over the next frames.
+        self.gpu_building = crate::viewport::is_building(frame);
+        if self.gpu_building {
+            ui.ctx().request_repaint();
+        }
         studio.follow_view();
         let settings = RenderSettings {
             filter: studio.view.filter,

@@ -48,12 +48,15 @@ pub struct GpuWork {
     /// The atlas's changes since the last call, in order (a new document is
     /// [`AtlasChange::whole`]).
     pub changes: Vec<AtlasChange>,
+    /// A new document: the viewport builds it at once (a relayout of the same document is
+    /// uploaded over several frames while the scene before it is drawn).
+    pub new_document: bool,
 }
 
 impl GpuWork {
     /// Everything again: a new document.
     fn whole() -> Self {
-        Self { changes: vec![AtlasChange::whole()] }
+        Self { changes: vec![AtlasChange::whole()], new_document: true }
     }
 }
 

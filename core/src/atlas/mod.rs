@@ -18,6 +18,7 @@
 mod change;
 mod format;
 mod layout;
+mod level_fill;
 pub mod measure;
 pub mod pairing;
 mod sampler;
@@ -30,6 +31,7 @@ pub use layout::{
     AtlasBlock, AtlasLayout, AtlasLimits, CLASSES, Coord4, FacePlacement, GrowthMark, LayoutOptions, NO_FACE,
     PreparedMove, Reassignment, fresh_texels, levels_needed,
 };
+pub use level_fill::LevelFill;
 pub use sampler::WeightPrecision;
 pub use texels::LevelTexture;
 
@@ -235,16 +237,9 @@ impl Atlas {
                 detail: format!("level {level} of a {}-level layout", layout.level_count()),
             });
         }
-        let [w, h] = layout.level_size(level);
-        let bpp = format.bytes_per_texel();
-        within_budget(u64::from(w) * u64::from(h) * u64::from(layout.page_count()) * bpp as u64, layout)?;
-        let mut tex = LevelTexture::zeroed(w, h, layout.page_count(), bpp)?;
-        let colors = chain.level(level)?;
-        let mut scratch = texels::BlockScratch::default();
-        for b in 0..layout.blocks().len() {
-            texels::write_block(layout, b, level, colors, format, &mut tex, &mut scratch)?;
-        }
-        Ok(tex)
+        let mut fill = LevelFill::new(layout, format, level)?;
+        let _ = fill.fill(chain, layout, u64::MAX)?;
+        Ok(fill.into_texture())
     }
 
     /// Fills an atlas of `chain` in `format` with a given layout.
@@ -497,6 +492,20 @@ impl Atlas {
         changed: &[u32],
         dirty_per_level: &[Vec<u32>],
     ) -> Result<StructureUpdate, AtlasError> {
+        self.update_structure_within(chain, changed, dirty_per_level, f64::INFINITY)
+    }
+
+    /// [`Atlas::update_structure`], except that when the moves leave the textures more than
+    /// `max_waste` times larger than the blocks need ([`Atlas::waste_ratio`]) the atlas is
+    /// compacted at once ([`Atlas::compact`], a relayout) instead of writing the moved
+    /// blocks first: what a compaction right after would throw away.
+    pub fn update_structure_within<S: ColorStorage>(
+        &mut self,
+        chain: &MipChain<S>,
+        changed: &[u32],
+        dirty_per_level: &[Vec<u32>],
+        max_waste: f64,
+    ) -> Result<StructureUpdate, AtlasError> {
         let base = chain.base();
         let (mesh, res) = (base.mesh(), base.face_resolutions());
         let levels_before = self.layout.level_count();
@@ -528,6 +537,12 @@ impl Atlas {
         let r = self.layout.commit_reassign(mesh, res, prepared);
         let placed: Vec<usize> = r.moved.iter().map(|&f| f as usize).collect();
         choose_unpaired_corners(&mut self.layout, chain, &placed, self.format);
+        // A compaction that fails leaves the atlas as it is: then write the moves.
+        if self.waste_ratio() > max_waste && matches!(self.compact(chain, max_waste), Ok(true)) {
+            #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
+            let all = (0..self.layout.face_count() as u32).collect();
+            return Ok(StructureUpdate { moved: all, relayout: true, ..StructureUpdate::default() });
+        }
         // New levels are written whole (not block by block); the others where faces changed.
         let mut per_level: Vec<Vec<u32>> = dirty_per_level.to_vec();
         per_level.resize(levels, Vec::new());

@@ -48,7 +48,7 @@ impl Canvas {
         self.history.clear();
         #[expect(clippy::cast_possible_truncation, reason = "face count < u32::MAX")]
         let all: Vec<u32> = (0..self.mesh().face_count() as u32).collect();
-        self.refresh(all, None, &[])
+        self.refresh(all, None, &[], f64::INFINITY)
     }
 
     /// Keeps (`on`) or drops the material planes: the composite of roughness, metallic,
@@ -184,7 +184,7 @@ impl Canvas {
         let mut before = Snapshot::default();
         before.layers = LayerUndo { stack: Some(snapshot), faces: faces.clone(), ..LayerUndo::default() };
         self.history.push(label, before);
-        self.refresh(faces, None, &[])
+        self.refresh(faces, None, &[], f64::INFINITY)
     }
 
     /// Adds an empty paint layer above the active one and makes it active.

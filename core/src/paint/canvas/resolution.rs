@@ -55,8 +55,9 @@ impl Canvas {
         Ok(self.with_compaction(edit))
     }
 
-    /// Brings the chain and the atlas up to date after the resolutions of `faces` changed;
-    /// when the atlas cannot take the change, restores `before` (the state before it), brings
+    /// Brings the chain and the atlas up to date after the resolutions of `faces` changed,
+    /// compacting the atlas at once where the step's compaction would (without writing the
+    /// moved blocks first); when the atlas cannot take the change, restores `before` (the state before it), brings
     /// them back to it and returns the error: the document is then as it was.
     pub(super) fn refresh_structure(
         &mut self,
@@ -66,13 +67,13 @@ impl Canvas {
     ) -> Result<Edit, PaintError> {
         let mesh = self.mesh().clone();
         let seeing = faces_seeing_resolution_change(&mesh, faces);
-        match self.refresh(seeing, Some(report), faces) {
+        match self.refresh(seeing, Some(report), faces, self.settings.max_atlas_waste) {
             Err(PaintError::Atlas(e)) => {
                 let (_, mut back) = before.restore(self.chain.base_mut())?;
                 back.extend(faces);
                 back.sort_unstable();
                 back.dedup();
-                self.refresh(back, Some(ResolutionReport::default()), faces)?;
+                self.refresh(back, Some(ResolutionReport::default()), faces, f64::INFINITY)?;
                 Err(PaintError::Atlas(e))
             }
             result => result,

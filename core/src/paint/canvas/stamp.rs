@@ -125,7 +125,7 @@ impl Canvas {
                 faces.sort_unstable();
                 faces.dedup();
                 // What went back to the GPU too, then the stamp painted at the resolution it has.
-                let mut edit = self.refresh(faces, Some(ResolutionReport::default()), &undo.refined)?;
+                let mut edit = self.refresh(faces, Some(ResolutionReport::default()), &undo.refined, f64::INFINITY)?;
                 edit.resolution = None;
                 edit.merge(self.paint_stamp(st, center, normal, pressure, false, None)?);
                 edit.warning =
@@ -359,16 +359,19 @@ impl Canvas {
         es.sort_unstable();
         es.dedup();
         let faces = faces_seeing(&mesh, &vs, &es, &fs);
-        self.refresh(faces, resolution, refined)
+        self.refresh(faces, resolution, refined, f64::INFINITY)
     }
 
     /// Brings the mip chain and the atlas up to date: `faces` see changed samples (and
-    /// include every face of `changed`, whose resolution changed).
+    /// include every face of `changed`, whose resolution changed). A resolution change that
+    /// leaves the atlas more than `max_waste` times larger than its blocks need compacts it
+    /// at once (infinite within a stroke, whose compaction waits for its end).
     pub(super) fn refresh(
         &mut self,
         faces: Vec<u32>,
         resolution: Option<ResolutionReport>,
         changed: &[u32],
+        max_waste: f64,
     ) -> Result<Edit, PaintError> {
         if faces.is_empty() {
             return Ok(Edit::default());
@@ -379,7 +382,7 @@ impl Canvas {
         let mut edit = Edit { faces, resolution, ..Edit::default() };
         if let Some((atlas, _, _)) = &mut self.atlas {
             if resolution.is_some() || levels_before != self.chain.level_count() {
-                let s = atlas.update_structure(&self.chain, changed, &per_level)?;
+                let s = atlas.update_structure_within(&self.chain, changed, &per_level, max_waste)?;
                 edit.atlas = s.into();
             } else {
                 edit.atlas.update = Some(atlas.update(&self.chain, &per_level)?);

@@ -30,12 +30,12 @@ impl Canvas {
         let stack = self.layers.as_deref_mut().map(|l| &mut l.stack);
         let Some((res, faces)) = step(&mut self.history, self.chain.base_mut(), stack, undo)? else { return Ok(None) };
         self.keep_active_layer();
-        match self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces) {
+        match self.refresh(faces.clone(), res.then(ResolutionReport::default), &faces, f64::INFINITY) {
             Err(PaintError::Atlas(e)) => {
                 let stack = self.layers.as_deref_mut().map(|l| &mut l.stack);
                 if let Some((res, back)) = step(&mut self.history, self.chain.base_mut(), stack, !undo)? {
                     self.keep_active_layer();
-                    self.refresh(back.clone(), res.then(ResolutionReport::default), &back)?;
+                    self.refresh(back.clone(), res.then(ResolutionReport::default), &back, f64::INFINITY)?;
                 }
                 Err(PaintError::Atlas(e))
             }
