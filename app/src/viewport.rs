@@ -14,9 +14,9 @@ use crate::studio::{GpuWork, Studio};
 /// Background color of the viewport (linear).
 pub const BACKGROUND: [f64; 4] = [0.015, 0.017, 0.021, 1.0];
 
-/// Texels of a relayout's atlas made and uploaded per frame ([`ViewportResources::apply`]):
-/// in Chromium's wasm about 25-60 ms of a frame (level 0 of the 590 778-sample bunny, about
-/// 800 000 texels, took 63 ms to make and its upload about as long), natively a few.
+/// Texels of a relayout's atlas made and uploaded per frame ([`ViewportResources::apply`]).
+/// Measured in Chromium's wasm (WebGPU on SwiftShader) after optimising the 590 778-sample
+/// bunny: its new atlas went up in 7 frames of 7-58 ms each.
 pub const BUILD_TEXELS_PER_FRAME: u64 = 1 << 19;
 
 /// The renderer's objects, kept in egui-wgpu's callback resources.
