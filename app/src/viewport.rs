@@ -160,8 +160,7 @@ impl ViewportResources {
     /// Draws `fresh` from now on, and frees the scene it replaces.
     fn install(&mut self, fresh: GpuScene) {
         if let Some(old) = self.scene.replace(fresh) {
-            old.atlas.destroy();
-            old.mesh.vertices.destroy();
+            old.destroy();
         }
     }
 

@@ -122,18 +122,7 @@ impl AtlasUpload {
         let mut spent = 0u64;
         while !self.is_done() && (spent == 0 || spent < texels) {
             let l = self.level;
-            let source = match (self.plane, atlas.store()) {
-                (0, TexelStore::Kept) => None,
-                (0, TexelStore::Streamed) => {
-                    Some(chain.ok_or(RenderError::NotEnabled("the mip chain of a streamed atlas"))?)
-                }
-                (p, _) => {
-                    let planes =
-                        planes.ok_or(RenderError::NotEnabled("the material planes of a scene that shows them"))?;
-                    Some(planes.chain(Plane::ALL[p as usize - 1]))
-                }
-            };
-            match source {
+            match level_source(atlas, chain, planes, self.plane)? {
                 None => self.gpu.write_level(queue, atlas.level(l), l, 0),
                 Some(chain) => {
                     let fill = match &mut self.fill {
@@ -167,6 +156,27 @@ impl AtlasUpload {
     /// The texture, complete once [`AtlasUpload::is_done`].
     pub fn into_gpu(self) -> AtlasGpu {
         self.gpu
+    }
+}
+
+/// Where plane `plane`'s texels of `atlas` come from: `None` for the base color of an atlas
+/// that keeps them (its own levels), else the mip chain to make them from (`chain` for a
+/// streamed base color, a material plane's chain from `planes`).
+fn level_source<'a>(
+    atlas: &Atlas,
+    chain: Option<&'a MipChain<Rgba16>>,
+    planes: Option<&'a MaterialPlanes>,
+    plane: u32,
+) -> Result<Option<&'a MipChain<Rgba16>>, RenderError> {
+    match (plane, atlas.store()) {
+        (0, TexelStore::Kept) => Ok(None),
+        (0, TexelStore::Streamed) => {
+            chain.map(Some).ok_or(RenderError::NotEnabled("the mip chain of a streamed atlas"))
+        }
+        (p, _) => {
+            let planes = planes.ok_or(RenderError::NotEnabled("the material planes of a scene that shows them"))?;
+            Ok(Some(planes.chain(Plane::ALL[p as usize - 1])))
+        }
     }
 }
 
@@ -251,44 +261,24 @@ impl AtlasGpu {
         Ok(Self { texture, view, packing, format, layers, pages: atlas.layout().page_count(), planes })
     }
 
-    /// Uploads level `l` of the base color whole.
+    /// Uploads level `l` of every plane held whole.
     fn upload_level(
         &self,
         queue: &wgpu::Queue,
         atlas: &Atlas,
         chain: Option<&MipChain<Rgba16>>,
-        l: usize,
-    ) -> Result<(), RenderError> {
-        let made;
-        let level: &LevelTexture = match atlas.store() {
-            TexelStore::Kept => atlas.level(l),
-            TexelStore::Streamed => {
-                let chain = chain.ok_or(RenderError::NotEnabled("the mip chain of a streamed atlas"))?;
-                made = Atlas::level_texture(chain, atlas.layout(), atlas.format(), l)
-                    .map_err(|e| RenderError::Atlas(e.to_string()))?;
-                &made
-            }
-        };
-        self.write_level(queue, level, l, 0);
-        Ok(())
-    }
-
-    /// Uploads level `l` of every material plane whole (nothing without planes).
-    fn upload_plane_levels(
-        &self,
-        queue: &wgpu::Queue,
-        atlas: &Atlas,
         planes: Option<&MaterialPlanes>,
         l: usize,
     ) -> Result<(), RenderError> {
-        if self.planes == 1 {
-            return Ok(());
-        }
-        let planes = planes.ok_or(RenderError::NotEnabled("the material planes of a scene that shows them"))?;
-        for (p, plane) in (1..).zip(Plane::ALL) {
-            let level = Atlas::level_texture(planes.chain(plane), atlas.layout(), atlas.format(), l)
-                .map_err(|e| RenderError::Atlas(e.to_string()))?;
-            self.write_level(queue, &level, l, p);
+        for plane in 0..self.planes {
+            match level_source(atlas, chain, planes, plane)? {
+                None => self.write_level(queue, atlas.level(l), l, 0),
+                Some(source) => {
+                    let level = Atlas::level_texture(source, atlas.layout(), atlas.format(), l)
+                        .map_err(|e| RenderError::Atlas(e.to_string()))?;
+                    self.write_level(queue, &level, l, plane);
+                }
+            }
         }
         Ok(())
     }
@@ -344,8 +334,7 @@ impl AtlasGpu {
         for &l in &update.whole_levels {
             let l = l as usize;
             if l < self.packing.levels.len() && l < atlas.layout().level_count() {
-                self.upload_level(queue, atlas, chain, l)?;
-                self.upload_plane_levels(queue, atlas, planes, l)?;
+                self.upload_level(queue, atlas, chain, planes, l)?;
                 let [w, h] = atlas.layout().level_size(l);
                 bytes += u64::from(w)
                     * u64::from(h)

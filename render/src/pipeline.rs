@@ -289,6 +289,12 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
+    /// Frees the scene's atlas texture and vertex buffer now (a replaced scene).
+    pub fn destroy(&self) {
+        self.atlas.destroy();
+        self.mesh.vertices.destroy();
+    }
+
     /// Number of mip levels of the atlas.
     pub fn level_count(&self) -> u32 {
         #[expect(clippy::cast_possible_truncation, reason = "at most 11 levels")]

@@ -53,8 +53,7 @@ impl MeshRenderer {
                 let fresh = self.create_scene_from(device, queue, source)?;
                 let bytes = whole_bytes(&fresh);
                 if let Some(old) = scene.replace(fresh) {
-                    old.atlas.destroy();
-                    old.mesh.vertices.destroy();
+                    old.destroy();
                 }
                 Ok(bytes)
             }
@@ -78,8 +77,7 @@ impl MeshRenderer {
         if change.relayout || scene.atlas.plane_count() != plane_count(source) {
             let fresh = self.create_scene_from(device, queue, source)?;
             let bytes = whole_bytes(&fresh);
-            scene.atlas.destroy();
-            scene.mesh.vertices.destroy();
+            scene.destroy();
             *scene = fresh;
             return Ok(bytes);
         }
